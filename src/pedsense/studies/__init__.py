@@ -1,0 +1,1 @@
+"""pedsense.studies"""
