@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import sys
 
+import click
 import typer
 
 from pedsense.errors import PedsenseError
@@ -43,13 +44,31 @@ def fail(message: str) -> typer.Exit:
     return typer.Exit(code=2)
 
 
-def main() -> None:
-    """Console-script entry point."""
+def run(argv: list[str] | None = None) -> int:
+    """Run the CLI on ``argv`` and return the exit code (never raises for user errors).
+
+    Usage errors exit 2 (click's convention); so does any :class:`PedsenseError`
+    and any OS-level error (unreadable path, disk full), printed as one line.
+    """
     try:
-        app()
+        app(args=argv, prog_name="pedsense", standalone_mode=False)
+    except click.exceptions.Exit as exc:
+        return int(exc.exit_code)
+    except click.ClickException as exc:
+        exc.show()
+        return int(exc.exit_code)
+    except click.exceptions.Abort:
+        typer.echo("aborted", err=True)
+        return 1
     except PedsenseError as exc:
         typer.echo(f"error: {exc}", err=True)
-        sys.exit(2)
-    except (OSError, MemoryError) as exc:  # unreadable path, disk full, ...
+        return 2
+    except OSError as exc:
         typer.echo(f"error: {exc}", err=True)
-        sys.exit(2)
+        return 2
+    return 0
+
+
+def main() -> None:
+    """Console-script entry point."""
+    sys.exit(run(sys.argv[1:]))
