@@ -71,6 +71,13 @@ class Recording:
         object.__setattr__(self, "metadata", dict(self.metadata))
         object.__setattr__(self, "provenance", dict(self.provenance))
 
+    def __repr__(self) -> str:
+        src = self.provenance.get("source", "?")
+        return (
+            f"Recording({self.n_samples} samples, {self.sample_rate_hz:.6g} Hz, "
+            f"{self.duration_s:.3f} s, source={src!r})"
+        )
+
     @property
     def n_samples(self) -> int:
         return int(self.time_s.size)
