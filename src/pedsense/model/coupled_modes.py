@@ -1,0 +1,86 @@
+"""Natural frequencies of the bridge with pedestrians attached at fixed points.
+
+A standing (or jumping, between jumps) pedestrian adds mass, stiffness and a
+lot of damping at its position and so shifts the bridge frequencies a phone
+measures. This solves the coupled eigenproblem in the bridge's full modal basis.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from pedsense.model.bridge import Footbridge
+from pedsense.model.pedestrians import BiodynamicSDOF
+
+
+@dataclass(frozen=True)
+class CoupledModes:
+    """Bridge-dominated modes of the coupled bridge + pedestrians system, ascending."""
+
+    frequencies_hz: np.ndarray  # damped, |Im(lambda)| / 2 pi
+    undamped_frequencies_hz: np.ndarray  # same system with every damper removed
+    damping_ratios: np.ndarray  # -Re(lambda) / |lambda|
+
+
+def _system(
+    bridge: Footbridge, attached: Sequence[tuple[BiodynamicSDOF, float]], damped: bool
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    w = bridge.modes.omega_rad_s
+    nm, npd = w.size, len(attached)
+    n = nm + npd
+    m = np.ones(n)
+    k = np.zeros((n, n))
+    c = np.zeros((n, n))
+    k[:nm, :nm] = np.diag(w**2)
+    if damped:
+        a0, b0 = bridge.rayleigh_coefficients
+        c[:nm, :nm] = np.diag(a0 + b0 * w**2)
+    for i, (p, x) in enumerate(attached):
+        phi, _ = bridge.modal_shape(x)
+        j = nm + i
+        m[j] = p.mass_kg
+        for mat, coef in ((k, p.stiffness_Npm), (c, p.damping_Nspm if damped else 0.0)):
+            mat[:nm, :nm] += coef * np.outer(phi, phi)
+            mat[:nm, j] -= coef * phi
+            mat[j, :nm] -= coef * phi
+            mat[j, j] += coef
+    return m, c, k
+
+
+def coupled_modes(
+    bridge: Footbridge,
+    attached: Sequence[tuple[BiodynamicSDOF, float]],
+    n_modes: int = 3,
+) -> CoupledModes:
+    """The first ``n_modes`` bridge-dominated modes with pedestrians ``(model, x_m)`` attached."""
+    nm = bridge.modes.omega_rad_s.size
+    m, c, k = _system(bridge, attached, damped=True)
+    n = m.size
+    a = np.zeros((2 * n, 2 * n))
+    a[:n, n:] = np.eye(n)
+    a[n:, :n] = -k / m[:, None]
+    a[n:, n:] = -c / m[:, None]
+    lam, vec = scipy.linalg.eig(a)
+    keep = lam.imag > 1e-9
+    lam, vec = lam[keep], vec[:n, keep]
+    energy = np.abs(vec) ** 2 * m[:, None]
+    bridge_share = energy[:nm].sum(axis=0) / energy.sum(axis=0)
+    sel = bridge_share > 0.5
+    lam = lam[sel]
+    order = np.argsort(lam.imag)[:n_modes]
+    lam = lam[order]
+
+    mu, _, ku = _system(bridge, attached, damped=False)
+    w2, vu = scipy.linalg.eigh(ku, np.diag(mu))
+    eu = vu**2 * mu[:, None]
+    share_u = eu[:nm].sum(axis=0) / eu.sum(axis=0)
+    wu = np.sqrt(np.clip(w2[share_u > 0.5], 0, None))[:n_modes]
+    return CoupledModes(
+        frequencies_hz=lam.imag / (2 * np.pi),
+        undamped_frequencies_hz=wu / (2 * np.pi),
+        damping_ratios=-lam.real / np.abs(lam),
+    )

@@ -1,0 +1,236 @@
+"""Scenario: what to simulate, validated on load (TOML or dict).
+
+The TOML layout is a contract other tools rely on::
+
+    [bridge]      length_m, flexural_rigidity_Nm2, mass_per_length_kgm, elements, damping_ratio
+    [ambient]     force_std_N, seed
+    [noise]       level (Eq. 10, 0.05 = 5 %), seed            (optional)
+    [simulation]  duration_s, sample_rate_hz, solver, time_step_s, ...
+    [[pedestrians]] activity = standing | jumping | walking, mass_kg, ...
+
+Unknown keys and impossible values are errors that name the key.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from pedsense.errors import InputError
+from pedsense.model.bridge import Footbridge
+from pedsense.model.pedestrians import GAITS, JUMP_CYCLE_S
+
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class BridgeConfig(_Strict):
+    length_m: Positive = 33.0
+    flexural_rigidity_Nm2: Positive = 1.389e9
+    mass_per_length_kgm: Positive = 224.0
+    elements: Annotated[int, Field(ge=2, le=400)] = 10
+    damping_ratio: Annotated[float, Field(ge=0, lt=1, allow_inf_nan=False)] = 0.0
+    element_stiffness_factors: list[Positive] | None = None
+
+    def build(self) -> Footbridge:
+        f = tuple(self.element_stiffness_factors) if self.element_stiffness_factors else None
+        return Footbridge(
+            self.length_m,
+            self.flexural_rigidity_Nm2,
+            self.mass_per_length_kgm,
+            self.elements,
+            self.damping_ratio,
+            f,
+        )
+
+
+class AmbientConfig(_Strict):
+    force_std_N: NonNegative = 1.0
+    seed: Annotated[int, Field(ge=0)] = 0
+
+
+class NoiseConfig(_Strict):
+    level: NonNegative = 0.0
+    seed: Annotated[int, Field(ge=0)] = 1
+
+
+class SimulationConfig(_Strict):
+    duration_s: Positive | None = None
+    sample_rate_hz: Annotated[float, Field(gt=0, le=5000, allow_inf_nan=False)] = 100.0
+    solver: Literal["coupled", "iterative"] = "coupled"
+    time_step_s: Positive | None = None
+    newmark_beta: Annotated[float, Field(gt=0, le=0.5)] = 0.25
+    newmark_gamma: Annotated[float, Field(ge=0.5, le=1.0)] = 0.5
+    tolerance_N: Positive = 1e-2
+    relative_tolerance: NonNegative = 0.0
+    max_iterations: Annotated[int, Field(ge=1, le=10000)] = 100
+    stations_m: list[NonNegative] = Field(default_factory=list)
+
+
+class _PedestrianBase(_Strict):
+    mass_kg: Annotated[float, Field(ge=20, le=250, allow_inf_nan=False)] = 60.0
+    label: str | None = None
+
+
+class StandingConfig(_PedestrianBase):
+    activity: Literal["standing"]
+    position_m: NonNegative = 9.9
+
+
+class JumpingConfig(_PedestrianBase):
+    activity: Literal["jumping"]
+    position_m: NonNegative = 9.9
+    jump_start_s: NonNegative = 0.0
+    jumps: Annotated[int, Field(ge=0, le=100000)] = 1
+    jumping_hz: Annotated[float, Field(ge=0.2, le=1 / JUMP_CYCLE_S)] = 1 / JUMP_CYCLE_S
+
+
+class WalkingConfig(_PedestrianBase):
+    activity: Literal["walking"]
+    gait: Literal["slow", "normal", "fast", "jog"] | None = None
+    pacing_hz: Annotated[float, Field(ge=1.0, le=3.5)] | None = None
+    speed_mps: Annotated[float, Field(gt=0, le=10)] | None = None
+    start_time_s: NonNegative = 0.0
+    start_m: NonNegative | None = None
+    direction: Literal[1, -1] = 1
+
+    @model_validator(mode="after")
+    def _gait_or_rates(self) -> WalkingConfig:
+        if self.gait is None and (self.pacing_hz is None or self.speed_mps is None):
+            if self.pacing_hz is None and self.speed_mps is None:
+                object.__setattr__(self, "gait", "normal")
+            else:
+                raise ValueError("give both pacing_hz and speed_mps, or a gait")
+        return self
+
+    @property
+    def resolved_pacing_hz(self) -> float:
+        return self.pacing_hz if self.pacing_hz is not None else GAITS[self.gait].pacing_hz
+
+    @property
+    def resolved_speed_mps(self) -> float:
+        return self.speed_mps if self.speed_mps is not None else GAITS[self.gait].speed_mps
+
+
+PedestrianConfig = Annotated[
+    StandingConfig | JumpingConfig | WalkingConfig, Field(discriminator="activity")
+]
+
+
+class Scenario(_Strict):
+    """A complete, validated simulation request."""
+
+    bridge: BridgeConfig = Field(default_factory=BridgeConfig)
+    ambient: AmbientConfig = Field(default_factory=AmbientConfig)
+    noise: NoiseConfig = Field(default_factory=NoiseConfig)
+    simulation: SimulationConfig = Field(default_factory=SimulationConfig)
+    pedestrians: list[PedestrianConfig] = Field(default_factory=list)
+
+    @model_validator(mode="after")
+    def _consistency(self) -> Scenario:
+        span = self.bridge.length_m
+        for i, p in enumerate(self.pedestrians):
+            pos = getattr(p, "position_m", None)
+            if pos is not None and pos > span:
+                raise ValueError(f"pedestrians[{i}].position_m = {pos} m is off the {span} m span")
+            if isinstance(p, WalkingConfig) and p.start_m is not None and p.start_m > span:
+                raise ValueError(f"pedestrians[{i}].start_m = {p.start_m} m is off the {span} m span")
+        for s in self.simulation.stations_m:
+            if s > span:
+                raise ValueError(f"simulation.stations_m has {s} m, off the {span} m span")
+        if self.simulation.duration_s is None and not any(
+            isinstance(p, WalkingConfig) for p in self.pedestrians
+        ):
+            raise ValueError("simulation.duration_s is required when no pedestrian walks")
+        dt_out = 1.0 / self.simulation.sample_rate_hz
+        if self.simulation.time_step_s is not None and self.simulation.time_step_s > dt_out * (1 + 1e-9):
+            raise ValueError(
+                f"simulation.time_step_s = {self.simulation.time_step_s} s is longer than the "
+                f"output interval {dt_out} s"
+            )
+        return self
+
+    # ------------------------------------------------------------------ loading
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], source: str = "scenario") -> Scenario:
+        try:
+            return cls.model_validate(data)
+        except ValidationError as exc:
+            raise InputError(f"{source}: {_first_error(exc)}") from None
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> Scenario:
+        path = Path(path)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except FileNotFoundError:
+            raise InputError(f"{path}: no such scenario file") from None
+        except UnicodeDecodeError:
+            raise InputError(f"{path}: not a text (TOML) file") from None
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise InputError(f"{path}: invalid TOML ({exc})") from None
+        return cls.from_dict(data, source=str(path))
+
+    def to_dict(self) -> dict[str, Any]:
+        return self.model_dump(mode="json", exclude_none=True)
+
+    # ------------------------------------------------------------------ derived
+    def resolved_duration_s(self) -> float:
+        """The requested duration, or for walkers the time the last one leaves the span."""
+        if self.simulation.duration_s is not None:
+            return self.simulation.duration_s
+        span = self.bridge.length_m
+        ends = []
+        for p in self.pedestrians:
+            if isinstance(p, WalkingConfig):
+                start = p.start_m if p.start_m is not None else (0.0 if p.direction == 1 else span)
+                dist = (span - start) if p.direction == 1 else start
+                ends.append(p.start_time_s + dist / p.resolved_speed_mps)
+        return max(ends)
+
+    def resolved_time_step_s(self) -> tuple[float, int]:
+        """Integration step and sub-steps per output sample.
+
+        Default: the largest step <= 0.5 ms that divides the output interval.
+        Newmark's average-acceleration rule shifts a mode at f to
+        arctan(pi f dt) / (pi dt): at 0.5 ms a 32 Hz mode reads 0.08 % low
+        (at 10 ms it would read 25 Hz), so 0.5 ms keeps every mode below a
+        100 Hz phone's Nyquist accurate to better than a tenth of a percent.
+        """
+        dt_out = 1.0 / self.simulation.sample_rate_hz
+        target = self.simulation.time_step_s or 5e-4
+        sub = max(1, math.ceil(dt_out / target - 1e-9))
+        return dt_out / sub, sub
+
+
+def _first_error(exc: ValidationError) -> str:
+    """One line naming the offending key, e.g. ``pedestrians[0].mass_kg: ...``."""
+    err = exc.errors()[0]
+    parts: list[str] = []
+    for x in err["loc"]:
+        if isinstance(x, int):
+            parts[-1] = f"{parts[-1]}[{x}]" if parts else f"[{x}]"
+        elif x in {"standing", "jumping", "walking"} and parts and parts[-1].startswith("pedestrians"):
+            continue
+        else:
+            parts.append(str(x))
+    loc = ".".join(parts)
+    msg = err["msg"]
+    if err["type"] == "extra_forbidden":
+        msg = "unknown key"
+    if err["type"] == "union_tag_invalid" and isinstance(err.get("input"), dict):
+        act = err["input"].get("activity")
+        msg = f"unknown activity {act!r} (standing, jumping or walking)"
+    if msg.startswith("Value error, "):
+        msg = msg[len("Value error, "):]
+    return f"{loc}: {msg}" if loc else msg

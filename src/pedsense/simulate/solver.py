@@ -1,0 +1,297 @@
+"""Run a :class:`Scenario`: pedestrian-footbridge interaction with Newmark-beta.
+
+Two solvers share one kernel (:mod:`pedsense.simulate.kernels`):
+
+``coupled``
+    Pedestrian DOFs assembled with the bridge at every step and solved in one
+    go (no iteration); the contact velocity includes the convective term.
+``iterative``
+    The paper's uncoupled scheme (§2.3): bridge and pedestrians are solved
+    separately and the contact force is iterated at each step until two
+    consecutive iterates differ by at most ``tolerance_N + relative_tolerance*|F|``
+    (the paper's 1e-2 N by default), with ``max_iterations`` as a guard.
+
+The integration step is independent of the output rate (see
+:meth:`Scenario.resolved_time_step_s`); outputs are sampled at the phone rate.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from pedsense.errors import InputError
+from pedsense.model.bridge import Footbridge
+from pedsense.model.coupled_modes import coupled_modes
+from pedsense.model.excitation import add_measurement_noise, ambient_forces
+from pedsense.model.pedestrians import (
+    BiodynamicSDOF,
+    jumping_force,
+    standing_sdof,
+    walking_force,
+    walking_sdof,
+)
+from pedsense.recordings.recording import Recording
+from pedsense.simulate.kernels import run_kernel
+from pedsense.simulate.scenario import JumpingConfig, Scenario, StandingConfig, WalkingConfig
+
+N_TRUTH_MODES = 5
+
+
+@dataclass(frozen=True, eq=False)
+class Simulation:
+    """What came out of a run. Accelerations and displacements are **upward positive**.
+
+    ``pedestrian_acceleration_mps2[i]`` is what pedestrian ``i``'s phone would
+    record (absolute vertical acceleration of the body mass, gravity removed,
+    measurement noise added when the scenario asks for it).
+    """
+
+    scenario: Scenario
+    time_s: np.ndarray
+    pedestrian_acceleration_mps2: np.ndarray  # (P, n)
+    pedestrian_acceleration_clean_mps2: np.ndarray  # (P, n), before measurement noise
+    pedestrian_position_m: np.ndarray  # (P, n); NaN while off the span
+    contact_force_N: np.ndarray  # (P, n), force on the bridge, downward positive
+    stations_m: np.ndarray  # (S,)
+    bridge_displacement_m: np.ndarray  # (S, n)
+    bridge_acceleration_mps2: np.ndarray  # (S, n)
+    modal_displacement: np.ndarray  # (n, modes), downward positive, mass-normalised
+    modal_velocity: np.ndarray  # (n, modes)
+    pedestrian_displacement_m: np.ndarray  # (P, n), downward positive, from static equilibrium
+    pedestrian_velocity_mps: np.ndarray  # (P, n)
+    pedestrian_models: tuple[BiodynamicSDOF, ...]
+    truth: dict[str, Any] = field(default_factory=dict)
+    solver_info: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def sample_rate_hz(self) -> float:
+        return self.scenario.simulation.sample_rate_hz
+
+    def recording(self, index: int = 0) -> Recording:
+        """Pedestrian ``index``'s phone signal as a :class:`Recording` (with the truth in metadata)."""
+        if not (0 <= index < len(self.pedestrian_models)):
+            raise InputError(f"no pedestrian {index}; the scenario has {len(self.pedestrian_models)}")
+        return Recording(
+            time_s=self.time_s,
+            acceleration_mps2=self.pedestrian_acceleration_mps2[index],
+            sample_rate_hz=self.sample_rate_hz,
+            metadata={
+                "format": "simulation",
+                "vertical_method": "simulated (exact vertical)",
+                **self.truth["pedestrians"][index],
+                "span_m": self.scenario.bridge.length_m,
+                "bridge_frequencies_hz": self.truth["bridge_frequencies_hz"],
+            },
+            provenance={"source": "simulation", "solver": self.solver_info["solver"]},
+        )
+
+    def sidecar(self) -> dict[str, Any]:
+        """JSON-ready description: the scenario, the truth and how it was solved."""
+        return {
+            "scenario": self.scenario.to_dict(),
+            "bridge": {"length_m": self.scenario.bridge.length_m},
+            "truth": {k: v for k, v in self.truth.items() if k != "pedestrians"},
+            "pedestrians": self.truth["pedestrians"],
+            "solver": self.solver_info,
+        }
+
+
+def _pedestrian_model(p) -> BiodynamicSDOF:
+    if isinstance(p, WalkingConfig):
+        return walking_sdof(p.mass_kg, p.resolved_pacing_hz)
+    return standing_sdof(p.mass_kg)
+
+
+def _trajectories(
+    scenario: Scenario, t: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Position, velocity, on-span flag and external force of every pedestrian at times ``t``."""
+    span = scenario.bridge.length_m
+    npd = len(scenario.pedestrians)
+    x = np.zeros((npd, t.size))
+    v = np.zeros((npd, t.size))
+    on = np.zeros((npd, t.size), dtype=np.bool_)
+    f = np.zeros((npd, t.size))
+    for i, p in enumerate(scenario.pedestrians):
+        if isinstance(p, StandingConfig | JumpingConfig):
+            x[i] = p.position_m
+            on[i] = True
+            if isinstance(p, JumpingConfig):
+                f[i] = jumping_force(t, p.mass_kg, p.jump_start_s, p.jumps, p.jumping_hz)
+        else:
+            start = p.start_m if p.start_m is not None else (0.0 if p.direction == 1 else span)
+            speed = p.direction * p.resolved_speed_mps
+            rel = t - p.start_time_s
+            xi = start + speed * rel
+            on[i] = (rel >= 0) & (xi >= 0) & (xi <= span)
+            x[i] = np.clip(xi, 0.0, span)
+            v[i] = np.where(on[i], speed, 0.0)
+            f[i] = np.where(on[i], walking_force(rel, p.mass_kg, p.resolved_pacing_hz), 0.0)
+    return x, v, on, f
+
+
+def simulate(
+    scenario: Scenario,
+    *,
+    initial_modal_displacement: np.ndarray | None = None,
+    initial_modal_velocity: np.ndarray | None = None,
+) -> Simulation:
+    """Simulate ``scenario`` and return every output (see :class:`Simulation`).
+
+    ``initial_modal_*`` (downward positive, mass-normalised modal coordinates)
+    start the bridge from a given state instead of rest (used for free-vibration checks).
+    """
+    bridge: Footbridge = scenario.bridge.build()
+    cfg = scenario.simulation
+    fs = cfg.sample_rate_hz
+    duration = scenario.resolved_duration_s()
+    n_out = int(round(duration * fs))
+    if n_out < 2:
+        raise InputError(f"simulation.duration_s = {duration} s gives fewer than 2 samples at {fs} Hz")
+    dt, sub = scenario.resolved_time_step_s()
+    n_steps = (n_out - 1) * sub
+    t_out = np.arange(n_out) / fs
+    t_steps = np.arange(n_steps + 1) * dt
+
+    modes = bridge.modes
+    nm = modes.omega_rad_s.size
+    omega2 = modes.omega_rad_s**2
+    a0, b0 = bridge.rayleigh_coefficients
+    cdiag = a0 + b0 * omega2
+    phi_full = np.ascontiguousarray(modes.phi_full)
+
+    # ambient: N(0, sigma^2) on every free vertical DOF, held over each output sample
+    rng = np.random.default_rng(scenario.ambient.seed)
+    vert = np.arange(2, 2 * bridge.elements, 2)
+    amb = ambient_forces(n_out, vert.size, scenario.ambient.force_std_N, rng)
+    amb_modal = np.ascontiguousarray(amb @ phi_full[vert, :])
+
+    peds = scenario.pedestrians
+    models = tuple(_pedestrian_model(p) for p in peds)
+    npd = len(peds)
+    ped_m = np.array([m.mass_kg for m in models], dtype=float)
+    ped_c = np.array([m.damping_Nspm for m in models], dtype=float)
+    ped_k = np.array([m.stiffness_Npm for m in models], dtype=float)
+    px, pv, pon, pf = _trajectories(scenario, t_steps)
+
+    stations = np.asarray(cfg.stations_m, dtype=float)
+    station_phi = np.array([bridge.modal_shape(s)[0] for s in stations]).reshape(stations.size, nm)
+
+    eta = np.zeros(nm) if initial_modal_displacement is None else np.array(initial_modal_displacement, float)
+    etad = np.zeros(nm) if initial_modal_velocity is None else np.array(initial_modal_velocity, float)
+    if eta.shape != (nm,) or etad.shape != (nm,):
+        raise InputError(f"initial modal state must have {nm} entries")
+    z = np.zeros(npd)
+    zd = np.zeros(npd)
+
+    out_eta = np.zeros((n_out, nm))
+    out_etad = np.zeros((n_out, nm))
+    out_etadd = np.zeros((n_out, nm))
+    out_z = np.zeros((npd, n_out))
+    out_zd = np.zeros((npd, n_out))
+    out_zdd = np.zeros((npd, n_out))
+    out_fc = np.zeros((npd, n_out))
+    iters = np.zeros(n_steps, dtype=np.int64)
+
+    tic = time.perf_counter()
+    failed = run_kernel(
+        cfg.solver == "coupled",
+        omega2, cdiag, phi_full, bridge.element_length_m, bridge.elements,
+        dt, cfg.newmark_beta, cfg.newmark_gamma, n_steps, sub, amb_modal,
+        ped_m, ped_c, ped_k, px, pv, pon, pf, station_phi,
+        eta, etad, z, zd,
+        cfg.tolerance_N, cfg.relative_tolerance, cfg.max_iterations,
+        out_eta, out_etad, out_etadd, out_z, out_zd, out_zdd, out_fc, iters,
+    )  # fmt: skip
+    wall = time.perf_counter() - tic
+    if failed >= 0:
+        raise InputError(
+            f"iterative solver did not converge within {cfg.max_iterations} iterations at "
+            f"t = {failed * dt:.4f} s; raise simulation.max_iterations or loosen tolerance_N"
+        )
+
+    acc_clean = -out_zdd
+    noise_rng = np.random.default_rng(scenario.noise.seed)
+    acc = np.array([add_measurement_noise(a, scenario.noise.level, noise_rng) for a in acc_clean])
+    acc = acc.reshape(npd, n_out)
+    pos = np.where(pon[:, ::sub], px[:, ::sub], np.nan)
+
+    truth = _truth(scenario, bridge, models)
+    info = {
+        "solver": cfg.solver,
+        "time_step_s": dt,
+        "substeps_per_sample": sub,
+        "steps": n_steps,
+        "newmark_beta": cfg.newmark_beta,
+        "newmark_gamma": cfg.newmark_gamma,
+        "kernel_wall_time_s": wall,
+    }
+    if cfg.solver == "iterative":
+        info.update(
+            iterations_mean=float(iters.mean()) if n_steps else 0.0,
+            iterations_max=int(iters.max()) if n_steps else 0,
+            tolerance_N=cfg.tolerance_N,
+            relative_tolerance=cfg.relative_tolerance,
+        )
+    return Simulation(
+        scenario=scenario,
+        time_s=t_out,
+        pedestrian_acceleration_mps2=acc,
+        pedestrian_acceleration_clean_mps2=acc_clean,
+        pedestrian_position_m=pos,
+        contact_force_N=out_fc,
+        stations_m=stations,
+        bridge_displacement_m=-(station_phi @ out_eta.T),
+        bridge_acceleration_mps2=-(station_phi @ out_etadd.T),
+        modal_displacement=out_eta,
+        modal_velocity=out_etad,
+        pedestrian_displacement_m=out_z,
+        pedestrian_velocity_mps=out_zd,
+        pedestrian_models=models,
+        truth=truth,
+        solver_info=info,
+    )
+
+
+def _truth(scenario: Scenario, bridge: Footbridge, models) -> dict[str, Any]:
+    fixed = [
+        (m, p.position_m)
+        for m, p in zip(models, scenario.pedestrians, strict=True)
+        if not isinstance(p, WalkingConfig)
+    ]
+    truth: dict[str, Any] = {
+        "bridge_frequencies_hz": [float(f) for f in bridge.frequencies_hz[:N_TRUTH_MODES]],
+        "analytic_frequencies_hz": [float(f) for f in bridge.analytic_frequencies_hz(N_TRUTH_MODES)],
+        "modal_damping_ratios": [float(x) for x in bridge.modal_damping_ratios[:N_TRUTH_MODES]],
+        "coupled_frequencies_hz": None,
+        "coupled_undamped_frequencies_hz": None,
+    }
+    if fixed:
+        cm = coupled_modes(bridge, fixed, n_modes=3)
+        truth["coupled_frequencies_hz"] = [float(f) for f in cm.frequencies_hz]
+        truth["coupled_undamped_frequencies_hz"] = [float(f) for f in cm.undamped_frequencies_hz]
+        truth["coupled_damping_ratios"] = [float(x) for x in cm.damping_ratios]
+    peds = []
+    for m, p in zip(models, scenario.pedestrians, strict=True):
+        d: dict[str, Any] = {
+            "activity": p.activity,
+            "pedestrian_mass_kg": p.mass_kg,
+            "model_mass_kg": m.mass_kg,
+            "model_damping_Nspm": m.damping_Nspm,
+            "model_stiffness_Npm": m.stiffness_Npm,
+            "model_frequency_hz": m.frequency_hz,
+        }
+        if p.label:
+            d["label"] = p.label
+        if isinstance(p, WalkingConfig):
+            d.update(pacing_hz=p.resolved_pacing_hz, speed_mps=p.resolved_speed_mps,
+                     start_time_s=p.start_time_s, direction=p.direction)
+        else:
+            d["position_m"] = p.position_m
+        peds.append(d)
+    truth["pedestrians"] = peds
+    return truth
