@@ -35,9 +35,6 @@ def _register() -> None:
                 raise
 
 
-_register()
-
-
 def fail(message: str) -> typer.Exit:
     """Print one error line and return the exit (``raise fail("...")``)."""
     typer.echo(f"error: {message}", err=True)
@@ -72,3 +69,6 @@ def run(argv: list[str] | None = None) -> int:
 def main() -> None:
     """Console-script entry point."""
     sys.exit(run(sys.argv[1:]))
+
+
+_register()

@@ -240,16 +240,16 @@ def run_kernel(
                     for j in range(nm):
                         gy += g[i, j] * y[j]
                     sv[i] = s[i] * gy
-                    for l in range(npd):
+                    for q in range(npd):
                         gw = 0.0
                         for j in range(nm):
-                            gw += g[i, j] * w[l, j]
-                        smat[i, l] = s[i] * gw + (1.0 if i == l else 0.0)
+                            gw += g[i, j] * w[q, j]
+                        smat[i, q] = s[i] * gw + (1.0 if i == q else 0.0)
                 _solve_small(smat, sv)
                 for j in range(nm):
                     acc = y[j]
-                    for l in range(npd):
-                        acc -= w[l, j] * sv[l]
+                    for q in range(npd):
+                        acc -= w[q, j] * sv[q]
                     eta[j] = acc
             else:
                 for j in range(nm):

@@ -22,7 +22,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from pedsense.errors import InputError
 from pedsense.model.bridge import Footbridge
-from pedsense.model.pedestrians import GAITS, JUMP_CYCLE_S
+from pedsense.model.pedestrians import GAITS, JUMP_CYCLE_S, WALKING_HARMONICS
 
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
@@ -101,6 +101,10 @@ class WalkingConfig(_PedestrianBase):
     start_time_s: NonNegative = 0.0
     start_m: NonNegative | None = None
     direction: Literal[1, -1] = 1
+    # Eq. (4) harmonics as [alpha_i, phi_i] pairs; [] leaves only the static weight M g
+    force_harmonics: list[tuple[Annotated[float, Field(ge=0, le=2)], float]] = Field(
+        default_factory=lambda: [tuple(h) for h in WALKING_HARMONICS]
+    )
 
     @model_validator(mode="after")
     def _gait_or_rates(self) -> WalkingConfig:

@@ -130,8 +130,158 @@ def _trajectories(
             on[i] = (rel >= 0) & (xi >= 0) & (xi <= span)
             x[i] = np.clip(xi, 0.0, span)
             v[i] = np.where(on[i], speed, 0.0)
-            f[i] = np.where(on[i], walking_force(rel, p.mass_kg, p.resolved_pacing_hz), 0.0)
+            harm = tuple((float(a), float(ph)) for a, ph in p.force_harmonics)
+            f[i] = np.where(on[i], walking_force(rel, p.mass_kg, p.resolved_pacing_hz, harm), 0.0)
     return x, v, on, f
+
+
+@dataclass(frozen=True, eq=False)
+class Agent:
+    """One body on the bridge, sampled at every integration step ``k * dt``.
+
+    ``model`` ``None`` is a pure moving force (no body dynamics). Positions in
+    m, ``velocity_mps`` signed dx/dt (the convective term), ``on_span`` where the
+    body touches the bridge, ``force_N`` its external force (downward).
+    """
+
+    model: BiodynamicSDOF | None
+    position_m: np.ndarray
+    velocity_mps: np.ndarray
+    on_span: np.ndarray
+    force_N: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class IntegrationResult:
+    """Raw kernel output at the output samples (downward positive)."""
+
+    modal_displacement: np.ndarray  # (n_out, modes)
+    modal_velocity: np.ndarray
+    modal_acceleration: np.ndarray
+    pedestrian_displacement_m: np.ndarray  # (P, n_out)
+    pedestrian_velocity_mps: np.ndarray
+    pedestrian_acceleration: np.ndarray
+    contact_force_N: np.ndarray
+    station_displacement_m: np.ndarray  # (S, n_out)
+    station_acceleration_mps2: np.ndarray
+    info: dict[str, Any]
+
+
+def integrate(
+    bridge: Footbridge,
+    agents: list[Agent],
+    *,
+    dt: float,
+    substeps: int,
+    n_out: int,
+    ambient_N: np.ndarray | None = None,
+    solver: str = "coupled",
+    stations_m: np.ndarray | None = None,
+    beta: float = 0.25,
+    gamma: float = 0.5,
+    tolerance_N: float = 1e-2,
+    relative_tolerance: float = 0.0,
+    max_iterations: int = 100,
+    initial_modal_displacement: np.ndarray | None = None,
+    initial_modal_velocity: np.ndarray | None = None,
+) -> IntegrationResult:
+    """Integrate bridge + agents over ``(n_out - 1) * substeps`` steps of ``dt``.
+
+    ``ambient_N`` (n_out, elements - 1): forces on the interior vertical DOFs,
+    each row held over one output interval. This is the library-level entry
+    used by :func:`simulate` and by verification against published solutions.
+    """
+    if solver not in ("coupled", "iterative"):
+        raise InputError(f"solver must be 'coupled' or 'iterative', got {solver!r}")
+    n_steps = (n_out - 1) * substeps
+    modes = bridge.modes
+    nm = modes.omega_rad_s.size
+    omega2 = modes.omega_rad_s**2
+    a0, b0 = bridge.rayleigh_coefficients
+    cdiag = a0 + b0 * omega2
+    phi_full = np.ascontiguousarray(modes.phi_full)
+    vert = np.arange(2, 2 * bridge.elements, 2)
+    if ambient_N is None:
+        amb_modal = np.zeros((n_out, nm))
+    else:
+        if ambient_N.shape != (n_out, vert.size):
+            raise InputError(f"ambient forces must have shape {(n_out, vert.size)}")
+        amb_modal = np.ascontiguousarray(ambient_N @ phi_full[vert, :])
+
+    npd = len(agents)
+    ped_m = np.array([a.model.mass_kg if a.model else 1.0 for a in agents], dtype=float)
+    ped_c = np.array([a.model.damping_Nspm if a.model else 0.0 for a in agents], dtype=float)
+    ped_k = np.array([a.model.stiffness_Npm if a.model else 0.0 for a in agents], dtype=float)
+
+    def stack(name: str, dtype=float) -> np.ndarray:
+        arr = np.array([getattr(a, name) for a in agents], dtype=dtype).reshape(npd, n_steps + 1)
+        return np.ascontiguousarray(arr)
+
+    px, pv, pon, pf = (stack("position_m"), stack("velocity_mps"),
+                       stack("on_span", np.bool_), stack("force_N"))  # fmt: skip
+    stations = np.zeros(0) if stations_m is None else np.asarray(stations_m, float)
+    station_phi = np.array([bridge.modal_shape(s)[0] for s in stations]).reshape(stations.size, nm)
+
+    eta = np.zeros(nm) if initial_modal_displacement is None else np.array(initial_modal_displacement, float)
+    etad = np.zeros(nm) if initial_modal_velocity is None else np.array(initial_modal_velocity, float)
+    if eta.shape != (nm,) or etad.shape != (nm,):
+        raise InputError(f"initial modal state must have {nm} entries")
+    z = np.zeros(npd)
+    zd = np.zeros(npd)
+
+    out_eta = np.zeros((n_out, nm))
+    out_etad = np.zeros((n_out, nm))
+    out_etadd = np.zeros((n_out, nm))
+    out_z = np.zeros((npd, n_out))
+    out_zd = np.zeros((npd, n_out))
+    out_zdd = np.zeros((npd, n_out))
+    out_fc = np.zeros((npd, n_out))
+    iters = np.zeros(n_steps, dtype=np.int64)
+
+    tic = time.perf_counter()
+    failed = run_kernel(
+        solver == "coupled",
+        omega2, cdiag, phi_full, bridge.element_length_m, bridge.elements,
+        dt, beta, gamma, n_steps, substeps, amb_modal,
+        ped_m, ped_c, ped_k, px, pv, pon, pf, station_phi,
+        eta, etad, z, zd,
+        tolerance_N, relative_tolerance, max_iterations,
+        out_eta, out_etad, out_etadd, out_z, out_zd, out_zdd, out_fc, iters,
+    )  # fmt: skip
+    wall = time.perf_counter() - tic
+    if failed >= 0:
+        raise InputError(
+            f"iterative solver did not converge within {max_iterations} iterations at "
+            f"t = {failed * dt:.4f} s; raise simulation.max_iterations or loosen tolerance_N"
+        )
+    info: dict[str, Any] = {
+        "solver": solver,
+        "time_step_s": dt,
+        "substeps_per_sample": substeps,
+        "steps": n_steps,
+        "newmark_beta": beta,
+        "newmark_gamma": gamma,
+        "kernel_wall_time_s": wall,
+    }
+    if solver == "iterative":
+        info.update(
+            iterations_mean=float(iters.mean()) if n_steps else 0.0,
+            iterations_max=int(iters.max()) if n_steps else 0,
+            tolerance_N=tolerance_N,
+            relative_tolerance=relative_tolerance,
+        )
+    return IntegrationResult(
+        modal_displacement=out_eta,
+        modal_velocity=out_etad,
+        modal_acceleration=out_etadd,
+        pedestrian_displacement_m=out_z,
+        pedestrian_velocity_mps=out_zd,
+        pedestrian_acceleration=out_zdd,
+        contact_force_N=out_fc,
+        station_displacement_m=station_phi @ out_eta.T,
+        station_acceleration_mps2=station_phi @ out_etadd.T,
+        info=info,
+    )
 
 
 def simulate(
@@ -157,103 +307,54 @@ def simulate(
     t_out = np.arange(n_out) / fs
     t_steps = np.arange(n_steps + 1) * dt
 
-    modes = bridge.modes
-    nm = modes.omega_rad_s.size
-    omega2 = modes.omega_rad_s**2
-    a0, b0 = bridge.rayleigh_coefficients
-    cdiag = a0 + b0 * omega2
-    phi_full = np.ascontiguousarray(modes.phi_full)
-
-    # ambient: N(0, sigma^2) on every free vertical DOF, held over each output sample
     rng = np.random.default_rng(scenario.ambient.seed)
-    vert = np.arange(2, 2 * bridge.elements, 2)
-    amb = ambient_forces(n_out, vert.size, scenario.ambient.force_std_N, rng)
-    amb_modal = np.ascontiguousarray(amb @ phi_full[vert, :])
-
+    amb = ambient_forces(n_out, bridge.elements - 1, scenario.ambient.force_std_N, rng)
     peds = scenario.pedestrians
     models = tuple(_pedestrian_model(p) for p in peds)
     npd = len(peds)
-    ped_m = np.array([m.mass_kg for m in models], dtype=float)
-    ped_c = np.array([m.damping_Nspm for m in models], dtype=float)
-    ped_k = np.array([m.stiffness_Npm for m in models], dtype=float)
     px, pv, pon, pf = _trajectories(scenario, t_steps)
-
     stations = np.asarray(cfg.stations_m, dtype=float)
-    station_phi = np.array([bridge.modal_shape(s)[0] for s in stations]).reshape(stations.size, nm)
-
-    eta = np.zeros(nm) if initial_modal_displacement is None else np.array(initial_modal_displacement, float)
-    etad = np.zeros(nm) if initial_modal_velocity is None else np.array(initial_modal_velocity, float)
-    if eta.shape != (nm,) or etad.shape != (nm,):
-        raise InputError(f"initial modal state must have {nm} entries")
-    z = np.zeros(npd)
-    zd = np.zeros(npd)
-
-    out_eta = np.zeros((n_out, nm))
-    out_etad = np.zeros((n_out, nm))
-    out_etadd = np.zeros((n_out, nm))
-    out_z = np.zeros((npd, n_out))
-    out_zd = np.zeros((npd, n_out))
-    out_zdd = np.zeros((npd, n_out))
-    out_fc = np.zeros((npd, n_out))
-    iters = np.zeros(n_steps, dtype=np.int64)
-
-    tic = time.perf_counter()
-    failed = run_kernel(
-        cfg.solver == "coupled",
-        omega2, cdiag, phi_full, bridge.element_length_m, bridge.elements,
-        dt, cfg.newmark_beta, cfg.newmark_gamma, n_steps, sub, amb_modal,
-        ped_m, ped_c, ped_k, px, pv, pon, pf, station_phi,
-        eta, etad, z, zd,
-        cfg.tolerance_N, cfg.relative_tolerance, cfg.max_iterations,
-        out_eta, out_etad, out_etadd, out_z, out_zd, out_zdd, out_fc, iters,
-    )  # fmt: skip
-    wall = time.perf_counter() - tic
-    if failed >= 0:
-        raise InputError(
-            f"iterative solver did not converge within {cfg.max_iterations} iterations at "
-            f"t = {failed * dt:.4f} s; raise simulation.max_iterations or loosen tolerance_N"
-        )
-
-    acc_clean = -out_zdd
+    res = integrate(
+        bridge,
+        [Agent(m, px[i], pv[i], pon[i], pf[i]) for i, m in enumerate(models)],
+        dt=dt,
+        substeps=sub,
+        n_out=n_out,
+        ambient_N=amb,
+        solver=cfg.solver,
+        stations_m=stations,
+        beta=cfg.newmark_beta,
+        gamma=cfg.newmark_gamma,
+        tolerance_N=cfg.tolerance_N,
+        relative_tolerance=cfg.relative_tolerance,
+        max_iterations=cfg.max_iterations,
+        initial_modal_displacement=initial_modal_displacement,
+        initial_modal_velocity=initial_modal_velocity,
+    )
+    acc_clean = 0.0 - res.pedestrian_acceleration  # upward positive, no negative zeros
     noise_rng = np.random.default_rng(scenario.noise.seed)
     acc = np.array([add_measurement_noise(a, scenario.noise.level, noise_rng) for a in acc_clean])
     acc = acc.reshape(npd, n_out)
     pos = np.where(pon[:, ::sub], px[:, ::sub], np.nan)
 
     truth = _truth(scenario, bridge, models)
-    info = {
-        "solver": cfg.solver,
-        "time_step_s": dt,
-        "substeps_per_sample": sub,
-        "steps": n_steps,
-        "newmark_beta": cfg.newmark_beta,
-        "newmark_gamma": cfg.newmark_gamma,
-        "kernel_wall_time_s": wall,
-    }
-    if cfg.solver == "iterative":
-        info.update(
-            iterations_mean=float(iters.mean()) if n_steps else 0.0,
-            iterations_max=int(iters.max()) if n_steps else 0,
-            tolerance_N=cfg.tolerance_N,
-            relative_tolerance=cfg.relative_tolerance,
-        )
     return Simulation(
         scenario=scenario,
         time_s=t_out,
         pedestrian_acceleration_mps2=acc,
         pedestrian_acceleration_clean_mps2=acc_clean,
         pedestrian_position_m=pos,
-        contact_force_N=out_fc,
+        contact_force_N=res.contact_force_N,
         stations_m=stations,
-        bridge_displacement_m=-(station_phi @ out_eta.T),
-        bridge_acceleration_mps2=-(station_phi @ out_etadd.T),
-        modal_displacement=out_eta,
-        modal_velocity=out_etad,
-        pedestrian_displacement_m=out_z,
-        pedestrian_velocity_mps=out_zd,
+        bridge_displacement_m=-res.station_displacement_m,
+        bridge_acceleration_mps2=-res.station_acceleration_mps2,
+        modal_displacement=res.modal_displacement,
+        modal_velocity=res.modal_velocity,
+        pedestrian_displacement_m=res.pedestrian_displacement_m,
+        pedestrian_velocity_mps=res.pedestrian_velocity_mps,
         pedestrian_models=models,
         truth=truth,
-        solver_info=info,
+        solver_info=res.info,
     )
 
 

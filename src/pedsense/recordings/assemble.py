@@ -1,0 +1,218 @@
+"""From parsed phone streams to one :class:`Recording`: timing checks, units, vertical.
+
+Every phone reader ends here, so all formats get the same timing checks
+(:mod:`pedsense.recordings.timing`) and the same vertical extraction
+(:mod:`pedsense.recordings.vertical`), and record what was done the same way.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+
+from pedsense.errors import RecordingError
+from pedsense.recordings import vertical as vert
+from pedsense.recordings.recording import Recording
+from pedsense.recordings.timing import regularise
+
+Kind = Literal["total", "linear", "vertical"]
+
+
+def interpolate_stream(
+    target_time_s: np.ndarray, time_s: np.ndarray, values: np.ndarray
+) -> np.ndarray:
+    """Values of another stream (its own clock and rate) at ``target_time_s``, per column.
+
+    Used to bring a gravity or orientation stream onto the accelerometer's
+    clock; the stream is sorted and de-duplicated first. Outside its time span
+    the end values are held.
+    """
+    t = np.asarray(time_s, float)
+    v = np.asarray(values, float)
+    if v.ndim == 1:
+        v = v[:, None]
+    ok = np.isfinite(t) & np.all(np.isfinite(v), axis=1)
+    t, v = t[ok], v[ok]
+    order = np.argsort(t, kind="stable")
+    t, v = t[order], v[order]
+    keep = np.concatenate(([True], np.diff(t) > 0)) if t.size else np.zeros(0, bool)
+    t, v = t[keep], v[keep]
+    if t.size == 0:
+        return np.full((np.size(target_time_s), v.shape[1]), np.nan)
+    return np.column_stack([np.interp(target_time_s, t, v[:, j]) for j in range(v.shape[1])])
+
+
+def align_quaternions(q_xyzw: np.ndarray) -> np.ndarray:
+    """Flip signs so consecutive quaternions agree (q and -q are one rotation), then interpolation is safe."""
+    q = np.asarray(q_xyzw, float).copy()
+    if q.shape[0] < 2:
+        return q
+    dots = np.einsum("ij,ij->i", q[1:], q[:-1])
+    flips = np.concatenate(([1.0], np.cumprod(np.where(dots < 0, -1.0, 1.0))))
+    return q * flips[:, None]
+
+
+def file_digest(path: Path) -> str:
+    """SHA-256 of a file, or of a folder's files (names and contents, sorted)."""
+    h = hashlib.sha256()
+    if path.is_dir():
+        for p in sorted(q for q in path.rglob("*") if q.is_file()):
+            h.update(str(p.relative_to(path)).encode())
+            h.update(file_digest(p).encode())
+        return h.hexdigest()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def _segments(t: np.ndarray, fs: float) -> list[slice]:
+    cuts = np.flatnonzero(np.diff(t) > 2.0 / fs)
+    b = np.concatenate(([0], cuts + 1, [t.size]))
+    return [slice(int(lo), int(hi)) for lo, hi in zip(b[:-1], b[1:], strict=True)]
+
+
+def build_recording(
+    time_s: np.ndarray,
+    acceleration: np.ndarray,
+    *,
+    source: str | os.PathLike,
+    kind: Kind,
+    metadata: Mapping[str, Any],
+    gravity: np.ndarray | None = None,
+    quaternion_xyzw: np.ndarray | None = None,
+    units: Literal["mps2", "g"] | None = None,
+    drop_negative_times: bool = True,
+    reader: str = "",
+    digest: bool = True,
+) -> Recording:
+    """Clean the clock, fix units, extract the vertical, and wrap it all in a :class:`Recording`.
+
+    Parameters
+    ----------
+    time_s
+        Sample times (s) of ``acceleration``; any origin, seconds resolution.
+    acceleration
+        ``(n, 3)`` device-frame axes (Android sign) or ``(n,)`` vertical.
+    kind
+        ``"total"`` (gravity included), ``"linear"`` (gravity removed) or
+        ``"vertical"`` (one column). A ``"linear"`` stream that turns out to
+        carry gravity is treated as ``"total"``.
+    gravity, quaternion_xyzw
+        Auxiliary streams already interpolated onto ``time_s`` (or ``None``).
+    units
+        ``"g"`` or ``"mps2"``; ``None`` guesses from the magnitude (a median
+        norm near 1 means g).
+    """
+    src = str(source)
+    acc = np.asarray(acceleration, float)
+    if acc.ndim == 1:
+        acc = acc[:, None]
+    n_acc = acc.shape[1]
+    cols = [acc]
+    if gravity is not None:
+        cols.append(np.asarray(gravity, float))
+    if quaternion_xyzw is not None:
+        cols.append(np.asarray(quaternion_xyzw, float))
+    reg = regularise(
+        time_s,
+        np.column_stack(cols),
+        src,
+        drop_negative_times=drop_negative_times,
+        zero_check_columns=n_acc,
+    )
+    v = reg.values
+    a = v[:, :n_acc]
+    k = n_acc
+    g = None
+    if gravity is not None:
+        g = v[:, k : k + 3]
+        k += 3
+    q = v[:, k : k + 4] if quaternion_xyzw is not None else None
+    fs = reg.sample_rate_hz
+    meta: dict[str, Any] = dict(metadata)
+
+    # Units.
+    if units is None:
+        if n_acc == 3:
+            units = "g" if vert.looks_like_g_units(a) else "mps2"
+        else:
+            med = float(np.median(np.abs(a)))
+            units = "g" if 0.6 < med < 1.5 else "mps2"
+        meta["units_detected"] = "g" if units == "g" else "m/s^2"
+    if units == "g":
+        a = a * vert.STANDARD_GRAVITY_MPS2
+    if g is not None and vert.looks_like_g_units(g):
+        g = g * vert.STANDARD_GRAVITY_MPS2
+    if kind == "linear" and n_acc == 3 and vert.includes_gravity(a):
+        kind = "total"
+    if kind == "total" and n_acc == 3 and not vert.includes_gravity(a):
+        raise RecordingError(
+            f"{src}: three-axis acceleration has a median magnitude of "
+            f"{float(np.median(np.linalg.norm(a, axis=1))):.3g} m/s^2, not about 9.81: "
+            "gravity is missing or the units are wrong"
+        )
+
+    # Vertical.
+    out = np.empty(a.shape[0])
+    method = ""
+    approximate = False
+    if n_acc == 1:
+        for s in _segments(reg.time_s, fs):
+            r = vert.vertical_from_column(a[s, 0], fs)
+            out[s], method, approximate = r.acceleration_mps2, r.method, r.approximate
+    elif g is not None and np.all(np.isfinite(g)):
+        if kind == "total":
+            out = vert.project_on_gravity(a, g)
+        else:
+            u = g / np.linalg.norm(g, axis=1, keepdims=True)
+            out = np.einsum("ij,ij->i", a, u)
+        method = vert.METHOD_GRAVITY
+    else:
+        r = None
+        if q is not None and np.all(np.isfinite(q)):
+            total = a if kind == "total" else None
+            if total is not None:
+                r = vert.vertical_from_quaternions(total, q)
+            else:
+                # Linear acceleration: up from either convention; choose the one
+                # the accelerometer cannot check, so default to Android's.
+                up = vert.up_vectors_from_quaternions(q, True)
+                r = vert.Vertical(np.einsum("ij,ij->i", a, up), vert.METHOD_QUATERNION, False)
+        if r is not None:
+            out, method, approximate = r.acceleration_mps2, r.method, r.approximate
+        elif kind == "total":
+            for s in _segments(reg.time_s, fs):
+                r = vert.vertical_from_lowpass(a[s], fs)
+                out[s] = r.acceleration_mps2
+            method, approximate = vert.METHOD_LOWPASS, True
+        else:
+            r = vert.vertical_from_principal_axis(a)
+            out, method, approximate = r.acceleration_mps2, r.method, r.approximate
+    meta["vertical_method"] = method
+    meta["vertical_approximate"] = approximate
+    meta["raw_sample_rate_hz"] = reg.timing["raw_sample_rate_hz"]
+    meta["timing"] = reg.timing
+    prov: dict[str, Any] = {"source": src, "reader": reader}
+    p = Path(src)
+    if digest and p.exists():
+        prov["sha256"] = file_digest(p)
+    steps = ["timing checks"]
+    if reg.timing.get("resampled"):
+        steps.append(f"resampled to {fs:.6g} Hz ({reg.timing['resample_method']})")
+    if units == "g":
+        steps.append("converted g to m/s^2")
+    steps.append(f"vertical: {method}")
+    prov["steps"] = steps
+    return Recording(
+        time_s=reg.time_s,
+        acceleration_mps2=out,
+        sample_rate_hz=fs,
+        metadata=meta,
+        provenance=prov,
+    )

@@ -1,0 +1,258 @@
+"""Generic accelerometer CSV: a time column plus one vertical column or three axes.
+
+With or without a header row; time in s, ms, us or ns (or ISO 8601 timestamps);
+acceleration in m/s^2 or g, with or without gravity. The Oxford step-counter
+files (no header, nanosecond clock, extra integer columns) are of this kind.
+
+Column roles are found from the header names when there is one, else by
+position: the first column is time and the first three non-integer columns
+after it are the axes (integer columns such as accuracy flags or step counts
+are skipped). ``column`` overrides: a name or 1-based index of one vertical
+column, or three comma-separated names/indices for the axes.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Any
+
+import numpy as np
+
+from pedsense.errors import RecordingError
+from pedsense.recordings.assemble import build_recording
+from pedsense.recordings.recording import Recording
+from pedsense.recordings.tabular import Dialect, read_table
+
+_UNIT_IN_NAME = re.compile(r"[\(\[]\s*([^\)\]]*)\s*[\)\]]")
+_TIME_NAME = re.compile(r"(^|[^a-z])(time|timestamp|t|seconds_elapsed|elapsed|date|datetime|ts)($|[^a-z])")
+_AXIS_NAME = re.compile(
+    r"^(?:(?:lin(?:ear)?|user|total)?(?:a|acc|accel|acceleration|accelerometer|linearacceleration)?)?([xyz])(?:acc|accel|acceleration|axis)?$"
+)
+_VERTICAL_NAME = re.compile(r"vert|^(a|acc|accel|acceleration|az_up|up)$")
+
+#: Plausible phone sample steps (s): 5 kHz down to 5 Hz.
+_STEP_RANGE_S = (2e-4, 0.2)
+_TIME_SCALES = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9}
+
+
+def _norm(name: str) -> str:
+    base = _UNIT_IN_NAME.sub(" ", name).lower()
+    return re.sub(r"[^a-z]", "", base)
+
+
+def _unit_of(name: str) -> str | None:
+    """The unit written in a column name (``"(m/s^2)"``, ``"[g]"``, ``"_ms"`` ...), lowercased."""
+    m = _UNIT_IN_NAME.search(name)
+    if m:
+        return m.group(1).strip().lower()
+    low = name.lower()
+    for suffix in ("_ns", "_us", "_ms", "_s", "_g", "_mps2", "_ms2"):
+        if low.endswith(suffix):
+            return suffix[1:]
+    return None
+
+
+def accel_units(names: list[str]) -> str | None:
+    """``"g"``, ``"mps2"`` or ``None`` from the unit part of acceleration column names."""
+    for n in names:
+        u = _unit_of(n)
+        if u is None:
+            continue
+        u = u.replace(" ", "")
+        if u in ("g", "gs", "g0"):
+            return "g"
+        if u.startswith("m/s") or u in ("mps2", "ms2", "ms^-2", "m·s⁻²", "ms-2"):
+            return "mps2"
+    return None
+
+
+def time_to_seconds(col: np.ndarray, name: str | None, source: str) -> tuple[np.ndarray, dict[str, Any]]:
+    """Convert a raw time column to seconds from its first sample; report unit and absolute start.
+
+    Integer clocks are differenced in ``int64`` first, so nanosecond epochs keep
+    their precision. The unit comes from the column name when it says, else from
+    the median step (phone rates lie between 5 Hz and 5 kHz, and the four
+    candidate units give non-overlapping step ranges).
+    """
+    info: dict[str, Any] = {}
+    if col.dtype == object:
+        import pandas as pd
+
+        try:
+            ts = pd.to_datetime(pd.Series(col), utc=True, format="ISO8601")
+        except (ValueError, TypeError, OverflowError) as exc:
+            raise RecordingError(f"{source}: time column is neither numbers nor ISO timestamps") from exc
+        if ts.isna().any():
+            raise RecordingError(f"{source}: time column has empty or unreadable timestamps")
+        ns = ts.astype("int64").to_numpy() if hasattr(ts, "astype") else np.asarray(ts, np.int64)
+        ns = np.asarray(ns, dtype=np.int64)
+        info["time_unit"] = "ISO 8601"
+        info["start_time_utc"] = ts.iloc[0].isoformat()
+        return (ns - ns[0]).astype(float) * 1e-9, info
+    unit = None
+    if name:
+        u = _unit_of(name)
+        low = name.lower()
+        if u in _TIME_SCALES:
+            unit = u
+        elif u in ("µs", "μs"):
+            unit = "us"
+        elif "nano" in low:
+            unit = "ns"
+        elif "milli" in low:
+            unit = "ms"
+        elif u in ("sec", "secs", "seconds"):
+            unit = "s"
+    if np.issubdtype(col.dtype, np.integer):
+        rel = (col - col[0]).astype(float)
+    else:
+        c = np.asarray(col, float)
+        first = c[np.isfinite(c)][0] if np.any(np.isfinite(c)) else 0.0
+        rel = c - first
+    d = np.diff(rel)
+    d = d[np.isfinite(d) & (d > 0)]
+    if unit is None:
+        if d.size == 0:
+            raise RecordingError(f"{source}: time column does not advance")
+        step = float(np.median(d))
+        for u, scale in _TIME_SCALES.items():
+            if _STEP_RANGE_S[0] <= step * scale <= _STEP_RANGE_S[1]:
+                unit = u
+                break
+        if unit is None:
+            raise RecordingError(
+                f"{source}: cannot tell the time unit (median step {step:.4g} in file units "
+                "is no phone rate in s, ms, us or ns)"
+            )
+    scale = _TIME_SCALES[unit]
+    info["time_unit"] = unit
+    first_raw = float(col[0]) if np.size(col) else 0.0
+    if np.isfinite(first_raw) and first_raw * scale > 9.0e8:  # after 1998: an epoch, not uptime
+        import datetime as _dt
+
+        try:
+            start = _dt.datetime.fromtimestamp(first_raw * scale, tz=_dt.UTC)
+            info["start_time_utc"] = start.isoformat()
+        except (OverflowError, OSError, ValueError):
+            pass
+    return rel * scale, info
+
+
+def _is_integer_column(c: np.ndarray) -> bool:
+    if c.dtype == object:
+        return False
+    if np.issubdtype(c.dtype, np.integer):
+        return True
+    f = c[np.isfinite(c)]
+    return f.size > 0 and bool(np.all(f == np.round(f)))
+
+
+def _resolve(spec: str, names: list[str] | None, n_cols: int, source: str) -> int:
+    spec = spec.strip()
+    if names is not None:
+        for i, n in enumerate(names):
+            if n.strip().lower() == spec.lower():
+                return i
+    if spec.isdigit() and 1 <= int(spec) <= n_cols:
+        return int(spec) - 1
+    known = ", ".join(names) if names else f"columns 1..{n_cols}"
+    raise RecordingError(f"{source}: no column {spec!r} (available: {known})")
+
+
+def choose_columns(
+    cols: list[np.ndarray], names: list[str] | None, column: str | None, source: str
+) -> tuple[int, list[int]]:
+    """Pick the time column and the acceleration column(s): returns ``(time, [v] or [x, y, z])``."""
+    n = len(cols)
+    if n < 2:
+        raise RecordingError(f"{source}: needs a time column and at least one acceleration column, found {n} column(s)")
+    t_idx = 0
+    if names is not None:
+        for i, nm in enumerate(names):
+            if _TIME_NAME.search(nm.lower()):
+                t_idx = i
+                break
+    if column is not None:
+        parts = [p for p in column.split(",") if p.strip()]
+        if len(parts) not in (1, 3):
+            raise RecordingError(f"{source}: --column takes one vertical column or three axes, got {column!r}")
+        return t_idx, [_resolve(p, names, n, source) for p in parts]
+    others = [i for i in range(n) if i != t_idx]
+    numeric = [i for i in others if cols[i].dtype != object]
+    if names is not None:
+        axes: dict[str, int] = {}
+        for i in numeric:
+            m = _AXIS_NAME.match(_norm(names[i]))
+            if m and m.group(1) not in axes:
+                axes[m.group(1)] = i
+        if len(axes) == 3:
+            return t_idx, [axes["x"], axes["y"], axes["z"]]
+        vert = [i for i in numeric if _VERTICAL_NAME.search(_norm(names[i]))]
+        if len(vert) == 1 and not axes:
+            return t_idx, vert
+    floats = [i for i in numeric if not _is_integer_column(cols[i])]
+    for pool in (floats, numeric):
+        for k in range(len(pool) - 2):
+            trio = pool[k : k + 3]
+            if trio[2] - trio[0] == 2 or pool is numeric:
+                return t_idx, trio
+    if len(numeric) == 1:
+        return t_idx, numeric
+    if not numeric:
+        raise RecordingError(f"{source}: no numeric acceleration column")
+    listed = ", ".join(names[i] for i in numeric) if names else f"{len(numeric)} columns"
+    raise RecordingError(
+        f"{source}: cannot tell which column is the acceleration ({listed}); choose with --column"
+    )
+
+
+def read_generic_table(
+    cols: list[np.ndarray],
+    names: list[str] | None,
+    source: str,
+    column: str | None = None,
+    extra_metadata: dict[str, Any] | None = None,
+    reader: str = "csv",
+) -> Recording:
+    """Turn parsed columns of a generic table into a :class:`Recording`."""
+    t_idx, acc_idx = choose_columns(cols, names, column, source)
+    for i in acc_idx:
+        if cols[i].dtype == object:
+            label = names[i] if names else f"column {i + 1}"
+            raise RecordingError(f"{source}: {label} is not numeric")
+    t_s, tinfo = time_to_seconds(cols[t_idx], names[t_idx] if names else None, source)
+    acc = np.column_stack([np.asarray(cols[i], float) for i in acc_idx])
+    units = accel_units([names[i] for i in acc_idx]) if names else None
+    kind = "vertical" if len(acc_idx) == 1 else "linear"
+    if names and len(acc_idx) == 3 and any("lin" in names[i].lower() for i in acc_idx):
+        kind = "linear"
+    meta: dict[str, Any] = {"format": reader, "device": None}
+    meta.update(tinfo)
+    meta["columns"] = {
+        "time": names[t_idx] if names else t_idx + 1,
+        "acceleration": [names[i] if names else i + 1 for i in acc_idx],
+    }
+    if extra_metadata:
+        meta.update(extra_metadata)
+    return build_recording(
+        t_s,
+        acc[:, 0] if kind == "vertical" else acc,
+        source=source,
+        kind=kind,  # a "linear" stream carrying gravity is promoted to "total"
+        metadata=meta,
+        units=units,
+        drop_negative_times=False,
+        reader=reader,
+    )
+
+
+def read_generic_csv(
+    source: Any, dialect: Dialect, label: str, column: str | None = None
+) -> Recording:
+    """Read a generic CSV (path or file-like) whose dialect has been sniffed."""
+    n_cols = len(dialect.header) if dialect.header is not None else None
+    cols = read_table(source, dialect, label, n_columns=n_cols)
+    names = list(dialect.header) if dialect.header is not None else None
+    if names is not None and len(names) != len(cols):
+        names = None
+    return read_generic_table(cols, names, label, column)

@@ -1,0 +1,303 @@
+"""phyphox exports: CSV (any separator, decimal point or comma), zip with ``meta/``, xlsx.
+
+Headers are matched by pattern, not by exact string: ``"Time (s)"``,
+``"Acceleration x (m/s^2)"`` (with g), ``"Linear Acceleration x (m/s^2)"``
+(without g), multi-sensor ``"X (m/s^2)"``, and ``m/s²``. A zip export holds the
+data set plus ``meta/device.csv`` (``"property","value"``) and ``meta/time.csv``
+(``"event","experiment time","system time","system time text"``): the START and
+PAUSE rows map experiment time onto the system clock, so a pause becomes a gap,
+and the first START gives the absolute start time. iOS phyphox already uses
+Android's sign, so no flip is applied.
+"""
+
+from __future__ import annotations
+
+import csv
+import datetime as _dt
+import io
+import re
+from pathlib import Path, PurePosixPath
+from typing import Any
+
+import numpy as np
+
+from pedsense.errors import RecordingError
+from pedsense.recordings.assemble import build_recording, interpolate_stream
+from pedsense.recordings.bundle import Bundle
+from pedsense.recordings.recording import Recording
+from pedsense.recordings.tabular import HEAD_BYTES, Dialect, decode_head, read_table, sniff
+
+_TIME = re.compile(r"^\s*(experiment\s+)?time\s*\((s|ms)\)", re.I)
+_AXIS = re.compile(
+    r"^\s*(?P<kind>linear\s+acceleration|acceleration|gravity|)\s*(?P<axis>[xyz])\s*\((?P<unit>[^)]*)\)",
+    re.I,
+)
+
+
+def looks_like_phyphox_header(names: tuple[str, ...] | list[str] | None) -> bool:
+    """A header with a ``Time (s)`` column and acceleration-like ``x/y/z (unit)`` columns."""
+    if not names:
+        return False
+    has_time = any(_TIME.match(n) for n in names)
+    axes = {m.group("axis").lower() for n in names if (m := _AXIS.match(n))}
+    return has_time and axes >= {"x", "y", "z"}
+
+
+def _unit_kind(unit: str) -> str | None:
+    u = unit.replace(" ", "").lower()
+    if u in ("g",):
+        return "g"
+    if u.startswith("m/s"):
+        return "mps2"
+    return None
+
+
+def parse_table_bytes(raw: bytes, label: str) -> tuple[Dialect, list[np.ndarray]]:
+    """Sniff and parse a phyphox CSV member."""
+    dialect = sniff(decode_head(raw[:HEAD_BYTES], label), label)
+    if dialect.header is None:
+        raise RecordingError(f"{label}: no header row; not a phyphox export")
+    cols = read_table(io.BytesIO(raw), dialect, label, n_columns=len(dialect.header))
+    return dialect, cols
+
+
+def _axes(names: tuple[str, ...], label: str) -> tuple[int, dict[str, dict[str, int]], dict[str, str]]:
+    t_idx = next((i for i, n in enumerate(names) if _TIME.match(n)), None)
+    if t_idx is None:
+        raise RecordingError(f"{label}: no 'Time (s)' column (header: {', '.join(names)[:80]})")
+    groups: dict[str, dict[str, int]] = {}
+    units: dict[str, str] = {}
+    for i, n in enumerate(names):
+        m = _AXIS.match(n)
+        if not m:
+            continue
+        kind = m.group("kind").lower().strip() or "sensor"
+        groups.setdefault(kind, {})[m.group("axis").lower()] = i
+        units.setdefault(kind, m.group("unit"))
+    groups = {k: v for k, v in groups.items() if set(v) >= {"x", "y", "z"}}
+    if not groups:
+        raise RecordingError(f"{label}: no x/y/z acceleration columns (header: {', '.join(names)[:80]})")
+    return t_idx, groups, units
+
+
+def read_meta(bundle: Bundle) -> tuple[dict[str, str], list[tuple[str, float, float, str]]]:
+    """``meta/device.csv`` properties and ``meta/time.csv`` events (event, experiment s, system s, text)."""
+    device: dict[str, str] = {}
+    events: list[tuple[str, float, float, str]] = []
+    dname = bundle.find("meta/device.csv")
+    if dname:
+        raw = bundle.read(dname)
+        label = bundle.label(dname)
+        dia = sniff(decode_head(raw[:HEAD_BYTES], label), label)
+        delim = dia.sep if dia.sep != r"\s+" else " "
+        rows = list(csv.reader(io.StringIO(decode_head(raw, label)), delimiter=delim))
+        for parts in rows[dia.skip_rows :]:
+            if len(parts) >= 2 and parts[0].strip():
+                device[parts[0].strip()] = parts[1].strip()
+    tname = bundle.find("meta/time.csv")
+    if tname:
+        raw = bundle.read(tname)
+        label = bundle.label(tname)
+        dia = sniff(decode_head(raw[:HEAD_BYTES], label), label)
+        cols = read_table(io.BytesIO(raw), dia, label, n_columns=len(dia.header) if dia.header else None)
+        if len(cols) < 3:
+            raise RecordingError(f"{label}: expected event, experiment time and system time columns")
+        ev = cols[0]
+        texts = cols[3] if len(cols) > 3 else np.array([""] * len(ev), dtype=object)
+        for k in range(len(ev)):
+            try:
+                events.append((str(ev[k]).strip().upper(), float(cols[1][k]), float(cols[2][k]), str(texts[k])))
+            except (TypeError, ValueError) as exc:
+                raise RecordingError(f"{label}: row {k + 1} is not event, time, time") from exc
+    return device, events
+
+
+def experiment_to_system_time(t_exp: np.ndarray, events: list[tuple[str, float, float, str]]) -> np.ndarray | None:
+    """Map experiment time onto the system clock with the START rows (pauses become gaps).
+
+    Each sample belongs to the last START at or before its experiment time;
+    its system time is that START's system time plus the experiment time since
+    it. Returns seconds since the first START, or ``None`` without START rows.
+    """
+    starts = [(e, s) for name, e, s, _ in events if name == "START" and np.isfinite(e) and np.isfinite(s)]
+    if not starts:
+        return None
+    starts.sort()
+    e = np.array([x[0] for x in starts])
+    s = np.array([x[1] for x in starts])
+    k = np.searchsorted(e, t_exp, side="right") - 1
+    k = np.clip(k, 0, len(e) - 1)
+    return (s[k] - s[0]) + (t_exp - e[k])
+
+
+def _device_name(device: dict[str, str]) -> str | None:
+    low = {k.lower(): v for k, v in device.items()}
+    brand = low.get("devicebrand") or low.get("devicemanufacturer") or ""
+    model = low.get("devicemodel") or low.get("model") or ""
+    name = " ".join(p for p in (brand, model) if p).strip()
+    return name or None
+
+
+def _pick_data_member(bundle: Bundle) -> list[str]:
+    cands = [
+        n for n in bundle.names
+        if n.lower().endswith((".csv", ".txt")) and PurePosixPath(n).parts[0].lower() != "meta"
+    ]
+    if not cands:
+        raise RecordingError(f"{bundle.path}: no data CSV in the phyphox export")
+
+    def rank(n: str) -> int:
+        low = PurePosixPath(n).name.lower()
+        if "linear" in low:
+            return 2
+        if "gravity" in low:
+            return 3
+        if "acc" in low or "raw data" in low:
+            return 0
+        return 1
+
+    return sorted(cands, key=rank)
+
+
+def _from_columns(
+    names: tuple[str, ...],
+    cols: list[np.ndarray],
+    label: str,
+    source: str,
+    device: dict[str, str],
+    events: list[tuple[str, float, float, str]],
+    extra_gravity: tuple[np.ndarray, np.ndarray] | None,
+    reader: str,
+) -> Recording:
+    t_idx, groups, units = _axes(names, label)
+    tcol = np.asarray(cols[t_idx], float)
+    if "ms" in names[t_idx].lower().split("(")[-1]:
+        tcol = tcol * 1e-3
+    if "acceleration" in groups:
+        kind, key = "total", "acceleration"
+    elif "sensor" in groups:
+        kind, key = "linear", "sensor"  # promoted to total if it carries gravity
+    elif "linear acceleration" in groups:
+        kind, key = "linear", "linear acceleration"
+    else:
+        raise RecordingError(f"{label}: only gravity columns, no acceleration")
+    idx = groups[key]
+    acc = np.column_stack([np.asarray(cols[idx[a]], float) for a in "xyz"])
+    gravity = None
+    if "gravity" in groups:
+        gravity = np.column_stack([np.asarray(cols[groups["gravity"][a]], float) for a in "xyz"])
+    elif extra_gravity is not None:
+        gravity = interpolate_stream(tcol, extra_gravity[0], extra_gravity[1])
+    meta: dict[str, Any] = {"format": "phyphox", "device": _device_name(device)}
+    if device:
+        meta["device_properties"] = dict(device)
+    t = tcol
+    sys_t = experiment_to_system_time(tcol, events) if events else None
+    if sys_t is not None:
+        t = sys_t
+        first = next((ev for ev in events if ev[0] == "START"), None)
+        if first is not None and np.isfinite(first[2]) and first[2] > 0:
+            try:
+                start = _dt.datetime.fromtimestamp(first[2], tz=_dt.UTC)
+                meta["start_time_utc"] = start.isoformat()
+            except (OverflowError, OSError, ValueError):
+                pass
+        meta["pauses"] = sum(1 for ev in events if ev[0] == "PAUSE")
+    meta["columns"] = {"time": names[t_idx], "acceleration": [names[idx[a]] for a in "xyz"]}
+    unit = _unit_kind(units.get(key, ""))
+    return build_recording(
+        t,
+        acc,
+        source=source,
+        kind=kind,
+        metadata=meta,
+        gravity=gravity,
+        units=unit,
+        drop_negative_times=True,
+        reader=reader,
+    )
+
+
+def read_phyphox(path: str | Path) -> Recording:
+    """Read a phyphox CSV file, zip export, export folder or xlsx workbook."""
+    path = Path(path)
+    if path.suffix.lower() in (".xlsx", ".xlsm"):
+        return read_phyphox_xlsx(path)
+    bundle = Bundle(path)
+    device: dict[str, str] = {}
+    events: list[tuple[str, float, float, str]] = []
+    if bundle.kind != "file":
+        device, events = read_meta(bundle)
+    members = _pick_data_member(bundle) if bundle.kind != "file" else [bundle.names[0]]
+    gravity = None
+    gname = next((m for m in members if "gravity" in PurePosixPath(m).name.lower()), None)
+    if gname is not None and len(members) > 1:
+        gd, gcols = parse_table_bytes(bundle.read(gname), bundle.label(gname))
+        assert gd.header is not None
+        gt, ggroups, _ = _axes(gd.header, bundle.label(gname))
+        grp = next(iter(ggroups.values()))
+        gravity = (np.asarray(gcols[gt], float), np.column_stack([np.asarray(gcols[grp[a]], float) for a in "xyz"]))
+    data = members[0]
+    label = bundle.label(data)
+    dialect, cols = parse_table_bytes(bundle.read(data), label)
+    assert dialect.header is not None
+    return _from_columns(dialect.header, cols, label, str(path), device, events, gravity, "phyphox")
+
+
+def read_phyphox_xlsx(path: str | Path) -> Recording:
+    """Read a phyphox xlsx export (needs openpyxl): the data sheet plus metadata sheets if present."""
+    path = Path(path)
+    try:
+        import openpyxl
+    except ImportError as exc:  # pragma: no cover - depends on the environment
+        raise RecordingError(f"{path}: reading xlsx needs openpyxl (pip install pedsense[xlsx])") from exc
+    try:
+        wb = openpyxl.load_workbook(path, read_only=True, data_only=True)
+    except Exception as exc:  # openpyxl raises many unrelated types for damaged files
+        raise RecordingError(f"{path}: not a readable xlsx workbook ({type(exc).__name__})") from exc
+    try:
+        data_sheet = None
+        device: dict[str, str] = {}
+        events: list[tuple[str, float, float, str]] = []
+        for ws in wb.worksheets:
+            rows = ws.iter_rows(values_only=True)
+            first = next(rows, None)
+            if first is None:
+                continue
+            header = tuple("" if c is None else str(c) for c in first)
+            title = ws.title.lower()
+            if "meta" in title and "device" in title:
+                for r in rows:
+                    if r and r[0] is not None and len(r) > 1:
+                        device[str(r[0])] = "" if r[1] is None else str(r[1])
+            elif "meta" in title and "time" in title:
+                for r in rows:
+                    if r and len(r) >= 3 and r[0] is not None:
+                        try:
+                            events.append((str(r[0]).upper(), float(r[1]), float(r[2]), str(r[3] if len(r) > 3 else "")))
+                        except (TypeError, ValueError):
+                            continue
+            elif data_sheet is None and looks_like_phyphox_header(header):
+                body = [r for r in rows if r is not None and any(c is not None for c in r)]
+                data_sheet = (header, body)
+        if data_sheet is None:
+            raise RecordingError(f"{path}: no sheet with 'Time (s)' and x/y/z acceleration columns")
+        header, body = data_sheet
+        if not body:
+            raise RecordingError(f"{path}: the data sheet has no rows")
+        n = len(header)
+        arr = np.full((len(body), n), np.nan)
+        for i, r in enumerate(body):
+            for j in range(min(n, len(r))):
+                c = r[j]
+                if isinstance(c, (int, float)) and not isinstance(c, bool):
+                    arr[i, j] = c
+                elif isinstance(c, str):
+                    try:
+                        arr[i, j] = float(c.replace(",", "."))
+                    except ValueError:
+                        arr[i, j] = np.nan
+        cols = [arr[:, j] for j in range(n)]
+    finally:
+        wb.close()
+    return _from_columns(header, cols, str(path), str(path), device, events, None, "phyphox")

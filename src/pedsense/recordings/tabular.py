@@ -1,0 +1,188 @@
+"""Low-level text-table handling shared by the readers: sniffing and fast numeric parsing.
+
+Phone apps write CSV with ``,``, ``;`` or tab separators, a decimal point or a
+decimal comma, with or without a header row. These helpers guess the dialect
+from the first lines and parse the body with pandas' C parser (fast enough for
+a one-hour 400 Hz file). Every failure becomes a :class:`RecordingError` that
+names the file.
+"""
+
+from __future__ import annotations
+
+import io
+import re
+from dataclasses import dataclass
+from typing import IO
+
+import numpy as np
+
+from pedsense.errors import RecordingError
+
+#: Bytes read to sniff a file's dialect.
+HEAD_BYTES = 65536
+
+_NUMBER = re.compile(r"^[+-]?(\d+([.,]\d*)?|[.,]\d+)([eE][+-]?\d+)?$")
+
+
+@dataclass(frozen=True)
+class Dialect:
+    """How a text table is written.
+
+    Attributes
+    ----------
+    sep
+        Field separator (``","``, ``";"``, ``"\\t"``, or ``r"\\s+"`` for whitespace).
+    decimal
+        Decimal mark (``"."`` or ``","``).
+    header
+        Column names from the header row, or ``None`` when the file has none.
+    skip_rows
+        Lines before the first data row (comments, header).
+    """
+
+    sep: str
+    decimal: str
+    header: tuple[str, ...] | None
+    skip_rows: int
+
+
+def decode_head(raw: bytes, name: str) -> str:
+    """Decode the first bytes of a file as text, refusing binary data and empty files."""
+    if not raw.strip():
+        raise RecordingError(f"{name}: file is empty")
+    if b"\x00" in raw:
+        raise RecordingError(f"{name}: binary data, not a text table")
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        # A cut in the middle of a multi-byte character at the end of the head is fine.
+        if exc.start >= len(raw) - 4:
+            text = raw[: exc.start].decode("utf-8-sig")
+        else:
+            try:
+                text = raw.decode("cp1252")
+            except UnicodeDecodeError:
+                raise RecordingError(f"{name}: binary data, not a text table") from exc
+    control = sum(1 for c in text if ord(c) < 32 and c not in "\r\n\t")
+    if control > max(2, len(text) // 100):
+        raise RecordingError(f"{name}: binary data, not a text table")
+    return text
+
+
+def split_fields(line: str, sep: str) -> list[str]:
+    """Split one line into unquoted, stripped fields."""
+    parts = line.split() if sep == r"\s+" else line.split(sep)
+    return [p.strip().strip('"').strip("'").strip() for p in parts]
+
+
+def is_number(token: str) -> bool:
+    """True for tokens like ``1``, ``-2.5``, ``5.834833311E-3`` or ``5,8E-3``."""
+    return bool(_NUMBER.match(token.strip()))
+
+
+def _data_lines(text: str, max_lines: int = 50) -> list[str]:
+    lines = text.splitlines()
+    if len(lines) > 1 and not text.endswith(("\n", "\r")):
+        lines = lines[:-1]  # the head may end in the middle of a line
+    out = [ln for ln in lines if ln.strip()]
+    return out[:max_lines]
+
+
+def sniff(text: str, name: str) -> Dialect:
+    """Guess separator, decimal mark and header from the first lines of a table."""
+    lines = _data_lines(text)
+    skip = 0
+    while skip < len(lines) and lines[skip].lstrip().startswith("#"):
+        skip += 1
+    body = lines[skip:]
+    if not body:
+        raise RecordingError(f"{name}: no data rows")
+    sample = body[1:] if len(body) > 1 else body
+    sep = None
+    for cand in ("\t", ";", ","):
+        counts = {ln.count(cand) for ln in sample}
+        if len(counts) == 1 and min(counts) >= 1:
+            sep = cand
+            break
+    if sep is None:
+        sep = r"\s+" if all(len(ln.split()) >= 2 for ln in sample) else ","
+    first = split_fields(body[0], sep)
+    header: tuple[str, ...] | None = None
+    if not all(is_number(tok) or tok == "" for tok in first):
+        header = tuple(first)
+    data = body[1:] if header is not None else body
+    decimal = "."
+    if sep != ",":
+        toks = [t for ln in data[:20] for t in split_fields(ln, sep)]
+        if any("," in t for t in toks if is_number(t)) and not any(
+            "." in t for t in toks if is_number(t)
+        ):
+            decimal = ","
+    return Dialect(sep=sep, decimal=decimal, header=header, skip_rows=skip + (header is not None))
+
+
+def read_table(
+    source: str | IO[bytes], dialect: Dialect, name: str, n_columns: int | None = None
+) -> list[np.ndarray]:
+    """Parse the data rows of a table into one array per column.
+
+    Integer columns stay ``int64`` (so nanosecond clocks keep their precision),
+    numeric columns become ``float64``; a column that is not numeric is returned
+    as an array of strings (ISO timestamps are parsed later). Blank lines are
+    skipped; a short last line (a truncated write) is dropped.
+    """
+    import pandas as pd
+
+    if isinstance(source, (bytes, bytearray)):
+        source = io.BytesIO(source)
+    n = n_columns
+    if n is None:
+        n = len(dialect.header) if dialect.header is not None else None
+    try:
+        frame = pd.read_csv(
+            source,
+            sep=dialect.sep,
+            decimal=dialect.decimal,
+            header=None,
+            skiprows=dialect.skip_rows,
+            names=list(range(n)) if n else None,
+            index_col=False,
+            skip_blank_lines=True,
+            quotechar='"',
+            comment=None,
+            engine="c",
+            encoding="utf-8-sig",
+            encoding_errors="replace",
+            on_bad_lines="error",
+            low_memory=False,
+        )
+    except pd.errors.EmptyDataError as exc:
+        raise RecordingError(f"{name}: no data rows") from exc
+    except (pd.errors.ParserError, ValueError, UnicodeError, OverflowError) as exc:
+        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise RecordingError(f"{name}: cannot parse the table ({msg[:120]})") from exc
+    if frame.shape[0] == 0:
+        raise RecordingError(f"{name}: no data rows")
+    cols: list[np.ndarray] = []
+    for j in range(frame.shape[1]):
+        s = frame.iloc[:, j]
+        if s.dtype.kind in "iu":
+            cols.append(s.to_numpy(dtype=np.int64))
+        elif s.dtype.kind in "fb":
+            cols.append(s.to_numpy(dtype=float))
+        else:
+            num = pd.to_numeric(
+                s.astype(str).str.replace(",", ".", regex=False)
+                if dialect.decimal == ","
+                else s,
+                errors="coerce",
+            )
+            raw = s.to_numpy(dtype=object)
+            blank = np.array([v is None or (isinstance(v, float) and np.isnan(v)) or
+                              (isinstance(v, str) and not v.strip()) for v in raw])
+            if np.all(num.notna().to_numpy() | blank):
+                cols.append(num.to_numpy(dtype=float))
+            else:
+                cols.append(np.array([("" if b else str(v)) for v, b in zip(raw, blank, strict=True)],
+                                     dtype=object))
+    return cols

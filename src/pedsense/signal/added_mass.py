@@ -1,0 +1,97 @@
+"""Empty-bridge frequency from the coupled one, when the pedestrian's mass and position are known.
+
+A pedestrian standing at x on mode n (mode shape phi_n(x) = sin(n pi x / L),
+modal mass M_n = m_b L / 2 for a uniform simply supported beam) is a
+spring-damper-mass (m, c, k). Eliminating the pedestrian from the two
+equations of motion at the coupled angular frequency w gives exactly
+
+    w0^2 = w^2 (1 + phi^2 m_dyn(w) / M_n),   m_dyn(w) = m (k + i w c) / (k + i w c - w^2 m),
+
+where w0 is the empty-bridge angular frequency. The real part of the complex
+dynamic mass is used (the pedestrian's damping mostly adds modal damping).
+Below the pedestrian's resonance m_dyn > m: a 61.8 kg standing body at 3.6 Hz
+weighs in as ~75 kg (damped) or ~100 kg (undamped). A rigid added mass
+(``m_dyn = m``) is the limit k -> infinity.
+
+Check (GUIDE.md §4): 60 kg standing at 9.9 m on the paper's bridge,
+coupled 3.568 Hz (damped) -> 3.592 Hz, 3.560 Hz (undamped) -> 3.591 Hz;
+empty-bridge value 3.593 Hz.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pedsense.errors import InputError
+
+#: Standing pedestrian (paper Eq. 1): m = 1.03 M, k = 1340 M, c = 51.6 M.
+STANDING_MASS_FACTOR = 1.03
+STANDING_STIFFNESS_PER_KG = 1340.0
+STANDING_DAMPING_PER_KG = 51.6
+
+
+def standing_pedestrian(mass_kg: float) -> tuple[float, float, float]:
+    """(m, c, k) of the paper's standing/jumping biodynamic model (Eq. 1) for body mass ``mass_kg``."""
+    if not mass_kg > 0:
+        raise InputError(f"pedestrian mass must be positive, got {mass_kg}")
+    return (STANDING_MASS_FACTOR * mass_kg, STANDING_DAMPING_PER_KG * mass_kg,
+            STANDING_STIFFNESS_PER_KG * mass_kg)
+
+
+def walking_pedestrian(mass_kg: float, pacing_hz: float) -> tuple[float, float, float]:
+    """(m, c, k) of the paper's walking biodynamic model (Eq. 3)."""
+    if not mass_kg > 0:
+        raise InputError(f"pedestrian mass must be positive, got {mass_kg}")
+    m = 97.082 + 0.275 * mass_kg - 37.518 * pacing_hz
+    if m <= 0:
+        raise InputError(f"walking model gives a non-positive mass at pacing {pacing_hz} Hz")
+    c = 29.041 * m**0.883
+    k = 30351.744 - 50.261 * c + 0.035 * c**2
+    return m, c, k
+
+
+def dynamic_mass_kg(frequency_hz: float, m: float, c: float, k: float) -> complex:
+    """Complex dynamic mass of a base-driven spring-damper-mass at ``frequency_hz``."""
+    w = 2.0 * np.pi * frequency_hz
+    z = k + 1j * w * c
+    return complex(m * z / (z - w * w * m))
+
+
+def empty_bridge_frequency_hz(
+    coupled_hz: float,
+    *,
+    pedestrian_mass_kg: float,
+    position_m: float,
+    span_m: float,
+    bridge_mass_per_length_kgm: float,
+    mode: int = 1,
+    pedestrian: tuple[float, float, float] | None = None,
+) -> float:
+    """Estimated frequency of mode ``mode`` of the bridge without the pedestrian.
+
+    Parameters
+    ----------
+    coupled_hz
+        The frequency identified with the pedestrian on the bridge.
+    pedestrian_mass_kg, position_m
+        Body mass and (fixed) position from the left support.
+    span_m, bridge_mass_per_length_kgm
+        Give the mode shape sin(n pi x/L) and modal mass m_b L / 2.
+    pedestrian
+        (m, c, k) of the biodynamic model; default the paper's standing model
+        (Eq. 1) for ``pedestrian_mass_kg``. ``(m, 0, inf)`` is a rigid mass.
+    """
+    if not (span_m > 0 and bridge_mass_per_length_kgm > 0):
+        raise InputError("span and bridge mass per length must be positive")
+    if not 0.0 <= position_m <= span_m:
+        raise InputError(f"position {position_m} m is off the {span_m} m span")
+    if mode < 1:
+        raise InputError(f"mode number must be >= 1, got {mode}")
+    m, c, k = pedestrian if pedestrian is not None else standing_pedestrian(pedestrian_mass_kg)
+    phi = float(np.sin(mode * np.pi * position_m / span_m))
+    modal_mass = 0.5 * bridge_mass_per_length_kgm * span_m
+    m_dyn = m if not np.isfinite(k) else dynamic_mass_kg(coupled_hz, m, c, k).real
+    ratio = 1.0 + phi * phi * m_dyn / modal_mass
+    if ratio <= 0:
+        raise InputError("added-mass correction undefined (pedestrian resonance dominates)")
+    return float(coupled_hz * np.sqrt(ratio))

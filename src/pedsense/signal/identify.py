@@ -1,0 +1,276 @@
+"""``identify()``: a pedestrian's vertical acceleration in, the footbridge's frequencies out.
+
+Pipeline (docs/identification.md):
+
+1. Hann amplitude spectrum of the longest continuous segment (paper §3.2).
+2. Running-median noise floor; every local maximum in the band >= 6 dB above it
+   is a peak, located by log-parabolic interpolation with an uncertainty.
+3. Pacing comb (walkers, repeated jumps): f_p and its harmonics are labelled
+   ``pacing`` within +-max(0.12 Hz, 2.5 bins); a rigid-ground baseline of the
+   same pedestrian masks its lines too (paper §3.4).
+4. Moving sensor: camel-hump pairs f_n -+ n v/(2L) are labelled ``hump``; their
+   midpoint is a bridge frequency.
+5. A broad peak at the pedestrian's own body frequency is labelled ``pedestrian``.
+6. Remaining peaks at least ``min_bridge_snr_db`` above the floor are ``bridge``;
+   the rest ``unknown``.
+7. With pedestrian mass, fixed position, span and bridge mass per length, the
+   empty-bridge frequencies are estimated (:mod:`pedsense.signal.added_mass`).
+
+Hints (activity, speed, span, mass, position) are optional and default to the
+recording's metadata; without any, identification runs blind.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from pedsense.errors import InputError
+from pedsense.recordings.recording import Recording
+from pedsense.signal.added_mass import (
+    empty_bridge_frequency_hz,
+    standing_pedestrian,
+    walking_pedestrian,
+)
+from pedsense.signal.humps import find_hump_pairs
+from pedsense.signal.pacing import (
+    PacingEstimate,
+    baseline_lines,
+    blank_half_width_hz,
+    find_pacing,
+    harmonic_of,
+)
+from pedsense.signal.peaks import find_peaks, noise_floor, resolve_band
+from pedsense.signal.spectrum import spectrum
+from pedsense.signal.types import BridgeMode, Identification, Peak
+
+ACTIVITIES = ("standing", "jumping", "walking")
+
+
+def _hint(value: Any, metadata: dict[str, Any], key: str) -> Any:
+    if value is not None:
+        return value
+    v = metadata.get(key)
+    return v
+
+
+def _positive_or_none(name: str, value: Any) -> float | None:
+    if value is None:
+        return None
+    try:
+        v = float(value)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{name} must be a number, got {value!r}") from exc
+    if not (np.isfinite(v) and v > 0):
+        raise InputError(f"{name} must be positive, got {value!r}")
+    return v
+
+
+def _half_power_width_hz(spec, peak: Peak) -> float:
+    f, a = spec.frequency_hz, spec.amplitude
+    k = int(np.searchsorted(f, peak.bin_frequency_hz))
+    level = a[k] / np.sqrt(2.0) if spec.kind == "amplitude" else a[k] / 2.0
+    i = k
+    while i > 0 and a[i - 1] >= level:
+        i -= 1
+    j = k
+    while j < a.size - 1 and a[j + 1] >= level:
+        j += 1
+    return float(f[j] - f[i] + spec.bin_spacing_hz)
+
+
+def identify(
+    recording: Recording,
+    *,
+    activity: str | None = None,
+    speed_mps: float | None = None,
+    span_m: float | None = None,
+    pedestrian_mass_kg: float | None = None,
+    position_m: float | None = None,
+    bridge_mass_per_length_kgm: float | None = None,
+    baseline: Recording | None = None,
+    band_hz: tuple[float, float | None] = (1.0, None),
+    min_bridge_snr_db: float = 12.0,
+    min_peak_snr_db: float = 6.0,
+    blank_hz: float = 0.12,
+    use_metadata: bool = True,
+) -> Identification:
+    """Identify the footbridge frequencies in one pedestrian recording.
+
+    Parameters
+    ----------
+    recording
+        Vertical acceleration (m/s^2). Gaps: the longest continuous segment is used.
+    activity
+        ``"standing"``, ``"jumping"`` or ``"walking"``; ``None`` = unknown (blind).
+        Standing/jumping skip the pacing search unless a comb is evident anyway
+        (repeated jumps); walking enables camel-hump pairing.
+    speed_mps, span_m
+        Walking speed and span: the hump split unit v/L. Without them a walker is
+        assumed to cross during the whole record (split unit 1/T).
+    pedestrian_mass_kg, position_m, bridge_mass_per_length_kgm
+        With a fixed pedestrian (standing/jumping) and ``span_m``, the
+        empty-bridge frequencies are estimated (mode n = rank in the list).
+    baseline
+        Rigid-ground record of the same pedestrian: its spectral lines are masked.
+    band_hz
+        ``(low, high)``; ``high=None`` means 90 % of Nyquist. Above Nyquist is an error.
+    min_bridge_snr_db
+        SNR a single unlabelled peak needs to be called ``bridge``.
+    min_peak_snr_db
+        SNR for a local maximum to be listed as a peak at all.
+    blank_hz
+        Half-width of the pacing-harmonic blanking (widened to 2.5 bins).
+    use_metadata
+        Take missing hints from ``recording.metadata`` (set False for a truly
+        blind run of a simulated record that carries its own truth).
+    """
+    if not isinstance(recording, Recording):
+        raise InputError(f"identify() needs a Recording, got {type(recording).__name__}")
+    meta = dict(recording.metadata) if use_metadata else {}
+    activity = _hint(activity, meta, "activity")
+    if activity is not None:
+        activity = str(activity).lower()
+        if activity not in ACTIVITIES:
+            raise InputError(f"activity must be one of {', '.join(ACTIVITIES)}, got {activity!r}")
+    speed = _positive_or_none("speed_mps", _hint(speed_mps, meta, "speed_mps"))
+    span = _positive_or_none("span_m", _hint(span_m, meta, "span_m"))
+    mass = _positive_or_none("pedestrian_mass_kg", _hint(pedestrian_mass_kg, meta, "pedestrian_mass_kg"))
+    pos_raw = _hint(position_m, meta, "position_m")
+    position = None if pos_raw is None else float(pos_raw)
+    mb = _positive_or_none(
+        "bridge_mass_per_length_kgm",
+        _hint(bridge_mass_per_length_kgm, meta, "bridge_mass_per_length_kgm"),
+    )
+    notes: list[str] = []
+
+    segs = recording.segments()
+    rec = max(segs, key=lambda r: r.n_samples)
+    if len(segs) > 1:
+        notes.append(f"record has {len(segs) - 1} gap(s); analysed the longest segment "
+                     f"({rec.duration_s:.1f} s)")
+    spec = spectrum(rec)
+    band = resolve_band(spec, band_hz)
+    floor = noise_floor(spec)
+    peaks = find_peaks(spec, band_hz=band, floor=floor, min_snr_db=min_peak_snr_db)
+    res = spec.resolution_hz
+    labels: dict[int, tuple[str, int | None]] = {}
+
+    # --- pacing comb ----------------------------------------------------------------
+    pacing: PacingEstimate | None = None
+    if activity != "standing":
+        pacing = find_pacing(spec, peaks, floor, band_hz=band)
+        if pacing is not None and activity == "jumping":
+            notes.append(f"repeated-jump comb at {pacing.pacing_hz:.3f} Hz")
+    base_lines: list[float] = []
+    if baseline is not None:
+        if not isinstance(baseline, Recording):
+            raise InputError("baseline must be a Recording")
+        bnyq = 0.5 * baseline.sample_rate_hz
+        bband = (band[0], min(band[1], 0.9 * bnyq))
+        base_lines, base_pacing = baseline_lines(baseline, band_hz=bband)
+        notes.append(f"baseline: masked {len(base_lines)} pedestrian line(s)")
+        if pacing is None and base_pacing is not None and activity != "standing":
+            pacing = base_pacing
+            notes.append(f"pacing taken from the baseline: {base_pacing.pacing_hz:.3f} Hz")
+    half = blank_half_width_hz(res, blank_hz)
+    for i, p in enumerate(peaks):
+        if pacing is not None:
+            k = harmonic_of(p.frequency_hz, pacing, half)
+            if k is not None:
+                labels[i] = ("pacing", k)
+                continue
+        if any(abs(p.frequency_hz - b) <= half for b in base_lines):
+            labels[i] = ("pacing", None)
+    if pacing is not None:
+        notes.append(
+            f"pacing {pacing.pacing_hz:.3f} Hz (harmonics seen: "
+            f"{', '.join(str(k) for k, _, _ in pacing.harmonics)}); blanked +-{half:.3f} Hz"
+        )
+
+    # --- pedestrian body resonance ---------------------------------------------------
+    ped_hz: float | None = None
+    if activity in ("standing", "jumping"):
+        m, c, k = standing_pedestrian(mass or 60.0)
+        ped_hz = float(np.sqrt(k / m) / (2 * np.pi))
+    elif activity == "walking" and mass is not None and pacing is not None:
+        try:
+            m, c, k = walking_pedestrian(mass, pacing.pacing_hz)
+            ped_hz = float(np.sqrt(k / m) / (2 * np.pi))
+        except InputError:
+            ped_hz = None
+    if ped_hz is not None:
+        for i, p in enumerate(peaks):
+            if i in labels:
+                continue
+            if (abs(p.frequency_hz - ped_hz) <= 0.05 * ped_hz
+                    and _half_power_width_hz(spec, p) > max(6 * res, 0.1 * ped_hz)):
+                labels[i] = ("pedestrian", None)
+
+    # --- camel humps -------------------------------------------------------------------
+    moving = activity == "walking" or (activity is None and (pacing is not None or speed is not None))
+    pairs = []
+    if moving:
+        free = [p for i, p in enumerate(peaks) if i not in labels]
+        crossing = rec.duration_s
+        pairs = find_hump_pairs(spec, free, speed_mps=speed, span_m=span, crossing_s=crossing)
+        pairs = [h for h in pairs if max(h.left.snr_db, h.right.snr_db) >= min_bridge_snr_db - 2.0]
+        index_of = {id(p): i for i, p in enumerate(peaks)}
+        for h in pairs:
+            labels[index_of[id(h.left)]] = ("hump", h.order)
+            labels[index_of[id(h.right)]] = ("hump", h.order)
+        if speed is None or span is None:
+            notes.append("hump split unit taken as 1/T (one crossing over the whole record)")
+
+    # --- bridge peaks ------------------------------------------------------------------
+    modes: list[BridgeMode] = []
+    labelled: list[Peak] = []
+    for i, p in enumerate(peaks):
+        if i in labels:
+            lab, harm = labels[i]
+            labelled.append(replace(p, label=lab, harmonic=harm))
+        elif p.snr_db >= min_bridge_snr_db:
+            labelled.append(replace(p, label="bridge"))
+            modes.append(BridgeMode(p.frequency_hz, p.uncertainty_hz, p.snr, "peak",
+                                    bin_frequency_hz=p.bin_frequency_hz))
+        else:
+            labelled.append(p)
+    for h in pairs:
+        modes.append(BridgeMode(h.midpoint_hz, h.uncertainty_hz,
+                                min(h.left.snr, h.right.snr), "hump-pair",
+                                bin_frequency_hz=0.5 * (h.left.bin_frequency_hz
+                                                        + h.right.bin_frequency_hz)))
+    modes.sort(key=lambda m: m.frequency_hz)
+
+    # --- empty bridge ------------------------------------------------------------------
+    empty: tuple[float, ...] | None = None
+    if modes and activity in ("standing", "jumping") and None not in (mass, position, span, mb):
+        if not 0.0 <= position <= span:
+            raise InputError(f"position {position} m is off the {span} m span")
+        est = [
+            empty_bridge_frequency_hz(m_.frequency_hz, pedestrian_mass_kg=mass, position_m=position,
+                                      span_m=span, bridge_mass_per_length_kgm=mb, mode=n + 1)
+            for n, m_ in enumerate(modes)
+        ]
+        modes = [replace(m_, empty_bridge_frequency_hz=e) for m_, e in zip(modes, est, strict=True)]
+        empty = tuple(est)
+        notes.append("empty-bridge estimate: paper's standing body model, sine modes, "
+                     "mode number = rank")
+    elif modes and mass is not None and activity in ("standing", "jumping"):
+        missing = [n for n, v in (("position_m", position), ("span_m", span),
+                                  ("bridge_mass_per_length_kgm", mb)) if v is None]
+        notes.append("no empty-bridge estimate: missing " + ", ".join(missing))
+
+    return Identification(
+        bridge_frequencies_hz=tuple(m_.frequency_hz for m_ in modes),
+        pacing_hz=None if pacing is None else pacing.pacing_hz,
+        resolution_hz=res,
+        peaks=tuple(labelled),
+        empty_bridge_frequencies_hz=empty,
+        modes=tuple(modes),
+        band_hz=band,
+        notes=tuple(notes),
+        spectrum=spec,
+    )

@@ -1,0 +1,162 @@
+"""Pacing rate of a walker (or jumper) and its harmonics k * f_p, so they stay out of the bridge frequencies.
+
+The walking force is periodic (paper Eq. 4: harmonics at f_p, 2 f_p, 3 f_p), so
+a walker's record carries a harmonic comb. :func:`find_pacing` scores every
+strong peak in the pacing range as a fundamental by how well the spectrum shows
+its harmonics (a missing harmonic costs, so f_p/2 and 2 f_p lose to f_p) and
+refines f_p by least squares through the observed harmonics. Peaks within
+``+-blank`` of an observed k * f_p are then labelled ``pacing`` (GUIDE.md §6:
+blanking +-0.12 Hz turned a 0 % single-crossing hit rate into ~100 %).
+
+A rigid-ground baseline of the same person (paper §3.4) gives the pedestrian's
+own spectral lines directly: :func:`baseline_lines` lists them for masking.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pedsense.recordings.recording import Recording
+from pedsense.signal.peaks import find_peaks, noise_floor, resolve_band, snr_db_at
+from pedsense.signal.spectrum import spectrum
+from pedsense.signal.types import Peak, Spectrum
+
+#: Search range for the pacing (or jumping) fundamental: slow walk .. running.
+PACING_RANGE_HZ = (1.2, 3.5)
+#: Half-width of the blanking around each pacing harmonic (GUIDE.md §6).
+BLANK_HZ = 0.12
+
+
+@dataclass(frozen=True)
+class PacingEstimate:
+    """A harmonic comb: fundamental ``pacing_hz``, the observed harmonics ``(k, frequency_hz, snr_db)``."""
+
+    pacing_hz: float
+    harmonics: tuple[tuple[int, float, float], ...]
+    score_db: float
+
+    @property
+    def highest_harmonic(self) -> int:
+        return max(k for k, _, _ in self.harmonics)
+
+
+def blank_half_width_hz(resolution_hz: float, blank_hz: float = BLANK_HZ) -> float:
+    """Blanking half-width: ``blank_hz``, widened to 2.5 bins for short records."""
+    return max(float(blank_hz), 2.5 * float(resolution_hz))
+
+
+def find_pacing(
+    spec: Spectrum,
+    peaks: list[Peak],
+    floor: np.ndarray,
+    *,
+    band_hz: tuple[float, float],
+    pacing_range_hz: tuple[float, float] = PACING_RANGE_HZ,
+    min_fundamental_snr_db: float = 10.0,
+    min_harmonic_snr_db: float = 10.0,
+    missing_penalty_db: float = 6.0,
+    max_harmonic: int = 8,
+    max_harmonic_hz: float = 25.0,
+) -> PacingEstimate | None:
+    """Best harmonic comb among the ``peaks``, or ``None`` when no candidate shows f_p and 2 f_p.
+
+    A candidate fundamental f (a peak in ``pacing_range_hz`` at least
+    ``min_fundamental_snr_db`` above the floor) is scored as the sum over
+    k = 1..K (k f below the band top and ``max_harmonic_hz``) of
+    ``clip(SNR_k, 0, 40) - missing_penalty_db`` where SNR_k is the strongest
+    SNR within a tolerance ``max(1.5 bins, 1.5 % of k f)`` of k f. It is accepted
+    only if its second and (when inside the band) third harmonics are detected
+    peaks at ``min_harmonic_snr_db``.
+    """
+    res = spec.resolution_hz
+    hi = band_hz[1]
+    cands = [p for p in peaks
+             if pacing_range_hz[0] <= p.frequency_hz <= pacing_range_hz[1]
+             and p.snr_db >= min_fundamental_snr_db]
+    best: PacingEstimate | None = None
+    for cand in cands:
+        f0 = cand.frequency_hz
+        kmax = int(min(max_harmonic, np.floor(min(hi, max_harmonic_hz) / f0)))
+        if kmax < 2:
+            continue
+        score = 0.0
+        found: list[tuple[int, float, float]] = [(1, f0, cand.snr_db)]
+        for k in range(1, kmax + 1):
+            tol = max(1.5 * res, 0.015 * k * f0)
+            if k == 1:
+                s = cand.snr_db
+            else:
+                near = [p for p in peaks if abs(p.frequency_hz - k * f0) <= tol]
+                if near:
+                    pk = max(near, key=lambda p: p.snr)
+                    s = pk.snr_db
+                    if s >= min_harmonic_snr_db:
+                        found.append((k, pk.frequency_hz, s))
+                else:
+                    s = snr_db_at(spec, floor, k * f0, tol)
+            score += float(np.clip(s, 0.0, 40.0)) - missing_penalty_db
+        seen = {k for k, _, _ in found}
+        # f_p and 2 f_p are required, and 3 f_p where it lies in the band: a strong bridge mode
+        # plus one random peak near its double must not pass as a walker
+        if 2 not in seen or (kmax >= 3 and 3 not in seen):
+            continue
+        ks = np.array([k for k, _, _ in found], float)
+        fs = np.array([f for _, f, _ in found], float)
+        fp = float(np.sum(ks * fs) / np.sum(ks**2))
+        est = PacingEstimate(pacing_hz=fp, harmonics=tuple(found), score_db=score)
+        if best is None or est.score_db > best.score_db:
+            best = est
+    return best
+
+
+def _prepare(recording: Recording, band_hz: tuple[float, float | None]):
+    spec = spectrum(recording)
+    band = resolve_band(spec, band_hz)
+    floor = noise_floor(spec)
+    peaks = find_peaks(spec, band_hz=band, floor=floor)
+    return spec, band, floor, peaks
+
+
+def estimate_pacing_hz(
+    recording: Recording, *, band_hz: tuple[float, float | None] = (1.0, None)
+) -> float | None:
+    """Pacing (or repeated-jump) rate of the pedestrian in ``recording`` in Hz, ``None`` if there is no comb.
+
+    Uses the Hann amplitude spectrum of the longest continuous segment.
+    """
+    spec, band, floor, peaks = _prepare(recording.longest_segment(), band_hz)
+    est = find_pacing(spec, peaks, floor, band_hz=band)
+    return None if est is None else est.pacing_hz
+
+
+def harmonic_of(frequency_hz: float, pacing: PacingEstimate, half_width_hz: float) -> int | None:
+    """The harmonic number k if ``frequency_hz`` lies within ``half_width_hz`` of k f_p (k up to the
+    highest observed harmonic, at least 3), else ``None``."""
+    kmax = max(3, pacing.highest_harmonic)
+    k = int(round(frequency_hz / pacing.pacing_hz))
+    if 1 <= k <= kmax and abs(frequency_hz - k * pacing.pacing_hz) <= half_width_hz:
+        return k
+    # an observed harmonic may sit off the ideal comb (pacing drift): check those directly
+    for kk, fk, _ in pacing.harmonics:
+        if abs(frequency_hz - fk) <= half_width_hz:
+            return kk
+    return None
+
+
+def baseline_lines(
+    baseline: Recording,
+    *,
+    band_hz: tuple[float, float | None] = (1.0, None),
+    min_snr_db: float = 10.0,
+) -> tuple[list[float], PacingEstimate | None]:
+    """Spectral lines of a rigid-ground baseline record of the same pedestrian, and its pacing comb.
+
+    Every baseline peak at least ``min_snr_db`` above its floor is pedestrian-made
+    (there is no bridge under them); the caller masks those frequencies.
+    """
+    spec, band, floor, peaks = _prepare(baseline.longest_segment(), band_hz)
+    est = find_pacing(spec, peaks, floor, band_hz=band)
+    lines = [p.frequency_hz for p in peaks if p.snr_db >= min_snr_db]
+    return lines, est

@@ -1,0 +1,123 @@
+"""Automatic peak picking without prior knowledge: a noise floor from the spectrum itself, SNR, prominence."""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.ndimage
+import scipy.signal
+
+from pedsense.errors import InputError
+from pedsense.signal.interpolate import log_parabola
+from pedsense.signal.types import Peak, Spectrum
+
+#: Default analysis band lower edge (Hz): below it lie the quasi-static and drift content.
+DEFAULT_BAND_LOW_HZ = 1.0
+#: Default upper band edge as a fraction of the Nyquist frequency.
+DEFAULT_BAND_HIGH_FRACTION = 0.9
+
+
+def _db(spec: Spectrum, values: np.ndarray) -> np.ndarray:
+    """dB of amplitude (20 log10) or of power (10 log10) so that dB differences mean the same."""
+    tiny = np.finfo(float).tiny
+    factor = 20.0 if spec.kind == "amplitude" else 10.0
+    return factor * np.log10(np.maximum(values, tiny))
+
+
+def resolve_band(spec: Spectrum, band_hz: tuple[float, float | None] | None) -> tuple[float, float]:
+    """Turn a ``(low, high | None)`` band into numbers, checking it against the spectrum.
+
+    ``None`` for the upper edge means 90 % of the Nyquist frequency. An edge at or
+    above Nyquist, a negative edge or an empty band raises :class:`InputError`.
+    """
+    nyq = spec.nyquist_hz
+    lo, hi = (DEFAULT_BAND_LOW_HZ, None) if band_hz is None else band_hz
+    lo = DEFAULT_BAND_LOW_HZ if lo is None else float(lo)
+    hi = DEFAULT_BAND_HIGH_FRACTION * nyq if hi is None else float(hi)
+    if not (np.isfinite(lo) and np.isfinite(hi)):
+        raise InputError(f"band edges must be finite numbers, got {lo}, {hi}")
+    if lo < 0:
+        raise InputError(f"band lower edge {lo:g} Hz is negative")
+    if hi > nyq or lo >= nyq:
+        raise InputError(
+            f"band {lo:g}-{hi:g} Hz reaches above the Nyquist frequency {nyq:g} Hz "
+            f"of a {spec.sample_rate_hz:g} Hz record"
+        )
+    if hi <= lo + 3 * spec.bin_spacing_hz:
+        raise InputError(f"band {lo:g}-{hi:g} Hz is empty or narrower than three bins")
+    return lo, hi
+
+
+def noise_floor(spec: Spectrum, window_hz: float = 2.0, min_bins: int = 31) -> np.ndarray:
+    """Running median of the spectrum over ``window_hz`` (at least ``min_bins`` bins, odd).
+
+    A running median ignores narrow peaks (a lightly damped mode occupies a few
+    bins), so it follows the broadband level that noise and the pedestrian's own
+    heavily damped response produce. For a noise-only amplitude spectrum it
+    equals the Rayleigh median, 1.18 sigma.
+    """
+    if window_hz <= 0:
+        raise InputError(f"noise-floor window must be positive, got {window_hz}")
+    size = max(int(min_bins), int(round(window_hz / spec.bin_spacing_hz)))
+    size += 1 - size % 2
+    size = min(size, spec.amplitude.size - (1 - spec.amplitude.size % 2))
+    return scipy.ndimage.median_filter(spec.amplitude, size=max(size, 1), mode="nearest")
+
+
+def find_peaks(
+    spec: Spectrum,
+    *,
+    band_hz: tuple[float, float | None] | None = (DEFAULT_BAND_LOW_HZ, None),
+    min_snr_db: float = 6.0,
+    min_prominence_db: float = 3.0,
+    floor: np.ndarray | None = None,
+    floor_window_hz: float = 2.0,
+) -> list[Peak]:
+    """All local maxima in ``band_hz`` standing ``min_snr_db`` above the running-median floor.
+
+    Each returned :class:`Peak` (label ``"unknown"``) has its log-parabola
+    frequency, interpolated amplitude, SNR (linear amplitude ratio to the floor;
+    for a PSD the square root of the power ratio, so thresholds in dB mean the
+    same), prominence in dB and the uncertainty from :func:`log_parabola`.
+    Ascending in frequency.
+    """
+    lo, hi = resolve_band(spec, band_hz)
+    if floor is None:
+        floor = noise_floor(spec, floor_window_hz)
+    db = _db(spec, spec.amplitude)
+    idx, props = scipy.signal.find_peaks(db, prominence=min_prominence_db)
+    f = spec.frequency_hz
+    out: list[Peak] = []
+    for k, prom in zip(idx, props["prominences"], strict=True):
+        if not (lo <= f[k] <= hi):
+            continue
+        ratio = spec.amplitude[k] / max(floor[k], np.finfo(float).tiny)
+        snr = float(ratio if spec.kind == "amplitude" else np.sqrt(ratio))
+        if 20.0 * np.log10(snr) < min_snr_db:
+            continue
+        sub = log_parabola(spec, int(k), floor)
+        fl = max(float(floor[k]), np.finfo(float).tiny)
+        snr_i = sub.amplitude / fl if spec.kind == "amplitude" else np.sqrt(sub.amplitude / fl)
+        out.append(
+            Peak(
+                frequency_hz=sub.frequency_hz,
+                amplitude=sub.amplitude,
+                snr=float(snr_i),
+                label="unknown",
+                uncertainty_hz=sub.uncertainty_hz,
+                prominence_db=float(prom),
+                bin_frequency_hz=float(f[k]),
+            )
+        )
+    return out
+
+
+def snr_db_at(spec: Spectrum, floor: np.ndarray, frequency_hz: float, half_width_hz: float) -> float:
+    """Largest SNR (dB) of the spectrum within ``frequency_hz +- half_width_hz`` (-inf if outside)."""
+    f = spec.frequency_hz
+    sel = (f >= frequency_hz - half_width_hz) & (f <= frequency_hz + half_width_hz)
+    if not np.any(sel):
+        return float("-inf")
+    tiny = np.finfo(float).tiny
+    ratio = np.max(spec.amplitude[sel] / np.maximum(floor[sel], tiny))
+    factor = 20.0 if spec.kind == "amplitude" else 10.0
+    return float(factor * np.log10(max(ratio, tiny)))

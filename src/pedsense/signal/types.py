@@ -1,0 +1,216 @@
+"""The canonical result types of identification: :class:`Spectrum`, :class:`Peak`, :class:`Identification`.
+
+All frozen dataclasses, SI units (Hz, m/s^2). ``Identification.to_dict()`` is the
+JSON contract of ``pedsense identify --json``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+PeakLabel = Literal["bridge", "pacing", "hump", "pedestrian", "unknown"]
+PEAK_LABELS: tuple[str, ...] = ("bridge", "pacing", "hump", "pedestrian", "unknown")
+SpectrumKind = Literal["amplitude", "psd"]
+
+
+@dataclass(frozen=True, eq=False)
+class Spectrum:
+    """A one-sided spectrum of a vertical acceleration record.
+
+    Attributes
+    ----------
+    frequency_hz
+        Bin frequencies, ascending, from 0 Hz to the Nyquist frequency.
+    amplitude
+        ``kind == "amplitude"``: amplitude spectrum in m/s^2, scaled so that a
+        sinusoid of amplitude A centred on a bin reads A (window gain corrected).
+        ``kind == "psd"``: power spectral density in (m/s^2)^2/Hz (Welch).
+    resolution_hz
+        The frequency resolution the record supports, 1/T for an FFT of a record
+        of length T (the segment length for Welch). Zero padding does not change it.
+    bin_spacing_hz
+        Spacing of ``frequency_hz`` (smaller than ``resolution_hz`` when zero padded).
+    kind
+        ``"amplitude"`` or ``"psd"``.
+    window
+        Window name (``"hann"``, ``"boxcar"``, ...).
+    sample_rate_hz, n_samples
+        Of the analysed record.
+    """
+
+    frequency_hz: np.ndarray
+    amplitude: np.ndarray
+    resolution_hz: float
+    bin_spacing_hz: float
+    kind: SpectrumKind
+    window: str
+    sample_rate_hz: float
+    n_samples: int
+
+    def __post_init__(self) -> None:
+        f = np.ascontiguousarray(self.frequency_hz, dtype=float)
+        a = np.ascontiguousarray(self.amplitude, dtype=float)
+        f.setflags(write=False)
+        a.setflags(write=False)
+        object.__setattr__(self, "frequency_hz", f)
+        object.__setattr__(self, "amplitude", a)
+
+    @property
+    def nyquist_hz(self) -> float:
+        return 0.5 * self.sample_rate_hz
+
+    @property
+    def log_amplitude(self) -> np.ndarray:
+        """``log10`` of the amplitude (floored at the smallest positive value), for log-scale plots."""
+        a = self.amplitude
+        pos = a[a > 0]
+        tiny = pos.min() if pos.size else 1e-300
+        return np.log10(np.maximum(a, tiny))
+
+    def __repr__(self) -> str:
+        return (
+            f"Spectrum({self.kind}, {self.frequency_hz.size} bins, "
+            f"resolution {self.resolution_hz:.4g} Hz, window={self.window})"
+        )
+
+
+@dataclass(frozen=True)
+class Peak:
+    """One spectral peak.
+
+    Attributes
+    ----------
+    frequency_hz
+        Sub-bin estimate (log-parabolic interpolation).
+    amplitude
+        Interpolated spectrum value at ``frequency_hz`` (same unit as the spectrum).
+    snr
+        Peak amplitude over the local noise floor (running median), a linear ratio
+        (``snr_db = 20 log10 snr`` for amplitude spectra).
+    label
+        ``bridge``, ``pacing`` (k * f_p of a walker or jumper), ``hump`` (one side of
+        a camel-hump pair; the pair's midpoint is the bridge frequency),
+        ``pedestrian`` (the pedestrian's own body resonance) or ``unknown``.
+    uncertainty_hz
+        One-sigma estimate of the frequency error (noise propagation through the
+        interpolation plus its bias bound; see docs/identification.md).
+    prominence_db
+        Topographic prominence of the peak on the dB spectrum.
+    bin_frequency_hz
+        Frequency of the spectral maximum bin (the paper's FFT-bin estimate).
+    harmonic
+        The pacing harmonic number k for ``pacing`` peaks, the mode order n of a
+        hump pair (when known) for ``hump`` peaks, else ``None``.
+    """
+
+    frequency_hz: float
+    amplitude: float
+    snr: float
+    label: PeakLabel = "unknown"
+    uncertainty_hz: float = float("nan")
+    prominence_db: float = float("nan")
+    bin_frequency_hz: float = float("nan")
+    harmonic: int | None = None
+
+    @property
+    def snr_db(self) -> float:
+        return float(20.0 * np.log10(self.snr)) if self.snr > 0 else float("-inf")
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "frequency_hz": float(self.frequency_hz),
+            "amplitude": float(self.amplitude),
+            "snr": float(self.snr),
+            "label": self.label,
+            "uncertainty_hz": float(self.uncertainty_hz),
+            "prominence_db": float(self.prominence_db),
+            "bin_frequency_hz": float(self.bin_frequency_hz),
+            "harmonic": self.harmonic,
+        }
+
+
+@dataclass(frozen=True)
+class BridgeMode:
+    """One identified bridge frequency and where it came from.
+
+    ``source`` is ``"peak"`` (a single spectral peak) or ``"hump-pair"`` (midpoint
+    of the two camel humps f_n -+ n v/(2L)).
+    """
+
+    frequency_hz: float
+    uncertainty_hz: float
+    snr: float
+    source: Literal["peak", "hump-pair"]
+    bin_frequency_hz: float = float("nan")
+    empty_bridge_frequency_hz: float | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "frequency_hz": float(self.frequency_hz),
+            "uncertainty_hz": float(self.uncertainty_hz),
+            "snr": float(self.snr),
+            "source": self.source,
+            "bin_frequency_hz": float(self.bin_frequency_hz),
+            "empty_bridge_frequency_hz": (
+                None if self.empty_bridge_frequency_hz is None
+                else float(self.empty_bridge_frequency_hz)
+            ),
+        }
+
+
+@dataclass(frozen=True)
+class Identification:
+    """What identification found in one recording.
+
+    Attributes
+    ----------
+    bridge_frequencies_hz
+        Identified bridge frequencies (coupled, as measured), ascending.
+    pacing_hz
+        Estimated pacing (or jumping) rate, ``None`` when no harmonic comb is present.
+    resolution_hz
+        Frequency resolution of the analysed spectrum (1/T).
+    peaks
+        Every detected peak in the band, ascending in frequency, labelled.
+    empty_bridge_frequencies_hz
+        Estimated frequencies of the bridge without the pedestrian's mass (same
+        order as ``bridge_frequencies_hz``), when mass, position and bridge mass
+        are known; else ``None``.
+    modes
+        One :class:`BridgeMode` per bridge frequency (source, uncertainty).
+    band_hz
+        The analysed band.
+    notes
+        Human-readable remarks (what was assumed, what was skipped).
+    spectrum
+        The analysed spectrum (not serialised).
+    """
+
+    bridge_frequencies_hz: tuple[float, ...]
+    pacing_hz: float | None
+    resolution_hz: float
+    peaks: tuple[Peak, ...]
+    empty_bridge_frequencies_hz: tuple[float, ...] | None = None
+    modes: tuple[BridgeMode, ...] = ()
+    band_hz: tuple[float, float] = (float("nan"), float("nan"))
+    notes: tuple[str, ...] = ()
+    spectrum: Spectrum | None = field(default=None, repr=False, compare=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON contract (plus extra keys ``empty_bridge_frequencies_hz``, ``modes``, ``band_hz``, ``notes``)."""
+        return {
+            "bridge_frequencies_hz": [float(f) for f in self.bridge_frequencies_hz],
+            "pacing_hz": None if self.pacing_hz is None else float(self.pacing_hz),
+            "resolution_hz": float(self.resolution_hz),
+            "peaks": [p.to_dict() for p in self.peaks],
+            "empty_bridge_frequencies_hz": (
+                None if self.empty_bridge_frequencies_hz is None
+                else [float(f) for f in self.empty_bridge_frequencies_hz]
+            ),
+            "modes": [m.to_dict() for m in self.modes],
+            "band_hz": [float(self.band_hz[0]), float(self.band_hz[1])],
+            "notes": list(self.notes),
+        }

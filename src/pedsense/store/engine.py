@@ -1,0 +1,172 @@
+"""Database URLs, defaults and engine set-up.
+
+Defaults
+--------
+* Data folder: ``$PEDSENSE_DATA_DIR``, else ``$XDG_DATA_HOME/pedsense``, else
+  ``~/.local/share/pedsense``.
+* Database URL: ``$PEDSENSE_DB_URL``, else ``sqlite:///<data folder>/pedsense.db``.
+
+SQLite connections use WAL journalling, a busy timeout, enforced foreign keys and
+``BEGIN IMMEDIATE`` for write transactions, so several processes can ingest into
+one file without "database is locked" errors. ``postgresql://`` and
+``postgres://`` URLs are routed to the psycopg 3 driver.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import sqlalchemy as sa
+from sqlalchemy import event
+from sqlalchemy.engine import URL, Engine, make_url
+from sqlalchemy.pool import StaticPool
+
+from pedsense.store.errors import StoreConnectionError
+
+#: Seconds a SQLite connection waits for another writer before giving up.
+SQLITE_BUSY_TIMEOUT_S = 60.0
+#: Seconds to wait for a database server to accept a connection.
+CONNECT_TIMEOUT_S = 10
+
+#: Execution option that marks a connection's next transaction as a write
+#: transaction (``BEGIN IMMEDIATE`` on SQLite).
+WRITE = "pedsense_write"
+
+
+def default_data_dir() -> Path:
+    """The folder for the default database and raw files."""
+    env = os.environ.get("PEDSENSE_DATA_DIR")
+    if env:
+        return Path(env).expanduser()
+    xdg = os.environ.get("XDG_DATA_HOME")
+    base = Path(xdg).expanduser() if xdg else Path.home() / ".local" / "share"
+    return base / "pedsense"
+
+
+def default_url() -> str:
+    """``$PEDSENSE_DB_URL`` or a SQLite file in :func:`default_data_dir`."""
+    env = os.environ.get("PEDSENSE_DB_URL")
+    if env:
+        return env
+    return f"sqlite:///{default_data_dir() / 'pedsense.db'}"
+
+
+def safe_url(url: URL) -> str:
+    """The URL as text with any password hidden (for messages)."""
+    return url.render_as_string(hide_password=True)
+
+
+def parse_url(url: str | URL | None) -> URL:
+    """Parse and normalise a database URL (``None``: :func:`default_url`).
+
+    Raises
+    ------
+    StoreConnectionError
+        If the text is not a database URL.
+    """
+    if url is None:
+        url = default_url()
+    if isinstance(url, str):
+        text = url.strip()
+        try:
+            parsed = make_url(text)
+        except Exception:
+            raise StoreConnectionError(
+                f"invalid database URL {text!r}: expected e.g. sqlite:///path/to/pedsense.db "
+                "or postgresql://user@host:5432/dbname"
+            ) from None
+    else:
+        parsed = url
+    if parsed.drivername in ("postgresql", "postgres"):
+        parsed = parsed.set(drivername="postgresql+psycopg")
+    return parsed
+
+
+def sqlite_path(url: URL) -> Path | None:
+    """The database file of a SQLite URL, or None (not SQLite, or in memory)."""
+    if url.get_backend_name() != "sqlite":
+        return None
+    db = url.database
+    if not db or db == ":memory:" or db.startswith("file:") or url.query.get("mode") == "memory":
+        return None
+    return Path(db).expanduser()
+
+
+def _install_sqlite_events(engine: Engine) -> None:
+    @event.listens_for(engine, "connect")
+    def _on_connect(dbapi_conn: Any, _record: Any) -> None:
+        # Autocommit at the driver level: SQLAlchemy's "begin" event below emits
+        # BEGIN itself, so write transactions can take the write lock up front.
+        dbapi_conn.isolation_level = None
+        cur = dbapi_conn.cursor()
+        try:
+            cur.execute(f"PRAGMA busy_timeout = {int(SQLITE_BUSY_TIMEOUT_S * 1000)}")
+            cur.execute("PRAGMA foreign_keys = ON")
+            cur.execute("PRAGMA journal_mode = WAL")
+            cur.execute("PRAGMA synchronous = FULL")
+        finally:
+            cur.close()
+
+    @event.listens_for(engine, "begin")
+    def _on_begin(conn: sa.Connection) -> None:
+        if conn.get_execution_options().get(WRITE):
+            conn.exec_driver_sql("BEGIN IMMEDIATE")
+        else:
+            conn.exec_driver_sql("BEGIN")
+
+
+def make_engine(url: URL) -> Engine:
+    """Create an engine for ``url`` with pedsense's connection settings.
+
+    For a SQLite file, the parent folder is created if needed.
+
+    Raises
+    ------
+    StoreConnectionError
+        Unknown dialect or missing driver.
+    """
+    backend = url.get_backend_name()
+    kwargs: dict[str, Any] = {}
+    if backend == "sqlite":
+        path = sqlite_path(url)
+        if path is not None:
+            try:
+                path.parent.mkdir(parents=True, exist_ok=True)
+            except OSError as exc:
+                raise StoreConnectionError(
+                    f"cannot create the folder for database {path}: {exc.strerror or exc}"
+                ) from None
+            kwargs["connect_args"] = {"timeout": SQLITE_BUSY_TIMEOUT_S}
+        else:
+            kwargs["connect_args"] = {"check_same_thread": False}
+            kwargs["poolclass"] = StaticPool
+    elif backend == "postgresql":
+        kwargs["pool_pre_ping"] = True
+        if url.get_driver_name() in ("psycopg", "psycopg2"):
+            kwargs["connect_args"] = {"connect_timeout": CONNECT_TIMEOUT_S}
+    try:
+        engine = sa.create_engine(url, **kwargs)
+    except sa.exc.NoSuchModuleError:
+        raise StoreConnectionError(
+            f"unsupported database URL {safe_url(url)}: unknown dialect/driver "
+            f"{url.drivername!r} (use sqlite:///... or postgresql://...)"
+        ) from None
+    except ImportError as exc:
+        raise StoreConnectionError(
+            f"the driver for {url.drivername!r} is not installed ({exc.name or exc}); "
+            "for PostgreSQL: pip install 'pedsense[postgres]'"
+        ) from None
+    except sa.exc.ArgumentError as exc:
+        raise StoreConnectionError(f"invalid database URL {safe_url(url)}: {exc}") from None
+    if backend == "sqlite":
+        _install_sqlite_events(engine)
+    return engine
+
+
+def connection_error(url: URL, exc: BaseException) -> StoreConnectionError:
+    """Turn a driver's connection failure into a one-line StoreConnectionError."""
+    orig = getattr(exc, "orig", None) or exc
+    first = (str(orig).strip().splitlines() or [type(orig).__name__])[0]
+    return StoreConnectionError(f"cannot connect to database {safe_url(url)}: {first}")

@@ -1,0 +1,29 @@
+"""Exceptions raised by :mod:`pedsense.store`.
+
+All derive from :class:`StoreError`, itself an :class:`pedsense.errors.InputError`,
+so the CLI prints their one-line message and exits with code 2.
+"""
+
+from __future__ import annotations
+
+from pedsense.errors import InputError
+
+
+class StoreError(InputError):
+    """A request the store cannot satisfy (bad URL, unknown bridge, ...)."""
+
+
+class UnknownBridgeError(StoreError):
+    """The named bridge is not in the database."""
+
+
+class DuplicateBridgeError(StoreError):
+    """A bridge with that name already exists."""
+
+
+class StoreConnectionError(StoreError):
+    """The database URL is malformed, its driver is missing, or the server is unreachable."""
+
+
+class SchemaVersionError(StoreError):
+    """The database schema is newer than this pedsense, or was not created by pedsense."""

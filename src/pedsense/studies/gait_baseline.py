@@ -1,0 +1,96 @@
+"""Real walking + simulated bridge: the most realistic synthetic test we can build.
+
+The paper's walking model leaves out the body's own gait motion, which real
+phones record strongly. Here a real rigid-ground walking recording supplies
+that motion; the simulation supplies what the bridge adds. Because the system
+is linear, the phone on a real bridge would feel (approximately) the sum.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import numpy as np
+from scipy.signal import resample_poly
+
+from pedsense.errors import InputError
+from pedsense.recordings.io import read_recording
+from pedsense.recordings.recording import Recording
+from pedsense.simulate import Scenario, Simulation, simulate
+from pedsense.simulate.scenario import WalkingConfig
+
+
+def resample_to(rec: Recording, fs_hz: float) -> np.ndarray:
+    """``rec``'s longest continuous segment resampled (anti-aliased) to ``fs_hz``."""
+    seg = rec.longest_segment()
+    from fractions import Fraction
+
+    ratio = Fraction(fs_hz / seg.sample_rate_hz).limit_denominator(1000)
+    x = seg.acceleration_mps2 - seg.acceleration_mps2.mean()
+    return resample_poly(x, ratio.numerator, ratio.denominator)
+
+
+def add_baseline(
+    simulated: Recording, baseline: Recording, offset_s: float = 0.0
+) -> Recording:
+    """``simulated`` plus a window of the real ``baseline`` starting at ``offset_s``."""
+    fs = simulated.sample_rate_hz
+    base = resample_to(baseline, fs)
+    start = int(round(offset_s * fs))
+    n = simulated.n_samples
+    if start < 0 or start + n > base.size:
+        src = baseline.provenance.get("source", "baseline")
+        raise InputError(
+            f"{src}: baseline has {base.size / fs:.1f} s of continuous walking, "
+            f"need {n / fs:.1f} s from offset {offset_s:g} s"
+        )
+    meta = dict(simulated.metadata)
+    meta.update(
+        gait_baseline=str(baseline.provenance.get("source", "")),
+        gait_baseline_offset_s=offset_s,
+        vertical_method=f"simulated + real baseline ({baseline.metadata.get('vertical_method', '?')})",
+    )
+    return Recording(
+        simulated.time_s,
+        simulated.acceleration_mps2 + base[start : start + n],
+        fs,
+        meta,
+        {**simulated.provenance, "baseline": baseline.provenance.get("source")},
+    )
+
+
+def simulate_with_baseline(
+    scenario: Scenario, baseline_path: str | os.PathLike, offset_s: float = 0.0,
+    match_pacing: bool = True,
+) -> tuple[Simulation, list[Recording], dict[str, Any]]:
+    """Simulate ``scenario`` with each walker's pacing set to the baseline's, then add the baseline.
+
+    Returns the simulation, one recording per pedestrian (walkers with the
+    baseline added, others unchanged) and sidecar entries describing it.
+    """
+    from pedsense.signal import estimate_pacing_hz
+
+    baseline = read_recording(baseline_path)
+    extra: dict[str, Any] = {"gait_baseline": {"file": str(baseline_path), "offset_s": offset_s}}
+    if match_pacing:
+        fp = estimate_pacing_hz(baseline.longest_segment())
+        if fp is None:
+            raise InputError(f"{baseline_path}: no walking cadence found in the baseline recording")
+        extra["gait_baseline"]["pacing_hz"] = fp
+        data = scenario.to_dict()
+        for p in data["pedestrians"]:
+            if p["activity"] == "walking":
+                speed = p.get("speed_mps")
+                if speed is None:
+                    speed = WalkingConfig.model_validate(p).resolved_speed_mps
+                p.pop("gait", None)
+                p["pacing_hz"] = round(float(np.clip(fp, 1.0, 3.5)), 4)
+                p["speed_mps"] = speed
+        scenario = Scenario.from_dict(data)
+    sim = simulate(scenario)
+    recs = []
+    for i, p in enumerate(scenario.pedestrians):
+        r = sim.recording(i)
+        recs.append(add_baseline(r, baseline, offset_s) if p.activity == "walking" else r)
+    return sim, recs, extra

@@ -1,0 +1,132 @@
+"""Models against the paper's numbers (GUIDE §4) and closed forms."""
+
+import numpy as np
+import pytest
+
+from pedsense.errors import InputError
+from pedsense.model import (
+    GAITS,
+    Footbridge,
+    jumping_force,
+    standing_sdof,
+    walking_force,
+    walking_sdof,
+)
+from pedsense.model.coupled_modes import coupled_modes
+
+
+def rel(a, b):
+    return abs(a - b) / abs(b)
+
+
+def test_standing_pedestrian_matches_paper_section_3_1():
+    p = standing_sdof(60.0)
+    assert p.mass_kg == pytest.approx(61.8)
+    assert p.damping_Nspm == pytest.approx(3096.0)
+    assert p.stiffness_Npm == pytest.approx(80400.0)
+    assert p.frequency_hz == pytest.approx(5.741, abs=5e-4)
+
+
+def test_walking_pedestrian_matches_paper_section_3_1():
+    p = walking_sdof(60.0, 2.0)
+    assert p.mass_kg == pytest.approx(38.55, abs=5e-3)
+    assert p.damping_Nspm == pytest.approx(730.2, abs=0.05)
+    assert p.stiffness_Npm == pytest.approx(12313, abs=1)
+    assert p.frequency_hz == pytest.approx(2.845, abs=5e-4)
+
+
+def test_table2_gaits():
+    assert {k: (g.pacing_hz, g.speed_mps) for k, g in GAITS.items()} == {
+        "slow": (1.7, 1.1), "normal": (2.0, 1.5), "fast": (2.3, 2.2), "jog": (2.5, 3.3)}
+
+
+@pytest.mark.parametrize(
+    "ei, expected",
+    [
+        (1.389e9, (3.593, 14.373, 32.353)),
+        (3.548e9, (5.741, 22.965, 51.693)),
+        (8.711e8, (2.845, 11.379, 25.614)),
+        (4.307e8, (2.000, 8.001, 18.010)),
+    ],
+)
+def test_bridge_frequencies_match_paper_within_0_05_percent(ei, expected):
+    f = Footbridge(flexural_rigidity_Nm2=ei).frequencies_hz[:3]
+    for got, want in zip(f, expected, strict=True):
+        assert rel(got, want) < 5e-4
+
+
+def test_fe_converges_to_closed_form_with_element_count():
+    errs = []
+    for n in (4, 8, 16, 32):
+        b = Footbridge(elements=n)
+        errs.append(np.abs(b.frequencies_hz[:3] / b.analytic_frequencies_hz(3) - 1))
+    errs = np.array(errs)
+    # monotone convergence of every mode; Hermitian elements converge as h^4
+    assert np.all(np.diff(errs, axis=0) < 0)
+    assert errs[-1].max() < 1e-5
+    assert errs[1, 2] / errs[2, 2] > 10  # doubling elements cuts mode-3 error > 10x
+
+
+def test_mass_matrix_integrates_total_mass():
+    b = Footbridge()
+    # a rigid unit translation field (all w = 1, theta = 0) on the global system has mass m L
+    k_g, m_g = b._global_matrices
+    u = np.zeros(b.n_global_dofs)
+    u[0::2] = 1.0
+    assert u @ m_g @ u == pytest.approx(b.total_mass_kg)
+
+
+def test_rayleigh_damping_equal_on_modes_1_and_2_and_grows_above():
+    b = Footbridge(damping_ratio=0.02)
+    xi = b.modal_damping_ratios
+    assert xi[0] == pytest.approx(0.02) and xi[1] == pytest.approx(0.02)
+    assert xi[2] / 0.02 == pytest.approx(1.9, abs=0.05)  # GUIDE §5
+    assert xi[3] / 0.02 == pytest.approx(3.3, abs=0.1)
+    assert np.all(Footbridge().damping_matrix == 0)
+
+
+def test_shape_functions_interpolate_mode_shape_and_slope():
+    b = Footbridge(elements=40)
+    x = np.linspace(0, b.length_m, 37)
+    phi1 = np.array([b.modal_shape(xx)[0][0] for xx in x])
+    dphi1 = np.array([b.modal_shape(xx)[1][0] for xx in x])
+    amp = np.sqrt(2 / b.total_mass_kg)  # mass-normalised sine mode
+    np.testing.assert_allclose(phi1, amp * np.sin(np.pi * x / b.length_m), atol=1e-5 * amp)
+    np.testing.assert_allclose(
+        dphi1, amp * np.pi / b.length_m * np.cos(np.pi * x / b.length_m), atol=1e-3 * amp)
+
+
+def test_standing_pedestrian_lowers_first_frequency_as_guide_states():
+    cm = coupled_modes(Footbridge(), [(standing_sdof(60), 9.9)])
+    assert cm.frequencies_hz[0] == pytest.approx(3.568, abs=1e-3)
+    assert cm.undamped_frequencies_hz[0] == pytest.approx(3.560, abs=1e-3)
+    assert cm.damping_ratios[0] == pytest.approx(0.0016, abs=2e-4)
+
+
+def test_walking_force_harmonics_and_mean():
+    fs = 1000.0
+    t = np.arange(0, 10, 1 / fs)
+    f = walking_force(t, 60.0, 2.0)
+    assert f.mean() == pytest.approx(60 * 9.81, rel=1e-3)
+    spec = np.abs(np.fft.rfft(f - f.mean())) * 2 / t.size
+    freqs = np.fft.rfftfreq(t.size, 1 / fs)
+    for k, alpha in ((1, 0.4), (2, 0.1), (3, 0.1)):
+        assert spec[np.argmin(abs(freqs - 2 * k))] == pytest.approx(alpha * 60 * 9.81, rel=1e-3)
+
+
+def test_jumping_force_single_jump_then_zero():
+    t = np.arange(0, 2, 1e-4)
+    f = jumping_force(t, 60.0)
+    assert np.all(f[t >= 0.5] == 0)
+    assert t[np.argmax(f)] == pytest.approx(0.24, abs=0.02)
+    assert f.max() > 2.795 * 60 * 9.81  # overlapping Gaussians
+    rep = jumping_force(t, 60.0, jumps=3, jumping_hz=2.0)
+    assert np.count_nonzero(rep[t >= 1.5]) == 0 and rep[(t > 1.0) & (t < 1.5)].max() > 0
+
+
+@pytest.mark.parametrize("bad", [lambda: standing_sdof(-5), lambda: walking_sdof(60, 5.0),
+                                 lambda: Footbridge(length_m=-1), lambda: Footbridge(elements=1),
+                                 lambda: jumping_force(np.zeros(3), 60, jumping_hz=3.0)])
+def test_impossible_parameters_raise_input_error(bad):
+    with pytest.raises(InputError):
+        bad()
