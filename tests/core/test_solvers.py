@@ -159,3 +159,17 @@ def test_moving_sensor_sidebands_of_mode_2_at_f2_plus_minus_v_over_l(speed):
     assert (right - left) / 2 == pytest.approx(split, rel=0.25)
     trough = sb[np.argmin(abs(fb - f2))]
     assert trough < 0.5 * sb[peaks].max()  # measured ~0.24 at 1.5 m/s
+
+
+def test_modal_kernel_matches_dense_physical_dof_solver():
+    from pedsense.simulate.reference import dense_single_walker
+
+    sc = Scenario.from_dict({
+        "simulation": {"duration_s": 3.0, "time_step_s": 1e-3, "anti_alias": False},
+        "bridge": {"damping_ratio": 0.02},
+        "pedestrians": [{"activity": "walking", "pacing_hz": 2.0, "speed_mps": 10.0}],
+    })
+    ours = simulate(sc).pedestrian_acceleration_mps2[0]
+    ref = dense_single_walker(sc)
+    # independent assembly in physical DOFs, incl. the convective term at a high speed
+    assert np.sqrt(np.mean((ours - ref) ** 2)) / np.sqrt(np.mean(ref**2)) < 1e-8

@@ -42,8 +42,8 @@ def simulate_cmd(
     ] = 0.0,
 ) -> None:
     """Simulate pedestrian-footbridge interaction and write what each phone records."""
-    from pedsense.simulate import Scenario, simulate
     from pedsense.recordings.writers import export_simulation
+    from pedsense.simulate import Scenario, simulate
     from pedsense.studies.gait_baseline import simulate_with_baseline
 
     if out is None and not json_out:

@@ -57,9 +57,9 @@ def export_simulation(
     (``out`` itself for a single pedestrian, else ``<stem>_pedestrian_<i>.csv``)
     and the same JSON sidecar.
     """
-    from pedsense.recordings.pedsense_csv import sidecar_path, write_pedsense_csv
-
     import json
+
+    from pedsense.recordings.pedsense_csv import sidecar_path, write_pedsense_csv
 
     out = Path(out)
     if fmt == "pedsense":

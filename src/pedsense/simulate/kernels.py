@@ -122,6 +122,8 @@ def run_kernel(
     out_zdd,
     out_fc,
     out_iters,
+    fine_zdd,
+    fine_sacc,
 ):
     """Integrate ``n_steps`` steps; write every ``substeps``-th state to the ``out_*`` arrays.
 
@@ -129,6 +131,10 @@ def run_kernel(
     the diagonal modal bridge plus one rank-1 term per pedestrian on the span)
     or the uncoupled iterative scheme (bridge and pedestrians solved in turn,
     contact force iterated to |dF| <= atol + rtol |F|).
+
+    ``fine_zdd`` (P, n_steps + 1) and ``fine_sacc`` (S, n_steps + 1) receive the
+    pedestrian and station accelerations at every step (for anti-aliased
+    sampling); pass arrays with zero columns to skip them.
 
     Returns the number of the first step that failed to converge (iterative),
     or -1 when every step converged.
@@ -195,6 +201,14 @@ def run_kernel(
         out_zd[i, 0] = zd[i]
         out_zdd[i, 0] = zdd[i]
         out_fc[i, 0] = fc[i] if ped_on[i, 0] else 0.0
+    if fine_zdd.shape[1] > 0:
+        for i in range(npd):
+            fine_zdd[i, 0] = zdd[i]
+        for q in range(station_phi.shape[0]):
+            acc = 0.0
+            for j in range(nm):
+                acc += station_phi[q, j] * etadd[j]
+            fine_sacc[q, 0] = acc
     failed = -1
 
     for n in range(n_steps):
@@ -317,6 +331,14 @@ def run_kernel(
                 zdd[i] = a0 * z[i] - az[i]
                 fc[i] = fnew[i]
         out_iters[n] = iters
+        if fine_zdd.shape[1] > 0:
+            for i in range(npd):
+                fine_zdd[i, k1] = zdd[i]
+            for q in range(station_phi.shape[0]):
+                acc = 0.0
+                for j in range(nm):
+                    acc += station_phi[q, j] * etadd[j]
+                fine_sacc[q, k1] = acc
 
         if k1 % substeps == 0:
             o = k1 // substeps

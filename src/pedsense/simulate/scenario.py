@@ -73,6 +73,8 @@ class SimulationConfig(_Strict):
     relative_tolerance: NonNegative = 0.0
     max_iterations: Annotated[int, Field(ge=1, le=10000)] = 100
     stations_m: list[NonNegative] = Field(default_factory=list)
+    # low-pass before sampling at the phone rate (True), or point-sample (False, as the paper)
+    anti_alias: bool = True
 
 
 class _PedestrianBase(_Strict):

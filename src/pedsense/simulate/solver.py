@@ -167,6 +167,28 @@ class IntegrationResult:
     info: dict[str, Any]
 
 
+def anti_alias_sample(fine: np.ndarray, substeps: int) -> np.ndarray:
+    """Low-pass rows of ``fine`` (sampled every step) and keep every ``substeps``-th sample.
+
+    A linear-phase FIR (Kaiser window) passes up to 0.4 of the output rate
+    within 0.1 % and stops 60 dB from the output Nyquist on, like the digital
+    low-pass of a phone accelerometer; applied zero-phase (centred), so the
+    retained content is not delayed. Without it, every FE mode above the
+    output Nyquist (mode 4 of the paper's bridge at 57.6 Hz, mode 5 at 90 Hz,
+    ...) would fold into the phone's band.
+    """
+    from scipy.signal import firwin, kaiserord, oaconvolve
+
+    if fine.shape[0] == 0:
+        return np.zeros((0, fine[:, ::substeps].shape[1]))
+    nyq_fine = 0.5 * substeps  # in units of the output rate
+    numtaps, kbeta = kaiserord(60.0, 0.1 / nyq_fine)
+    numtaps |= 1  # odd: integer group delay
+    taps = firwin(numtaps, 0.45 / nyq_fine, window=("kaiser", kbeta))
+    out = oaconvolve(fine, taps[None, :], mode="same", axes=1)
+    return np.ascontiguousarray(out[:, ::substeps])
+
+
 def integrate(
     bridge: Footbridge,
     agents: list[Agent],
@@ -184,12 +206,17 @@ def integrate(
     max_iterations: int = 100,
     initial_modal_displacement: np.ndarray | None = None,
     initial_modal_velocity: np.ndarray | None = None,
+    anti_alias: bool = False,
 ) -> IntegrationResult:
     """Integrate bridge + agents over ``(n_out - 1) * substeps`` steps of ``dt``.
 
     ``ambient_N`` (n_out, elements - 1): forces on the interior vertical DOFs,
     each row held over one output interval. This is the library-level entry
     used by :func:`simulate` and by verification against published solutions.
+
+    ``anti_alias`` low-passes the pedestrian and station accelerations (see
+    :func:`anti_alias_sample`) before sampling them at the output rate, as a
+    phone's accelerometer does; otherwise they are point-sampled.
     """
     if solver not in ("coupled", "iterative"):
         raise InputError(f"solver must be 'coupled' or 'iterative', got {solver!r}")
@@ -237,6 +264,9 @@ def integrate(
     out_zdd = np.zeros((npd, n_out))
     out_fc = np.zeros((npd, n_out))
     iters = np.zeros(n_steps, dtype=np.int64)
+    n_fine = n_steps + 1 if anti_alias and substeps > 1 else 0
+    fine_zdd = np.zeros((npd, n_fine))
+    fine_sacc = np.zeros((stations.size, n_fine))
 
     tic = time.perf_counter()
     failed = run_kernel(
@@ -247,8 +277,13 @@ def integrate(
         eta, etad, z, zd,
         tolerance_N, relative_tolerance, max_iterations,
         out_eta, out_etad, out_etadd, out_z, out_zd, out_zdd, out_fc, iters,
+        fine_zdd, fine_sacc,
     )  # fmt: skip
     wall = time.perf_counter() - tic
+    station_acc = station_phi @ out_etadd.T
+    if n_fine:
+        out_zdd = anti_alias_sample(fine_zdd, substeps)
+        station_acc = anti_alias_sample(fine_sacc, substeps)
     if failed >= 0:
         raise InputError(
             f"iterative solver did not converge within {max_iterations} iterations at "
@@ -262,6 +297,7 @@ def integrate(
         "newmark_beta": beta,
         "newmark_gamma": gamma,
         "kernel_wall_time_s": wall,
+        "anti_alias": bool(n_fine),
     }
     if solver == "iterative":
         info.update(
@@ -279,7 +315,7 @@ def integrate(
         pedestrian_acceleration=out_zdd,
         contact_force_N=out_fc,
         station_displacement_m=station_phi @ out_eta.T,
-        station_acceleration_mps2=station_phi @ out_etadd.T,
+        station_acceleration_mps2=station_acc,
         info=info,
     )
 
@@ -330,6 +366,7 @@ def simulate(
         max_iterations=cfg.max_iterations,
         initial_modal_displacement=initial_modal_displacement,
         initial_modal_velocity=initial_modal_velocity,
+        anti_alias=cfg.anti_alias,
     )
     acc_clean = 0.0 - res.pedestrian_acceleration  # upward positive, no negative zeros
     noise_rng = np.random.default_rng(scenario.noise.seed)
