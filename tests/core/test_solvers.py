@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from pedsense.model import BiodynamicSDOF, Footbridge, standing_sdof
+from pedsense.model import BiodynamicSDOF, Footbridge
 from pedsense.simulate import Scenario, simulate
 from pedsense.simulate.solver import Agent, integrate
 
