@@ -149,3 +149,18 @@ def test_cli_modes(run_cli):
     assert f[:3] == pytest.approx([3.593, 14.373, 32.353], rel=5e-4)
     r = run_cli("modes", "--length", "-3", "--json")
     assert r.code == 2 and "length_m" in r.err
+
+
+def test_cli_simulate_details_has_positions_forces_and_stations(run_cli, tmp_path):
+    det = tmp_path / "details.csv"
+    r = run_cli("simulate", EXAMPLES / "paper-walking.toml", "--details", det)
+    assert r.code == 0, r.err
+    lines = det.read_text().splitlines()
+    names = lines[0].split(",")
+    assert names == ["time_s", "pedestrian_1_position_m", "pedestrian_1_contact_force_N",
+                     "bridge_9.9m_displacement_m", "bridge_9.9m_acceleration_mps2",
+                     "bridge_16.5m_displacement_m", "bridge_16.5m_acceleration_mps2"]
+    mid = [float(x) for x in lines[1101].split(",")]  # t = 11 s: mid-span
+    assert mid[1] == pytest.approx(16.5, abs=0.02)
+    assert 0.5 * 60 * 9.81 < mid[2] < 1.6 * 60 * 9.81  # walking force around the weight
+    assert mid[5] < 0  # the bridge sags under the walker (upward positive)

@@ -40,14 +40,22 @@ def simulate_cmd(
     baseline_offset_s: Annotated[
         float, typer.Option(help="Where in the baseline recording to start (s).")
     ] = 0.0,
+    details: Annotated[
+        Path | None,
+        typer.Option(
+            "--details",
+            help="Also write a CSV of positions, contact forces (N, downward) and the bridge "
+            "response at simulation.stations_m.",
+        ),
+    ] = None,
 ) -> None:
     """Simulate pedestrian-footbridge interaction and write what each phone records."""
-    from pedsense.recordings.writers import export_simulation
+    from pedsense.recordings.writers import export_simulation, write_details_csv
     from pedsense.simulate import Scenario, simulate
     from pedsense.studies.gait_baseline import simulate_with_baseline
 
-    if out is None and not json_out:
-        raise fail("give --out FILE.csv and/or --json")
+    if out is None and not json_out and details is None:
+        raise fail("give --out FILE.csv, --details FILE.csv and/or --json")
     if fmt not in ("pedsense", "phyphox"):
         raise fail(f"--format must be 'pedsense' or 'phyphox', got {fmt!r}")
     sc = Scenario.from_toml(scenario)
@@ -59,11 +67,15 @@ def simulate_cmd(
         extra = {}
     sidecar = sim.sidecar()
     sidecar.update(extra)
+    written = []
     if out is not None:
-        written = export_simulation(out, recordings, sidecar, fmt=fmt, tilt_deg=tilt_deg)
-        if not json_out:
-            for p in written:
-                typer.echo(f"wrote {p}")
+        written += export_simulation(out, recordings, sidecar, fmt=fmt, tilt_deg=tilt_deg)
+    if details is not None:
+        write_details_csv(details, sim.time_s, sim.detail_columns())
+        written.append(details)
+    if not json_out:
+        for p in written:
+            typer.echo(f"wrote {p}")
     if json_out:
         typer.echo(json.dumps(sidecar, indent=2))
 

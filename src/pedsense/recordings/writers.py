@@ -80,3 +80,20 @@ def export_simulation(
     _atomic_write_text(side, json.dumps({**sidecar, "files": [str(p.name) for p in paths]},
                                         indent=2) + "\n")
     return [*paths, side]
+
+
+def details_text(
+    time_s: np.ndarray, columns: dict[str, np.ndarray]
+) -> str:
+    """A CSV with ``time_s`` and the named columns (NaN written as empty)."""
+    names = ["time_s", *columns]
+    data = np.column_stack([time_s, *columns.values()])
+    buf = io.StringIO()
+    np.savetxt(buf, data, delimiter=",", fmt="%.9e")
+    return ",".join(names) + "\n" + buf.getvalue().replace("nan", "")
+
+
+def write_details_csv(path: str | os.PathLike, time_s: np.ndarray,
+                      columns: dict[str, np.ndarray]) -> None:
+    """Write positions, contact forces and bridge responses of a simulation, atomically."""
+    _atomic_write_text(Path(path), details_text(time_s, columns))

@@ -89,6 +89,17 @@ class Simulation:
             provenance={"source": "simulation", "solver": self.solver_info["solver"]},
         )
 
+    def detail_columns(self) -> dict[str, np.ndarray]:
+        """Named time series beyond the phone signals: positions, contact forces, stations."""
+        cols: dict[str, np.ndarray] = {}
+        for i in range(len(self.pedestrian_models)):
+            cols[f"pedestrian_{i + 1}_position_m"] = self.pedestrian_position_m[i]
+            cols[f"pedestrian_{i + 1}_contact_force_N"] = self.contact_force_N[i]
+        for j, x in enumerate(self.stations_m):
+            cols[f"bridge_{x:g}m_displacement_m"] = self.bridge_displacement_m[j]
+            cols[f"bridge_{x:g}m_acceleration_mps2"] = self.bridge_acceleration_mps2[j]
+        return cols
+
     def sidecar(self) -> dict[str, Any]:
         """JSON-ready description: the scenario, the truth and how it was solved."""
         return {
