@@ -38,8 +38,11 @@ class Bundle:
             self.names = [self.path.name]
         # Ignore macOS resource forks and hidden files.
         self.names = [
-            n for n in self.names
-            if not any(part.startswith(".") or part == "__MACOSX" for part in PurePosixPath(n).parts)
+            n
+            for n in self.names
+            if not any(
+                part.startswith(".") or part == "__MACOSX" for part in PurePosixPath(n).parts
+            )
         ]
 
     def find(self, *candidates: str) -> str | None:
@@ -71,13 +74,23 @@ class Bundle:
                 with zipfile.ZipFile(self.path) as zf:
                     info = zf.getinfo(name)
                     if info.file_size > MAX_MEMBER_BYTES:
-                        raise RecordingError(f"{self.label(name)}: member too large ({info.file_size} bytes)")
+                        raise RecordingError(
+                            f"{self.label(name)}: member too large ({info.file_size} bytes)"
+                        )
                     return zf.read(name)
             if self.kind == "folder":
                 return (self.path / name).read_bytes()
             return self.path.read_bytes()
         except RecordingError:
             raise
-        except (zipfile.BadZipFile, zlib.error, KeyError, OSError, ValueError, EOFError,
-                RuntimeError, NotImplementedError) as exc:
+        except (
+            zipfile.BadZipFile,
+            zlib.error,
+            KeyError,
+            OSError,
+            ValueError,
+            EOFError,
+            RuntimeError,
+            NotImplementedError,
+        ) as exc:
             raise RecordingError(f"{self.label(name)}: cannot read ({exc})") from exc

@@ -24,7 +24,9 @@ from pedsense.recordings.recording import Recording
 from pedsense.recordings.tabular import Dialect, read_table
 
 _UNIT_IN_NAME = re.compile(r"[\(\[]\s*([^\)\]]*)\s*[\)\]]")
-_TIME_NAME = re.compile(r"(^|[^a-z])(time|timestamp|t|seconds_elapsed|elapsed|date|datetime|ts)($|[^a-z])")
+_TIME_NAME = re.compile(
+    r"(^|[^a-z])(time|timestamp|t|seconds_elapsed|elapsed|date|datetime|ts)($|[^a-z])"
+)
 _AXIS_NAME = re.compile(
     r"^(?:(?:lin(?:ear)?|user|total)?(?:a|acc|accel|acceleration|accelerometer|linearacceleration)?)?([xyz])(?:acc|accel|acceleration|axis)?$"
 )
@@ -66,7 +68,9 @@ def accel_units(names: list[str]) -> str | None:
     return None
 
 
-def time_to_seconds(col: np.ndarray, name: str | None, source: str) -> tuple[np.ndarray, dict[str, Any]]:
+def time_to_seconds(
+    col: np.ndarray, name: str | None, source: str
+) -> tuple[np.ndarray, dict[str, Any]]:
     """Convert a raw time column to seconds from its first sample; report unit and absolute start.
 
     Integer clocks are differenced in ``int64`` first, so nanosecond epochs keep
@@ -81,11 +85,12 @@ def time_to_seconds(col: np.ndarray, name: str | None, source: str) -> tuple[np.
         try:
             ts = pd.to_datetime(pd.Series(col), utc=True, format="ISO8601")
         except (ValueError, TypeError, OverflowError) as exc:
-            raise RecordingError(f"{source}: time column is neither numbers nor ISO timestamps") from exc
+            raise RecordingError(
+                f"{source}: time column is neither numbers nor ISO timestamps"
+            ) from exc
         if ts.isna().any():
             raise RecordingError(f"{source}: time column has empty or unreadable timestamps")
-        ns = ts.astype("int64").to_numpy() if hasattr(ts, "astype") else np.asarray(ts, np.int64)
-        ns = np.asarray(ns, dtype=np.int64)
+        ns = np.asarray(ts.dt.as_unit("ns").astype("int64").to_numpy(), dtype=np.int64)
         info["time_unit"] = "ISO 8601"
         info["start_time_utc"] = ts.iloc[0].isoformat()
         return (ns - ns[0]).astype(float) * 1e-9, info
@@ -165,7 +170,9 @@ def choose_columns(
     """Pick the time column and the acceleration column(s): returns ``(time, [v] or [x, y, z])``."""
     n = len(cols)
     if n < 2:
-        raise RecordingError(f"{source}: needs a time column and at least one acceleration column, found {n} column(s)")
+        raise RecordingError(
+            f"{source}: needs a time column and at least one acceleration column, found {n} column(s)"
+        )
     t_idx = 0
     if names is not None:
         for i, nm in enumerate(names):
@@ -175,7 +182,9 @@ def choose_columns(
     if column is not None:
         parts = [p for p in column.split(",") if p.strip()]
         if len(parts) not in (1, 3):
-            raise RecordingError(f"{source}: --column takes one vertical column or three axes, got {column!r}")
+            raise RecordingError(
+                f"{source}: --column takes one vertical column or three axes, got {column!r}"
+            )
         return t_idx, [_resolve(p, names, n, source) for p in parts]
     others = [i for i in range(n) if i != t_idx]
     numeric = [i for i in others if cols[i].dtype != object]

@@ -1,17 +1,181 @@
-"""Reading any supported recording file into a :class:`Recording`.
+"""Reading any supported recording into a :class:`Recording`: auto-detection and forcing.
 
-``read_recording`` is the one entry point the CLI and higher layers use.
-(Format auto-detection for phone apps is added by the readers in this package.)
+``read_recording`` is the one entry point the CLI and higher layers use. It
+accepts a file, a zip archive or an export folder and dispatches on content
+(not only the file name):
+
+========================  ==========================================================
+format                    recognised by
+========================  ==========================================================
+``pedsense-csv``          header ``time_s,pedestrian_1_acceleration_mps2,...``
+``phyphox``               zip/folder with ``meta/``, or a ``"Time (s)"`` header with
+                          x/y/z acceleration columns; ``.xlsx`` workbooks
+``sensor-logger``         folder/zip with ``Accelerometer.csv`` or
+                          ``TotalAcceleration.csv``; ``time,seconds_elapsed,...``
+                          headers; ``.json`` exports
+``csv``                   anything else that is a numeric table
+``xlsx``                  phyphox xlsx (needs openpyxl)
+========================  ==========================================================
+
+Every problem with the input raises :class:`~pedsense.errors.RecordingError`
+with one line naming the file and the problem.
 """
 
 from __future__ import annotations
 
+import csv
+import json
 import os
+import zipfile
+import zlib
 from pathlib import Path
 
 from pedsense.errors import RecordingError
-from pedsense.recordings.pedsense_csv import read_pedsense_csv
+from pedsense.recordings.bundle import Bundle
+from pedsense.recordings.pedsense_csv import looks_like_pedsense_csv, read_pedsense_csv
 from pedsense.recordings.recording import Recording
+from pedsense.recordings.tabular import HEAD_BYTES, decode_head, sniff
+
+#: Values accepted by ``format=`` (``"auto"`` detects).
+FORMATS: tuple[str, ...] = ("auto", "pedsense-csv", "phyphox", "sensor-logger", "csv", "xlsx")
+
+
+def _head(path: Path) -> bytes:
+    with open(path, "rb") as fh:
+        return fh.read(HEAD_BYTES)
+
+
+def detect_format(path: str | os.PathLike) -> str:
+    """The format of ``path`` (one of :data:`FORMATS` other than ``"auto"``)."""
+    from pedsense.recordings.phyphox import looks_like_phyphox_header
+    from pedsense.recordings.sensor_logger import (
+        is_sensor_logger_bundle,
+        looks_like_sensor_logger_header,
+    )
+
+    path = Path(path)
+    if path.is_dir() or (
+        path.is_file() and zipfile.is_zipfile(path) and path.suffix.lower() != ".xlsx"
+    ):
+        bundle = Bundle(path)
+        if bundle.find("meta/time.csv", "meta/device.csv"):
+            return "phyphox"
+        if is_sensor_logger_bundle(bundle):
+            return "sensor-logger"
+        tables = [n for n in bundle.names if n.lower().endswith((".csv", ".txt"))]
+        if bundle.kind == "zip" and len(tables) == 1:
+            return "csv"
+        raise RecordingError(
+            f"{path}: not a recognised export ({'no' if not tables else len(tables)} CSV file(s); "
+            "expected phyphox meta/ or Sensor Logger Accelerometer.csv)"
+        )
+    suffix = path.suffix.lower()
+    if suffix in (".xlsx", ".xlsm"):
+        return "xlsx"
+    raw = _head(path)
+    if suffix == ".json" or raw.lstrip()[:1] in (b"[", b"{"):
+        decode_head(raw, str(path))
+        return "sensor-logger"
+    text = decode_head(raw, str(path))
+    first = next((ln for ln in text.splitlines() if ln.strip()), "")
+    if looks_like_pedsense_csv(first):
+        return "pedsense-csv"
+    dialect = sniff(text, str(path))
+    if looks_like_phyphox_header(dialect.header):
+        return "phyphox"
+    if looks_like_sensor_logger_header(dialect.header):
+        return "sensor-logger"
+    return "csv"
+
+
+def _read_csv(path: Path, column: str | None) -> Recording:
+    from pedsense.recordings.generic_csv import read_generic_csv, read_generic_table
+    from pedsense.recordings.tabular import read_table
+
+    if path.is_file() and zipfile.is_zipfile(path):
+        bundle = Bundle(path)
+        tables = [n for n in bundle.names if n.lower().endswith((".csv", ".txt"))]
+        if len(tables) != 1:
+            raise RecordingError(f"{path}: expected one CSV in the zip, found {len(tables)}")
+        raw = bundle.read(tables[0])
+        label = bundle.label(tables[0])
+        dialect = sniff(decode_head(raw[:HEAD_BYTES], label), label)
+        import io
+
+        cols = read_table(
+            io.BytesIO(raw),
+            dialect,
+            label,
+            n_columns=len(dialect.header) if dialect.header else None,
+        )
+        names = (
+            list(dialect.header) if dialect.header and len(dialect.header) == len(cols) else None
+        )
+        return read_generic_table(cols, names, label, column)
+    if path.is_dir():
+        raise RecordingError(f"{path}: is a folder; the csv format needs one file")
+    label = str(path)
+    dialect = sniff(decode_head(_head(path), label), label)
+    return read_generic_csv(str(path), dialect, label, column)
+
+
+def _pick_column(recs: list[Recording], path: Path, column: str | None) -> Recording:
+    if column is None:
+        if len(recs) > 1:
+            names = ", ".join(r.metadata["column"] for r in recs)
+            raise RecordingError(
+                f"{path}: several pedestrian columns ({names}); choose one with --column"
+            )
+        return recs[0]
+    for r in recs:
+        if r.metadata["column"] == column:
+            return r
+    if column.isdigit() and 1 <= int(column) <= len(recs):
+        return recs[int(column) - 1]
+    raise RecordingError(f"{path}: no column {column!r}")
+
+
+def read_recordings(path: str | os.PathLike, format: str = "auto") -> list[Recording]:
+    """Every record in ``path``: one per pedestrian column of a pedsense CSV, else one."""
+    path = Path(path)
+    fmt = _check(path, format)
+    if fmt == "pedsense-csv":
+        return _guard(path, lambda: read_pedsense_csv(path))
+    return [read_recording(path, format=fmt)]
+
+
+def _check(path: Path, format: str) -> str:
+    if format not in FORMATS:
+        raise RecordingError(
+            f"{path}: unknown format {format!r} (choose from {', '.join(FORMATS)})"
+        )
+    if not path.exists():
+        raise RecordingError(f"{path}: no such file or folder")
+    if path.is_file() and path.stat().st_size == 0:
+        raise RecordingError(f"{path}: file is empty")
+    if format == "auto":
+        return _guard(path, lambda: detect_format(path))
+    return format
+
+
+def _guard(path: Path, fn):  # noqa: ANN001, ANN202 - tiny internal wrapper
+    """Run a reader; parse-level exceptions from the libraries become RecordingError."""
+    try:
+        return fn()
+    except RecordingError:
+        raise
+    except (
+        ValueError,
+        UnicodeError,
+        OverflowError,
+        zipfile.BadZipFile,
+        zlib.error,
+        EOFError,
+        csv.Error,
+        json.JSONDecodeError,
+    ) as exc:
+        detail = str(exc).strip().splitlines()[0][:120] if str(exc).strip() else type(exc).__name__
+        raise RecordingError(f"{path}: cannot read ({detail})") from exc
 
 
 def read_recording(
@@ -19,18 +183,39 @@ def read_recording(
 ) -> Recording:
     """Read ``path`` (file, zip or export folder) and return its vertical acceleration.
 
-    ``column`` selects one pedestrian column of a multi-column pedsense CSV.
+    Parameters
+    ----------
+    path
+        The recording.
+    format
+        One of :data:`FORMATS`; ``"auto"`` detects it from the content.
+    column
+        For a multi-column pedsense CSV, the pedestrian column (name or 1-based
+        index). For a generic CSV, the vertical column (name or 1-based index)
+        or three comma-separated axis columns.
+
+    Raises
+    ------
+    RecordingError
+        The file is missing, malformed, unsupported or its clock cannot be trusted.
     """
     path = Path(path)
-    if not path.exists():
-        raise RecordingError(f"{path}: no such file or folder")
-    recs = read_pedsense_csv(path)
-    if column is None:
-        if len(recs) > 1:
-            names = ", ".join(r.metadata["column"] for r in recs)
-            raise RecordingError(f"{path}: several pedestrian columns ({names}); choose one with --column")
-        return recs[0]
-    for r in recs:
-        if r.metadata["column"] == column:
-            return r
-    raise RecordingError(f"{path}: no column {column!r}")
+    fmt = _check(path, format)
+    if fmt == "pedsense-csv":
+        return _pick_column(_guard(path, lambda: read_pedsense_csv(path)), path, column)
+    if column is not None and fmt != "csv":
+        raise RecordingError(
+            f"{path}: --column applies to pedsense and generic CSV files, not to {fmt} exports "
+            "(their axes are found from the headers; force --format csv to pick columns yourself)"
+        )
+    if fmt == "phyphox" or fmt == "xlsx":
+        from pedsense.recordings.phyphox import read_phyphox, read_phyphox_xlsx
+
+        if fmt == "xlsx" or path.suffix.lower() in (".xlsx", ".xlsm"):
+            return _guard(path, lambda: read_phyphox_xlsx(path))
+        return _guard(path, lambda: read_phyphox(path))
+    if fmt == "sensor-logger":
+        from pedsense.recordings.sensor_logger import read_sensor_logger
+
+        return _guard(path, lambda: read_sensor_logger(path))
+    return _guard(path, lambda: _read_csv(path, column))

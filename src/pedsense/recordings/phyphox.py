@@ -61,7 +61,9 @@ def parse_table_bytes(raw: bytes, label: str) -> tuple[Dialect, list[np.ndarray]
     return dialect, cols
 
 
-def _axes(names: tuple[str, ...], label: str) -> tuple[int, dict[str, dict[str, int]], dict[str, str]]:
+def _axes(
+    names: tuple[str, ...], label: str
+) -> tuple[int, dict[str, dict[str, int]], dict[str, str]]:
     t_idx = next((i for i, n in enumerate(names) if _TIME.match(n)), None)
     if t_idx is None:
         raise RecordingError(f"{label}: no 'Time (s)' column (header: {', '.join(names)[:80]})")
@@ -76,7 +78,9 @@ def _axes(names: tuple[str, ...], label: str) -> tuple[int, dict[str, dict[str, 
         units.setdefault(kind, m.group("unit"))
     groups = {k: v for k, v in groups.items() if set(v) >= {"x", "y", "z"}}
     if not groups:
-        raise RecordingError(f"{label}: no x/y/z acceleration columns (header: {', '.join(names)[:80]})")
+        raise RecordingError(
+            f"{label}: no x/y/z acceleration columns (header: {', '.join(names)[:80]})"
+        )
     return t_idx, groups, units
 
 
@@ -99,27 +103,42 @@ def read_meta(bundle: Bundle) -> tuple[dict[str, str], list[tuple[str, float, fl
         raw = bundle.read(tname)
         label = bundle.label(tname)
         dia = sniff(decode_head(raw[:HEAD_BYTES], label), label)
-        cols = read_table(io.BytesIO(raw), dia, label, n_columns=len(dia.header) if dia.header else None)
+        cols = read_table(
+            io.BytesIO(raw), dia, label, n_columns=len(dia.header) if dia.header else None
+        )
         if len(cols) < 3:
-            raise RecordingError(f"{label}: expected event, experiment time and system time columns")
+            raise RecordingError(
+                f"{label}: expected event, experiment time and system time columns"
+            )
         ev = cols[0]
         texts = cols[3] if len(cols) > 3 else np.array([""] * len(ev), dtype=object)
         for k in range(len(ev)):
             try:
-                events.append((str(ev[k]).strip().upper(), float(cols[1][k]), float(cols[2][k]), str(texts[k])))
+                events.append(
+                    (
+                        str(ev[k]).strip().upper(),
+                        float(cols[1][k]),
+                        float(cols[2][k]),
+                        str(texts[k]),
+                    )
+                )
             except (TypeError, ValueError) as exc:
                 raise RecordingError(f"{label}: row {k + 1} is not event, time, time") from exc
     return device, events
 
 
-def experiment_to_system_time(t_exp: np.ndarray, events: list[tuple[str, float, float, str]]) -> np.ndarray | None:
+def experiment_to_system_time(
+    t_exp: np.ndarray, events: list[tuple[str, float, float, str]]
+) -> np.ndarray | None:
     """Map experiment time onto the system clock with the START rows (pauses become gaps).
 
     Each sample belongs to the last START at or before its experiment time;
     its system time is that START's system time plus the experiment time since
     it. Returns seconds since the first START, or ``None`` without START rows.
     """
-    starts = [(e, s) for name, e, s, _ in events if name == "START" and np.isfinite(e) and np.isfinite(s)]
+    starts = [
+        (e, s) for name, e, s, _ in events if name == "START" and np.isfinite(e) and np.isfinite(s)
+    ]
     if not starts:
         return None
     starts.sort()
@@ -140,7 +159,8 @@ def _device_name(device: dict[str, str]) -> str | None:
 
 def _pick_data_member(bundle: Bundle) -> list[str]:
     cands = [
-        n for n in bundle.names
+        n
+        for n in bundle.names
         if n.lower().endswith((".csv", ".txt")) and PurePosixPath(n).parts[0].lower() != "meta"
     ]
     if not cands:
@@ -236,7 +256,10 @@ def read_phyphox(path: str | Path) -> Recording:
         assert gd.header is not None
         gt, ggroups, _ = _axes(gd.header, bundle.label(gname))
         grp = next(iter(ggroups.values()))
-        gravity = (np.asarray(gcols[gt], float), np.column_stack([np.asarray(gcols[grp[a]], float) for a in "xyz"]))
+        gravity = (
+            np.asarray(gcols[gt], float),
+            np.column_stack([np.asarray(gcols[grp[a]], float) for a in "xyz"]),
+        )
     data = members[0]
     label = bundle.label(data)
     dialect, cols = parse_table_bytes(bundle.read(data), label)
@@ -250,11 +273,15 @@ def read_phyphox_xlsx(path: str | Path) -> Recording:
     try:
         import openpyxl
     except ImportError as exc:  # pragma: no cover - depends on the environment
-        raise RecordingError(f"{path}: reading xlsx needs openpyxl (pip install pedsense[xlsx])") from exc
+        raise RecordingError(
+            f"{path}: reading xlsx needs openpyxl (pip install pedsense[xlsx])"
+        ) from exc
     try:
         wb = openpyxl.load_workbook(path, read_only=True, data_only=True)
     except Exception as exc:  # openpyxl raises many unrelated types for damaged files
-        raise RecordingError(f"{path}: not a readable xlsx workbook ({type(exc).__name__})") from exc
+        raise RecordingError(
+            f"{path}: not a readable xlsx workbook ({type(exc).__name__})"
+        ) from exc
     try:
         data_sheet = None
         device: dict[str, str] = {}
@@ -274,7 +301,14 @@ def read_phyphox_xlsx(path: str | Path) -> Recording:
                 for r in rows:
                     if r and len(r) >= 3 and r[0] is not None:
                         try:
-                            events.append((str(r[0]).upper(), float(r[1]), float(r[2]), str(r[3] if len(r) > 3 else "")))
+                            events.append(
+                                (
+                                    str(r[0]).upper(),
+                                    float(r[1]),
+                                    float(r[2]),
+                                    str(r[3] if len(r) > 3 else ""),
+                                )
+                            )
                         except (TypeError, ValueError):
                             continue
             elif data_sheet is None and looks_like_phyphox_header(header):

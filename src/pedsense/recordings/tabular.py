@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import io
 import re
+import warnings
 from dataclasses import dataclass
 from typing import IO
 
@@ -21,6 +22,7 @@ from pedsense.errors import RecordingError
 #: Bytes read to sniff a file's dialect.
 HEAD_BYTES = 65536
 
+_CONTROL_BYTES = bytes(c for c in range(32) if c not in (9, 10, 13))
 _NUMBER = re.compile(r"^[+-]?(\d+([.,]\d*)?|[.,]\d+)([eE][+-]?\d+)?$")
 
 
@@ -63,8 +65,8 @@ def decode_head(raw: bytes, name: str) -> str:
                 text = raw.decode("cp1252")
             except UnicodeDecodeError:
                 raise RecordingError(f"{name}: binary data, not a text table") from exc
-    control = sum(1 for c in text if ord(c) < 32 and c not in "\r\n\t")
-    if control > max(2, len(text) // 100):
+    control = len(raw) - len(raw.translate(None, _CONTROL_BYTES))
+    if control > max(2, len(raw) // 100):
         raise RecordingError(f"{name}: binary data, not a text table")
     return text
 
@@ -108,7 +110,20 @@ def sniff(text: str, name: str) -> Dialect:
         sep = r"\s+" if all(len(ln.split()) >= 2 for ln in sample) else ","
     first = split_fields(body[0], sep)
     header: tuple[str, ...] | None = None
-    if not all(is_number(tok) or tok == "" for tok in first):
+    if len(body) > 1:
+        # A header is a first line with words where the next line has numbers
+        # (ISO timestamps in both lines are data, not a header).
+        second = split_fields(body[1], sep)
+        if (
+            any(
+                not is_number(a) and a != "" and (j >= len(second) or is_number(second[j]))
+                for j, a in enumerate(first)
+            )
+            or all(not is_number(a) for a in first if a)
+            and len(first) != len(second)
+        ):
+            header = tuple(first)
+    elif not all(is_number(tok) or tok == "" for tok in first):
         header = tuple(first)
     data = body[1:] if header is not None else body
     decimal = "."
@@ -139,25 +154,33 @@ def read_table(
     if n is None:
         n = len(dialect.header) if dialect.header is not None else None
     try:
-        frame = pd.read_csv(
-            source,
-            sep=dialect.sep,
-            decimal=dialect.decimal,
-            header=None,
-            skiprows=dialect.skip_rows,
-            names=list(range(n)) if n else None,
-            index_col=False,
-            skip_blank_lines=True,
-            quotechar='"',
-            comment=None,
-            engine="c",
-            encoding="utf-8-sig",
-            encoding_errors="replace",
-            on_bad_lines="error",
-            low_memory=False,
-        )
+        with warnings.catch_warnings():
+            # pandas warns (and drops data) when rows are longer than the header: refuse instead.
+            warnings.simplefilter("error", pd.errors.ParserWarning)
+            warnings.simplefilter("error", pd.errors.DtypeWarning)
+            frame = pd.read_csv(
+                source,
+                sep=dialect.sep,
+                decimal=dialect.decimal,
+                header=None,
+                skiprows=dialect.skip_rows,
+                names=list(range(n)) if n else None,
+                index_col=False,
+                skip_blank_lines=True,
+                quotechar='"',
+                comment=None,
+                engine="c",
+                encoding="utf-8-sig",
+                encoding_errors="replace",
+                on_bad_lines="error",
+                low_memory=False,
+            )
     except pd.errors.EmptyDataError as exc:
         raise RecordingError(f"{name}: no data rows") from exc
+    except pd.errors.ParserWarning as exc:
+        raise RecordingError(f"{name}: rows have more fields than the header") from exc
+    except pd.errors.DtypeWarning as exc:
+        raise RecordingError(f"{name}: a column mixes numbers and text") from exc
     except (pd.errors.ParserError, ValueError, UnicodeError, OverflowError) as exc:
         msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise RecordingError(f"{name}: cannot parse the table ({msg[:120]})") from exc
@@ -172,17 +195,25 @@ def read_table(
             cols.append(s.to_numpy(dtype=float))
         else:
             num = pd.to_numeric(
-                s.astype(str).str.replace(",", ".", regex=False)
-                if dialect.decimal == ","
-                else s,
+                s.astype(str).str.replace(",", ".", regex=False) if dialect.decimal == "," else s,
                 errors="coerce",
             )
             raw = s.to_numpy(dtype=object)
-            blank = np.array([v is None or (isinstance(v, float) and np.isnan(v)) or
-                              (isinstance(v, str) and not v.strip()) for v in raw])
+            blank = np.array(
+                [
+                    v is None
+                    or (isinstance(v, float) and np.isnan(v))
+                    or (isinstance(v, str) and not v.strip())
+                    for v in raw
+                ]
+            )
             if np.all(num.notna().to_numpy() | blank):
                 cols.append(num.to_numpy(dtype=float))
             else:
-                cols.append(np.array([("" if b else str(v)) for v, b in zip(raw, blank, strict=True)],
-                                     dtype=object))
+                cols.append(
+                    np.array(
+                        [("" if b else str(v)) for v, b in zip(raw, blank, strict=True)],
+                        dtype=object,
+                    )
+                )
     return cols

@@ -205,7 +205,9 @@ def regularise(
     durs = np.array([t[hi - 1] - t[lo] for lo, hi in segs])
     dominant = float(rates[int(np.argmax(durs))])
     same_rate = np.all(np.abs(rates / dominant - 1.0) <= 0.005)
-    raw_rate = float(np.sum([hi - lo - 1 for lo, hi in segs]) / durs.sum()) if same_rate else dominant
+    raw_rate = (
+        float(np.sum([hi - lo - 1 for lo, hi in segs]) / durs.sum()) if same_rate else dominant
+    )
     info["raw_sample_rate_hz"] = raw_rate
     info["nyquist_hz"] = raw_rate / 2.0
     if not np.all(np.abs(rates / dominant - 1.0) <= 0.02):
@@ -242,7 +244,9 @@ def regularise(
             n_out = int(np.floor((tt[-1] - tt[0]) * fs + 1e-9)) + 1
             grid = tt[0] + np.arange(n_out) / fs
             ts.append(grid)
-            vs.append(np.column_stack([np.interp(grid, tt, v[lo:hi, j]) for j in range(v.shape[1])]))
+            vs.append(
+                np.column_stack([np.interp(grid, tt, v[lo:hi, j]) for j in range(v.shape[1])])
+            )
         t_out, v_out = np.concatenate(ts), np.concatenate(vs)
         info["resampled"] = True
         info["resample_method"] = "linear interpolation at the raw rate"
@@ -251,7 +255,9 @@ def regularise(
     return Regularised(time_s=t_out, values=v_out, sample_rate_hz=float(fs), timing=info)
 
 
-def gap_list(time_s: np.ndarray, sample_rate_hz: float, max_gap_factor: float = MAX_GAP_FACTOR) -> list[dict[str, float]]:
+def gap_list(
+    time_s: np.ndarray, sample_rate_hz: float, max_gap_factor: float = MAX_GAP_FACTOR
+) -> list[dict[str, float]]:
     """Gaps of a uniform-within-segments time axis: start time (s) and length (s) of each."""
     d = np.diff(time_s)
     idx = np.flatnonzero(d > max_gap_factor / sample_rate_hz)

@@ -32,9 +32,11 @@ METHOD_LOWPASS = (
     "projection on low-pass gravity estimate "
     f"({GRAVITY_LOWPASS_HZ:g} Hz, zero-phase; approximate while walking)"
 )
-METHOD_PRINCIPAL = "principal axis of linear acceleration (no gravity reference; approximate, sign arbitrary)"
+METHOD_PRINCIPAL = (
+    "principal axis of linear acceleration (no gravity reference; approximate, sign arbitrary)"
+)
 METHOD_GIVEN = "given vertical column"
-METHOD_GIVEN_LOWPASS = "given vertical column, gravity removed by zero-phase low-pass"
+METHOD_GIVEN_MEAN = "given vertical column, gravity removed (segment mean)"
 
 
 @dataclass(frozen=True)
@@ -99,33 +101,58 @@ def vertical_from_quaternions(total_mps2: np.ndarray, quat_xyzw: np.ndarray) -> 
     if best[0] > 0.15 * STANDARD_GRAVITY_MPS2:
         return None
     proj = best[1]
-    return Vertical(proj - float(np.median(proj)), METHOD_QUATERNION, False)
+    # Gravity's size: the mean projection (calibration offsets make |a| differ from 9.81).
+    return Vertical(proj - float(np.mean(proj)), METHOD_QUATERNION, False)
 
 
-def lowpass(x: np.ndarray, sample_rate_hz: float, cutoff_hz: float = GRAVITY_LOWPASS_HZ) -> np.ndarray:
+def lowpass(
+    x: np.ndarray, sample_rate_hz: float, cutoff_hz: float = GRAVITY_LOWPASS_HZ
+) -> np.ndarray:
     """Zero-phase (forward-backward) 4th-order Butterworth low-pass along axis 0.
 
-    Records too short for the filter get their mean instead.
+    Records too short for the filter get their mean instead. Fast records are
+    block-averaged down to about 40 cut-off frequencies first and the result is
+    interpolated back (the output is smooth on that scale anyway); an hour at
+    400 Hz is then filtered in milliseconds.
     """
     from scipy import signal
 
     x = np.asarray(x, float)
     if cutoff_hz >= sample_rate_hz / 2:
         return x.copy()
+    q = int(sample_rate_hz // (40.0 * cutoff_hz))
+    if q >= 2 and x.shape[0] >= 4 * q:
+        m = x.shape[0] // q
+        blocks = x[: m * q].reshape(m, q, *x.shape[1:]).mean(axis=1)
+        centres = np.arange(m) * q + (q - 1) / 2.0
+        low = lowpass(blocks, sample_rate_hz / q, cutoff_hz)
+        idx = np.arange(x.shape[0], dtype=float)
+        if low.ndim == 1:
+            return np.interp(idx, centres, low)
+        return np.column_stack([np.interp(idx, centres, low[:, j]) for j in range(low.shape[1])])
     sos = signal.butter(4, cutoff_hz, fs=sample_rate_hz, output="sos")
     pad = int(min(x.shape[0] - 1, 3 * sample_rate_hz / cutoff_hz))
     if x.shape[0] < 2 * sample_rate_hz / cutoff_hz:
         return np.broadcast_to(x.mean(axis=0), x.shape).copy()
-    return signal.sosfiltfilt(sos, x, axis=0, padlen=pad)
+    # Even (mirror) padding keeps the local mean at the ends; odd padding would
+    # pull the estimate towards the end sample, a walking peak or trough.
+    return signal.sosfiltfilt(sos, x, axis=0, padtype="even", padlen=pad)
 
 
 def vertical_from_lowpass(
     total_mps2: np.ndarray, sample_rate_hz: float, cutoff_hz: float = GRAVITY_LOWPASS_HZ
 ) -> Vertical:
-    """Project on a zero-phase low-pass estimate of gravity (approximate while walking)."""
+    """Project on a zero-phase low-pass estimate of gravity (approximate while walking).
+
+    Only the *direction* of the low-pass is used; the size of gravity is taken
+    as the mean of the projection over the segment (a walker's mean vertical
+    acceleration is zero). The low-pass's own magnitude is biased near the ends
+    of a record by the large walking oscillation, its direction much less.
+    """
     a = np.asarray(total_mps2, float)
-    g = lowpass(a, sample_rate_hz, cutoff_hz)
-    return Vertical(project_on_gravity(a, g), METHOD_LOWPASS, True)
+    u, _ = _unit(lowpass(a, sample_rate_hz, cutoff_hz))
+    p = np.einsum("ij,ij->i", a, u)
+    return Vertical(p - float(np.mean(p)), METHOD_LOWPASS, True)
 
 
 def vertical_from_principal_axis(linear_mps2: np.ndarray) -> Vertical:
@@ -139,25 +166,31 @@ def vertical_from_principal_axis(linear_mps2: np.ndarray) -> Vertical:
 def vertical_from_column(acc: np.ndarray, sample_rate_hz: float) -> Vertical:
     """A single vertical column: remove gravity if it is in there.
 
-    A column averaging about +-1 g holds gravity: it is removed by the same
-    projection in one dimension (so an inverted axis still comes out upward
-    positive). A column averaging near zero is taken as is.
+    A column averaging about +-1 g holds gravity: it is removed as the segment
+    mean, after orienting the column so that gravity reads positive (so an
+    inverted axis still comes out upward positive). A column averaging near
+    zero is taken as is.
     """
     a = np.asarray(acc, float)
     med = float(np.median(a))
     if abs(med) > 0.5 * STANDARD_GRAVITY_MPS2:
-        g = lowpass(a[:, None], sample_rate_hz)[:, 0]
-        return Vertical(np.sign(med) * a - np.abs(g), METHOD_GIVEN_LOWPASS, False)
+        p = np.sign(med) * a
+        return Vertical(p - float(np.mean(p)), METHOD_GIVEN_MEAN, False)
     return Vertical(a.copy(), METHOD_GIVEN, False)
+
+
+def median_norm(vectors: np.ndarray, max_samples: int = 50_000) -> float:
+    """Median length of the row vectors (on an evenly spaced subsample of long records)."""
+    v = np.asarray(vectors, float)
+    v = v[:: max(1, v.shape[0] // max_samples)]
+    return float(np.median(np.sqrt(np.einsum("ij,ij->i", v, v))))
 
 
 def looks_like_g_units(vectors: np.ndarray) -> bool:
     """True when a three-axis total acceleration has a median norm near 1 (units of g)."""
-    norm = float(np.median(np.linalg.norm(np.asarray(vectors, float), axis=1)))
-    return 0.6 < norm < 1.5
+    return 0.6 < median_norm(vectors) < 1.5
 
 
 def includes_gravity(vectors: np.ndarray) -> bool:
     """True when three-axis data in m/s^2 carry gravity (median norm near 9.81)."""
-    norm = float(np.median(np.linalg.norm(np.asarray(vectors, float), axis=1)))
-    return 0.6 * STANDARD_GRAVITY_MPS2 < norm < 1.5 * STANDARD_GRAVITY_MPS2
+    return 0.6 * STANDARD_GRAVITY_MPS2 < median_norm(vectors) < 1.5 * STANDARD_GRAVITY_MPS2

@@ -1,0 +1,54 @@
+"""``pedsense inspect FILE``: what a recording is, how it was read, and whether to trust it."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from pedsense.cli import app
+
+
+@app.command("inspect")
+def inspect_command(
+    file: Annotated[
+        Path, typer.Argument(help="Recording: a file, a zip export or an export folder.")
+    ],
+    format: Annotated[
+        str,
+        typer.Option(
+            "--format",
+            "-f",
+            help="Force a format: auto, pedsense-csv, phyphox, sensor-logger, csv, xlsx.",
+        ),
+    ] = "auto",
+    column: Annotated[
+        str | None,
+        typer.Option(
+            help="Column to read: a pedsense CSV pedestrian, or a generic CSV's vertical (or x,y,z)."
+        ),
+    ] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON.")] = False,
+    plot: Annotated[
+        Path | None, typer.Option(help="Save a spectrogram and spectrum figure (PNG, PDF, ...).")
+    ] = None,
+) -> None:
+    """Format, device, duration, sample rate and jitter, gaps, and how the vertical was obtained."""
+    from pedsense.recordings.inspect import format_report, inspect_recording
+    from pedsense.recordings.io import read_recording
+
+    rec = read_recording(file, format=format, column=column)
+    report = inspect_recording(rec)
+    if plot is not None:
+        from pedsense.recordings.plotting import plot_inspection
+
+        plot_inspection(rec, plot)
+        report["plot"] = str(plot)
+    if as_json:
+        typer.echo(json.dumps(report, indent=2))
+    else:
+        typer.echo(format_report(report))
+        if plot is not None:
+            typer.echo(f"plot:      {plot}")

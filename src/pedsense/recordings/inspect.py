@@ -1,0 +1,108 @@
+"""What ``pedsense inspect`` reports about a recording: a pure function over a :class:`Recording`."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from pedsense.recordings.recording import Recording
+
+
+def _num(x: Any) -> Any:
+    if isinstance(x, (np.floating, np.integer)):
+        return x.item()
+    if isinstance(x, dict):
+        return {k: _num(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_num(v) for v in x]
+    return x
+
+
+def inspect_recording(recording: Recording) -> dict[str, Any]:
+    """A JSON-ready summary: format, device, rates, jitter, gaps, vertical method, ...
+
+    Keys always present: ``source``, ``format``, ``device``, ``sample_rate_hz``,
+    ``raw_sample_rate_hz``, ``nyquist_hz``, ``duration_s``, ``n_samples``,
+    ``segments``, ``gaps`` (start and length of each, s), ``jitter_rms``
+    (relative RMS of the raw step), ``resampled``, ``vertical_method``,
+    ``vertical_approximate``, ``rms_acceleration_mps2``, ``timing`` (everything
+    the timing checks found and did).
+    """
+    meta = recording.metadata
+    timing = dict(meta.get("timing", {}))
+    fs = recording.sample_rate_hz
+    d = np.diff(recording.time_s)
+    cut = np.flatnonzero(d > 2.0 / fs)
+    gaps = [{"start_s": float(recording.time_s[i]), "duration_s": float(d[i])} for i in cut]
+    raw = float(meta.get("raw_sample_rate_hz", fs))
+    a = recording.acceleration_mps2
+    report: dict[str, Any] = {
+        "source": str(recording.provenance.get("source", "")),
+        "format": str(meta.get("format", "unknown")),
+        "device": meta.get("device"),
+        "platform": meta.get("platform"),
+        "start_time_utc": meta.get("start_time_utc"),
+        "sample_rate_hz": float(fs),
+        "raw_sample_rate_hz": raw,
+        "nyquist_hz": raw / 2.0,
+        "duration_s": float(recording.duration_s),
+        "n_samples": int(recording.n_samples),
+        "segments": len(gaps) + 1,
+        "gaps": gaps,
+        "jitter_rms": timing.get("jitter_rms"),
+        "resampled": bool(timing.get("resampled", False)),
+        "vertical_method": str(meta.get("vertical_method", "unknown")),
+        "vertical_approximate": bool(meta.get("vertical_approximate", False)),
+        "units_detected": meta.get("units_detected"),
+        "rms_acceleration_mps2": float(np.sqrt(np.mean((a - a.mean()) ** 2))),
+        "sha256": recording.provenance.get("sha256"),
+        "timing": {k: v for k, v in timing.items() if k != "gaps"},
+    }
+    return _num(report)
+
+
+def format_report(report: dict[str, Any]) -> str:
+    """Human-readable lines for the terminal."""
+    lines = [
+        f"file:      {report['source']}",
+        f"format:    {report['format']}"
+        + (f" ({report['platform']})" if report.get("platform") else ""),
+        f"device:    {report['device'] or 'unknown'}",
+    ]
+    if report.get("start_time_utc"):
+        lines.append(f"start:     {report['start_time_utc']}")
+    jit = report.get("jitter_rms")
+    jtxt = f", raw step jitter {100 * jit:.2g} % RMS" if jit is not None else ""
+    lines += [
+        f"duration:  {report['duration_s']:.3f} s, {report['n_samples']} samples",
+        f"rate:      {report['sample_rate_hz']:.6g} Hz"
+        + (" (resampled)" if report["resampled"] else "")
+        + f"; raw {report['raw_sample_rate_hz']:.6g} Hz, trusted up to {report['nyquist_hz']:.4g} Hz{jtxt}",
+        f"segments:  {report['segments']}"
+        + (
+            " (gaps: "
+            + ", ".join(
+                f"{g['duration_s']:.3g} s at {g['start_s']:.3g} s" for g in report["gaps"][:5]
+            )
+            + (" ..." if len(report["gaps"]) > 5 else "")
+            + ")"
+            if report["gaps"]
+            else ""
+        ),
+        f"vertical:  {report['vertical_method']}",
+        f"rms:       {report['rms_acceleration_mps2']:.4g} m/s^2",
+    ]
+    t = report.get("timing", {})
+    dropped = {
+        "leading all-zero rows": t.get("dropped_leading_zero_rows", 0),
+        "negative-time rows": t.get("dropped_negative_time_rows", 0),
+        "incomplete rows": t.get("dropped_incomplete_rows", 0),
+        "repeated time stamps": t.get("duplicate_time_stamps", 0),
+        "reordered samples": t.get("reordered_samples", 0),
+        "start-up fragment samples": t.get("dropped_fragment_samples", 0),
+    }
+    notes = [f"{v} {k}" for k, v in dropped.items() if v]
+    if notes:
+        lines.append("cleaned:   " + ", ".join(notes))
+    return "\n".join(lines)

@@ -1,0 +1,65 @@
+"""Pacing rate found by pedsense on real walking recordings vs the ground-truth cadence (3 %).
+
+Data: Oxford step-counter DataSet (Oxford-step-counter/DataSet on GitHub), CC BY 4.0.
+
+Ground truth: in the validation files, the instants where the ground-truth step
+count increases give the step intervals; the cadence is 1 / their robust mean
+while walking (see pedsense.recordings.ground_truth). The optimisation folders
+carry foot-switch states instead; each foot's contact onsets give strides.
+
+The estimator under test is ``pedsense.signal.estimate_pacing_hz(recording)``
+(float Hz or None), built separately; this test fails until it exists.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from pedsense.recordings import read_recording
+from pedsense.recordings.ground_truth import (
+    cadence_hz,
+    oxford_stepcounter_strides,
+    oxford_validation_step_times,
+)
+
+OXFORD = "oxford-step-counter"
+CASES = [
+    ("validation/user1_hand_1506421989895.csv", None),
+    ("validation/user2_frontpocket_1506422217391.csv", None),
+    ("optimisation/Pixel_Jamie_Hard_InHand_1/accelerometer.csv", "stepcounter"),
+    pytest.param(
+        "optimisation/Samsung_Carmelo_Hard_FrontPocket_1/accelerometer.csv",
+        "stepcounter",
+        marks=pytest.mark.xfail(
+            strict=True,
+            reason="known limitation of the comb estimator: in a front pocket the thigh swing puts "
+            "the stride rate (0.80 Hz) and its odd multiples (2.4 Hz) in the record; f_p = 1.60 Hz "
+            "is the strongest line but 3.2 Hz is weak and 4.8 Hz absent, so no f, 2f, 3f comb is found",
+        ),
+    ),
+]
+
+
+def _truth(recordings_dir, name: str, kind: str | None) -> float:
+    base = recordings_dir / OXFORD
+    if kind is None:
+        return cadence_hz(oxford_validation_step_times(base / name))
+    right, left = oxford_stepcounter_strides((base / name).parent / "stepcounter.csv")
+    return 0.5 * (cadence_hz(right, 2) + cadence_hz(left, 2))
+
+
+@pytest.mark.parametrize(
+    "name,kind",
+    CASES,
+    ids=["user1_hand", "user2_frontpocket", "pixel_inhand", "samsung_frontpocket"],
+)
+def test_pacing_matches_ground_truth_cadence(recordings_dir, name, kind):
+    from pedsense.signal import estimate_pacing_hz
+
+    rec = read_recording(recordings_dir / OXFORD / name)
+    truth = _truth(recordings_dir, name, kind)
+    found = estimate_pacing_hz(rec)
+    assert found is not None, f"no pacing rate found in {name} (truth {truth:.3f} Hz)"
+    assert found == pytest.approx(truth, rel=0.03), (
+        f"{name}: found {found:.3f} Hz, truth {truth:.3f} Hz"
+    )
