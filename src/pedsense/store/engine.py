@@ -15,6 +15,8 @@ one file without "database is locked" errors. ``postgresql://`` and
 from __future__ import annotations
 
 import os
+import sqlite3
+import time
 from pathlib import Path
 from typing import Any
 
@@ -94,6 +96,25 @@ def sqlite_path(url: URL) -> Path | None:
     return Path(db).expanduser()
 
 
+def _set_wal(cur: Any) -> None:
+    """Switch to WAL journalling, waiting out other connections doing the same.
+
+    Changing the journal mode of a new file needs an exclusive lock, for which
+    SQLite does not always call the busy handler, so retry here.
+    """
+    deadline = time.monotonic() + SQLITE_BUSY_TIMEOUT_S
+    delay = 0.005
+    while True:
+        try:
+            cur.execute("PRAGMA journal_mode = WAL")
+            return
+        except sqlite3.OperationalError as exc:
+            if "locked" not in str(exc) or time.monotonic() > deadline:
+                raise
+            time.sleep(delay)
+            delay = min(delay * 2, 0.2)
+
+
 def _install_sqlite_events(engine: Engine) -> None:
     @event.listens_for(engine, "connect")
     def _on_connect(dbapi_conn: Any, _record: Any) -> None:
@@ -104,7 +125,7 @@ def _install_sqlite_events(engine: Engine) -> None:
         try:
             cur.execute(f"PRAGMA busy_timeout = {int(SQLITE_BUSY_TIMEOUT_S * 1000)}")
             cur.execute("PRAGMA foreign_keys = ON")
-            cur.execute("PRAGMA journal_mode = WAL")
+            _set_wal(cur)
             cur.execute("PRAGMA synchronous = FULL")
         finally:
             cur.close()

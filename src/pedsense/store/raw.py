@@ -21,7 +21,6 @@ import hashlib
 import os
 import re
 import stat
-import tempfile
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -80,6 +79,9 @@ class RawStore:
     def __init__(self, root: str | os.PathLike[str], *, durable: bool = True) -> None:
         self.root = Path(root).expanduser().resolve()
         self.durable = durable
+        self._root_s = str(self.root)
+        self._dirs: set[str] = set()
+        self._counter = 0
 
     @staticmethod
     def relpath(sha256: str) -> str:
@@ -96,68 +98,109 @@ class RawStore:
         """Whether the blob is in the folder."""
         return self.path(sha256).is_file()
 
+    def _ensure_dir(self, path: str) -> None:
+        if path not in self._dirs:
+            os.makedirs(path, exist_ok=True)
+            self._dirs.add(path)
+
+    def _temp(self, tmp_dir: str) -> tuple[int, str]:
+        """Open a new exclusive temporary file in ``tmp_dir`` (0444 once renamed)."""
+        self._counter += 1
+        name = f"incoming-{os.getpid()}-{id(self):x}-{self._counter}-{os.urandom(4).hex()}"
+        path = os.path.join(tmp_dir, name)
+        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+        return fd, path
+
+    def _target(self, sha: str) -> str:
+        # plain strings: pathlib costs several microseconds per join
+        return f"{self._root_s}/{sha[:2]}/{sha[2:]}"
+
+    def _reuse(self, sha: str, size: int) -> RawBlob | None:
+        """The blob if that content is already stored (its mtime refreshed), else None."""
+        target = self._target(sha)
+        try:
+            st = os.stat(target)
+        except FileNotFoundError:
+            return None
+        if st.st_size != size:
+            return None
+        # Refresh the mtime so a concurrent gc (which spares young files) cannot
+        # remove it before the caller's database commit.
+        with contextlib.suppress(OSError):
+            os.utime(target)
+        return RawBlob(sha, self.relpath(sha), size)
+
     def put(self, data: RawSource) -> RawBlob:
         """Store bytes or a copy of a file; return its blob (existing content is reused).
 
-        The content is hashed while it is copied, so the stored bytes are exactly
-        the hashed ones even if the source file changes meanwhile.
+        A file is hashed while it is copied, so the stored bytes are exactly the
+        hashed ones even if the source changes meanwhile.
 
         Raises
         ------
         StoreError
             If the source file cannot be read or the folder cannot be written.
         """
-        tmp_dir = self.root / "tmp"
+        tmp_dir = f"{self._root_s}/tmp"
         try:
-            tmp_dir.mkdir(parents=True, exist_ok=True)
+            self._ensure_dir(tmp_dir)
         except OSError as exc:
             raise StoreError(f"cannot create raw folder {tmp_dir}: {exc.strerror or exc}") from None
-        h = hashlib.sha256()
-        size = 0
-        fd, tmp_name = tempfile.mkstemp(dir=tmp_dir, prefix="incoming-")
-        tmp = Path(tmp_name)
+        buf: bytes | None = None
+        if isinstance(data, bytes | bytearray | memoryview):
+            buf = bytes(data)
+            sha = hashlib.sha256(buf).hexdigest()
+            found = self._reuse(sha, len(buf))
+            if found is not None:
+                return found
+        else:
+            src = Path(data)
+            try:
+                f = open(src, "rb")
+            except OSError as exc:
+                raise StoreError(f"cannot read raw file {src}: {exc.strerror or exc}") from None
+        tmp: str | None = None
         try:
+            fd, tmp = self._temp(tmp_dir)
             with os.fdopen(fd, "wb") as out:
-                if isinstance(data, bytes | bytearray | memoryview):
-                    buf = bytes(data)
-                    h.update(buf)
+                if buf is not None:
                     out.write(buf)
                     size = len(buf)
                 else:
-                    src = Path(data)
-                    try:
-                        f = open(src, "rb")
-                    except OSError as exc:
-                        raise StoreError(
-                            f"cannot read raw file {src}: {exc.strerror or exc}"
-                        ) from None
+                    h = hashlib.sha256()
+                    size = 0
                     with f:
                         for chunk in iter(lambda: f.read(_CHUNK), b""):
                             h.update(chunk)
                             out.write(chunk)
                             size += len(chunk)
+                    sha = h.hexdigest()
+                os.fchmod(out.fileno(), stat.S_IRUSR | stat.S_IRGRP | stat.S_IROTH)
                 if self.durable:
                     out.flush()
                     os.fsync(out.fileno())
-            sha = h.hexdigest()
-            target = self.path(sha)
-            if target.is_file() and target.stat().st_size == size:
-                # Same content already stored: refresh its mtime so a concurrent
-                # gc (which spares young files) cannot remove it before our commit.
-                with contextlib.suppress(OSError):
-                    os.utime(target)
-                return RawBlob(sha, self.relpath(sha), size)
-            target.parent.mkdir(parents=True, exist_ok=True)
-            os.chmod(tmp, stat.S_IRUSR | stat.S_IRGRP | stat.S_IROTH)
+            if buf is None:
+                found = self._reuse(sha, size)
+                if found is not None:
+                    return found
+            target = self._target(sha)
+            parent = os.path.dirname(target)
+            self._ensure_dir(parent)
             os.replace(tmp, target)
+            tmp = None
             if self.durable:
-                _fsync_dir(target.parent)
+                _fsync_dir(Path(parent))
             return RawBlob(sha, self.relpath(sha), size)
         except OSError as exc:
-            raise StoreError(f"cannot write raw file under {self.root}: {exc.strerror or exc}") from None
+            raise StoreError(
+                f"cannot write raw file under {self.root}: {exc.strerror or exc}"
+            ) from None
         finally:
-            with contextlib.suppress(FileNotFoundError):
-                tmp.unlink()
+            if buf is None:
+                f.close()
+            if tmp is not None:
+                with contextlib.suppress(FileNotFoundError):
+                    os.unlink(tmp)
 
     def iter_blobs(self) -> Iterator[tuple[str, Path]]:
         """Every blob in the folder as ``(sha256, path)``."""

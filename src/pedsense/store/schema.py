@@ -10,9 +10,19 @@ Tables
 ``bridges``            one row per monitored bridge (``name`` unique).
 ``recordings``         one row per ingested raw file and bridge; ``(bridge_id, sha256)``
                        is unique, so the same file ingested twice for a bridge is a no-op.
-``peaks``              the picked peaks of each recording, keyed ``(recording_id, rank)``.
+``peaks``              the picked peaks of each recording: one row per recording holding
+                       its peaks as packed columns (see below).
 ``consensus_windows``  one row per consensus computation over a time window.
 ``consensus_modes``    the consensus frequencies of each window, keyed ``(window_id, rank)``.
+
+Peaks are stored column-wise, one row per recording: ``frequency_hz``,
+``amplitude``, ``snr`` and ``uncertainty_hz`` are little-endian float64 arrays
+(``numpy.ndarray.tobytes()`` of dtype ``<f8``; NaN = unknown) of length
+``n_peaks``, in the order the peaks were ingested (their *rank*); ``labels`` is a
+JSON array of ``n_peaks`` strings. Loading 100 000 recordings x 10 peaks this way
+takes ~0.5 s on SQLite, against 2-4 s for one row per peak (Python's per-row
+fetch cost), which is what the aggregation read path needs.
+:func:`pack_peaks` / :func:`unpack_peaks` convert.
 
 All timestamps are stored in UTC (``TIMESTAMP WITH TIME ZONE`` on PostgreSQL,
 ISO text on SQLite) and come back as aware UTC datetimes.
@@ -20,9 +30,12 @@ ISO text on SQLite) and come back as aware UTC datetimes.
 
 from __future__ import annotations
 
+import json
+from collections.abc import Sequence
 from datetime import UTC, datetime
 from typing import Any
 
+import numpy as np
 import sqlalchemy as sa
 from sqlalchemy.dialects import postgresql
 from sqlalchemy.engine import Dialect
@@ -31,10 +44,13 @@ from pedsense.store.types import (
     ACTIVITY_MAX,
     DEVICE_MAX,
     FORMAT_MAX,
-    LABEL_MAX,
     NAME_MAX,
     SOURCE_NAME_MAX,
+    PeakRow,
 )
+
+#: dtype of the packed peak columns.
+PACKED_DTYPE = np.dtype("<f8")
 
 
 class UTCDateTime(sa.types.TypeDecorator[datetime]):
@@ -109,13 +125,13 @@ peaks = sa.Table(
     "peaks",
     metadata,
     sa.Column("recording_id", sa.Integer, nullable=False),
-    sa.Column("rank", sa.Integer, nullable=False),
-    sa.Column("frequency_hz", sa.Double, nullable=False),
-    sa.Column("amplitude", sa.Double, nullable=False),
-    sa.Column("snr", sa.Double, nullable=True),
-    sa.Column("label", sa.String(LABEL_MAX), nullable=False),
-    sa.Column("uncertainty_hz", sa.Double, nullable=True),
-    sa.PrimaryKeyConstraint("recording_id", "rank", name="pk_peaks"),
+    sa.Column("n_peaks", sa.Integer, nullable=False),
+    sa.Column("frequency_hz", sa.LargeBinary, nullable=False),
+    sa.Column("amplitude", sa.LargeBinary, nullable=False),
+    sa.Column("snr", sa.LargeBinary, nullable=False),
+    sa.Column("uncertainty_hz", sa.LargeBinary, nullable=False),
+    sa.Column("labels", sa.Text, nullable=False),
+    sa.PrimaryKeyConstraint("recording_id", name="pk_peaks"),
     sa.ForeignKeyConstraint(
         ["recording_id"], ["recordings.id"], name="fk_peaks_recording_id", ondelete="CASCADE"
     ),
@@ -161,3 +177,48 @@ consensus_modes = sa.Table(
 
 #: The tables pedsense owns, in creation order.
 TABLE_NAMES = tuple(metadata.tables)
+
+
+def pack_peaks(rows: Sequence[PeakRow]) -> dict[str, Any]:
+    """The ``peaks`` table values (without ``recording_id``) for one recording's peaks."""
+    n = len(rows)
+    nan = float("nan")
+    f = np.array([p.frequency_hz for p in rows], PACKED_DTYPE)
+    a = np.array([p.amplitude for p in rows], PACKED_DTYPE)
+    s = np.array([nan if p.snr is None else p.snr for p in rows], PACKED_DTYPE)
+    u = np.array(
+        [nan if p.uncertainty_hz is None else p.uncertainty_hz for p in rows], PACKED_DTYPE
+    )
+    return {
+        "n_peaks": n,
+        "frequency_hz": f.tobytes(),
+        "amplitude": a.tobytes(),
+        "snr": s.tobytes(),
+        "uncertainty_hz": u.tobytes(),
+        "labels": json.dumps([p.label for p in rows], ensure_ascii=False),
+    }
+
+
+def unpack_peaks(row: Any) -> list[PeakRow]:
+    """One ``peaks`` row (mapping or Row with the table's columns) back to PeakRows."""
+    m = row._mapping if hasattr(row, "_mapping") else row
+    n = int(m["n_peaks"])
+    cols = {
+        k: np.frombuffer(bytes(m[k]), dtype=PACKED_DTYPE, count=n)
+        for k in ("frequency_hz", "amplitude", "snr", "uncertainty_hz")
+    }
+    labels = json.loads(m["labels"])
+    out = []
+    for i in range(n):
+        snr = float(cols["snr"][i])
+        unc = float(cols["uncertainty_hz"][i])
+        out.append(
+            PeakRow(
+                frequency_hz=float(cols["frequency_hz"][i]),
+                amplitude=float(cols["amplitude"][i]),
+                snr=None if np.isnan(snr) else snr,
+                label=labels[i],
+                uncertainty_hz=None if np.isnan(unc) else unc,
+            )
+        )
+    return out

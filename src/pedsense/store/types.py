@@ -167,9 +167,7 @@ class RecordingInfo:
             )
         m = _optional_finite(self.pedestrian_mass_kg, "RecordingInfo.pedestrian_mass_kg")
         if m is not None and m <= 0:
-            raise InputError(
-                f"RecordingInfo.pedestrian_mass_kg must be > 0 or None, got {m!r}"
-            )
+            raise InputError(f"RecordingInfo.pedestrian_mass_kg must be > 0 or None, got {m!r}")
         set_(self, "pedestrian_mass_kg", m)
         if not isinstance(self.metadata, Mapping):
             raise InputError("RecordingInfo.metadata must be a mapping (dict)")
@@ -346,7 +344,12 @@ class ConsensusMode:
         if isinstance(self.support, bool) or int(self.support) != self.support or self.support < 0:
             raise InputError(f"ConsensusMode.support must be an int >= 0, got {self.support!r}")
         ids = tuple(int(i) for i in np.asarray(self.recording_ids, dtype=np.int64).ravel())
-        for name, v in (("frequency_hz", f), ("ci_low_hz", lo), ("ci_high_hz", hi), ("spread_hz", s)):
+        for name, v in (
+            ("frequency_hz", f),
+            ("ci_low_hz", lo),
+            ("ci_high_hz", hi),
+            ("spread_hz", s),
+        ):
             set_(self, name, v)
         set_(self, "support", int(self.support))
         set_(self, "recording_ids", ids)

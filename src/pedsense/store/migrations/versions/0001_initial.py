@@ -63,13 +63,13 @@ def upgrade() -> None:
     op.create_table(
         "peaks",
         sa.Column("recording_id", sa.Integer, nullable=False),
-        sa.Column("rank", sa.Integer, nullable=False),
-        sa.Column("frequency_hz", sa.Double, nullable=False),
-        sa.Column("amplitude", sa.Double, nullable=False),
-        sa.Column("snr", sa.Double, nullable=True),
-        sa.Column("label", sa.String(32), nullable=False),
-        sa.Column("uncertainty_hz", sa.Double, nullable=True),
-        sa.PrimaryKeyConstraint("recording_id", "rank", name="pk_peaks"),
+        sa.Column("n_peaks", sa.Integer, nullable=False),
+        sa.Column("frequency_hz", sa.LargeBinary, nullable=False),
+        sa.Column("amplitude", sa.LargeBinary, nullable=False),
+        sa.Column("snr", sa.LargeBinary, nullable=False),
+        sa.Column("uncertainty_hz", sa.LargeBinary, nullable=False),
+        sa.Column("labels", sa.Text, nullable=False),
+        sa.PrimaryKeyConstraint("recording_id", name="pk_peaks"),
         sa.ForeignKeyConstraint(
             ["recording_id"], ["recordings.id"], name="fk_peaks_recording_id", ondelete="CASCADE"
         ),

@@ -1,0 +1,72 @@
+"""Connection errors, defaults and URL handling (one-line, actionable messages)."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import pytest
+
+from pedsense.errors import InputError
+from pedsense.store import Store, StoreConnectionError, default_url
+from pedsense.store.engine import parse_url
+
+
+@pytest.mark.parametrize(
+    ("url", "match"),
+    [
+        ("not a url", "invalid database URL 'not a url'"),
+        ("nosuchdb://host/x", "unsupported database URL"),
+    ],
+)
+def test_bad_urls(url: str, match: str) -> None:
+    with pytest.raises(StoreConnectionError, match=match) as err:
+        Store(url)
+    assert isinstance(err.value, InputError)
+    assert "\n" not in str(err.value)
+
+
+def test_unreachable_server_fails_fast_with_one_line() -> None:
+    t = time.monotonic()
+    with pytest.raises(StoreConnectionError, match="cannot connect to database") as err:
+        Store("postgresql://someone:secret@127.0.0.1:1/nothing")
+    assert time.monotonic() - t < 15
+    msg = str(err.value)
+    assert "\n" not in msg and "secret" not in msg and "127.0.0.1:1" in msg
+
+
+def test_unwritable_sqlite_location(tmp_path: Path) -> None:
+    blocker = tmp_path / "a-file"
+    blocker.write_text("x")
+    with pytest.raises(StoreConnectionError, match="cannot create the folder"):
+        Store(f"sqlite:///{blocker / 'sub' / 'x.db'}")
+
+
+def test_postgres_urls_use_psycopg3() -> None:
+    assert parse_url("postgresql://u@h/db").drivername == "postgresql+psycopg"
+    assert parse_url("postgres://u@h/db").drivername == "postgresql+psycopg"
+    assert parse_url("postgresql+psycopg://u@h/db").drivername == "postgresql+psycopg"
+
+
+def test_defaults_follow_the_data_dir(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv("PEDSENSE_DB_URL", raising=False)
+    monkeypatch.delenv("PEDSENSE_RAW_DIR", raising=False)
+    monkeypatch.setenv("PEDSENSE_DATA_DIR", str(tmp_path / "data"))
+    assert default_url() == f"sqlite:///{tmp_path / 'data' / 'pedsense.db'}"
+    with Store() as s:
+        s.add_bridge("B", 10.0)
+        s.ingest_many("B", [(b"x", _info())])
+        assert s.raw.root == (tmp_path / "data" / "pedsense-raw").resolve()
+    assert (tmp_path / "data" / "pedsense.db").is_file()
+    other = tmp_path / "elsewhere.db"
+    monkeypatch.setenv("PEDSENSE_DB_URL", f"sqlite:///{other}")
+    with Store() as s:
+        assert s.list_bridges() == [] and s.raw.root == (tmp_path / "elsewhere-raw").resolve()
+
+
+def _info():  # noqa: ANN202
+    from datetime import UTC, datetime
+
+    from pedsense.store import RecordingInfo
+
+    return RecordingInfo(datetime(2026, 1, 1, tzinfo=UTC), 22.0, 100.0)

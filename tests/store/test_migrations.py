@@ -1,0 +1,91 @@
+"""Schema versioning: shipped Alembic migrations, automatic upgrade, refusal of newer schemas."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import sqlalchemy as sa
+from alembic import command
+from alembic.autogenerate import compare_metadata
+from alembic.runtime.migration import MigrationContext
+
+from pedsense.store import SchemaVersionError, Store, alembic_config, head_revision
+from pedsense.store.engine import make_engine, parse_url
+from pedsense.store.migrate import MIGRATIONS_DIR, ensure_schema
+from pedsense.store.schema import metadata
+
+
+def _diff(engine: sa.Engine) -> list[object]:
+    with engine.connect() as conn:
+        return compare_metadata(MigrationContext.configure(conn), metadata)
+
+
+def test_migrations_ship_inside_the_package() -> None:
+    assert (MIGRATIONS_DIR / "env.py").is_file()
+    assert (MIGRATIONS_DIR / "versions" / "0001_initial.py").is_file()
+    assert head_revision() == "0001"
+
+
+def test_revision_template_ships_too() -> None:
+    """Needed by ``alembic revision``; pyproject package-data must list store/migrations/*.mako."""
+    assert (MIGRATIONS_DIR / "script.py.mako").is_file(), (
+        "script.py.mako missing from the installed package: add 'store/migrations/*.mako' "
+        "to [tool.setuptools.package-data] in pyproject.toml"
+    )
+
+
+def test_empty_database_migrates_to_exactly_the_models(db_url: str) -> None:
+    engine = make_engine(parse_url(db_url))
+    try:
+        assert ensure_schema(engine) == head_revision()
+        tables = set(sa.inspect(engine).get_table_names())
+        assert tables == set(metadata.tables) | {"alembic_version"}
+        assert _diff(engine) == []
+        # the comparison can fail: a missing index is noticed
+        with engine.begin() as conn:
+            conn.exec_driver_sql("DROP INDEX ix_recordings_sha256")
+        assert _diff(engine) != []
+    finally:
+        engine.dispose()
+
+
+def test_downgrade_and_upgrade_with_plain_alembic(db_url: str) -> None:
+    Store(db_url, raw_dir="unused").close()
+    cfg = alembic_config(db_url)
+    command.downgrade(cfg, "base")
+    engine = make_engine(parse_url(db_url))
+    try:
+        assert set(sa.inspect(engine).get_table_names()) <= {"alembic_version"}
+        command.upgrade(cfg, "head")
+        assert _diff(engine) == []
+    finally:
+        engine.dispose()
+
+
+def test_reopening_keeps_data(db_url: str, tmp_path: Path) -> None:
+    with Store(db_url, raw_dir=tmp_path / "raw") as s:
+        s.add_bridge("B", 33.0)
+    with Store(db_url, raw_dir=tmp_path / "raw") as s:
+        assert [b.name for b in s.list_bridges()] == ["B"]
+        assert s.schema_revision == head_revision()
+
+
+def test_newer_schema_is_refused(db_url: str, tmp_path: Path) -> None:
+    Store(db_url, raw_dir=tmp_path / "raw").close()
+    engine = make_engine(parse_url(db_url))
+    with engine.begin() as conn:
+        conn.exec_driver_sql("UPDATE alembic_version SET version_num = '9001'")
+    engine.dispose()
+    with pytest.raises(SchemaVersionError, match="'9001', newer than this pedsense") as err:
+        Store(db_url, raw_dir=tmp_path / "raw")
+    assert "\n" not in str(err.value)
+
+
+def test_foreign_tables_without_version_are_refused(db_url: str, tmp_path: Path) -> None:
+    engine = make_engine(parse_url(db_url))
+    with engine.begin() as conn:
+        conn.exec_driver_sql("CREATE TABLE bridges (id INTEGER PRIMARY KEY, label TEXT)")
+    engine.dispose()
+    with pytest.raises(SchemaVersionError, match="not created by pedsense"):
+        Store(db_url, raw_dir=tmp_path / "raw")
