@@ -164,3 +164,11 @@ def test_cli_simulate_details_has_positions_forces_and_stations(run_cli, tmp_pat
     assert mid[1] == pytest.approx(16.5, abs=0.02)
     assert 0.5 * 60 * 9.81 < mid[2] < 1.6 * 60 * 9.81  # walking force around the weight
     assert mid[5] < 0  # the bridge sags under the walker (upward positive)
+
+
+def test_cli_usage_errors_exit_2(run_cli):
+    r = run_cli("simulate", EXAMPLES / "paper-walking.toml")  # no output requested
+    assert r.code == 2 and "--out" in r.err
+    r = run_cli("simulate", EXAMPLES / "paper-walking.toml", "--json", "--format", "xml")
+    assert r.code == 2 and "--format" in r.err
+    assert run_cli("no-such-command").code == 2

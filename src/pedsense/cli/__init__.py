@@ -27,7 +27,7 @@ def _register() -> None:
     # Imported for their side effect of adding commands to ``app``.
     import importlib
 
-    for name in ("simulate", "identify", "inspect", "reproduce", "crowd"):
+    for name in ("simulate", "identify", "inspect", "reproduce", "crowd", "validate"):
         try:
             importlib.import_module(f"pedsense.cli.{name}")
         except ModuleNotFoundError as exc:  # a command group not built yet
@@ -48,7 +48,8 @@ def run(argv: list[str] | None = None) -> int:
     and any OS-level error (unreadable path, disk full), printed as one line.
     """
     try:
-        app(args=argv, prog_name="pedsense", standalone_mode=False)
+        # with standalone_mode=False click returns the code of a typer.Exit instead of raising
+        rc = app(args=argv, prog_name="pedsense", standalone_mode=False)
     except click.exceptions.Exit as exc:
         return int(exc.exit_code)
     except click.ClickException as exc:
@@ -63,7 +64,7 @@ def run(argv: list[str] | None = None) -> int:
     except OSError as exc:
         typer.echo(f"error: {exc}", err=True)
         return 2
-    return 0
+    return rc if isinstance(rc, int) else 0
 
 
 def main() -> None:
