@@ -1,0 +1,121 @@
+"""``pedsense reproduce`` (the paper's tables and figures) and ``pedsense sweep``."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from pedsense.cli import app
+from pedsense.errors import InputError
+
+
+def _progress(total: int, description: str):
+    """A rich progress bar on stderr (stdout stays clean for --json)."""
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    bar = Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+                   TimeElapsedColumn(), console=Console(stderr=True), transient=False)
+    task = bar.add_task(description, total=total)
+    return bar, task
+
+
+def _default_workers() -> int:
+    return max(1, min(2, os.cpu_count() or 1))
+
+
+@app.command("reproduce")
+def reproduce_cmd(
+    what: Annotated[str, typer.Argument(
+        help="table3, fig4, fig5, fig7, fig8, fig9, fig11 ... fig19, or all.")] = "all",
+    out: Annotated[Path | None, typer.Option("--out", "-o", help="Output directory.")] = None,
+    json_out: Annotated[bool, typer.Option("--json", help="Print the result as JSON on stdout.")] = False,
+    seed: Annotated[int, typer.Option("--seed", min=0, help="Ambient-excitation seed.")] = 0,
+    seeds: Annotated[int, typer.Option(
+        "--seeds", min=0, help="table3: also summarise over this many seeds (files only).")] = 20,
+    workers: Annotated[int | None, typer.Option(
+        "--workers", min=1, help="Processes for 'all' (default: up to 2 cores).")] = None,
+) -> None:
+    """Reproduce the paper's Table 3 and figures (data, PNGs, and for 'all' a report)."""
+    from pedsense.studies.common import limit_blas_threads
+    from pedsense.studies.registry import WORK_UNITS, run_study, study_names
+
+    limit_blas_threads(1)
+
+    names = study_names()
+    if what != "all" and what not in names:
+        raise InputError(f"unknown study {what!r}; choose from {', '.join(names)} or all")
+    if what == "table3" and json_out and out is None:
+        from pedsense.studies.table3 import run_table3
+
+        data = run_table3(seed)
+        typer.echo(json.dumps({"scenarios": data["scenarios"]}, indent=2))
+        return
+    if out is None:
+        raise InputError("give --out DIR")
+    if out.exists() and not out.is_dir():
+        raise InputError(f"{out} exists and is not a directory")
+    if what == "all":
+        from pedsense.studies.report import reproduce_all
+
+        n_workers = workers or _default_workers()
+        bar, task = _progress(len(names), "reproducing the paper")
+        with bar:
+            def done(name: str, _r) -> None:
+                bar.update(task, advance=1, description=f"done {name}")
+
+            summary = reproduce_all(out, seed=seed, workers=n_workers, on_done=done)
+        checks = [c for s in summary["studies"] for c in s["checks"]]
+        agree = sum(c["agrees"] for c in checks)
+        if json_out:
+            typer.echo(json.dumps(summary, indent=2))
+        else:
+            typer.echo(f"wrote {out / 'report.md'} and {out / 'report.html'}: "
+                       f"{agree}/{len(checks)} checks agree with the paper "
+                       f"({summary['meta']['wall_time_s']:.0f} s)")
+        return
+    kwargs = {"n_seeds": seeds} if what == "table3" else {}
+    units = WORK_UNITS.get(what, 1) if what != "table3" else 3 + 3 * seeds
+    bar, task = _progress(units, what)
+    with bar:
+        result = run_study(what, out, seed=seed, progress=lambda: bar.update(task, advance=1),
+                           **kwargs)
+        bar.update(task, completed=units)
+    if json_out:
+        if what == "table3":
+            typer.echo(json.dumps({"scenarios": result.findings["scenarios"]}, indent=2))
+        else:
+            typer.echo(json.dumps(result.to_dict(), indent=2))
+        return
+    agree = sum(c.passed for c in result.checks)
+    for c in result.checks:
+        typer.echo(f"[{'agrees' if c.passed else 'differs'}] {c.statement}: {c.measured}")
+    typer.echo(f"{what}: {agree}/{len(result.checks)} checks agree; wrote "
+               + ", ".join(str(p) for p in result.files))
+
+
+@app.command("sweep")
+def sweep_cmd(
+    sweep_file: Annotated[Path, typer.Argument(help="Sweep TOML: a scenario plus a [sweep] table.")],
+    out: Annotated[Path | None, typer.Option(
+        "--out", "-o", help="Results table (.csv or .parquet); default SWEEP_results.csv.")] = None,
+    workers: Annotated[int | None, typer.Option(
+        "--workers", min=1, help="Processes (default: all local cores).")] = None,
+) -> None:
+    """Run a parametric sweep: every case simulated and identified, one table row each."""
+    from pedsense.studies.sweep import load_sweep, run_sweep, write_table
+
+    if out is not None and out.suffix.lower() not in (".csv", ".parquet"):
+        raise InputError(f"{out}: results must be .csv or .parquet")
+    spec = load_sweep(sweep_file)
+    target = out or sweep_file.with_name(f"{sweep_file.stem}_results.csv")
+    n_workers = workers or max(1, os.cpu_count() or 1)
+    bar, task = _progress(len(spec.cases), f"sweep {sweep_file.name}")
+    with bar:
+        df = run_sweep(spec, workers=n_workers, progress=lambda: bar.update(task, advance=1))
+    write_table(df, target)
+    typer.echo(f"wrote {target}: {len(df)} case(s), parameters {', '.join(spec.parameters)}")

@@ -1,0 +1,426 @@
+"""Parametric studies of §4: pedestrian mass (Fig. 14), walking speed (Fig. 15),
+measurement noise (Figs. 16-17), bridge stiffness (Fig. 18) and damping (Fig. 19).
+
+Each varies one parameter of the §3 scenarios with the same ambient seed, so
+differences come from the parameter, not from a new random realisation.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pedsense.model import GAITS
+from pedsense.simulate import Simulation, simulate
+from pedsense.studies import paper
+from pedsense.studies.common import (
+    Progress,
+    StudyResult,
+    hump_pair,
+    peak_amplitude,
+    peak_snr_db,
+    spectra_of,
+    write_columns,
+    write_json,
+    write_spectra,
+)
+from pedsense.studies.methods import blind_identify, match, paper_bin
+from pedsense.studies.scenarios import paper_scenario
+from pedsense.studies.walking import hann_spectrum_padded
+
+MASSES_KG: tuple[float, ...] = (40.0, 60.0, 80.0, 100.0)
+NOISE_LEVELS: tuple[float, ...] = (0.0, 0.02, 0.05, 0.10, 0.20)
+DAMPING_RATIOS: tuple[float, ...] = (0.0, 0.01, 0.02, 0.05)
+GAIT_ORDER: tuple[str, ...] = ("slow", "normal", "fast", "jog")
+#: a matched blind identification must lie within this fraction of the true mode
+DETECT_FRACTION = 0.01
+
+
+def _tick(progress: Progress) -> None:
+    if progress:
+        progress()
+
+
+def _modes(sim: Simulation) -> list[float]:
+    """Frequencies a phone sees: coupled for a fixed pedestrian, empty bridge for a walker."""
+    c = sim.truth.get("coupled_frequencies_hz")
+    return list(c) if c else list(sim.truth["bridge_frequencies_hz"][:3])
+
+
+def _blind(sim: Simulation, modes: list[float]) -> tuple[list[float | None], float | None]:
+    """pedsense's identify() (activity hint, plus speed/span for walkers), matched to ``modes``."""
+    p = sim.scenario.pedestrians[0]
+    hints: dict[str, Any] = {"activity": p.activity}
+    if p.activity == "walking":
+        hints.update(speed_mps=p.resolved_speed_mps, span_m=sim.scenario.bridge.length_m)  # type: ignore[union-attr]
+    idn = blind_identify(sim.recording(0), **hints)
+    return match(idn.bridge_frequencies_hz, modes, DETECT_FRACTION), idn.pacing_hz
+
+
+#: a bridge peak is "visible" (identifiable knowing where to look, as in the paper's plots)
+#: when it stands this far above the local median floor
+VISIBLE_SNR_DB = 10.0
+
+
+def _visible(spec, modes: list[float]) -> list[bool]:
+    return [bool(peak_snr_db(spec, f) >= VISIBLE_SNR_DB) for f in modes]
+
+
+def _monotone(values: list[float], increasing: bool) -> bool:
+    d = np.diff(np.asarray(values, float))
+    return bool(np.all(d > 0) if increasing else np.all(d < 0))
+
+
+def _fmt(values: list[float]) -> str:
+    return ", ".join(f"{v:.3g}" for v in values)
+
+
+# ------------------------------------------------------------------ Fig. 14: mass
+def fig14(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
+    """Fig. 14: masses 40/60/80/100 kg; standing & jumping at 9.9 m, standing at 13.2 m, walking."""
+    from pedsense.studies import plotting as P
+
+    cases = [("standing", 9.9, "standing at x = 9.9 m"), ("jumping", 9.9, "jumping at x = 9.9 m"),
+             ("standing", 13.2, "standing at x = 13.2 m"), ("walking", None, "walking")]
+    r = StudyResult("fig14", "Influence of pedestrian mass", paper.STATEMENTS["fig14"])
+    fig, ax = P.figure(4, 2, height_per_row=2.6)
+    amps: dict[str, dict[str, list[float]]] = {}
+    peaks: dict[str, list[float]] = {}
+    detected: dict[str, dict[str, list[float | None]]] = {}
+    visible: dict[str, dict[str, list[bool]]] = {}
+    spectra = {}
+    for i, (act, x, label) in enumerate(cases):
+        key = f"{act}_{x:g}m" if x is not None else act
+        amps[key] = {}
+        peaks[key] = []
+        detected[key] = {}
+        visible[key] = {}
+        tseries, sseries = [], []
+        for m in MASSES_KG:
+            kw: dict[str, Any] = {"mass_kg": m}
+            if x is not None:
+                kw["position_m"] = x
+            sim = simulate(paper_scenario(act, seed=seed, **kw))  # type: ignore[arg-type]
+            ped, _ = spectra_of(sim, station=None)
+            modes = _modes(sim)
+            probe = modes + ([2.0, 4.0, 6.0] if act == "walking" else [])
+            amps[key][f"{m:g}"] = [peak_amplitude(ped, f) for f in probe]
+            peaks[key].append(float(np.abs(sim.pedestrian_acceleration_mps2[0]).max()))
+            detected[key][f"{m:g}"] = _blind(sim, modes)[0]
+            visible[key][f"{m:g}"] = _visible(ped, modes)
+            tseries.append((f"{m:g} kg", sim.pedestrian_acceleration_mps2[0]))
+            sseries.append((f"{m:g} kg", ped))
+            spectra[f"{key}_{m:g}kg"] = ped
+            _tick(progress)
+        P.time_panel(ax[i, 0], sim.time_s, tseries, title=f"accelerations, {label}")
+        P.spectrum_panel(ax[i, 1], sseries, modes=sim.truth["bridge_frequencies_hz"][:3], log=True,
+                         pacing=[2, 4, 6] if act == "walking" else (), title=f"spectra, {label}")
+    r.files.append(P.save(fig, out / "fig14.png"))
+
+    def trend(key: str, n: int) -> list[float]:
+        return [amps[key][f"{m:g}"][n] for m in MASSES_KG]
+
+    r.findings = {"masses_kg": list(MASSES_KG), "amplitudes_mps2": amps,
+                  "peak_abs_acceleration_mps2": peaks, "blind_identified_hz": detected,
+                  "visible": visible}
+    for key in ("standing_9.9m", "jumping_9.9m"):
+        r.check(f"{key}: amplitude at f_b1 increases with mass", _monotone(trend(key, 0), True),
+                _fmt(trend(key, 0)))
+        r.check(f"{key}: amplitude at f_b3 increases with mass", _monotone(trend(key, 2), True),
+                _fmt(trend(key, 2)))
+        r.check(f"{key}: amplitude at f_b2 decreases with mass", _monotone(trend(key, 1), False),
+                _fmt(trend(key, 1)))
+    r.check("standing/jumping at 9.9 m: vibration amplitude (peak |a|) increases with mass",
+            _monotone(peaks["standing_9.9m"], True) and _monotone(peaks["jumping_9.9m"], True),
+            f"standing {_fmt(peaks['standing_9.9m'])}; jumping {_fmt(peaks['jumping_9.9m'])}")
+    r.check("walking: heavier pedestrians give larger amplitudes at the pacing lines and f_b1",
+            all(_monotone(trend("walking", n), True) for n in (0, 3, 4, 5)),
+            f"f_b1 {_fmt(trend('walking', 0))}; 2 Hz {_fmt(trend('walking', 3))}")
+    seen = [v[0] for d in visible.values() for v in d.values()]
+    found = [v[0] is not None for d in detected.values() for v in d.values()]
+    r.check("mass has a minor influence on identification: f_b1 visible (>= 10 dB) for every mass "
+            "and case", all(seen), f"visible {sum(seen)}/{len(seen)}; identified blind "
+            f"{sum(found)}/{len(found)}")
+    r.files.append(write_spectra(out / "fig14_spectra.csv", spectra, fmax_hz=40.0))
+    r.files.append(write_json(out / "fig14.json", r.to_dict()))
+    return r
+
+
+# ------------------------------------------------------------------ Fig. 15: gait
+def fig15(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
+    """Fig. 15: the four gaits of Table 2, one crossing each."""
+    from pedsense.studies import plotting as P
+
+    r = StudyResult("fig15", "Influence of walking speed (Table 2 gaits)", paper.STATEMENTS["fig15"])
+    fig, ax = P.figure(4, 2, height_per_row=2.6)
+    res: dict[str, Any] = {}
+    spectra = {}
+    for i, g in enumerate(GAIT_ORDER):
+        gait = GAITS[g]
+        # one crossing, sampled t = 0 ... T inclusive (as the paper's 3.4965 Hz = 35/10.01 s shows)
+        duration = round(paper.BRIDGE["length_m"] / gait.speed_mps + 0.01, 2)
+        sim = simulate(paper_scenario("walking", seed=seed, gait=g, duration_s=duration))
+        ped, _ = spectra_of(sim, station=None)
+        true = sim.truth["bridge_frequencies_hz"][:3]
+        fine = hann_spectrum_padded(sim.pedestrian_acceleration_mps2[0], sim.sample_rate_hz)
+        h2 = hump_pair(fine, true[1], 2 * gait.speed_mps / (2 * paper.BRIDGE["length_m"]))
+        blind, fp = _blind(sim, true)
+        strongest_3_4 = paper_bin(ped, 3.5, 0.15)  # strongest peak in 2.98-4.03 Hz
+        res[g] = {
+            "pacing_hz": gait.pacing_hz, "speed_mps": gait.speed_mps, "duration_s": duration,
+            "resolution_hz": ped.resolution_hz,
+            "paper_method_fb1_hz": paper_bin(ped, true[0]),
+            "strongest_peak_3_to_4hz": strongest_3_4,
+            "amplitude_2nd_harmonic_mps2": peak_amplitude(ped, 2 * gait.pacing_hz),
+            "amplitude_fb1_mps2": peak_amplitude(ped, true[0]),
+            "hump_mode2": h2, "blind_identified_hz": blind, "blind_pacing_hz": fp,
+        }
+        spectra[g] = ped
+        P.time_panel(ax[i, 0], sim.time_s, [("pedestrian", sim.pedestrian_acceleration_mps2[0])],
+                     title=f"({'aceg'[i]}) accelerations, v = {gait.speed_mps} m/s")
+        P.spectrum_panel(ax[i, 1], [("pedestrian", ped)], modes=true, log=True,
+                         pacing=[gait.pacing_hz * k for k in (1, 2, 3)],
+                         title=f"({'bdfh'[i]}) spectrum, v = {gait.speed_mps} m/s, "
+                               f"f_p = {gait.pacing_hz} Hz")
+        _tick(progress)
+    r.files.append(P.save(fig, out / "fig15.png"))
+    r.findings = res
+    slow = res["slow"]
+    r.check("slow walk (1.1 m/s): the 2nd harmonic 3.4 Hz is the strongest peak near f_b1 (masks it)",
+            slow["strongest_peak_3_to_4hz"] is not None
+            and abs(slow["strongest_peak_3_to_4hz"] - 3.4) <= slow["resolution_hz"],
+            f"strongest peak in 3-4 Hz at {slow['strongest_peak_3_to_4hz']:.3f} Hz; "
+            f"blind f_b1: {slow['blind_identified_hz'][0]}")
+    jog = res["jog"]
+    r.check("jogging (3.3 m/s): f_b1 identified (paper method) within one bin of the paper's 3.4965 Hz",
+            jog["paper_method_fb1_hz"] is not None
+            and abs(jog["paper_method_fb1_hz"] - paper.JOG_IDENTIFIED_FB1_HZ) <= jog["resolution_hz"] + 5e-4,
+            f"{jog['paper_method_fb1_hz']:.4f} Hz (Δf = {jog['resolution_hz']:.4f} Hz)")
+    splits = [res[g]["hump_mode2"]["half_split_hz"] if res[g]["hump_mode2"] else float("nan")
+              for g in GAIT_ORDER]
+    r.check("the camel hump widens with speed (mode-2 half split increases)",
+            bool(np.all(np.diff(splits) > 0)),
+            "half splits " + _fmt(splits) + " Hz vs theory " + _fmt(
+                [2 * GAITS[g].speed_mps / 66 for g in GAIT_ORDER]))
+    res_hz = [res[g]["resolution_hz"] for g in GAIT_ORDER]
+    r.check("faster crossings give a coarser resolution 1/T", bool(np.all(np.diff(res_hz) > 0)),
+            _fmt(res_hz) + " Hz")
+    r.files.append(write_spectra(out / "fig15_spectra.csv", spectra))
+    r.files.append(write_json(out / "fig15.json", r.to_dict()))
+    return r
+
+
+# ------------------------------------------------------------------ Figs. 16-17: noise
+def _noise_runs(seed: int, progress: Progress) -> dict[str, dict[float, Simulation]]:
+    runs: dict[str, dict[float, Simulation]] = {}
+    for act in ("standing", "jumping", "walking"):
+        runs[act] = {}
+        for lv in NOISE_LEVELS:
+            runs[act][lv] = simulate(paper_scenario(act, seed=seed, noise_level=lv))  # type: ignore[arg-type]
+            _tick(progress)
+    return runs
+
+
+def fig16(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
+    """Fig. 16: pedestrian response 0-5 s without noise and with 2 % and 20 % noise (Eq. 10)."""
+    from pedsense.studies import plotting as P
+
+    r = StudyResult("fig16", "Pedestrian response with measurement noise", paper.STATEMENTS["fig16"])
+    fig, ax = P.figure(3, 1, width=10)
+    corr: dict[str, dict[str, float]] = {}
+    cols: dict[str, np.ndarray] = {}
+    for i, act in enumerate(("standing", "jumping", "walking")):
+        corr[act] = {}
+        series = []
+        for lv in (0.0, 0.02, 0.20):
+            sim = simulate(paper_scenario(act, seed=seed, noise_level=lv))  # type: ignore[arg-type]
+            a = sim.pedestrian_acceleration_mps2[0]
+            c = sim.pedestrian_acceleration_clean_mps2[0]
+            corr[act][f"{lv:g}"] = float(np.corrcoef(a, c)[0, 1])
+            series.append((f"{lv * 100:g} % noise", a))
+            cols[f"{act}_{lv * 100:g}pct"] = a
+            _tick(progress)
+        P.time_panel(ax[i, 0], sim.time_s, series, tmax=5.0, title=f"({'abc'[i]}) {act}")
+    r.files.append(P.save(fig, out / "fig16.png"))
+    r.findings = {"correlation_with_clean": corr}
+    r.check("2 % noise keeps the signal shape (correlation with the clean signal > 0.999)",
+            all(v["0.02"] > 0.999 for v in corr.values()),
+            _fmt([v["0.02"] for v in corr.values()]))
+    r.check("20 % noise makes it visibly irregular (correlation < 0.99)",
+            all(v["0.2"] < 0.99 for v in corr.values()), _fmt([v["0.2"] for v in corr.values()]))
+    r.files.append(write_columns(out / "fig16_time.csv", {"time_s": sim.time_s, **cols}))
+    r.files.append(write_json(out / "fig16.json", r.to_dict()))
+    return r
+
+
+def fig17(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
+    """Fig. 17: spectra at noise levels 0/2/5/10/20 %; blind identification per level."""
+    from pedsense.studies import plotting as P
+
+    runs = _noise_runs(seed, progress)
+    r = StudyResult("fig17", "Influence of measurement noise on the spectra", paper.STATEMENTS["fig17"])
+    fig, ax = P.figure(3, 1, width=10, height_per_row=3.0)
+    found: dict[str, dict[str, list[bool]]] = {}
+    snr: dict[str, dict[str, list[float]]] = {}
+    amp_ratio: dict[str, list[float]] = {}
+    spectra = {}
+    for i, act in enumerate(runs):
+        found[act], snr[act] = {}, {}
+        series = []
+        base = None
+        for lv, sim in runs[act].items():
+            ped, _ = spectra_of(sim, station=None)
+            modes = _modes(sim)
+            blind, _ = _blind(sim, modes)
+            found[act][f"{lv:g}"] = [b is not None for b in blind]
+            snr[act][f"{lv:g}"] = [peak_snr_db(ped, f) for f in modes]
+            if lv == 0.0:
+                base = [peak_amplitude(ped, f) for f in modes]
+            if lv == NOISE_LEVELS[-1] and base is not None:
+                amp_ratio[act] = [peak_amplitude(ped, f) / b for f, b in zip(modes, base, strict=True)]
+            if lv in (0.0, 0.05, 0.20):
+                series.append((f"{lv * 100:g} %", ped))
+            spectra[f"{act}_{lv * 100:g}pct"] = ped
+        P.spectrum_panel(ax[i, 0], series[::-1], modes=runs[act][0.0].truth["bridge_frequencies_hz"][:3],
+                         log=True, pacing=[2, 4, 6] if act == "walking" else (),
+                         title=f"({'abc'[i]}) {act}")
+    r.files.append(P.save(fig, out / "fig17.png"))
+    r.findings = {"noise_levels": list(NOISE_LEVELS), "blind_found": found, "snr_db": snr,
+                  "amplitude_ratio_20pct_over_clean": amp_ratio}
+    hi = f"{NOISE_LEVELS[-1]:g}"
+    st = found["standing"][hi]
+    r.check("standing, 20 %: f_b1 and f_b2 still identified blind, f_b3 lost",
+            st[0] and st[1] and not st[2], f"found f_b1..3 = {st}")
+    ju = found["jumping"][hi]
+    r.check("jumping, 20 %: f_b3 unidentifiable", not ju[2], f"found f_b1..3 = {ju}")
+    wa = found["walking"][hi]
+    r.check("walking, 20 %: f_b2 and f_b3 lost, f_b1 remains", wa[0] and not wa[1] and not wa[2],
+            f"found f_b1..3 = {wa}")
+    r.check("noise does not alter the spectral amplitude at f_b1 (20 %/clean within ±20 %)",
+            all(0.8 < v[0] < 1.2 for v in amp_ratio.values()),
+            "; ".join(f"{k} {v[0]:.2f}" for k, v in amp_ratio.items()))
+    r.files.append(write_spectra(out / "fig17_spectra.csv", spectra))
+    r.files.append(write_json(out / "fig17.json", r.to_dict()))
+    return r
+
+
+# ------------------------------------------------------------------ Fig. 18: stiffness
+def fig18(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
+    """Fig. 18: the four §4.4 bridge-stiffness cases."""
+    from pedsense.studies import plotting as P
+
+    r = StudyResult("fig18", "Influence of the footbridge frequency (§4.4 cases)",
+                    paper.STATEMENTS["fig18"])
+    fig, ax = P.figure(3, 2, height_per_row=3.0)
+    res: dict[str, Any] = {}
+    spectra = {}
+    panels = {1: (0, 0, False), 2: (0, 1, False), 3: (1, 0, False), 4: (1, 1, False)}
+    normal = simulate(paper_scenario("walking", seed=seed))
+    a2_normal = peak_amplitude(spectra_of(normal, station=None)[0], 2.0)
+    for case, spec in paper.STIFFNESS_CASES.items():
+        sim = simulate(paper_scenario(spec["activity"], seed=seed,
+                                      bridge={"flexural_rigidity_Nm2": spec["ei"]}))
+        ped, _ = spectra_of(sim, station=None)
+        true = sim.truth["bridge_frequencies_hz"][:3]
+        modes = _modes(sim)
+        blind, fp = _blind(sim, modes)
+        res[str(case)] = {
+            "activity": spec["activity"], "ei_Nm2": spec["ei"], "fe_hz": true,
+            "paper_hz": list(spec["paper_hz"]), "modes_seen_hz": modes,
+            "above_nyquist": [f >= ped.nyquist_hz for f in true],
+            "paper_method_hz": [paper_bin(ped, f) for f in modes],
+            "blind_identified_hz": blind, "blind_pacing_hz": fp,
+            "snr_db": [peak_snr_db(ped, f) for f in modes], "visible": _visible(ped, modes),
+            "amplitude_pacing_mps2": [peak_amplitude(ped, k * 2.0) for k in (1, 2, 3)],
+        }
+        spectra[f"case{case}"] = ped
+        row, col, _ = panels[case]
+        P.spectrum_panel(ax[row, col], [("pedestrian", ped)], modes=true, log=case in (1, 2),
+                         pacing=[2, 4, 6] if spec["activity"] == "walking" else (),
+                         title=f"Case {case}: {spec['activity']}, EI = {spec['ei']:.4g} N m²"
+                               + (" (log)" if case in (1, 2) else ""))
+        if case in (3, 4):
+            P.spectrum_panel(ax[2, case - 3], [("pedestrian", ped)], modes=true, log=True,
+                             pacing=[2, 4, 6], title=f"Case {case}: log scale")
+        _tick(progress)
+    r.files.append(P.save(fig, out / "fig18.png"))
+    r.findings = {"cases": res, "normal_case_amplitude_2hz_mps2": a2_normal}
+    fe_err = [abs(f - p) / p for c in res.values() for f, p in zip(c["fe_hz"], c["paper_hz"], strict=True)]
+    r.check("the FE bridge reproduces the paper's case frequencies (within 0.05 %)",
+            max(fe_err) < 5e-4, f"max deviation {100 * max(fe_err):.3f} %")
+    for case in ("1", "2"):
+        c = res[case]
+        r.check(f"case {case}: f_b1 and f_b2 clearly visible although f_b1 = f_ps; f_b3 above Nyquist",
+                c["visible"][0] and c["visible"][1] and c["above_nyquist"][2],
+                f"SNR {_fmt(c['snr_db'][:2])} dB; blind {c['blind_identified_hz']}")
+    c3 = res["3"]
+    r.check("case 3: the first three bridge frequencies visible in the spectrum",
+            all(c3["visible"]), f"SNR {_fmt(c3['snr_db'])} dB; blind {c3['blind_identified_hz']}")
+    r.check("case 3: amplitude at f_p1 = 2 Hz exceeds the one at f_p2 = 4 Hz",
+            c3["amplitude_pacing_mps2"][0] > c3["amplitude_pacing_mps2"][1],
+            _fmt(c3["amplitude_pacing_mps2"][:2]))
+    c4 = res["4"]
+    gain = c4["amplitude_pacing_mps2"][0] / a2_normal
+    r.check("case 4: resonance greatly amplifies the 2 Hz line (> 5x the normal case)", gain > 5,
+            f"x{gain:.1f}")
+    r.check("case 4: f_b2 and f_b3 still identified; f_b1 hard to separate from the pacing line "
+            "(not reported as a bridge frequency blind)",
+            c4["blind_identified_hz"][1] is not None and c4["blind_identified_hz"][2] is not None
+            and c4["blind_identified_hz"][0] is None, f"blind {c4['blind_identified_hz']}")
+    r.files.append(write_spectra(out / "fig18_spectra.csv", spectra))
+    r.files.append(write_json(out / "fig18.json", r.to_dict()))
+    return r
+
+
+# ------------------------------------------------------------------ Fig. 19: damping
+def fig19(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
+    """Fig. 19: Rayleigh damping ξ = 1/2/5 % (and 0 for reference)."""
+    from pedsense.studies import plotting as P
+
+    r = StudyResult("fig19", "Influence of footbridge damping", paper.STATEMENTS["fig19"])
+    fig, ax = P.figure(3, 1, width=10, height_per_row=3.0)
+    amps: dict[str, dict[str, list[float]]] = {}
+    found: dict[str, dict[str, list[bool]]] = {}
+    visible: dict[str, dict[str, list[bool]]] = {}
+    spectra = {}
+    for i, act in enumerate(("standing", "jumping", "walking")):
+        amps[act], found[act], visible[act] = {}, {}, {}
+        series = []
+        for xi in DAMPING_RATIOS:
+            sim = simulate(paper_scenario(act, seed=seed, bridge={"damping_ratio": xi}))  # type: ignore[arg-type]
+            ped, _ = spectra_of(sim, station=None)
+            modes = _modes(sim)
+            probe = modes + ([2.0, 4.0, 6.0] if act == "walking" else [])
+            amps[act][f"{xi:g}"] = [peak_amplitude(ped, f) for f in probe]
+            found[act][f"{xi:g}"] = [b is not None for b in _blind(sim, modes)[0]]
+            visible[act][f"{xi:g}"] = _visible(ped, modes)
+            series.append((f"ξ = {xi * 100:g} %", ped))
+            spectra[f"{act}_xi{xi:g}"] = ped
+            _tick(progress)
+        P.spectrum_panel(ax[i, 0], series, modes=sim.truth["bridge_frequencies_hz"][:3], log=True,
+                         pacing=[2, 4, 6] if act == "walking" else (), title=f"({'abc'[i]}) {act}")
+    r.files.append(P.save(fig, out / "fig19.png"))
+    r.findings = {"damping_ratios": list(DAMPING_RATIOS), "amplitudes_mps2": amps, "blind_found": found,
+                  "visible": visible}
+    levels = [f"{x:g}" for x in DAMPING_RATIOS if x > 0]
+    for act in ("standing", "jumping"):
+        dec = all(_monotone([amps[act][lv][n] for lv in levels], False) for n in range(3))
+        r.check(f"{act}: higher damping lowers all three bridge peaks (1 → 2 → 5 %)", dec,
+                "; ".join(f"f_b{n + 1}: {_fmt([amps[act][lv][n] for lv in levels])}" for n in range(3)))
+        r.check(f"{act}: ξ = 1 %: f_b1..f_b3 remain visible (>= 10 dB over the local floor)",
+                all(visible[act]["0.01"]),
+                f"visible {visible[act]['0.01']}; blind {found[act]['0.01']}")
+    pace = [amps["walking"][lv][3:] for lv in levels]
+    change = [p5 / p1 for p1, p5 in zip(pace[0], pace[-1], strict=True)]
+    r.check("walking: the pacing peaks are unaffected by damping (5 %/1 % within ±25 %)",
+            all(0.75 < c < 1.25 for c in change), "2/4/6 Hz ratios " + _fmt(change))
+    vw = visible["walking"]
+    r.check("walking: f_b1 visible at ξ = 1 % and 2 %, not at 5 %",
+            vw["0.01"][0] and vw["0.02"][0] and not vw["0.05"][0],
+            "visible " + "; ".join(f"ξ={lv}: {vw[lv][0]}" for lv in levels)
+            + " | blind " + "; ".join(f"ξ={lv}: {found['walking'][lv][0]}" for lv in levels))
+    r.files.append(write_spectra(out / "fig19_spectra.csv", spectra))
+    r.files.append(write_json(out / "fig19.json", r.to_dict()))
+    return r

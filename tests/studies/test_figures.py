@@ -1,0 +1,150 @@
+"""Figure studies: files are written and the findings match the paper's qualitative statements.
+
+Every assertion is on numbers computed from the simulated data (``findings``),
+not on the study's own pass/fail verdicts.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from pedsense.studies.common import StudyResult
+from pedsense.studies.registry import run_study
+
+_CACHE: dict[str, StudyResult] = {}
+
+
+@pytest.fixture(scope="module")
+def outdir(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp("reproduce")
+
+
+def study(name: str, outdir: Path) -> StudyResult:
+    if name not in _CACHE:
+        _CACHE[name] = run_study(name, outdir, seed=0)
+    return _CACHE[name]
+
+
+@pytest.mark.parametrize("name", ["fig4", "fig5", "fig7", "fig8", "fig9", "fig11", "fig12", "fig13",
+                                  "fig14", "fig15", "fig16", "fig17", "fig18", "fig19"])
+def test_study_writes_png_data_and_json(name, outdir):
+    r = study(name, outdir)
+    pngs = [p for p in r.files if p.suffix == ".png"]
+    assert pngs and all(p.stat().st_size > 10_000 for p in pngs)
+    assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in pngs)
+    csvs = [p for p in r.files if p.suffix == ".csv"]
+    assert csvs
+    for p in csvs:
+        df = pd.read_csv(p)
+        assert len(df) > 10 and df.select_dtypes("number").notna().all().all()
+    js = json.loads((outdir / f"{name}.json").read_text())
+    assert js["name"] == name and js["paper_statement"] and js["checks"]
+    assert not list(outdir.glob(".*.tmp*"))  # no temporary leftovers
+
+
+def test_fig4_low_pass_and_no_pedestrian_peak(outdir):
+    f = study("fig4", outdir).findings
+    ratio = f["pedestrian_over_bridge_ratio"]
+    assert ratio[0] > 1.0 and ratio[1] < 1.0 and ratio[2] < 1.0
+    assert f["pedestrian_prominence_at_own_frequency_db"] < 6.0
+    assert min(f["pedestrian_snr_at_modes_db"]) > 10.0
+
+
+def test_fig5_pedestrian_peak_emerges_as_damping_drops(outdir):
+    f = study("fig5", outdir).findings
+    prom = f["prominence_at_fps_db"]
+    assert f["damping_ratio_scale"][0] == 1.0
+    assert prom[0] < 6.0 and prom[-1] > prom[0] + 10.0
+    assert f["change_at_fb1_db"] < 0.5 * f["change_at_fps_db"]
+
+
+def test_fig8_jump_boosts_fb1_only(outdir):
+    g = study("fig8", outdir).findings["jumping_over_standing"]
+    assert g[0] > 3.0
+    assert all(1 / 1.5 < x < 1.5 for x in g[1:])
+
+
+def test_fig9_mode2_absent_at_its_node(outdir):
+    f = study("fig9", outdir).findings
+    amp = f["pedestrian_amplitude_mps2"]
+    assert amp["16.5"][1] < 0.1 * amp["6.6"][1]
+    fb1 = [amp[k][0] for k in ("3.3", "6.6", "13.2", "16.5")]
+    assert np.all(np.diff(fb1) > 0)
+
+
+def test_fig11_force_lines_at_pacing_harmonics(outdir):
+    top = study("fig11", outdir).findings["top3_peaks_hz"]
+    assert np.allclose(top, [2.0, 4.0, 6.0], atol=1 / 22)
+
+
+def test_fig12_excitation_peaks_when_walker_at_node(outdir):
+    f = study("fig12", outdir).findings
+    assert abs(f["peak_time_s"] - 6.6) <= 0.5
+    assert f["max_abs_outside_4p4_8p8_s_N"] == pytest.approx(f["max_abs_ambient_N"], rel=0.5)
+    assert f["peak_N"] < f["jumping_force_peak_N"]
+
+
+def test_fig13_camel_humps_at_modes_2_and_3(outdir):
+    f = study("fig13", outdir).findings
+    for n in (2, 3):
+        h = f["humps"][n]
+        assert h is not None and h["straddles_mode"]
+        assert h["trough_amplitude"] < min(h["left_amplitude"], h["right_amplitude"])
+        assert h["half_split_hz"] == pytest.approx(h["theory_half_split_hz"], abs=1 / 22)
+    assert min(f["pedestrian_amplitude_at_pacing_mps2"]) > max(f["pedestrian_amplitude_at_modes_mps2"][1:])
+
+
+def test_fig15_slow_walk_masks_fb1_and_resolution_coarsens(outdir):
+    f = study("fig15", outdir).findings
+    slow = f["slow"]
+    assert abs(slow["strongest_peak_3_to_4hz"] - 3.4) <= slow["resolution_hz"]
+    res = [f[g]["resolution_hz"] for g in ("slow", "normal", "fast", "jog")]
+    assert np.all(np.diff(res) > 0)
+    splits = [f[g]["hump_mode2"]["half_split_hz"] for g in ("slow", "normal", "fast", "jog")]
+    assert np.all(np.diff(splits) > 0)
+
+
+def test_fig17_noise_adds_floor_not_bridge_amplitude(outdir):
+    f = study("fig17", outdir).findings
+    for act, ratios in f["amplitude_ratio_20pct_over_clean"].items():
+        assert 0.8 < ratios[0] < 1.2, act
+    snr = f["snr_db"]["standing"]
+    assert snr["0.2"][2] < snr["0"][2]  # f_b3 loses SNR with noise
+    assert not f["blind_found"]["jumping"]["0.2"][2]
+
+
+def test_fig18_cases_match_paper_frequencies(outdir):
+    cases = study("fig18", outdir).findings["cases"]
+    for c in cases.values():
+        assert np.allclose(c["fe_hz"], c["paper_hz"], rtol=5e-4)
+    assert cases["1"]["above_nyquist"] == [False, False, True]
+    amp3 = cases["3"]["amplitude_pacing_mps2"]
+    assert amp3[0] > amp3[1]
+
+
+def test_fig19_damping_lowers_bridge_peaks_not_pacing(outdir):
+    f = study("fig19", outdir).findings["amplitudes_mps2"]
+    for act in ("standing", "jumping"):
+        for n in range(3):
+            a = [f[act][k][n] for k in ("0.01", "0.02", "0.05")]
+            assert np.all(np.diff(a) < 0), (act, n, a)
+    p1, p5 = f["walking"]["0.01"][3:], f["walking"]["0.05"][3:]
+    assert all(0.75 < b / a < 1.25 for a, b in zip(p1, p5, strict=True))
+
+
+def test_report_is_written_last_and_links_exist(tmp_path):
+    from pedsense.studies.report import reproduce_all
+
+    summary = reproduce_all(tmp_path, names=["fig11", "fig12"])
+    md = (tmp_path / "report.md").read_text()
+    html = (tmp_path / "report.html").read_text()
+    assert "![fig11](fig11.png)" in md and "fig12.png" in md
+    assert "data:image/png;base64," in html
+    assert [s["name"] for s in summary["studies"]] == ["fig11", "fig12"]
+    newest_study_file = max(p.stat().st_mtime_ns for p in tmp_path.glob("fig1*"))
+    assert (tmp_path / "report.md").stat().st_mtime_ns >= newest_study_file
