@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import sys
 
-import click
 import typer
 
 from pedsense.errors import PedsenseError
@@ -50,20 +49,23 @@ def run(argv: list[str] | None = None) -> int:
     try:
         # with standalone_mode=False click returns the code of a typer.Exit instead of raising
         rc = app(args=argv, prog_name="pedsense", standalone_mode=False)
-    except click.exceptions.Exit as exc:
-        return int(exc.exit_code)
-    except click.ClickException as exc:
-        exc.show()
-        return int(exc.exit_code)
-    except click.exceptions.Abort:
-        typer.echo("aborted", err=True)
-        return 1
     except PedsenseError as exc:
         typer.echo(f"error: {exc}", err=True)
         return 2
     except OSError as exc:
         typer.echo(f"error: {exc}", err=True)
         return 2
+    except Exception as exc:
+        # click's (or typer's vendored click's) usage errors, Exit and Abort, matched by
+        # behaviour so that either packaging of click works
+        if hasattr(exc, "exit_code"):
+            if hasattr(exc, "show"):
+                exc.show()
+            return int(exc.exit_code)
+        if type(exc).__name__ == "Abort":
+            typer.echo("aborted", err=True)
+            return 1
+        raise
     return rc if isinstance(rc, int) else 0
 
 
