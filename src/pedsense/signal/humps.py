@@ -59,14 +59,14 @@ def _order(n_real: float, min_order: int, max_order: int, tol: float) -> int | N
 
     Under a Hann window the two opposite-sign lines of mode 2 (two bins apart in a
     whole-record crossing) interfere and their apparent peaks sit 2.3-2.8 bins
-    apart (measured), so n = 2 accepts up to 2 + 0.95; higher orders are
-    resolved and the separation is n within +-0.05 bin.
+    apart (measured), so n = 2 accepts 1.85-2.9; higher orders are resolved and
+    their separation is n to n + 0.05 bin (accepted: n - 0.15 to n + ``tol``).
     """
-    n = int(round(n_real))
-    if min_order <= n <= max_order and abs(n_real - n) <= tol:
-        return n
-    if min_order <= 2 <= max_order and 2.0 <= n_real <= 2.95:
+    if min_order <= 2 <= max_order and 1.85 <= n_real < 2.9:
         return 2
+    n = int(round(n_real))
+    if n >= 3 and min_order <= n <= max_order and n - 0.15 <= n_real <= n + tol:
+        return n
     return None
 
 
@@ -80,7 +80,7 @@ def find_hump_pairs(
     min_order: int = 2,
     max_order: int = 8,
     order_tolerance: float = 0.3,
-    max_level_difference_db: float = 12.0,
+    max_level_difference_db: float = 6.0,
     min_trough_db: float = 3.0,
 ) -> list[HumpPair]:
     """Pairs of neighbouring ``peaks`` that look like the two humps of one mode.

@@ -11,7 +11,8 @@ Pipeline (docs/identification.md):
 4. Moving sensor: camel-hump pairs f_n -+ n v/(2L) are labelled ``hump``; their
    midpoint is a bridge frequency.
 5. A broad peak at the pedestrian's own body frequency is labelled ``pedestrian``.
-6. Remaining peaks at least ``min_bridge_snr_db`` above the floor are ``bridge``;
+6. Ripples in the skirt of a stronger peak stay ``unknown`` (:func:`skirt_peaks`).
+   Remaining peaks at least ``min_bridge_snr_db`` above the floor are ``bridge``;
    the rest ``unknown``.
 7. With pedestrian mass, fixed position, span and bridge mass per length, the
    empty-bridge frequencies are estimated (:mod:`pedsense.signal.added_mass`).
@@ -35,6 +36,7 @@ from pedsense.signal.added_mass import (
     walking_pedestrian,
 )
 from pedsense.signal.humps import find_hump_pairs
+from pedsense.signal.interpolate import excess_spread_bins, response_fit_hz
 from pedsense.signal.pacing import (
     PacingEstimate,
     baseline_lines,
@@ -42,7 +44,7 @@ from pedsense.signal.pacing import (
     find_pacing,
     harmonic_of,
 )
-from pedsense.signal.peaks import find_peaks, noise_floor, resolve_band
+from pedsense.signal.peaks import find_peaks, noise_floor, resolve_band, skirt_peaks
 from pedsense.signal.spectrum import spectrum
 from pedsense.signal.types import BridgeMode, Identification, Peak
 
@@ -94,7 +96,11 @@ def identify(
     band_hz: tuple[float, float | None] = (1.0, None),
     min_bridge_snr_db: float = 12.0,
     min_peak_snr_db: float = 6.0,
+    max_dynamic_range_db: float = 50.0,
+    weak_level_db: float = 30.0,
+    weak_extra_snr_db: float = 0.0,
     blank_hz: float = 0.12,
+    cluster_spread_bins: float = 0.5,
     use_metadata: bool = True,
 ) -> Identification:
     """Identify the footbridge frequencies in one pedestrian recording.
@@ -121,8 +127,20 @@ def identify(
         SNR a single unlabelled peak needs to be called ``bridge``.
     min_peak_snr_db
         SNR for a local maximum to be listed as a peak at all.
+    max_dynamic_range_db
+        A bridge peak must be within this many dB of the strongest bridge
+        candidate (a 60 dB-down bump at the band edge is not a mode).
+    weak_level_db, weak_extra_snr_db
+        A bridge peak more than ``weak_level_db`` below the strongest candidate
+        needs ``weak_extra_snr_db`` more SNR (default 0: off; +4 dB changed no
+        f_b1 outcome in 240 validation cases and lost some f_b2).
     blank_hz
         Half-width of the pacing-harmonic blanking (widened to 2.5 bins).
+    cluster_spread_bins
+        A bridge peak whose power spreads more than this (bins, beyond a Hann
+        tone) is a random-response cluster; its frequency is then that of a
+        single-mode response fitted to the cluster (:func:`response_fit_hz`)
+        rather than the log-parabola through its highest ripple.
     use_metadata
         Take missing hints from ``recording.metadata`` (set False for a truly
         blind run of a simulated record that carries its own truth).
@@ -224,6 +242,18 @@ def identify(
         if speed is None or span is None:
             notes.append("hump split unit taken as 1/T (one crossing over the whole record)")
 
+    # --- skirt ripples of stronger bridge-candidate peaks ------------------------------
+    free_idx = {i for i in range(len(peaks)) if i not in labels}
+    ripples = skirt_peaks(peaks, res, free_idx) & free_idx
+    ripples_count = len(ripples)
+    strongest = max((peaks[i].amplitude for i in free_idx - ripples), default=0.0)
+    too_weak = set()
+    for i in free_idx - ripples:
+        below_db = 20.0 * np.log10(strongest / peaks[i].amplitude)
+        if below_db > max_dynamic_range_db or (
+                below_db > weak_level_db and peaks[i].snr_db < min_bridge_snr_db + weak_extra_snr_db):
+            too_weak.add(i)
+
     # --- bridge peaks ------------------------------------------------------------------
     modes: list[BridgeMode] = []
     labelled: list[Peak] = []
@@ -231,9 +261,16 @@ def identify(
         if i in labels:
             lab, harm = labels[i]
             labelled.append(replace(p, label=lab, harmonic=harm))
-        elif p.snr_db >= min_bridge_snr_db:
+        elif p.snr_db >= min_bridge_snr_db and i not in ripples and i not in too_weak:
             labelled.append(replace(p, label="bridge"))
-            modes.append(BridgeMode(p.frequency_hz, p.uncertainty_hz, p.snr, "peak",
+            f_mode = p.frequency_hz
+            kbin = int(np.argmin(np.abs(spec.frequency_hz - p.bin_frequency_hz)))
+            if excess_spread_bins(spec, kbin) > cluster_spread_bins:
+                # a random-response cluster: fit its envelope instead of trusting the top ripple
+                fit = response_fit_hz(spec, kbin)
+                if fit is not None:
+                    f_mode = fit
+            modes.append(BridgeMode(f_mode, p.uncertainty_hz, p.snr, "peak",
                                     bin_frequency_hz=p.bin_frequency_hz))
         else:
             labelled.append(p)
@@ -243,6 +280,8 @@ def identify(
                                 bin_frequency_hz=0.5 * (h.left.bin_frequency_hz
                                                         + h.right.bin_frequency_hz)))
     modes.sort(key=lambda m: m.frequency_hz)
+    if ripples_count:
+        notes.append(f"{ripples_count} peak(s) left 'unknown' as skirt ripples of a stronger peak")
 
     # --- empty bridge ------------------------------------------------------------------
     empty: tuple[float, ...] | None = None

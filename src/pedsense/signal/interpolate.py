@@ -16,6 +16,11 @@ from pedsense.signal.types import Spectrum
 
 #: Largest bias of the log-parabola on a Hann-windowed pure tone, in bins.
 HANN_LOG_PARABOLA_BIAS_BINS = 0.016
+#: Power-weighted frequency spread (in bins, over +-5 bins) of a Hann-windowed pure tone.
+HANN_TONE_SPREAD_BINS = 0.5776
+#: Error (sigma, bins) per bin of excess spread: calibrated on 60 ambient-excited standing
+#: records of the paper's scenario (median |error| 0.27 bin at median excess spread 0.95 bin).
+CLUSTER_SIGMA_PER_EXCESS_BIN = 0.42
 #: Rayleigh median: the running-median floor of noise-only amplitude is sigma * sqrt(2 ln 2).
 _RAYLEIGH_MEDIAN = float(np.sqrt(2.0 * np.log(2.0)))
 
@@ -30,6 +35,25 @@ class SubBin:
     offset_bins: float
 
 
+def excess_spread_bins(spec: Spectrum, index: int, half_width_bins: int = 5) -> float:
+    """Power-weighted spread of the spectrum around ``index`` beyond that of a pure Hann tone, in bins.
+
+    A lightly damped mode under random excitation is a cluster of ripples, not a
+    clean main lobe; its excess spread measures how much the ripples can move the
+    maximum (zero for a stationary sinusoid).
+    """
+    k = int(index)
+    lo, hi = max(k - half_width_bins, 0), min(k + half_width_bins + 1, spec.amplitude.size)
+    w = spec.amplitude[lo:hi] ** (2 if spec.kind == "amplitude" else 1)
+    idx = np.arange(lo, hi, dtype=float)
+    tot = float(np.sum(w))
+    if tot <= 0:
+        return 0.0
+    mu = float(np.sum(w * idx) / tot)
+    var = float(np.sum(w * (idx - mu) ** 2) / tot)
+    return float(np.sqrt(max(var - HANN_TONE_SPREAD_BINS**2, 0.0)))
+
+
 def log_parabola(
     spec: Spectrum, index: int, floor: np.ndarray | None = None
 ) -> SubBin:
@@ -41,8 +65,10 @@ def log_parabola(
     The uncertainty (one sigma) combines the bias bound of the method with the
     propagation of additive noise: each bin's log amplitude is perturbed by about
     ``1 / (1.18 * SNR_k)`` where ``SNR_k`` is its amplitude over the noise
-    ``floor`` (the running median, a Rayleigh median). Without ``floor`` only the
-    bias term is reported. For a PSD, log(PSD) = 2 log(amplitude) gives the same
+    ``floor`` (the running median, a Rayleigh median), and a cluster term
+    ``0.42 * excess_spread_bins`` for peaks wider than a Hann tone (random
+    response of a lightly damped mode; calibrated, see docs/identification.md).
+    Without ``floor`` the noise term is left out. For a PSD, log(PSD) = 2 log(amplitude) gives the same
     vertex; the noise term is halved accordingly.
     """
     a_all = spec.amplitude
@@ -64,6 +90,8 @@ def log_parabola(
     # bias bound only holds for Hann; other windows get a conservative 0.05 bin
     bias = HANN_LOG_PARABOLA_BIAS_BINS if spec.window in ("hann", "hanning") else 0.05
     var = bias**2
+    if spec.window in ("hann", "hanning"):
+        var += (CLUSTER_SIGMA_PER_EXCESS_BIN * excess_spread_bins(spec, k)) ** 2
     if floor is not None:
         fl = np.asarray(floor, float)[k - 1:k + 2]
         snr = np.maximum(a_all[k - 1:k + 2], tiny) / np.maximum(fl, tiny)
@@ -80,3 +108,77 @@ def log_parabola(
         uncertainty_hz=float(np.sqrt(var) * df),
         offset_bins=p,
     )
+
+
+def response_fit_hz(
+    spec: Spectrum,
+    index: int,
+    *,
+    half_width_bins: int | None = None,
+    max_shift_bins: float = 3.0,
+) -> float | None:
+    """Natural frequency from a single-mode acceleration response fitted to the periodogram around ``index``.
+
+    For a lightly damped mode under broadband (ambient) excitation the spectrum
+    is a cluster of random ripples whose envelope is the mode's response; the
+    maximum bin wanders with the ripples, a fit of the envelope uses every bin of
+    the cluster. The model is the acceleration response of one mode to white
+    force plus a power-law background,
+
+        S(f) = c (f/f0)^4 / ((f0^2 - f^2)^2 / (4 f0^2) + g^2) + n (f/f_k)^b,
+
+    fitted to the power ``A^2`` over ``+-max(15 bins, 5 % of f)`` by minimising
+    the Whittle negative log-likelihood ``sum(ln S + P / S)`` (periodogram
+    ordinates are exponentially distributed). Returns ``None`` when the fit fails
+    or moves more than ``max_shift_bins`` from the peak bin.
+
+    Measured on 240 random standing/jumping validation cases (dev seed 1,
+    against the coupled frequency): median |error| 0.21 %, 95th pct 1.35 %,
+    mean -0.03 %; the log-parabola through the top ripple: 0.33 % / 2.24 %; a
+    symmetric Lorentzian plus constant: 0.20 % / 1.59 %, mean +0.18 %.
+    """
+    from scipy.optimize import minimize
+
+    k = int(index)
+    res = spec.resolution_hz
+    df = spec.bin_spacing_hz
+    f_all = spec.frequency_hz
+    if half_width_bins is None:
+        half_width_bins = max(15, int(round(0.05 * f_all[k] / df)))
+    lo, hi = max(k - half_width_bins, 1), min(k + half_width_bins + 1, f_all.size)
+    if hi - lo < 9:
+        return None
+    ff = f_all[lo:hi]
+    pw = spec.amplitude[lo:hi] ** (2 if spec.kind == "amplitude" else 1)
+    scale = float(np.max(pw))
+    if not scale > 0:
+        return None
+    pw = pw / scale
+    fk = float(f_all[k])
+
+    def nll(th: np.ndarray) -> float:
+        fc, lg, lc, ln, b = th
+        if fc <= 0:
+            return 1e30
+        with np.errstate(over="ignore", invalid="ignore"):
+            s = (np.exp(lc) * (ff / fc) ** 4
+                 / ((fc**2 - ff**2) ** 2 / (4 * fc**2) + np.exp(2 * lg))
+                 + np.exp(ln) * (ff / fk) ** b)
+        if not np.all(np.isfinite(s)) or np.any(s <= 0):
+            return 1e30
+        return float(np.sum(np.log(s) + pw / s))
+
+    th0 = np.array([fk, np.log(res), np.log(res**2),
+                    np.log(max(float(np.median(pw)) * 0.3, 1e-12)), 0.0])
+    try:
+        r = minimize(nll, th0, method="L-BFGS-B",
+                     bounds=[(fk - 2 * max_shift_bins * res, fk + 2 * max_shift_bins * res),
+                             (np.log(1e-3 * res), np.log(50 * res)), (None, None),
+                             (None, None), (-12.0, 12.0)],
+                     options={"maxiter": 400})
+    except (ValueError, FloatingPointError):
+        return None
+    fc = float(r.x[0])
+    if not np.isfinite(fc) or abs(fc - fk) > max_shift_bins * res:
+        return None
+    return fc

@@ -60,7 +60,7 @@ def find_pacing(
     max_harmonic: int = 8,
     max_harmonic_hz: float = 25.0,
 ) -> PacingEstimate | None:
-    """Best harmonic comb among the ``peaks``, or ``None`` when no candidate shows f_p and 2 f_p.
+    """Best harmonic comb among the ``peaks``, or ``None`` when no candidate shows f_p, 2 f_p and 3 f_p.
 
     A candidate fundamental f (a peak in ``pacing_range_hz`` at least
     ``min_fundamental_snr_db`` above the floor) is scored as the sum over

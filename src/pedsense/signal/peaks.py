@@ -121,3 +121,43 @@ def snr_db_at(spec: Spectrum, floor: np.ndarray, frequency_hz: float, half_width
     ratio = np.max(spec.amplitude[sel] / np.maximum(floor[sel], tiny))
     factor = 20.0 if spec.kind == "amplitude" else 10.0
     return float(factor * np.log10(max(ratio, tiny)))
+
+
+def skirt_peaks(
+    peaks: list[Peak],
+    resolution_hz: float,
+    candidates: set[int],
+    *,
+    core_bins: float = 5.0,
+    slope_db_per_bin: float = 0.6,
+    max_bins: float = 40.0,
+    relative_width: float = 0.004,
+) -> set[int]:
+    """Indices (into ``peaks``) of peaks that are skirt ripples of a stronger neighbour.
+
+    A lightly damped mode driven by broadband (ambient) force shows in a finite
+    record as a cluster: the response spectrum |H| F decays only as 1/offset and
+    the random force spectrum F makes it ripple, so neighbours within a few bins
+    can come within 2 dB of the maximum (measured on the paper's standing
+    scenario over 20 seeds: within -2 dB up to 4 bins, -12 dB at 10 bins,
+    -16 dB at 25 bins). Peak p is a ripple of a stronger candidate q at distance
+    d (in units of max(bin, ``relative_width`` * f)) when ``d <= core_bins`` or when
+    it is at least ``slope_db_per_bin * (d - core_bins)`` dB weaker, up to
+    ``max_bins``. Only peaks in ``candidates`` act as dominators (pacing lines
+    have clean, window-limited skirts and are left out).
+    """
+    out: set[int] = set()
+    for i, p in enumerate(peaks):
+        for j in candidates:
+            q = peaks[j]
+            if j == i or q.amplitude <= p.amplitude:
+                continue
+            unit = max(resolution_hz, relative_width * q.frequency_hz)
+            d = abs(p.frequency_hz - q.frequency_hz) / unit
+            if d > max_bins:
+                continue
+            level = 20.0 * np.log10(q.amplitude / p.amplitude)
+            if d <= core_bins or level >= slope_db_per_bin * (d - core_bins):
+                out.add(i)
+                break
+    return out

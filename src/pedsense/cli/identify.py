@@ -1,0 +1,122 @@
+"""``pedsense identify``: bridge frequencies from one pedestrian recording."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from pedsense.cli import app
+from pedsense.errors import InputError
+
+
+def _plot(ident, out: Path, title: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    spec = ident.spectrum
+    colors = {"bridge": "tab:red", "pacing": "tab:blue", "hump": "tab:orange",
+              "pedestrian": "tab:green", "unknown": "0.6"}
+    fig, ax = plt.subplots(figsize=(10, 5))
+    ax.semilogy(spec.frequency_hz, spec.amplitude, lw=0.8, color="0.2", label="Hann FFT amplitude")
+    ax.axvspan(0, ident.band_hz[0], color="0.92", lw=0)
+    ax.axvspan(ident.band_hz[1], spec.nyquist_hz, color="0.92", lw=0)
+    shown: set[str] = set()
+    for p in ident.peaks:
+        if p.label == "unknown":
+            continue
+        lab = p.label if p.label not in shown else None
+        shown.add(p.label)
+        ax.plot(p.frequency_hz, p.amplitude, "v", color=colors[p.label], ms=7, label=lab)
+    for f in ident.bridge_frequencies_hz:
+        ax.axvline(f, color="tab:red", lw=0.6, ls="--")
+        ax.annotate(f"{f:.3f}", (f, 1.0), xycoords=("data", "axes fraction"), rotation=90,
+                    va="top", ha="right", fontsize=8, color="tab:red")
+    ax.set_xlim(0, spec.nyquist_hz)
+    ax.set_xlabel("Frequency (Hz)")
+    ax.set_ylabel("Amplitude (m/s²)")
+    ax.set_title(f"{title}  (Δf = {ident.resolution_hz:.4f} Hz)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="lower left", fontsize=8)
+    fig.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+
+
+def _table(ident, title: str) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    console = Console()
+    t = Table(title=title)
+    t.add_column("frequency (Hz)", justify="right")
+    t.add_column("± (Hz)", justify="right")
+    t.add_column("SNR (dB)", justify="right")
+    t.add_column("label")
+    t.add_column("k/n", justify="right")
+    style = {"bridge": "bold red", "pacing": "blue", "hump": "yellow", "pedestrian": "green"}
+    for p in ident.peaks:
+        if p.label == "unknown" and p.snr_db < 12.0:
+            continue
+        t.add_row(f"{p.frequency_hz:.4f}", f"{p.uncertainty_hz:.4f}", f"{p.snr_db:.1f}",
+                  p.label, "" if p.harmonic is None else str(p.harmonic),
+                  style=style.get(p.label))
+    console.print(t)
+    fb = ", ".join(f"{f:.4f}" for f in ident.bridge_frequencies_hz) or "none found"
+    console.print(f"bridge frequencies (Hz): [bold]{fb}[/bold]")
+    if ident.empty_bridge_frequencies_hz is not None:
+        console.print("estimated empty-bridge frequencies (Hz): "
+                      + ", ".join(f"{f:.4f}" for f in ident.empty_bridge_frequencies_hz))
+    console.print(f"pacing: {'none' if ident.pacing_hz is None else f'{ident.pacing_hz:.4f} Hz'}"
+                  f"   resolution: {ident.resolution_hz:.4f} Hz"
+                  f"   band: {ident.band_hz[0]:g}-{ident.band_hz[1]:g} Hz")
+    for n in ident.notes:
+        console.print(f"[dim]note: {n}[/dim]")
+
+
+@app.command("identify")
+def identify_command(
+    file: Annotated[Path, typer.Argument(help="Recording file (pedsense CSV, phone export, ...).")],
+    format: Annotated[str, typer.Option("--format", help="Input format (default: auto).")] = "auto",
+    column: Annotated[str | None, typer.Option("--column", help="Pedestrian column of a multi-column CSV.")] = None,
+    activity: Annotated[str | None, typer.Option("--activity", help="standing | jumping | walking (optional hint).")] = None,
+    speed: Annotated[float | None, typer.Option("--speed", help="Walking speed in m/s (hint).")] = None,
+    span: Annotated[float | None, typer.Option("--span", help="Bridge span in m (hint).")] = None,
+    pedestrian_mass: Annotated[float | None, typer.Option("--pedestrian-mass", help="Body mass in kg (hint).")] = None,
+    position: Annotated[float | None, typer.Option("--position", help="Fixed position from the left support, m.")] = None,
+    bridge_mass: Annotated[float | None, typer.Option("--bridge-mass-per-length", help="Bridge mass per length, kg/m (for the empty-bridge estimate).")] = None,
+    baseline: Annotated[Path | None, typer.Option("--baseline", help="Rigid-ground recording of the same pedestrian.")] = None,
+    band: Annotated[tuple[float, float] | None, typer.Option("--band", help="Analysis band LO HI in Hz.")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
+    plot: Annotated[Path | None, typer.Option("--plot", help="Write the spectrum with the peaks to this PNG.")] = None,
+) -> None:
+    """Identify the footbridge's natural frequencies from a pedestrian's vertical acceleration."""
+    from pedsense.recordings.io import read_recording
+    from pedsense.signal import identify
+
+    if activity is not None and activity.lower() not in ("standing", "jumping", "walking"):
+        raise InputError(f"--activity must be standing, jumping or walking, got {activity!r}")
+    if band is not None and not band[0] < band[1]:
+        raise InputError(f"--band needs LO < HI, got {band[0]:g} {band[1]:g}")
+    rec = read_recording(file, format=format, column=column)
+    base = read_recording(baseline, format=format) if baseline is not None else None
+    # library errors (InputError) propagate: pedsense.cli.run prints one line, exit 2
+    ident = identify(
+        rec, activity=activity, speed_mps=speed, span_m=span,
+        pedestrian_mass_kg=pedestrian_mass, position_m=position,
+        bridge_mass_per_length_kgm=bridge_mass, baseline=base,
+        band_hz=band if band is not None else (1.0, None),
+    )
+    if plot is not None:
+        _plot(ident, plot, Path(file).name)
+    if as_json:
+        typer.echo(json.dumps(ident.to_dict(), indent=2))
+    else:
+        _table(ident, f"pedsense identify: {Path(file).name}")
+        if plot is not None:
+            typer.echo(f"spectrum plot written to {plot}")

@@ -1,0 +1,60 @@
+"""``pedsense validate``: random simulated scenarios, identification run blind, success rates."""
+
+from __future__ import annotations
+
+import json
+from typing import Annotated
+
+import typer
+
+from pedsense.cli import app
+from pedsense.errors import InputError
+
+
+@app.command("validate")
+def validate_command(
+    cases: Annotated[int, typer.Option("--cases", help="Number of random scenarios.")] = 300,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the scenario draws.")] = 0,
+    workers: Annotated[int | None, typer.Option("--workers", help="Worker processes (default: all cores).")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print summary and per-case results as JSON.")] = False,
+) -> None:
+    """Validate identification on random scenarios (f_b1 1.5-8 Hz, spans 15-50 m, all activities)."""
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+    from rich.table import Table
+
+    from pedsense.signal.validate import validate
+
+    if cases < 1:
+        raise InputError(f"--cases must be at least 1, got {cases}")
+    if workers is not None and workers < 1:
+        raise InputError(f"--workers must be at least 1, got {workers}")
+    console = Console(stderr=as_json)
+    with Progress(TextColumn("validate"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                  console=console, transient=as_json) as prog:
+        task = prog.add_task("cases", total=cases)
+        results, summary = validate(cases, seed, workers=workers,
+                                    progress=lambda _r: prog.advance(task))
+    if as_json:
+        typer.echo(json.dumps({"cases": cases, "seed": seed, "summary": summary,
+                               "results": [r.to_dict() for r in results]}, indent=2))
+        return
+    t = Table(title=f"pedsense validate: {cases} cases, seed {seed}")
+    for col in ("activity", "n", "blind f_b1 ok", "hinted f_b1 ok", "median |err| blind",
+                "p95 |err| blind", "f_b2 ok (n)"):
+        t.add_column(col, justify="right" if col != "activity" else "left")
+
+    def pct(x: float | None) -> str:
+        return "—" if x is None else f"{100 * x:.1f} %"
+
+    def err(x: float | None) -> str:
+        return "∞ (missed)" if x is None else f"{x:.2f} %"
+
+    for name, s in summary.items():
+        t.add_row(name, str(s["n"]), pct(s["blind_f1_success"]), pct(s["hinted_f1_success"]),
+                  err(s["blind_f1_median_abs_error_pct"]), err(s["blind_f1_p95_abs_error_pct"]),
+                  f"{pct(s['f2_success'])} ({s['f2_considered']})")
+    console.print(t)
+    console.print("success: f_b1 within 1 % of the empty-bridge value; blind = no hints; hinted = "
+                  "activity, mass, position/speed, span and bridge mass given (empty-bridge "
+                  "correction for fixed pedestrians); f_b2 counted where below 80 % of Nyquist.")

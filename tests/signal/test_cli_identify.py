@@ -1,0 +1,56 @@
+"""pedsense identify: JSON contract, table, plot, and bad input (exit 2, one line)."""
+
+import json
+import re
+
+import numpy as np
+from sigfixtures import damped_modes, time_axis
+
+from pedsense.recordings.pedsense_csv import write_pedsense_csv
+
+
+def _csv(tmp_path, n_cols=1):
+    t = time_axis(22.0)
+    rng = np.random.default_rng(0)
+    cols = [damped_modes(t, [(3.57, 0.01, 0.0), (14.32, 0.002, 0.0)]) + 2e-4 * rng.standard_normal(t.size)
+            for _ in range(n_cols)]
+    path = tmp_path / "rec.csv"
+    write_pedsense_csv(path, t, cols)
+    return path
+
+
+def test_json_output(run_cli, tmp_path):
+    r = run_cli("identify", _csv(tmp_path), "--json")
+    assert r.code == 0, r.err
+    d = json.loads(r.out)
+    assert abs(d["bridge_frequencies_hz"][0] - 3.57) < 0.005
+    assert d["pacing_hz"] is None
+    assert {"frequency_hz", "amplitude", "snr", "label", "uncertainty_hz"} <= set(d["peaks"][0])
+
+
+def test_table_and_plot(run_cli, tmp_path):
+    png = tmp_path / "out" / "spec.png"
+    r = run_cli("identify", _csv(tmp_path), "--activity", "standing", "--plot", png)
+    assert r.code == 0, r.err
+    assert "bridge" in r.out and re.search(r"3\.5[67]\d\d", r.out), r.out
+    assert png.exists() and png.stat().st_size > 10_000
+
+
+def test_band_above_nyquist_is_one_line_exit_2(run_cli, tmp_path):
+    r = run_cli("identify", _csv(tmp_path), "--band", "1", "80")
+    assert r.code == 2
+    assert r.err.strip().count("\n") == 0 and "Nyquist" in r.err
+
+
+def test_bad_inputs_exit_2(run_cli, tmp_path):
+    assert run_cli("identify", tmp_path / "missing.csv").code == 2
+    bad = tmp_path / "bad.csv"
+    bad.write_text("hello,world\n1,2\n")
+    r = run_cli("identify", bad)
+    assert r.code == 2 and r.err.strip().count("\n") == 0
+    r = run_cli("identify", _csv(tmp_path), "--activity", "dancing")
+    assert r.code == 2 and r.err.strip().count("\n") == 0
+    r = run_cli("identify", _csv(tmp_path, 2))
+    assert r.code == 2 and "--column" in r.err
+    r = run_cli("identify", _csv(tmp_path, 2), "--column", "pedestrian_2_acceleration_mps2", "--json")
+    assert r.code == 0

@@ -1,0 +1,56 @@
+"""Camel humps of a moving sensor: f_n -+ n v/(2L) around a trough, midpoint = bridge frequency."""
+
+import numpy as np
+import pytest
+from sigfixtures import moving_sensor_mode, recording, time_axis
+
+from pedsense.signal import identify, spectrum
+from pedsense.signal.humps import find_hump_pairs
+from pedsense.signal.peaks import find_peaks, noise_floor
+
+SPAN, SPEED = 33.0, 1.5
+
+
+def _crossing(modes, seed=0, noise=1e-5):
+    t = time_axis(SPAN / SPEED)
+    x = sum(moving_sensor_mode(t, f, n, SPEED, SPAN, a) for f, n, a in modes)
+    x = x + noise * np.random.default_rng(seed).standard_normal(t.size)
+    return recording(x)
+
+
+@pytest.mark.parametrize(("f", "n"), [(14.373, 2), (20.0, 2), (32.353, 3), (25.0, 4)])
+def test_hump_pair_found_at_the_closed_form_positions(f, n):
+    rec = _crossing([(f, n, 0.01)])
+    s = spectrum(rec)
+    fl = noise_floor(s)
+    pairs = find_hump_pairs(s, find_peaks(s, floor=fl, min_snr_db=20), speed_mps=SPEED, span_m=SPAN)
+    assert len(pairs) == 1
+    h = pairs[0]
+    assert h.order == n
+    # midpoint within a tenth of a bin; the humps straddle f at about n v/(2L)
+    assert abs(h.midpoint_hz - f) < 0.1 * s.resolution_hz
+    assert h.left.frequency_hz < f < h.right.frequency_hz
+    half = n * SPEED / (2 * SPAN)
+    assert h.separation_hz / 2 == pytest.approx(half, rel=0.45 if n == 2 else 0.05)
+    assert h.trough_depth_db > 3
+
+
+def test_identify_reports_midpoint_with_and_without_speed_and_span():
+    f1, f2, f3 = 3.593, 14.373, 32.353
+    rec = _crossing([(f1, 1, 0.02), (f2, 2, 0.005), (f3, 3, 0.003)])
+    for hints in ({"activity": "walking", "speed_mps": SPEED, "span_m": SPAN}, {"activity": "walking"}):
+        ident = identify(rec, **hints)
+        fb = ident.bridge_frequencies_hz
+        assert fb[0] == pytest.approx(f1, rel=5e-4)
+        for f in (f2, f3):
+            assert min(abs(np.array(fb) - f)) / f < 3e-4
+        assert sum(p.label == "hump" for p in ident.peaks) == 4
+        assert {m.source for m in ident.modes} == {"peak", "hump-pair"}
+
+
+def test_fixed_sensor_does_not_pair_peaks():
+    t = time_axis(22.0)
+    x = np.sin(2 * np.pi * 10.0 * t) + np.sin(2 * np.pi * 10.1 * t)
+    ident = identify(recording(x + 1e-5 * np.random.default_rng(0).standard_normal(t.size)),
+                     activity="standing")
+    assert not any(p.label == "hump" for p in ident.peaks)

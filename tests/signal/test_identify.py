@@ -1,0 +1,80 @@
+"""identify(): blind and hinted runs on synthetic records; the JSON contract."""
+
+import json
+
+import numpy as np
+import pytest
+from sigfixtures import FS, damped_modes, recording, time_axis
+
+from pedsense.errors import InputError
+from pedsense.recordings.recording import Recording
+from pedsense.signal import Identification, Peak, identify
+
+MODES = [(3.5712, 0.01, 0.001), (14.318, 0.002, 0.001), (32.23, 0.001, 0.001)]
+
+
+def _rec(seed=0, noise=2e-4, duration=22.0, **meta):
+    t = time_axis(duration)
+    x = damped_modes(t, MODES) + noise * np.random.default_rng(seed).standard_normal(t.size)
+    return recording(x, **meta)
+
+
+def test_blind_identification_recovers_three_modes_to_well_below_a_bin():
+    ident = identify(_rec())
+    assert isinstance(ident, Identification)
+    fb = np.array(ident.bridge_frequencies_hz)
+    assert list(fb) == sorted(fb)
+    assert len(fb) == 3
+    for (f, _a, _x), got in zip(MODES, fb, strict=True):
+        assert abs(got - f) < 0.1 * ident.resolution_hz
+    assert ident.pacing_hz is None
+    assert ident.resolution_hz == pytest.approx(1 / 22.0)
+    assert all(isinstance(p, Peak) for p in ident.peaks)
+    assert all(p.label in {"bridge", "pacing", "hump", "pedestrian", "unknown"} for p in ident.peaks)
+
+
+def test_json_contract():
+    d = identify(_rec()).to_dict()
+    json.dumps(d, allow_nan=False)
+    assert {"bridge_frequencies_hz", "pacing_hz", "resolution_hz", "peaks"} <= set(d)
+    assert all(isinstance(f, float) for f in d["bridge_frequencies_hz"])
+    assert d["bridge_frequencies_hz"] == sorted(d["bridge_frequencies_hz"])
+    assert d["pacing_hz"] is None and isinstance(d["resolution_hz"], float)
+    for p in d["peaks"]:
+        assert {"frequency_hz", "amplitude", "snr", "label", "uncertainty_hz"} <= set(p)
+        assert all(isinstance(p[k], float) for k in ("frequency_hz", "amplitude", "snr", "uncertainty_hz"))
+        assert p["uncertainty_hz"] > 0
+
+
+def test_hints_from_metadata_give_the_empty_bridge_estimate():
+    rec = _rec(activity="standing", pedestrian_mass_kg=60.0, position_m=9.9, span_m=33.0,
+               bridge_mass_per_length_kgm=224.0)
+    ident = identify(rec)
+    assert ident.empty_bridge_frequencies_hz is not None
+    e1 = ident.empty_bridge_frequencies_hz[0]
+    assert e1 > ident.bridge_frequencies_hz[0]
+    assert e1 / ident.bridge_frequencies_hz[0] == pytest.approx(3.5916 / 3.568, rel=1e-3)
+    blind = identify(rec, use_metadata=False)
+    assert blind.empty_bridge_frequencies_hz is None
+
+
+def test_record_with_a_gap_uses_the_longest_segment():
+    rec = _rec(duration=30.0)
+    t = rec.time_s.copy()
+    t[2000:] += 5.0  # a 5 s pause after 20 s
+    gapped = Recording(t, rec.acceleration_mps2, FS)
+    ident = identify(gapped)
+    assert ident.resolution_hz == pytest.approx(1 / 20.0)
+    assert any("gap" in n for n in ident.notes)
+
+
+@pytest.mark.parametrize("kwargs", [{"activity": "running"}, {"band_hz": (1.0, 80.0)},
+                                    {"speed_mps": -1.0}])
+def test_bad_hints_raise(kwargs):
+    with pytest.raises(InputError):
+        identify(_rec(), **kwargs)
+
+
+def test_not_a_recording():
+    with pytest.raises(InputError):
+        identify(np.zeros(100))

@@ -1,0 +1,70 @@
+"""Pacing estimate, harmonic labelling k f_p, blanking, baseline masking."""
+
+import numpy as np
+import pytest
+from sigfixtures import damped_modes, recording, time_axis, walker
+
+from pedsense.signal import estimate_pacing_hz, identify
+
+RNG_NOISE = 2e-4
+
+
+def _walk(fp, modes, seed=0, duration=22.0):
+    t = time_axis(duration)
+    x = walker(t, fp) + damped_modes(t, modes)
+    x += RNG_NOISE * np.random.default_rng(seed).standard_normal(t.size)
+    return recording(x)
+
+
+@pytest.mark.parametrize("fp", [1.7, 2.0, 2.3, 2.5])
+def test_pacing_rate_recovered(fp):
+    est = estimate_pacing_hz(_walk(fp, [(3.71, 0.01, 0.0)]))
+    assert est == pytest.approx(fp, rel=2e-3)
+
+
+def test_no_pacing_for_a_standing_like_record_with_beam_modes():
+    # simply supported beam: f2 = 4 f1, f3 = 9 f1 -- must not pass as a harmonic comb
+    t = time_axis(22.0)
+    f1 = 2.2
+    x = damped_modes(t, [(f1, 0.01, 0.0), (4 * f1, 0.004, 0.0), (9 * f1, 0.002, 0.0)])
+    x += RNG_NOISE * np.random.default_rng(0).standard_normal(t.size)
+    assert estimate_pacing_hz(recording(x)) is None
+    ident = identify(recording(x))
+    assert ident.pacing_hz is None
+    assert ident.bridge_frequencies_hz[0] == pytest.approx(f1, rel=1e-3)
+
+
+def test_harmonics_labelled_pacing_and_bridge_kept_out_of_them():
+    rec = _walk(2.0, [(3.71, 0.01, 0.0), (14.3, 0.003, 0.0)])
+    ident = identify(rec)
+    assert ident.pacing_hz == pytest.approx(2.0, rel=1e-3)
+    ks = {p.harmonic for p in ident.peaks if p.label == "pacing"}
+    assert {1, 2, 3} <= ks
+    for p in ident.peaks:
+        if p.label == "pacing":
+            assert abs(p.frequency_hz - p.harmonic * ident.pacing_hz) <= 0.12
+    assert not any(abs(f - k * 2.0) < 0.12 for f in ident.bridge_frequencies_hz for k in (1, 2, 3))
+    assert ident.bridge_frequencies_hz[0] == pytest.approx(3.71, rel=1e-3)
+    assert any(abs(f - 14.3) < 0.01 for f in ident.bridge_frequencies_hz)
+
+
+def test_without_blanking_the_second_harmonic_would_be_taken_for_the_bridge():
+    """The failure that blanking prevents: the strongest non-bridge line below f_b1."""
+    rec = _walk(1.7, [(3.9, 0.005, 0.0)])
+    ident = identify(rec)
+    assert ident.bridge_frequencies_hz[0] == pytest.approx(3.9, rel=1e-3)
+    assert any(p.label == "pacing" and abs(p.frequency_hz - 3.4) < 0.01 for p in ident.peaks)
+
+
+def test_baseline_masks_the_pedestrians_own_lines():
+    t = time_axis(22.0)
+    rng = np.random.default_rng(4)
+    # the person's gait has a line at 2.9 Hz that is not a clean harmonic of anything
+    own = 0.02 * np.sin(2 * np.pi * 2.9 * t)
+    base = recording(own + RNG_NOISE * rng.standard_normal(t.size))
+    bridge = recording(own + damped_modes(t, [(4.4, 0.01, 0.0)]) + RNG_NOISE * rng.standard_normal(t.size))
+    blind = identify(bridge)
+    assert blind.bridge_frequencies_hz[0] == pytest.approx(2.9, rel=1e-3)
+    masked = identify(bridge, baseline=base)
+    assert masked.bridge_frequencies_hz[0] == pytest.approx(4.4, rel=1e-3)
+    assert any(p.label == "pacing" and abs(p.frequency_hz - 2.9) < 0.01 for p in masked.peaks)

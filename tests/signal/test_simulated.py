@@ -1,0 +1,78 @@
+"""Identification on the simulator's records of the paper's scenarios (§3), judged over many seeds."""
+
+import numpy as np
+import pytest
+
+simulate_mod = pytest.importorskip("pedsense.simulate")
+
+from pedsense.signal import identify  # noqa: E402
+
+
+def _scenario(activity, seed, noise=0.0):
+    ped = {"activity": activity, "mass_kg": 60.0}
+    if activity == "walking":
+        ped["gait"] = "normal"
+    else:
+        ped["position_m"] = 9.9
+    d = {"bridge": {"length_m": 33.0, "flexural_rigidity_Nm2": 1.389e9, "mass_per_length_kgm": 224.0,
+                    "elements": 10, "damping_ratio": 0.0},
+         "ambient": {"force_std_N": 1.0, "seed": seed},
+         "simulation": {"duration_s": 22.0, "sample_rate_hz": 100.0, "solver": "coupled"},
+         "pedestrians": [ped], "noise": {"level": noise, "seed": seed + 1000}}
+    return simulate_mod.simulate(simulate_mod.Scenario.from_dict(d))
+
+
+def _f1_errors(activity, seeds, against="coupled"):
+    errs = []
+    for seed in seeds:
+        sim = _scenario(activity, seed)
+        ref = (sim.truth["coupled_frequencies_hz"] if against == "coupled"
+               else sim.truth["bridge_frequencies_hz"])[0]
+        fb = identify(sim.recording(0), use_metadata=False).bridge_frequencies_hz
+        errs.append(abs(fb[0] - ref) / ref * 100 if fb else np.inf)
+    return np.array(errs)
+
+
+def test_jumping_f1_within_0p3_percent_of_coupled_every_seed():
+    # measured over 40 seeds: median 0.003 %, max 0.007 %
+    assert np.all(_f1_errors("jumping", range(10)) <= 0.3)
+
+
+def test_standing_f1_median_error_against_coupled():
+    # measured over 40 seeds: median 0.28 %, 95th pct 1.4 % (random response of a 0.16 %-damped mode)
+    errs = _f1_errors("standing", range(12))
+    assert np.median(errs) <= 0.5
+    assert np.mean(errs <= 1.0) >= 0.8
+
+
+def test_walking_pacing_and_f1_blind():
+    paces, errs = [], []
+    for seed in range(8):
+        sim = _scenario("walking", seed)
+        ident = identify(sim.recording(0), use_metadata=False)
+        paces.append(ident.pacing_hz)
+        ref = sim.truth["bridge_frequencies_hz"][0]
+        fb = ident.bridge_frequencies_hz
+        errs.append(abs(fb[0] - ref) / ref * 100 if fb else np.inf)
+    assert all(p is not None and abs(p - 2.0) < 0.02 for p in paces)
+    # measured over 40 seeds: median 0.37 % against the empty bridge
+    assert np.median(errs) <= 1.0
+
+
+def test_standing_second_and_third_modes_found():
+    for seed in range(3):
+        sim = _scenario("standing", seed)
+        fb = np.array(identify(sim.recording(0), use_metadata=False).bridge_frequencies_hz)
+        for ref in sim.truth["coupled_frequencies_hz"][1:3]:
+            assert np.min(np.abs(fb - ref)) / ref < 0.005
+
+
+def test_hinted_standing_reports_empty_bridge_estimate_closer_to_truth():
+    sim = _scenario("standing", 0)
+    rec = sim.recording(0)
+    ident = identify(rec, bridge_mass_per_length_kgm=224.0)
+    assert ident.empty_bridge_frequencies_hz is not None
+    true_empty = sim.truth["bridge_frequencies_hz"][0]
+    coupled = sim.truth["coupled_frequencies_hz"][0]
+    shift = ident.empty_bridge_frequencies_hz[0] / ident.bridge_frequencies_hz[0]
+    assert shift == pytest.approx(true_empty / coupled, rel=1e-3)

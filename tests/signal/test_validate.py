@@ -1,0 +1,47 @@
+"""pedsense validate: deterministic case draws, summary structure, CLI."""
+
+import json
+
+import pytest
+
+pytest.importorskip("pedsense.simulate")
+
+from pedsense.signal.validate import draw_case, run_case, validate  # noqa: E402
+
+
+def test_case_draws_are_deterministic_and_in_range():
+    import numpy as np
+
+    for c in range(30):
+        d = draw_case(11, c)
+        assert d == draw_case(11, c)
+        b = d["bridge"]
+        f1 = np.pi / (2 * b["length_m"] ** 2) * np.sqrt(b["flexural_rigidity_Nm2"] / b["mass_per_length_kgm"])
+        assert 1.5 <= f1 <= 8.0 and 15 <= b["length_m"] <= 50 and 0 <= b["damping_ratio"] <= 0.02
+        p = d["pedestrians"][0]
+        assert 45 <= p["mass_kg"] <= 100 and 0 <= d["noise"]["level"] <= 0.1
+        if "position_m" in p:
+            u = p["position_m"] / b["length_m"]
+            assert 0.15 <= u <= 0.85 and abs(u - 0.5) >= 0.08
+
+
+def test_run_case_and_summary():
+    results, summary = validate(3, 3, workers=1)
+    assert [x.case for x in results] == list(range(3))
+    assert run_case(3, 1) == results[1]  # same draw, same answer
+    assert set(summary) == {"standing", "jumping", "walking", "all"}
+    for s in summary.values():
+        assert 0.0 <= s["blind_f1_success"] <= 1.0
+    json.dumps([x.to_dict() for x in results], allow_nan=False)
+
+
+def test_cli_validate_json(run_cli):
+    r = run_cli("validate", "--cases", "3", "--seed", "1", "--workers", "1", "--json")
+    assert r.code == 0, r.err
+    d = json.loads(r.out)
+    assert d["cases"] == 3 and len(d["results"]) == 3 and "all" in d["summary"]
+
+
+def test_cli_validate_bad_cases(run_cli):
+    r = run_cli("validate", "--cases", "0")
+    assert r.code == 2 and r.err.strip().count("\n") == 0
