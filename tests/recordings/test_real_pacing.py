@@ -30,12 +30,8 @@ CASES = [
     pytest.param(
         "optimisation/Samsung_Carmelo_Hard_FrontPocket_1/accelerometer.csv",
         "stepcounter",
-        marks=pytest.mark.xfail(
-            strict=True,
-            reason="known limitation of the comb estimator: in a front pocket the thigh swing puts "
-            "the stride rate (0.80 Hz) and its odd multiples (2.4 Hz) in the record; f_p = 1.60 Hz "
-            "is the strongest line but 3.2 Hz is weak and 4.8 Hz absent, so no f, 2f, 3f comb is found",
-        ),
+        # in a front pocket the thigh swing puts the stride rate (0.80 Hz) and its odd
+        # multiples (2.4 Hz) in the record and 3.2 / 4.8 Hz are weak: found by the stride comb
     ),
 ]
 

@@ -42,6 +42,7 @@ from pedsense.signal.pacing import (
     baseline_lines,
     blank_half_width_hz,
     find_pacing,
+    find_stride_pacing,
     harmonic_of,
 )
 from pedsense.signal.peaks import find_peaks, noise_floor, resolve_band, skirt_peaks
@@ -180,6 +181,10 @@ def identify(
     pacing: PacingEstimate | None = None
     if activity != "standing":
         pacing = find_pacing(spec, peaks, floor, band_hz=band)
+        if pacing is None and activity != "jumping":
+            pacing = find_stride_pacing(spec, floor, band_hz=band)
+            if pacing is not None:
+                notes.append(f"pacing from a stride comb (leg swing at {pacing.pacing_hz / 2:.3f} Hz)")
         if pacing is not None and activity == "jumping":
             notes.append(f"repeated-jump comb at {pacing.pacing_hz:.3f} Hz")
     base_lines: list[float] = []

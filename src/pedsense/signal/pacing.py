@@ -36,6 +36,9 @@ class PacingEstimate:
     pacing_hz: float
     harmonics: tuple[tuple[int, float, float], ...]
     score_db: float
+    #: odd multiples of the stride rate f_p / 2 seen in the record (a phone in a trouser
+    #: pocket swings with the leg once per stride); empty for an ordinary comb
+    stride_lines_hz: tuple[float, ...] = ()
 
     @property
     def highest_harmonic(self) -> int:
@@ -111,6 +114,60 @@ def find_pacing(
     return best
 
 
+#: Stride search: the fundamental of a leg-swing comb (half the pacing rate).
+STRIDE_RANGE_HZ = (PACING_RANGE_HZ[0] / 2, PACING_RANGE_HZ[1] / 2)
+
+
+def find_stride_pacing(
+    spec: Spectrum,
+    floor: np.ndarray,
+    *,
+    band_hz: tuple[float, float],
+    min_snr_db: float = 10.0,
+    min_step_snr_db: float = 15.0,
+) -> PacingEstimate | None:
+    """Pacing from a stride comb: lines at f_s, 2 f_s, 3 f_s with f_p = 2 f_s the strongest.
+
+    A phone in a front pocket follows the thigh, which swings once per stride,
+    so the record shows the stride rate f_s = f_p / 2 and its odd multiples
+    beside the step harmonics; the f_p, 2 f_p, 3 f_p comb may then be too weak
+    at 2 f_p and 3 f_p. Used only when no ordinary comb is found.
+    """
+    lo = max(spec.frequency_hz[1], STRIDE_RANGE_HZ[0] * 0.9)
+    peaks = find_peaks(spec, band_hz=(lo, band_hz[1]), floor=floor)
+    res = spec.resolution_hz
+    best: PacingEstimate | None = None
+    for cand in peaks:
+        fs0 = cand.frequency_hz
+        if not (STRIDE_RANGE_HZ[0] <= fs0 <= STRIDE_RANGE_HZ[1]) or cand.snr_db < min_snr_db:
+            continue
+        lines = []
+        for k in (1, 2, 3):
+            tol = max(1.5 * res, 0.015 * k * fs0)
+            near = [p for p in peaks if abs(p.frequency_hz - k * fs0) <= tol]
+            if not near:
+                break
+            lines.append((k, max(near, key=lambda p: p.snr)))
+        if len(lines) < 3:
+            continue
+        step = lines[1][1]
+        if step.snr_db < min_step_snr_db or step.snr < max(lines[0][1].snr, lines[2][1].snr):
+            continue
+        ks = np.array([k for k, _ in lines], float)
+        fr = np.array([p.frequency_hz for _, p in lines], float)
+        fp = 2.0 * float(np.sum(ks * fr) / np.sum(ks**2))
+        score = float(sum(np.clip(p.snr_db, 0.0, 40.0) for _, p in lines))
+        est = PacingEstimate(
+            pacing_hz=fp,
+            harmonics=((1, step.frequency_hz, step.snr_db),),
+            score_db=score,
+            stride_lines_hz=(lines[0][1].frequency_hz, lines[2][1].frequency_hz),
+        )
+        if best is None or est.score_db > best.score_db:
+            best = est
+    return best
+
+
 def _prepare(recording: Recording, band_hz: tuple[float, float | None]):
     spec = spectrum(recording)
     band = resolve_band(spec, band_hz)
@@ -128,6 +185,8 @@ def estimate_pacing_hz(
     """
     spec, band, floor, peaks = _prepare(recording.longest_segment(), band_hz)
     est = find_pacing(spec, peaks, floor, band_hz=band)
+    if est is None:
+        est = find_stride_pacing(spec, floor, band_hz=band)
     return None if est is None else est.pacing_hz
 
 
@@ -142,6 +201,9 @@ def harmonic_of(frequency_hz: float, pacing: PacingEstimate, half_width_hz: floa
     for kk, fk, _ in pacing.harmonics:
         if abs(frequency_hz - fk) <= half_width_hz:
             return kk
+    # k = 0 marks a stride line (an odd multiple of f_p / 2), see find_stride_pacing
+    if any(abs(frequency_hz - f) <= half_width_hz for f in pacing.stride_lines_hz):
+        return 0
     return None
 
 
