@@ -137,7 +137,7 @@ def response_fit_hz(
     mean -0.03 %; the log-parabola through the top ripple: 0.33 % / 2.24 %; a
     symmetric Lorentzian plus constant: 0.20 % / 1.59 %, mean +0.18 %.
     """
-    from scipy.optimize import minimize
+    from threadpoolctl import threadpool_limits
 
     k = int(index)
     res = spec.resolution_hz
@@ -171,14 +171,25 @@ def response_fit_hz(
     th0 = np.array([fk, np.log(res), np.log(res**2),
                     np.log(max(float(np.median(pw)) * 0.3, 1e-12)), 0.0])
     try:
-        r = minimize(nll, th0, method="L-BFGS-B",
-                     bounds=[(fk - 2 * max_shift_bins * res, fk + 2 * max_shift_bins * res),
-                             (np.log(1e-3 * res), np.log(50 * res)), (None, None),
-                             (None, None), (-12.0, 12.0)],
-                     options={"maxiter": 400})
+        # tiny vectors: OpenBLAS's thread pool only adds synchronisation (13x slower on 2 cores)
+        with threadpool_limits(limits=1, user_api="blas"):
+            r = _fit(nll, th0, fk, res, max_shift_bins)
     except (ValueError, FloatingPointError):
         return None
     fc = float(r.x[0])
     if not np.isfinite(fc) or abs(fc - fk) > max_shift_bins * res:
         return None
     return fc
+
+
+def _fit(nll, th0: np.ndarray, fk: float, res: float, max_shift_bins: float):
+    """Bounded L-BFGS-B minimisation of the Whittle likelihood ``nll``."""
+    from scipy.optimize import minimize
+
+    return minimize(
+        nll, th0, method="L-BFGS-B",
+        bounds=[(fk - 2 * max_shift_bins * res, fk + 2 * max_shift_bins * res),
+                (np.log(1e-3 * res), np.log(50 * res)), (None, None),
+                (None, None), (-12.0, 12.0)],
+        options={"maxiter": 400},
+    )
