@@ -206,41 +206,20 @@ def write_spectra(path: Path, spectra: Mapping[str, Spectrum], fmax_hz: float | 
 
 
 # ------------------------------------------------------------------ performance
-_SETTERS = ("openblas_set_num_threads", "openblas_set_num_threads64_",
-            "scipy_openblas_set_num_threads", "scipy_openblas_set_num_threads64_")
-
-
 def limit_blas_threads(n: int = 1) -> int:
-    """Limit the OpenBLAS thread pools already loaded by numpy/scipy to ``n`` threads.
+    """Limit the BLAS thread pools already loaded by numpy/scipy to ``n`` threads.
 
     The studies run many small fits; on a busy 2-core machine OpenBLAS's
     spinning worker threads make each fit an order of magnitude slower.
-    Best effort (Linux, OpenBLAS): returns how many libraries were limited,
-    0 when none could be (nothing else changes). Also sets the environment
+    Returns how many libraries were limited. Also sets the environment
     variables so that spawned worker processes start limited.
     """
-    import ctypes
+    from threadpoolctl import threadpool_info, threadpool_limits
 
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, str(n))
-    done = 0
-    try:
-        with open("/proc/self/maps", encoding="utf-8") as fh:
-            paths = {ln.split()[-1] for ln in fh if "openblas" in ln.lower() and "/" in ln}
-    except OSError:
-        return 0
-    for p in sorted(paths):
-        try:
-            lib = ctypes.CDLL(p)
-        except OSError:
-            continue
-        for name in _SETTERS:
-            fn = getattr(lib, name, None)
-            if fn is not None:
-                fn(int(n))
-                done += 1
-                break
-    return done
+    threadpool_limits(limits=n, user_api="blas")  # stays in force (not used as a context)
+    return sum(1 for lib in threadpool_info() if lib.get("user_api") == "blas")
 
 
 def _init_worker() -> None:
