@@ -181,6 +181,10 @@ def identify(
     pacing: PacingEstimate | None = None
     if activity != "standing":
         pacing = find_pacing(spec, peaks, floor, band_hz=band)
+        if pacing is None and activity == "walking":
+            # the user says it is a walk: f_p and 2 f_p suffice
+            pacing = find_pacing(spec, peaks, floor, band_hz=band, min_harmonic_snr_db=6.0,
+                                 require_third=False)
         if pacing is None and activity != "jumping":
             pacing = find_stride_pacing(spec, floor, band_hz=band)
             if pacing is not None:

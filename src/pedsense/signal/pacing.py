@@ -62,6 +62,7 @@ def find_pacing(
     missing_penalty_db: float = 6.0,
     max_harmonic: int = 8,
     max_harmonic_hz: float = 25.0,
+    require_third: bool = True,
 ) -> PacingEstimate | None:
     """Best harmonic comb among the ``peaks``, or ``None`` when no candidate shows f_p, 2 f_p and 3 f_p.
 
@@ -71,7 +72,8 @@ def find_pacing(
     ``clip(SNR_k, 0, 40) - missing_penalty_db`` where SNR_k is the strongest
     SNR within a tolerance ``max(1.5 bins, 1.5 % of k f)`` of k f. It is accepted
     only if its second and (when inside the band) third harmonics are detected
-    peaks at ``min_harmonic_snr_db``.
+    peaks at ``min_harmonic_snr_db`` (the third only with ``require_third``: relaxed
+    when the user says the pedestrian walks).
     """
     res = spec.resolution_hz
     hi = band_hz[1]
@@ -103,7 +105,7 @@ def find_pacing(
         seen = {k for k, _, _ in found}
         # f_p and 2 f_p are required, and 3 f_p where it lies in the band: a strong bridge mode
         # plus one random peak near its double must not pass as a walker
-        if 2 not in seen or (kmax >= 3 and 3 not in seen):
+        if 2 not in seen or (require_third and kmax >= 3 and 3 not in seen):
             continue
         ks = np.array([k for k, _, _ in found], float)
         fs = np.array([f for _, f, _ in found], float)
