@@ -1,0 +1,171 @@
+"""``pedsense bridge add/list/status`` and ``pedsense ingest``: the crowdsensing commands.
+
+Thin: parse, call :mod:`pedsense.store` / :mod:`pedsense.crowd`, print.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from pedsense.cli import app
+from pedsense.errors import InputError
+
+bridge = typer.Typer(help="Monitored bridges: add, list, status.", no_args_is_help=True)
+app.add_typer(bridge, name="bridge")
+
+DbOption = Annotated[
+    str | None,
+    typer.Option("--db", help="Database URL (default: $PEDSENSE_DB_URL or a SQLite file in the data folder)."),
+]
+
+
+def _open(db: str | None):  # noqa: ANN202 - returns a pedsense.store.Store
+    from pedsense.store import Store
+
+    return Store(db)
+
+
+@bridge.command("add")
+def bridge_add(
+    name: Annotated[str, typer.Argument(help="Unique bridge name.")],
+    span: Annotated[float, typer.Option("--span", help="Main span in metres.")],
+    db: DbOption = None,
+    notes: Annotated[str, typer.Option("--notes", help="Free text.")] = "",
+) -> None:
+    """Add a bridge to the monitoring database."""
+    with _open(db) as store:
+        b = store.add_bridge(name, span_m=span, notes=notes)
+    typer.echo(f"added bridge {b.name!r} (span {b.span_m:g} m)")
+
+
+@bridge.command("list")
+def bridge_list(
+    db: DbOption = None,
+    as_json: Annotated[bool, typer.Option("--json", help="JSON output.")] = False,
+) -> None:
+    """List the bridges and how many recordings each has."""
+    with _open(db) as store:
+        rows = [(b, store.recording_count(b.name)) for b in store.list_bridges()]
+    if as_json:
+        typer.echo(json.dumps([{"name": b.name, "span_m": b.span_m, "notes": b.notes,
+                                "recordings": n, "created_at": b.created_at.isoformat()}
+                               for b, n in rows], indent=2))
+        return
+    if not rows:
+        typer.echo("no bridges yet; add one with: pedsense bridge add NAME --span M")
+        return
+    for b, n in rows:
+        typer.echo(f"{b.name}\tspan {b.span_m:g} m\t{n} recording(s)" + (f"\t{b.notes}" if b.notes else ""))
+
+
+@bridge.command("status")
+def bridge_status_command(
+    name: Annotated[str, typer.Argument(help="Bridge name.")],
+    db: DbOption = None,
+    as_json: Annotated[bool, typer.Option("--json", help="JSON output.")] = False,
+    plot: Annotated[Path | None, typer.Option("--plot", help="Write the frequency history as a PNG.")] = None,
+    window: Annotated[str, typer.Option("--window", help="Tracking window: day, week or a number of days.")] = "week",
+    baseline_windows: Annotated[int | None, typer.Option("--baseline-windows", help="Leading windows forming the baseline (default 4).")] = None,
+    k_sigma: Annotated[float, typer.Option("--k-sigma", help="Flag when a shift exceeds k sigma ...")] = 3.0,
+    threshold: Annotated[float, typer.Option("--threshold-pct", help="... and this many percent.")] = 0.5,
+    save: Annotated[bool, typer.Option("--save", help="Store the per-window consensus in the history tables.")] = False,
+) -> None:
+    """Consensus modes of a bridge, their history per window and change flags."""
+    from pedsense.crowd.status import bridge_status, plot_history, save_tracking
+    from pedsense.crowd.tracking import parse_scheme
+
+    parse_scheme(window)
+    if baseline_windows is not None and baseline_windows < 1:
+        raise InputError("--baseline-windows must be at least 1")
+    with _open(db) as store:
+        status, tracking = bridge_status(store, name, scheme=window, baseline=baseline_windows,
+                                         k_sigma=k_sigma, threshold_pct=threshold)
+        if save and tracking is not None:
+            status["saved_windows"] = save_tracking(store, status["bridge"], tracking)
+    if plot is not None:
+        if tracking is None:
+            raise InputError(f"bridge {status['bridge']!r} has no recordings to plot")
+        plot_history(tracking, plot, title=f"{status['bridge']}: consensus per {tracking.scheme}")
+    if as_json:
+        typer.echo(json.dumps(status, indent=2))
+        return
+    typer.echo(f"{status['bridge']}: {status['recordings']} recording(s), span {status['span_m']:g} m")
+    if not status["modes"]:
+        typer.echo("no consensus modes yet")
+    for i, m in enumerate(status["modes"], 1):
+        lo, hi = m["ci_hz"]
+        typer.echo(f"  mode {i}: {m['frequency_hz']:.4f} Hz  (95 % CI {lo:.4f}-{hi:.4f}, "
+                   f"spread {m['spread_hz']:.4f} Hz, {m['support']} recordings)")
+    if status["windows"]:
+        typer.echo(f"  {len(status['windows'])} {status.get('scheme', window)} window(s) tracked")
+    if status["flags"]:
+        for f in status["flags"]:
+            typer.echo(f"  FLAG: {f['message']}")
+    elif status["windows"] and status["baseline"] and status["baseline"]["modes"]:
+        typer.echo("  no flags: every mode within its baseline band")
+    if plot is not None:
+        typer.echo(f"  history plot: {plot}")
+
+
+@app.command("ingest")
+def ingest_command(
+    paths: Annotated[list[Path], typer.Argument(help="Recording files, folders or zips.")],
+    bridge_name: Annotated[str, typer.Option("--bridge", help="Bridge the recordings were made on.")],
+    db: DbOption = None,
+    activity: Annotated[str | None, typer.Option("--activity", help="standing, jumping or walking (default: from the file, else blind).")] = None,
+    mass: Annotated[float | None, typer.Option("--pedestrian-mass", help="Pedestrian mass in kg.")] = None,
+    workers: Annotated[int | None, typer.Option("--workers", help="Local worker processes.")] = None,
+    scheduler: Annotated[str | None, typer.Option("--scheduler", help="Dask scheduler address (tcp://host:8786).")] = None,
+    skip_bad: Annotated[bool, typer.Option("--skip-bad", help="Store the good files even if some cannot be read.")] = False,
+    quick: Annotated[bool, typer.Option("--quick", help="Skip identification's random-response cluster fit (log-parabola peaks only; much faster).")] = False,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar, no per-file lines.")] = False,
+) -> None:
+    """Read, identify and store recordings of a bridge (a file already stored is skipped)."""
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from pedsense.crowd.pipeline import ingest_paths
+
+    if activity is not None and activity.lower() not in ("standing", "jumping", "walking"):
+        raise InputError(f"--activity must be standing, jumping or walking, got {activity!r}")
+    if mass is not None and not mass > 0:
+        raise InputError(f"--pedestrian-mass must be positive, got {mass}")
+    if workers is not None and scheduler is not None:
+        raise InputError("give either --workers or --scheduler, not both")
+    if workers is not None and workers < 1:
+        raise InputError(f"--workers must be at least 1, got {workers}")
+    for p in paths:
+        if not p.exists():
+            raise InputError(f"{p}: no such file or folder")
+    console = Console(stderr=True)
+    with _open(db) as store:
+        store.get_bridge(bridge_name)  # unknown bridge: fail before any work
+        with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                      TimeElapsedColumn(), console=console, disable=quiet, transient=True) as prog:
+            tasks: dict[str, int] = {}
+
+            def progress(stage: str, n: int) -> None:
+                if stage == "total":
+                    tasks["process"] = prog.add_task("identify", total=n)
+                    tasks["store"] = prog.add_task("store", total=n)
+                else:
+                    prog.advance(tasks[stage], n)
+
+            report = ingest_paths(store, bridge_name, [str(p) for p in paths],
+                                  activity=activity.lower() if activity else None,
+                                  pedestrian_mass_kg=mass, workers=workers, scheduler=scheduler,
+                                  skip_bad=skip_bad, progress=progress,
+                                  identify_options={"cluster_spread_bins": float("inf")}
+                                  if quick else None)
+    if not quiet:
+        for o in report.outcomes:
+            if o.error is None and not o.created:
+                typer.echo(o.message)
+    for o in report.failed:
+        typer.echo(f"skipped: {o.error}", err=True)
+    typer.echo(f"{report.stored} stored, {report.duplicates} already ingested, "
+               f"{len(report.failed)} failed")

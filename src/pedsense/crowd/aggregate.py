@@ -1,0 +1,635 @@
+"""Consensus frequencies of one bridge from many recordings' peaks: vote, do not average.
+
+Method (docs/crowdsensing.md):
+
+1. **Candidates.** From each recording take its top-``K`` (8) non-pacing peaks:
+   identified bridge modes first (label ``mode``/``bridge``), then the strongest
+   unlabelled peaks (``unknown``) by SNR. Pacing harmonics, pedestrian body
+   resonances and single camel humps never vote (the hump pair's midpoint is
+   already a ``mode``).
+2. **Vote.** Candidates are binned in log-frequency; a running window of
+   half-width ``tol`` (relative; 3 x the median relative peak uncertainty,
+   0.6-3 %) counts the votes around every bin. Local maxima of that count, at
+   least ``2 tol`` apart, seed the clusters. Each cluster is then recentred on
+   its members' median and its window adapted to 4 robust sigmas of its members
+   (at most 3 %, at most half-way to the next cluster); clusters whose windows
+   overlap are merged. Each recording casts at most one vote per cluster (its
+   identified mode, else its strongest peak). A cluster is a mode when at least
+   ``max(min_support, min_fraction * n_recordings)`` recordings vote for it
+   *within ``tol`` of its centre*. Pacing harmonics wander with each person's
+   pace, so they do not pile up; bridge modes do.
+3. **Refine.** The mode frequency is the weighted mean of the members within 2.5
+   robust sigmas of their weighted median (``estimator="trimmed-mean"``, the
+   default) or the weighted median itself (``"median"``); weights are
+   ``1/(u^2 + u_floor^2)`` from each peak's uncertainty. The spread is the
+   scaled MAD, the confidence interval mean +- 1.96 sigma/sqrt(n) (or the
+   distribution-free order-statistic interval of the median), and the
+   supporting recording ids are kept as evidence.
+
+Everything is vectorised (sorting, ``searchsorted``, ``bincount``, ``reduceat``);
+the only Python loops run over clusters, never over peaks: 100 000 recordings
+(1.4 million peaks) vote in about a second.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+
+from pedsense.errors import InputError
+
+#: Labels of peaks that an identification called a bridge mode.
+MODE_LABELS: tuple[str, ...] = ("mode", "bridge")
+#: Labels of peaks that may vote when there are not ``K`` modes (unclassified).
+OPEN_LABELS: tuple[str, ...] = ("unknown", "")
+#: Labels that never vote.
+EXCLUDED_LABELS: tuple[str, ...] = ("pacing", "pedestrian", "hump")
+
+_Z95 = 1.959963984540054
+
+
+class PeakLike(Protocol):
+    """What aggregation needs from one peak (``pedsense.signal.Peak`` fits)."""
+
+    frequency_hz: float
+    snr: float
+    label: str
+    uncertainty_hz: float
+
+
+class IdentificationLike(Protocol):
+    """What aggregation needs from one recording's identification."""
+
+    peaks: Sequence[PeakLike]
+    resolution_hz: float
+
+
+@dataclass(frozen=True, eq=False)
+class CrowdPeaks:
+    """Column arrays of the peaks of many recordings of one bridge.
+
+    ``recording_id``, ``frequency_hz``, ``snr``, ``uncertainty_hz`` and ``label``
+    have one entry per peak; ``recordings`` lists every recording in the set
+    (also those without any usable peak), so support fractions use the right
+    total. ``start_time`` (datetime64, optional) is per peak.
+    """
+
+    recording_id: np.ndarray
+    frequency_hz: np.ndarray
+    snr: np.ndarray
+    uncertainty_hz: np.ndarray
+    label: np.ndarray
+    recordings: np.ndarray
+    start_time: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        rid = np.asarray(self.recording_id, dtype=np.int64)
+        f = np.asarray(self.frequency_hz, dtype=np.float64)
+        n = rid.shape[0]
+        cols = {
+            "snr": np.asarray(self.snr, dtype=np.float64),
+            "uncertainty_hz": np.asarray(self.uncertainty_hz, dtype=np.float64),
+            "label": np.asarray(self.label).astype(np.str_),
+        }
+        for name, arr in (("frequency_hz", f), *cols.items()):
+            if arr.shape != (n,):
+                raise InputError(f"CrowdPeaks.{name} has shape {arr.shape}, expected ({n},)")
+        recs = np.unique(np.asarray(self.recordings, dtype=np.int64))
+        if n and not np.all(np.isin(rid, recs)):
+            raise InputError("CrowdPeaks: some peaks belong to recordings not in `recordings`")
+        set_ = object.__setattr__
+        set_(self, "recording_id", rid)
+        set_(self, "frequency_hz", f)
+        for name, arr in cols.items():
+            set_(self, name, arr)
+        set_(self, "recordings", recs)
+        if self.start_time is not None:
+            st = np.asarray(self.start_time)
+            if st.shape != (n,):
+                raise InputError("CrowdPeaks.start_time must have one entry per peak")
+            set_(self, "start_time", st)
+
+    def __len__(self) -> int:
+        return int(self.frequency_hz.shape[0])
+
+    @property
+    def n_recordings(self) -> int:
+        return int(self.recordings.shape[0])
+
+    @classmethod
+    def from_frame(cls, frame: Any) -> CrowdPeaks:
+        """From a :class:`pedsense.store.PeaksFrame` (or any object with the same columns)."""
+        return cls(
+            recording_id=frame.recording_id,
+            frequency_hz=frame.frequency_hz,
+            snr=frame.snr,
+            uncertainty_hz=frame.uncertainty_hz,
+            label=frame.label,
+            recordings=frame.recordings,
+            start_time=getattr(frame, "start_time", None),
+        )
+
+    @classmethod
+    def from_identifications(
+        cls,
+        identifications: Mapping[int, IdentificationLike] | Sequence[IdentificationLike],
+    ) -> CrowdPeaks:
+        """From in-memory identifications (``{recording_id: Identification}`` or a list).
+
+        Bridge modes (``Identification.modes``, incl. camel-hump midpoints) are
+        added as ``mode`` peaks; ``bridge``-labelled peaks are replaced by them.
+        """
+        items = (
+            list(identifications.items())
+            if isinstance(identifications, Mapping)
+            else list(enumerate(identifications))
+        )
+        rid: list[int] = []
+        f: list[float] = []
+        snr: list[float] = []
+        unc: list[float] = []
+        lab: list[str] = []
+        for key, ident in items:
+            for p in peak_records(ident):
+                rid.append(int(key))
+                f.append(p[0])
+                snr.append(p[2])
+                unc.append(p[3])
+                lab.append(p[4])
+        return cls(
+            np.asarray(rid, dtype=np.int64),
+            np.asarray(f, dtype=float),
+            np.asarray(snr, dtype=float),
+            np.asarray(unc, dtype=float),
+            np.asarray(lab, dtype=np.str_) if lab else np.empty(0, dtype="<U1"),
+            np.asarray([int(k) for k, _ in items], dtype=np.int64),
+        )
+
+    def select(self, mask: np.ndarray) -> CrowdPeaks:
+        """The peaks where ``mask`` holds (all recordings are kept)."""
+        return CrowdPeaks(
+            self.recording_id[mask],
+            self.frequency_hz[mask],
+            self.snr[mask],
+            self.uncertainty_hz[mask],
+            self.label[mask],
+            self.recordings,
+            None if self.start_time is None else self.start_time[mask],
+        )
+
+    def restrict(self, recordings: np.ndarray) -> CrowdPeaks:
+        """Only the peaks (and recordings) whose recording id is in ``recordings``."""
+        recs = np.asarray(recordings, dtype=np.int64)
+        m = np.isin(self.recording_id, recs)
+        return CrowdPeaks(
+            self.recording_id[m],
+            self.frequency_hz[m],
+            self.snr[m],
+            self.uncertainty_hz[m],
+            self.label[m],
+            recs,
+            None if self.start_time is None else self.start_time[m],
+        )
+
+
+def peak_records(
+    ident: Any, max_peaks: int | None = None
+) -> list[tuple[float, float, float, float, str]]:
+    """One recording's peaks as ``(frequency_hz, amplitude, snr, uncertainty_hz, label)`` rows.
+
+    Bridge modes come first as ``mode`` rows (their refined frequency: Lorentzian
+    centre or camel-hump midpoint; amplitude of the strongest peak within one
+    resolution of it); ``bridge``-labelled peaks are dropped (the modes stand for
+    them); the other peaks follow by decreasing SNR, up to ``max_peaks`` rows
+    in all (never fewer than the modes).
+    """
+    rows: list[tuple[float, float, float, float, str]] = []
+    modes = tuple(getattr(ident, "modes", None) or ())
+    peaks = list(ident.peaks)
+    res = float(getattr(ident, "resolution_hz", 0.0) or 0.0)
+    for m in modes:
+        near = [p.amplitude for p in peaks if abs(p.frequency_hz - m.frequency_hz) <= max(res, 1e-9)]
+        amp = float(max(near)) if near else 0.0
+        rows.append((float(m.frequency_hz), amp, float(m.snr), float(m.uncertainty_hz), "mode"))
+    others = [p for p in peaks if p.label != "bridge"] if modes else peaks
+    others.sort(key=lambda p: -float(p.snr) if np.isfinite(p.snr) else np.inf)
+    for p in others:
+        rows.append((float(p.frequency_hz), float(p.amplitude), float(p.snr),
+                     float(p.uncertainty_hz), str(p.label)))
+    if max_peaks is not None:
+        rows = rows[: max(int(max_peaks), len(modes))]
+    return rows
+
+
+@dataclass(frozen=True)
+class CrowdMode:
+    """One consensus frequency.
+
+    Attributes
+    ----------
+    frequency_hz
+        Weighted median of the supporting recordings' peak frequencies.
+    ci_hz
+        Distribution-free ~95 % confidence interval of the median (order statistics).
+    spread_hz
+        Robust spread of the members (1.4826 x median absolute deviation).
+    support
+        Number of recordings that voted for the mode.
+    fraction
+        ``support / n_recordings``.
+    recording_ids
+        The supporting recordings (ascending).
+    member_frequencies_hz
+        Each supporting recording's peak frequency (same order as ``recording_ids``).
+    """
+
+    frequency_hz: float
+    ci_hz: tuple[float, float]
+    spread_hz: float
+    support: int
+    fraction: float
+    recording_ids: tuple[int, ...] = ()
+    member_frequencies_hz: tuple[float, ...] = field(default=(), repr=False)
+
+    def to_dict(self, *, evidence: bool = True) -> dict[str, Any]:
+        d: dict[str, Any] = {
+            "frequency_hz": float(self.frequency_hz),
+            "ci_hz": [float(self.ci_hz[0]), float(self.ci_hz[1])],
+            "spread_hz": float(self.spread_hz),
+            "support": int(self.support),
+            "fraction": float(self.fraction),
+        }
+        if evidence:
+            d["recording_ids"] = [int(i) for i in self.recording_ids]
+        return d
+
+
+@dataclass(frozen=True)
+class Consensus:
+    """The consensus of a set of recordings: modes in ascending frequency."""
+
+    modes: tuple[CrowdMode, ...]
+    n_recordings: int
+    tolerance_rel: float
+    params: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def frequencies_hz(self) -> tuple[float, ...]:
+        return tuple(m.frequency_hz for m in self.modes)
+
+    def nearest(self, frequency_hz: float, rel_tol: float | None = None) -> CrowdMode | None:
+        """The mode closest (relatively) to ``frequency_hz``, within ``rel_tol`` if given."""
+        if not self.modes:
+            return None
+        f = np.array(self.frequencies_hz)
+        k = int(np.argmin(np.abs(np.log(f / frequency_hz))))
+        if rel_tol is not None and abs(f[k] / frequency_hz - 1.0) > rel_tol:
+            return None
+        return self.modes[k]
+
+    def to_dict(self, *, evidence: bool = True) -> dict[str, Any]:
+        return {
+            "n_recordings": int(self.n_recordings),
+            "tolerance_rel": float(self.tolerance_rel),
+            "modes": [m.to_dict(evidence=evidence) for m in self.modes],
+            "params": dict(self.params),
+        }
+
+
+# --- vectorised helpers ------------------------------------------------------------------
+
+
+def _group_starts(keys: np.ndarray) -> np.ndarray:
+    """Start index of each run of equal values in a sorted array."""
+    if keys.size == 0:
+        return np.empty(0, dtype=np.int64)
+    return np.flatnonzero(np.r_[True, keys[1:] != keys[:-1]])
+
+
+def _rank_in_group(keys: np.ndarray) -> np.ndarray:
+    """0, 1, 2, ... within each run of equal values of a sorted array."""
+    starts = _group_starts(keys)
+    counts = np.diff(np.r_[starts, keys.size])
+    return np.arange(keys.size) - np.repeat(starts, counts)
+
+
+def _label_in(labels: np.ndarray, values: Sequence[str]) -> np.ndarray:
+    """``labels`` equal to any of ``values`` (elementwise string comparisons; faster than isin)."""
+    out = np.zeros(labels.shape, dtype=bool)
+    for v in values:
+        out |= labels == v
+    return out
+
+
+def select_candidates(peaks: CrowdPeaks, top_k: int = 8) -> np.ndarray:
+    """Indices of each recording's top-``top_k`` voting candidates (modes first, then by SNR)."""
+    if top_k < 1:
+        raise InputError(f"top_k must be at least 1, got {top_k}")
+    lab = peaks.label
+    is_mode = _label_in(lab, MODE_LABELS)
+    excluded = _label_in(lab, EXCLUDED_LABELS)
+    ok = ~excluded & np.isfinite(peaks.frequency_hz) & (peaks.frequency_hz > 0)
+    idx = np.flatnonzero(ok)
+    if idx.size == 0:
+        return idx
+    snr = np.where(np.isfinite(peaks.snr[idx]), peaks.snr[idx], 0.0)
+    # one int64 sort key: recording, then modes first, then decreasing SNR
+    snr_rank = np.empty(idx.size, dtype=np.int64)
+    snr_rank[np.argsort(-snr, kind="stable")] = np.arange(idx.size)
+    rid_dense = np.searchsorted(peaks.recordings, peaks.recording_id[idx]).astype(np.int64)
+    prio = np.where(is_mode[idx], 0, 1).astype(np.int64)
+    key = (rid_dense * 2 + prio) * idx.size + snr_rank
+    idx = idx[np.argsort(key)]
+    rank = _rank_in_group(peaks.recording_id[idx])
+    return idx[rank < top_k]
+
+
+def _weighted_median_sorted(
+    values: np.ndarray, weights: np.ndarray, starts: np.ndarray
+) -> np.ndarray:
+    """Weighted median of each group; ``values`` sorted within groups given by ``starts``."""
+    n = values.size
+    counts = np.diff(np.r_[starts, n])
+    cw = np.cumsum(weights)
+    before = np.r_[0.0, cw][starts]
+    total = np.add.reduceat(weights, starts)
+    target = before + 0.5 * total
+    # first index in each group where the cumulative weight reaches half the group's weight
+    pos = np.searchsorted(cw, target - 1e-12 * np.maximum(total, 1e-300), side="left")
+    pos = np.clip(pos, starts, starts + counts - 1)
+    return values[pos]
+
+
+def _order_stat_ci(values: np.ndarray, starts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """~95 % distribution-free CI of each group's median (values sorted within groups)."""
+    n = np.diff(np.r_[starts, values.size]).astype(float)
+    half = 0.5 * _Z95 * np.sqrt(n)
+    lo_rank = np.clip(np.floor(0.5 * n - half), 0, n - 1).astype(np.int64)
+    hi_rank = np.clip(np.ceil(0.5 * n + half) - 1, 0, n - 1).astype(np.int64)
+    return values[starts + lo_rank], values[starts + hi_rank]
+
+
+def auto_tolerance(peaks: CrowdPeaks, cand: np.ndarray, factor: float = 3.0,
+                   bounds: tuple[float, float] = (0.006, 0.03)) -> float:
+    """Relative clustering half-width: ``factor`` x the median relative uncertainty, clipped."""
+    u = peaks.uncertainty_hz[cand] / peaks.frequency_hz[cand]
+    u = u[np.isfinite(u) & (u > 0)]
+    if u.size == 0:
+        return float(bounds[0] * 2)
+    return float(np.clip(factor * np.median(u), *bounds))
+
+
+def consensus(
+    peaks: CrowdPeaks | Any,
+    *,
+    top_k: int = 8,
+    tolerance_rel: float | None = None,
+    min_fraction: float = 0.2,
+    min_support: int = 2,
+    band_hz: tuple[float, float] | None = None,
+    uncertainty_floor_rel: float = 0.002,
+    estimator: str = "trimmed-mean",
+    trim_sigmas: float = 2.5,
+    max_tolerance_rel: float = 0.03,
+) -> Consensus:
+    """Vote the consensus modes of a set of recordings of one bridge.
+
+    Parameters
+    ----------
+    peaks
+        A :class:`CrowdPeaks` or a :class:`pedsense.store.PeaksFrame`.
+    top_k
+        Candidates per recording (modes first, then the strongest unknown peaks).
+    tolerance_rel
+        Relative half-width of a cluster; ``None``: :func:`auto_tolerance`
+        (3 x the median relative peak uncertainty, within 0.6-3 %). It seeds the
+        vote; each cluster's window then adapts to 4 robust sigmas of its
+        members, up to ``max_tolerance_rel`` and half-way to the next cluster.
+    min_fraction, min_support
+        A mode needs votes from at least ``max(min_support, min_fraction * n)``
+        of the ``n`` recordings.
+    band_hz
+        Only candidates in ``[low, high]`` vote.
+    uncertainty_floor_rel
+        Relative floor added (in quadrature) to each peak's uncertainty for the
+        refinement weights, so that no single over-confident peak dominates.
+    estimator
+        ``"median"``: the weighted median of the members, with the order-statistic
+        CI of the median. ``"trimmed-mean"`` (default): the weighted mean of the
+        members within ``trim_sigmas`` robust sigmas (1.4826 MAD) of the weighted
+        median, CI mean +- 1.96 sigma/sqrt(n); as robust to outliers, but ~1.5x
+        more efficient than the median for the near-Gaussian scatter of
+        interpolated peaks.
+    """
+    if estimator not in ("median", "trimmed-mean"):
+        raise InputError(f"estimator must be 'median' or 'trimmed-mean', got {estimator!r}")
+    if not isinstance(peaks, CrowdPeaks):
+        peaks = CrowdPeaks.from_frame(peaks)
+    if not 0.0 <= min_fraction <= 1.0:
+        raise InputError(f"min_fraction must be in [0, 1], got {min_fraction}")
+    if min_support < 1:
+        raise InputError(f"min_support must be at least 1, got {min_support}")
+    n_rec = peaks.n_recordings
+    params = {"estimator": estimator, "top_k": top_k, "min_fraction": min_fraction, "min_support": min_support,
+              "band_hz": None if band_hz is None else [float(b) for b in band_hz]}
+    cand = select_candidates(peaks, top_k)
+    if band_hz is not None:
+        f_c = peaks.frequency_hz[cand]
+        cand = cand[(f_c >= band_hz[0]) & (f_c <= band_hz[1])]
+    tol = float(tolerance_rel) if tolerance_rel is not None else auto_tolerance(peaks, cand)
+    if not 0.0 < tol < 0.5:
+        raise InputError(f"tolerance_rel must be in (0, 0.5), got {tol}")
+    params["tolerance_rel"] = tol
+    need = max(int(min_support), int(np.ceil(min_fraction * n_rec - 1e-9)))
+    params["required_support"] = need
+    if cand.size == 0 or n_rec == 0:
+        return Consensus((), n_rec, tol, params)
+
+    x = np.log(peaks.frequency_hz[cand])
+    rid = peaks.recording_id[cand]
+    u = peaks.uncertainty_hz[cand]
+    f = peaks.frequency_hz[cand]
+    snr = np.where(np.isfinite(peaks.snr[cand]), peaks.snr[cand], 0.0)
+    prio = np.where(_label_in(peaks.label[cand], MODE_LABELS), 0, 1)
+
+    # vote density on a log-frequency grid
+    o = np.argsort(x, kind="stable")
+    x, rid, u, f, snr, prio = x[o], rid[o], u[o], f[o], snr[o], prio[o]
+    h = tol / 4.0
+    lo = x[0] - 2 * tol
+    nb = int(np.ceil((x[-1] + 2 * tol - lo) / h)) + 1
+    b = np.minimum(((x - lo) / h).astype(np.int64), nb - 1)
+    counts = np.bincount(b, minlength=nb).astype(np.int64)
+    w = 4  # bins per tolerance
+    c = np.r_[0, np.cumsum(counts)]
+    idx = np.arange(nb)
+    dens = c[np.minimum(idx + w + 1, nb)] - c[np.maximum(idx - w, 0)]
+    left = np.r_[-1, dens[:-1]]
+    right = np.r_[dens[1:], -1]
+    is_max = (dens >= left) & (dens > right) & (dens >= need)
+    cands = np.flatnonzero(is_max)
+    # non-maximum suppression: strongest first, centres at least 2 tol apart
+    order = cands[np.lexsort((cands, -dens[cands]))]
+    centres: list[float] = []
+    centre_x = lo + (order + 0.5) * h
+    for cx in centre_x:  # loop over clusters, not peaks
+        if all(abs(cx - y) >= 2 * tol for y in centres):
+            centres.append(float(cx))
+    if not centres:
+        return Consensus((), n_rec, tol, params)
+
+    modes: list[CrowdMode] = []
+    cen = np.sort(np.array(centres))
+    tol_c = np.full(cen.size, tol)
+    # assign around the grid centres, then recentre each cluster on its members' median and
+    # widen its window to 4 robust sigmas of its members (never below tol, never beyond
+    # max_tolerance_rel or half-way to the next centre); twice
+    for _ in range(3):
+        lab, dist = _assign(x, cen, tol_c)
+        m = lab >= 0
+        if not np.any(m):
+            return Consensus((), n_rec, tol, params)
+        grp = lab[m]
+        og = np.lexsort((x[m], grp))
+        xs, gs = x[m][og], grp[og]
+        st = _group_starts(gs)
+        cnt_g = np.diff(np.r_[st, xs.size])
+        med_g = xs[st + cnt_g // 2]
+        dev = np.abs(xs - np.repeat(med_g, cnt_g))
+        od = np.lexsort((dev, np.repeat(np.arange(st.size), cnt_g)))
+        mad_g = dev[od][st + cnt_g // 2]
+        new_c = cen.copy()
+        new_t = tol_c.copy()
+        new_c[gs[st]] = med_g
+        new_t[gs[st]] = np.clip(4.0 * 1.4826 * mad_g, tol, max(tol, max_tolerance_rel))
+        weight = np.zeros(cen.size)
+        weight[gs[st]] = cnt_g
+        o = np.argsort(new_c)
+        cen, tol_c, weight = _merge_overlapping(new_c[o], new_t[o], weight[o])
+        if cen.size > 1:
+            gap = np.diff(cen) / 2
+            tol_c = np.minimum(tol_c, np.r_[gap, np.inf])
+            tol_c = np.minimum(tol_c, np.r_[np.inf, gap])
+            tol_c = np.maximum(tol_c, min(tol, float(gap.min())))
+
+    lab, dist = _assign(x, cen, tol_c)
+    m = np.flatnonzero(lab >= 0)
+    # one vote per recording per cluster: its identified mode, else its strongest peak
+    o = np.lexsort((dist[m], -snr[m], prio[m], rid[m], lab[m]))
+    m = m[o]
+    first = np.r_[True, (lab[m][1:] != lab[m][:-1]) | (rid[m][1:] != rid[m][:-1])]
+    m = m[first]
+    # a mode needs its votes *concentrated*: at least `need` of them within the seed
+    # tolerance of its centre (the adapted window only gathers the rest of its members),
+    # so a widened window over uniformly scattered noise peaks does not become a mode
+    core = np.bincount(lab[m][dist[m] <= tol], minlength=cen.size)
+    m = m[core[lab[m]] >= need]
+    g = lab[m]
+    st = _group_starts(g)
+    if m.size == 0:
+        return Consensus((), n_rec, tol, params)
+    # members sorted by frequency within each group for median/CI
+    o = np.lexsort((f[m], g))
+    mm = m[o]
+    g = lab[mm]
+    st = _group_starts(g)
+    fv = f[mm]
+    uu = u[mm]
+    floor = uncertainty_floor_rel * fv
+    uu = np.where(np.isfinite(uu) & (uu > 0), uu, floor)
+    wts = 1.0 / (uu**2 + floor**2)
+    fmed = _weighted_median_sorted(fv, wts, st)
+    # MAD around the weighted median
+    dev = np.abs(fv - np.repeat(fmed, np.diff(np.r_[st, fv.size])))
+    gd = np.repeat(np.arange(st.size), np.diff(np.r_[st, fv.size]))
+    od = np.lexsort((dev, gd))
+    devs = dev[od]
+    cnt = np.diff(np.r_[st, fv.size])
+    mad = 0.5 * (devs[st + (cnt - 1) // 2] + devs[st + cnt // 2])
+    sigma = 1.4826 * mad
+    if estimator == "median":
+        centre = fmed
+        ci_lo, ci_hi = _order_stat_ci(fv, st)
+    else:
+        sig_rep = np.repeat(np.maximum(sigma, np.median(floor)), cnt)
+        inl = dev <= trim_sigmas * sig_rep
+        wi = np.where(inl, wts, 0.0)
+        sw = np.add.reduceat(wi, st)
+        centre = np.where(sw > 0, np.add.reduceat(wi * fv, st) / np.where(sw > 0, sw, 1.0), fmed)
+        n_in = np.add.reduceat(inl.astype(np.int64), st)
+        # spread of the inliers around their mean (robust sigma if too few)
+        half = _Z95 * np.maximum(sigma, 1e-12 * fmed) / np.sqrt(np.maximum(n_in, 1))
+        ci_lo, ci_hi = centre - half, centre + half
+    fmed = centre
+    ids_all = rid[mm]
+    for k, s0 in enumerate(st):
+        if cnt[k] < need:
+            continue
+        sl = slice(s0, s0 + cnt[k])
+        ids = ids_all[sl]
+        oi = np.argsort(ids, kind="stable")
+        fm = float(fmed[k])
+        modes.append(
+            CrowdMode(
+                frequency_hz=fm,
+                ci_hz=(min(float(ci_lo[k]), fm), max(float(ci_hi[k]), fm)),
+                spread_hz=float(1.4826 * mad[k]),
+                support=int(cnt[k]),
+                fraction=float(cnt[k] / n_rec),
+                recording_ids=tuple(ids[oi].tolist()),
+                member_frequencies_hz=tuple(fv[sl][oi].tolist()),
+            )
+        )
+    modes.sort(key=lambda md: md.frequency_hz)
+    return Consensus(tuple(modes), n_rec, tol, params)
+
+
+def _merge_overlapping(
+    centres: np.ndarray, tols: np.ndarray, weights: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Merge neighbouring clusters whose centres lie inside each other's window.
+
+    Two groups of votes that overlap that much are one mode seen with scatter (or a
+    coupled pair no single crossing can resolve); the merged centre is the
+    vote-weighted mean, its window the larger of the two. Loops over clusters only.
+    """
+    c, t, w = list(centres), list(tols), list(weights)
+    i = 0
+    while i < len(c) - 1:
+        if c[i + 1] - c[i] < max(t[i], t[i + 1]) and (w[i] > 0 or w[i + 1] > 0):
+            tot = w[i] + w[i + 1]
+            c[i] = (c[i] * w[i] + c[i + 1] * w[i + 1]) / tot
+            t[i] = max(t[i], t[i + 1])
+            w[i] = tot
+            del c[i + 1], t[i + 1], w[i + 1]
+            i = max(i - 1, 0)
+        else:
+            i += 1
+    return np.array(c), np.array(t), np.array(w)
+
+
+def _assign(
+    x: np.ndarray, centres: np.ndarray, tol: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Index of the nearest centre within its ``tol`` of each (log) value, -1 if none; distances."""
+    j = np.searchsorted(centres, x)
+    jl = np.clip(j - 1, 0, centres.size - 1)
+    jr = np.clip(j, 0, centres.size - 1)
+    dl = np.abs(x - centres[jl])
+    dr = np.abs(x - centres[jr])
+    best = np.where(dl <= dr, jl, jr)
+    dist = np.minimum(dl, dr)
+    return np.where(dist <= tol[best], best, -1), dist
+
+
+def consensus_from_identifications(
+    identifications: Mapping[int, IdentificationLike] | Iterable[IdentificationLike],
+    **kwargs: Any,
+) -> Consensus:
+    """Shortcut: :func:`consensus` of in-memory identifications."""
+    if not isinstance(identifications, Mapping):
+        identifications = list(identifications)
+    return consensus(CrowdPeaks.from_identifications(identifications), **kwargs)

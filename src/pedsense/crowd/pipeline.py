@@ -1,0 +1,504 @@
+"""Per-recording work (read -> identify -> peaks) and the ingest of many files into the store.
+
+The per-recording step, :func:`process_recording`, is a pure top-level function of a
+small picklable :class:`RecordingTask`; it returns a plain :class:`ProcessedRecording`.
+So it runs the same in-process, in a ``concurrent.futures.ProcessPoolExecutor``
+(``workers=N``) or on a Dask ``distributed`` cluster (``scheduler=ADDRESS``): for
+Dask the task carries the file's bytes, so workers need no shared file system.
+Storing happens in the calling process, in chunks, through
+:meth:`pedsense.store.Store.ingest_many` (each chunk one transaction).
+
+:func:`expand_paths` turns command-line paths into tasks: files, folders
+(recursively; a folder that is itself a phyphox/Sensor Logger export is one
+recording) and zips (a zip export is one recording; any other zip is opened and
+each recording file inside it becomes a task).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+import zipfile
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+from pedsense.errors import InputError, PedsenseError
+
+#: File suffixes considered recordings when walking folders and zips.
+RECORDING_SUFFIXES = (".csv", ".txt", ".tsv", ".json", ".zip", ".xlsx")
+#: Peaks kept per recording in the store (modes first, then by SNR).
+STORED_PEAKS = 16
+#: Metadata keys of a recording copied into the store (JSON scalars only).
+_META_KEYS = ("format", "device", "vertical_method", "column", "speed_mps", "position_m",
+              "raw_sample_rate_hz", "start_time_utc")
+
+
+@dataclass(frozen=True)
+class RecordingTask:
+    """One recording to process.
+
+    ``name`` is what people see (path, or ``archive.zip/member.csv``). ``path``
+    is read when ``data`` is None; otherwise ``data`` (and ``sidecar``, a
+    pedsense-CSV's JSON) are written to a temporary folder under ``name``'s
+    file name and read from there. ``mtime`` (UTC seconds) stands in for the
+    start time when the file carries no clock.
+    """
+
+    name: str
+    path: str | None = None
+    data: bytes | None = None
+    sidecar: bytes | None = None
+    mtime: float | None = None
+    activity: str | None = None
+    pedestrian_mass_kg: float | None = None
+    span_m: float | None = None
+    identify_options: tuple[tuple[str, Any], ...] = ()
+
+    def with_bytes(self) -> RecordingTask:
+        """A copy that carries the file's bytes (for workers without the file system)."""
+        if self.data is not None or self.path is None:
+            return self
+        p = Path(self.path)
+        side = p.with_suffix(".json")
+        if p.is_dir():  # an export folder travels as a deterministic zip of itself
+            return RecordingTask(self.name, self.path, _member_bytes(str(p)), None,
+                                 self.mtime, self.activity, self.pedestrian_mass_kg, self.span_m,
+                                 self.identify_options)
+        return RecordingTask(
+            self.name, self.path, p.read_bytes(),
+            side.read_bytes() if p.suffix.lower() == ".csv" and side.is_file() else None,
+            self.mtime, self.activity, self.pedestrian_mass_kg, self.span_m,
+            self.identify_options,
+        )
+
+
+@dataclass(frozen=True)
+class ProcessedRecording:
+    """What :func:`process_recording` found (plain, picklable values).
+
+    ``error`` is a one-line message when the file could not be read or
+    identified (then the other fields are empty). ``peaks`` rows are
+    ``(frequency_hz, amplitude, snr, uncertainty_hz, label)``.
+    """
+
+    name: str
+    path: str | None
+    error: str | None = None
+    start_time: str | None = None
+    duration_s: float = 0.0
+    sample_rate_hz: float = 0.0
+    format: str = "unknown"
+    device: str | None = None
+    activity: str = "unknown"
+    pedestrian_mass_kg: float | None = None
+    metadata: dict[str, Any] = field(default_factory=dict)
+    peaks: tuple[tuple[float, float, float, float, str], ...] = ()
+
+    @property
+    def ok(self) -> bool:
+        return self.error is None
+
+    def comparable(self) -> tuple[Any, ...]:
+        """Everything but where it ran: for checking that backends agree."""
+        return (self.name, self.error, self.start_time, self.duration_s, self.sample_rate_hz,
+                self.format, self.device, self.activity, self.pedestrian_mass_kg,
+                json.dumps(self.metadata, sort_keys=True), self.peaks)
+
+
+def _json_scalar(v: Any) -> bool:
+    return v is None or isinstance(v, str | bool | int | float)
+
+
+def _read(task: RecordingTask) -> Any:
+    from pedsense.recordings.io import read_recording
+
+    if task.data is None:
+        if task.path is None:
+            raise InputError(f"{task.name}: nothing to read")
+        return read_recording(task.path)
+    fname = Path(task.name).name or "recording"
+    if task.data[:4] == b"PK\x03\x04" and Path(fname).suffix.lower() not in (".zip", ".xlsx"):
+        fname += ".zip"  # an export folder sent as a zip
+    with tempfile.TemporaryDirectory(prefix="pedsense-") as tmp:
+        p = Path(tmp) / fname
+        p.write_bytes(task.data)
+        if task.sidecar is not None:
+            p.with_suffix(".json").write_bytes(task.sidecar)
+        rec = read_recording(p)
+    return rec
+
+
+def process_recording(task: RecordingTask) -> ProcessedRecording:
+    """Read one recording, identify it, and return its peaks and what is known about it.
+
+    Never raises for a bad file: the result's ``error`` holds the one-line reason.
+    Hints: ``task.activity``/``task.pedestrian_mass_kg`` override the file's
+    metadata; ``task.span_m`` (the bridge's span) is passed to identification.
+    """
+    from pedsense.crowd.aggregate import peak_records
+    from pedsense.signal import identify
+
+    try:
+        rec = _read(task)
+        meta = dict(rec.metadata)
+        activity = task.activity or meta.get("activity")
+        if activity is not None:
+            activity = str(activity).lower()
+        mass = task.pedestrian_mass_kg
+        if mass is None:
+            mass = meta.get("pedestrian_mass_kg", meta.get("mass_kg"))
+        ident = identify(
+            rec,
+            activity=activity if activity in ("standing", "jumping", "walking") else None,
+            pedestrian_mass_kg=None if mass is None else float(mass),
+            span_m=task.span_m,
+            **dict(task.identify_options),
+        )
+    except (PedsenseError, OSError, ValueError) as exc:
+        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        if task.name not in msg:
+            msg = f"{task.name}: {msg}"
+        return ProcessedRecording(task.name, task.path, error=msg)
+    stored_meta = {k: meta[k] for k in _META_KEYS if k in meta and _json_scalar(meta[k])}
+    start = meta.get("start_time_utc")
+    start_dt: datetime | None = None
+    if isinstance(start, str):
+        try:
+            start_dt = datetime.fromisoformat(start)
+            if start_dt.tzinfo is None:
+                start_dt = start_dt.replace(tzinfo=UTC)
+            stored_meta["start_time_source"] = "recording"
+        except ValueError:
+            start_dt = None
+    if start_dt is None:
+        start_dt = datetime.fromtimestamp(task.mtime if task.mtime is not None else 0.0, tz=UTC)
+        stored_meta["start_time_source"] = "file modification time"
+    stored_meta["pacing_hz"] = ident.pacing_hz
+    stored_meta["resolution_hz"] = ident.resolution_hz
+    stored_meta["identified_frequencies_hz"] = [float(f) for f in ident.bridge_frequencies_hz]
+    fmt = str(meta.get("format") or "unknown")[:40]
+    device = meta.get("device")
+    return ProcessedRecording(
+        name=task.name,
+        path=task.path,
+        start_time=start_dt.astimezone(UTC).isoformat(),
+        duration_s=float(rec.duration_s),
+        sample_rate_hz=float(rec.sample_rate_hz),
+        format=fmt,
+        device=None if device in (None, "") else str(device)[:200],
+        activity=activity or "unknown",
+        pedestrian_mass_kg=None if mass is None else float(mass),
+        metadata=stored_meta,
+        peaks=tuple(peak_records(ident, STORED_PEAKS)),
+    )
+
+
+# --- expanding command-line paths ----------------------------------------------------------
+
+
+def _is_export(path: Path) -> bool:
+    from pedsense.recordings.io import detect_format
+
+    try:
+        detect_format(path)
+    except PedsenseError:
+        return False
+    return True
+
+
+def _zip_tasks(path: Path, hints: dict[str, Any]) -> list[RecordingTask]:
+    tasks = []
+    mtime = path.stat().st_mtime
+    with zipfile.ZipFile(path) as zf:
+        names = sorted(n for n in zf.namelist() if not n.endswith("/"))
+        for n in names:
+            if not n.lower().endswith(RECORDING_SUFFIXES) or n.lower().endswith(".json"):
+                continue
+            side = str(Path(n).with_suffix(".json"))
+            data = zf.read(n)
+            sidecar = zf.read(side) if side in names and n.lower().endswith(".csv") else None
+            tasks.append(RecordingTask(f"{path}/{n}", None, data, sidecar, mtime, **hints))
+    return tasks
+
+
+def expand_paths(
+    paths: Iterable[str | os.PathLike[str]],
+    *,
+    activity: str | None = None,
+    pedestrian_mass_kg: float | None = None,
+    span_m: float | None = None,
+    identify_options: dict[str, Any] | None = None,
+) -> list[RecordingTask]:
+    """Tasks for files, folders (recursive) and zips; raises before any work for a bad path.
+
+    Raises
+    ------
+    InputError
+        A path that does not exist, or paths holding no recording at all.
+    """
+    hints = {"activity": activity, "pedestrian_mass_kg": pedestrian_mass_kg, "span_m": span_m,
+             "identify_options": tuple(sorted((identify_options or {}).items()))}
+    tasks: list[RecordingTask] = []
+    plist = [Path(p) for p in paths]
+    for p in plist:
+        if not p.exists():
+            raise InputError(f"{p}: no such file or folder")
+    for p in plist:
+        if p.is_dir():
+            if _is_export(p) and not any(c.is_dir() and c.name != "meta" for c in p.iterdir()):
+                tasks.append(RecordingTask(str(p), str(p), mtime=p.stat().st_mtime, **hints))
+                continue
+            for f in sorted(p.rglob("*")):
+                if f.is_file() and f.suffix.lower() in RECORDING_SUFFIXES:
+                    if f.suffix.lower() == ".json" and f.with_suffix(".csv").is_file():
+                        continue  # a pedsense-CSV sidecar
+                    tasks.extend(_file_tasks(f, hints))
+        else:
+            tasks.extend(_file_tasks(p, hints))
+    if not tasks:
+        raise InputError("no recordings found in " + ", ".join(str(p) for p in plist))
+    return tasks
+
+
+def _file_tasks(f: Path, hints: dict[str, Any]) -> list[RecordingTask]:
+    if f.suffix.lower() != ".xlsx" and zipfile.is_zipfile(f) and not _is_export(f):
+        return _zip_tasks(f, hints)
+    return [RecordingTask(str(f), str(f), mtime=f.stat().st_mtime, **hints)]
+
+
+# --- running tasks -------------------------------------------------------------------------
+
+
+def run_tasks(
+    tasks: Sequence[RecordingTask],
+    *,
+    workers: int | None = None,
+    scheduler: str | Any | None = None,
+    progress: Callable[[ProcessedRecording], None] | None = None,
+) -> list[ProcessedRecording]:
+    """Run :func:`process_recording` on every task; results in task order.
+
+    ``workers``: local processes (None or 1: in this process). ``scheduler``: a
+    Dask scheduler address (``tcp://host:8786``) or a ``distributed.Client``;
+    the tasks then carry their bytes. ``progress`` is called in this process
+    after each finished recording.
+    """
+    if workers is not None and workers < 1:
+        raise InputError(f"workers must be at least 1, got {workers}")
+    if scheduler is not None and workers is not None:
+        raise InputError("give either workers or a scheduler, not both")
+    if scheduler is not None:
+        return _run_dask(tasks, scheduler, progress)
+    out: list[ProcessedRecording] = []
+    if workers is None or workers == 1 or len(tasks) < 2:
+        for t in tasks:
+            r = process_recording(t)
+            out.append(r)
+            if progress:
+                progress(r)
+        return out
+    from concurrent.futures import ProcessPoolExecutor
+
+    chunk = max(1, min(16, len(tasks) // (4 * workers)))
+    with ProcessPoolExecutor(max_workers=workers) as ex:
+        for r in ex.map(process_recording, tasks, chunksize=chunk):
+            out.append(r)
+            if progress:
+                progress(r)
+    return out
+
+
+def _run_dask(
+    tasks: Sequence[RecordingTask],
+    scheduler: str | Any,
+    progress: Callable[[ProcessedRecording], None] | None,
+) -> list[ProcessedRecording]:
+    try:
+        from distributed import Client, as_completed
+    except ImportError:
+        raise InputError(
+            "--scheduler needs Dask distributed: pip install 'pedsense[dask]'"
+        ) from None
+    own = not hasattr(scheduler, "submit")
+    if own:
+        try:
+            client = Client(scheduler, timeout="10s")
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise InputError(f"cannot reach the Dask scheduler {scheduler}: {exc}") from None
+    else:
+        client = scheduler
+    try:
+        payload = [t.with_bytes() for t in tasks]
+        futures = client.map(process_recording, payload, pure=False)
+        index = {f.key: i for i, f in enumerate(futures)}
+        results: list[ProcessedRecording | None] = [None] * len(futures)
+        for fut in as_completed(futures):
+            r = fut.result()
+            results[index[fut.key]] = r
+            fut.release()
+            if progress:
+                progress(r)
+        return [r for r in results if r is not None]
+    finally:
+        if own:
+            client.close()
+
+
+# --- into the store ------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class IngestOutcome:
+    """One recording's fate: stored, already stored, or failed (with the reason)."""
+
+    name: str
+    recording_id: int | None
+    created: bool
+    error: str | None = None
+
+    @property
+    def message(self) -> str:
+        if self.error is not None:
+            return f"failed: {self.error}"
+        if self.created:
+            return f"{self.name}: stored as recording {self.recording_id}"
+        return f"{self.name}: already ingested (recording {self.recording_id}); nothing to do"
+
+
+def ingest_processed(
+    store: Any,
+    bridge: str,
+    processed: Sequence[ProcessedRecording],
+    *,
+    chunk_size: int = 200,
+    progress: Callable[[int], None] | None = None,
+) -> list[IngestOutcome]:
+    """Store processed recordings (skipping failed ones) in chunks; outcomes in input order.
+
+    Each chunk is one :meth:`Store.ingest_many` transaction; a file already stored
+    for the bridge is a no-op reported as such.
+    """
+    from pedsense.store import IngestItem, PeakRow, RecordingInfo
+
+    outcomes: list[IngestOutcome | None] = [None] * len(processed)
+    good: list[tuple[int, Any]] = []
+    for i, pr in enumerate(processed):
+        if not pr.ok:
+            outcomes[i] = IngestOutcome(pr.name, None, False, pr.error)
+            continue
+        info = RecordingInfo(
+            start_time=datetime.fromisoformat(pr.start_time or "1970-01-01T00:00:00+00:00"),
+            duration_s=pr.duration_s,
+            sample_rate_hz=pr.sample_rate_hz,
+            format=pr.format,
+            device=pr.device,
+            activity=pr.activity,
+            pedestrian_mass_kg=pr.pedestrian_mass_kg,
+            source_name=Path(pr.name).name[:500],
+            metadata=pr.metadata,
+        )
+        peaks = [PeakRow(f, a if math.isfinite(a) else 0.0, s if math.isfinite(s) else None,
+                         lab[:32], u if math.isfinite(u) and u >= 0 else None)
+                 for f, a, s, u, lab in pr.peaks if math.isfinite(f) and f > 0]
+        if pr.path is not None and Path(pr.path).is_file():
+            raw: Any = pr.path
+        elif pr.path is not None and Path(pr.path).is_dir():
+            raw = _member_bytes(pr.path)
+        else:
+            raw = _member_bytes(pr.name)
+        good.append((i, IngestItem(raw, info, peaks)))
+    for k in range(0, len(good), chunk_size):
+        part = good[k : k + chunk_size]
+        res = store.ingest_many(bridge, [it for _, it in part])
+        for (i, _), r in zip(part, res, strict=True):
+            outcomes[i] = IngestOutcome(processed[i].name, r.recording_id, r.created)
+        if progress:
+            progress(len(part))
+    return [o for o in outcomes if o is not None]
+
+
+def _member_bytes(name: str) -> bytes:
+    """The bytes of ``archive.zip/member`` (or a folder export, zipped deterministically)."""
+    p = Path(name)
+    if p.is_dir():
+        import io
+
+        buf = io.BytesIO()
+        with zipfile.ZipFile(buf, "w") as zf:
+            for f in sorted(p.rglob("*")):
+                if f.is_file():
+                    info = zipfile.ZipInfo(str(f.relative_to(p)), date_time=(1980, 1, 1, 0, 0, 0))
+                    zf.writestr(info, f.read_bytes())
+        return buf.getvalue()
+    parts = p.parts
+    for j in range(len(parts) - 1, 0, -1):
+        arch = Path(*parts[:j])
+        if arch.is_file() and zipfile.is_zipfile(arch):
+            with zipfile.ZipFile(arch) as zf:
+                return zf.read("/".join(parts[j:]))
+    raise InputError(f"{name}: cannot find its bytes")
+
+
+@dataclass(frozen=True)
+class IngestReport:
+    """Outcome of :func:`ingest_paths`."""
+
+    outcomes: tuple[IngestOutcome, ...]
+
+    @property
+    def stored(self) -> int:
+        return sum(1 for o in self.outcomes if o.created)
+
+    @property
+    def duplicates(self) -> int:
+        return sum(1 for o in self.outcomes if o.error is None and not o.created)
+
+    @property
+    def failed(self) -> tuple[IngestOutcome, ...]:
+        return tuple(o for o in self.outcomes if o.error is not None)
+
+
+def ingest_paths(
+    store: Any,
+    bridge: str,
+    paths: Iterable[str | os.PathLike[str]],
+    *,
+    activity: str | None = None,
+    pedestrian_mass_kg: float | None = None,
+    workers: int | None = None,
+    scheduler: str | Any | None = None,
+    skip_bad: bool = False,
+    identify_options: dict[str, Any] | None = None,
+    progress: Callable[[str, int], None] | None = None,
+) -> IngestReport:
+    """Read, identify and store every recording under ``paths`` for ``bridge``.
+
+    Without ``skip_bad``, a file that cannot be read or identified stops the
+    ingest before anything is stored (:class:`InputError` naming the file(s)).
+    ``progress(stage, n)`` is called with ``("total", n_files)`` first, then
+    ``("process", 1)`` per processed file and ``("store", n)`` per stored chunk.
+    ``identify_options``: extra keyword arguments of :func:`pedsense.signal.identify`.
+    """
+    b = store.get_bridge(bridge)
+    tasks = expand_paths(paths, activity=activity, pedestrian_mass_kg=pedestrian_mass_kg,
+                         span_m=b.span_m, identify_options=identify_options)
+    if progress:
+        progress("total", len(tasks))
+    processed = run_tasks(
+        tasks, workers=workers, scheduler=scheduler,
+        progress=(lambda _r: progress("process", 1)) if progress else None,
+    )
+    bad = [p for p in processed if not p.ok]
+    if bad and not skip_bad:
+        more = f" (and {len(bad) - 1} more)" if len(bad) > 1 else ""
+        raise InputError(f"{bad[0].error}{more}; nothing stored (use --skip-bad to store the rest)")
+    outcomes = ingest_processed(
+        store, b.name, processed,
+        progress=(lambda n: progress("store", n)) if progress else None,
+    )
+    return IngestReport(tuple(outcomes))

@@ -1,0 +1,326 @@
+"""The public crowd metric: random bridges, random crowds, blind consensus, success rates.
+
+One *trial* draws a footbridge (f_b1 1.5-8 Hz, span 15-50 m, mass 150-600 kg/m,
+damping 0-2 %, the ranges of :mod:`pedsense.signal.validate`) and ``N``
+independent crossings of it, each simulated on its own with its own ambient
+excitation and measurement noise:
+
+* 60 % walkers: pacing rate 1.6-2.5 Hz drawn per person, speed 0.75 m per step
+  x pacing rate x U(0.85, 1.15) (0.8-3.5 m/s);
+* 20 % standing and 20 % jumping (1-3 jumps) at a position away from the
+  supports and midspan (15-42 % of the span from either end), 15-40 s records;
+* body mass 45-100 kg, measurement noise 0-10 % (paper Eq. 10).
+
+Each record is identified **blind** (``use_metadata=False``: no activity, mass,
+speed or span given), its peaks go into :func:`pedsense.crowd.consensus`, and
+the consensus is compared with the *empty-bridge* FE frequencies:
+
+* f_b1 is hit when the lowest consensus mode within 3 % of f_b1 lies within
+  ``tolerance_pct`` (0.5 %) of it (equivalently: the consensus mode nearest
+  f_b1 is within 0.5 %);
+* f_b2 is counted where it lies below 80 % of Nyquist and hit likewise.
+
+The trial seeds are ``[seed, trial]`` so results do not depend on scheduling.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from pedsense.errors import InputError
+
+#: Share of walkers / standing / jumping pedestrians in a random crowd.
+ACTIVITY_SHARES: tuple[tuple[str, float], ...] = (
+    ("walking", 0.6), ("standing", 0.2), ("jumping", 0.2),
+)
+
+
+def draw_bridge(rng: np.random.Generator) -> dict[str, Any]:
+    """A random footbridge (scenario ``bridge`` table) with f_b1 in 1.5-8 Hz."""
+    f1 = float(rng.uniform(1.5, 8.0))
+    span = float(rng.uniform(15.0, 50.0))
+    mb = float(rng.uniform(150.0, 600.0))
+    ei = mb * (2.0 * f1 * span**2 / np.pi) ** 2  # simply supported: f1 = pi/(2 L^2) sqrt(EI/m)
+    return {"length_m": span, "flexural_rigidity_Nm2": ei, "mass_per_length_kgm": mb,
+            "elements": 10, "damping_ratio": float(rng.uniform(0.0, 0.02))}
+
+
+def draw_pedestrian(rng: np.random.Generator, span_m: float) -> tuple[dict[str, Any], float | None]:
+    """A random pedestrian (scenario entry) and the record length (None: until they leave)."""
+    u = rng.random()
+    acts = [a for a, _ in ACTIVITY_SHARES]
+    cum = np.cumsum([s for _, s in ACTIVITY_SHARES])
+    activity = acts[int(np.searchsorted(cum, u * cum[-1], side="right").clip(0, len(acts) - 1))]
+    ped: dict[str, Any] = {"activity": activity, "mass_kg": float(rng.uniform(45.0, 100.0))}
+    if activity == "walking":
+        fp = float(rng.uniform(1.6, 2.5))
+        ped["pacing_hz"] = fp
+        ped["speed_mps"] = float(np.clip(0.75 * fp * rng.uniform(0.85, 1.15), 0.8, 3.5))
+        return ped, None
+    s = float(rng.uniform(0.15, 0.42))
+    ped["position_m"] = span_m * (s if rng.random() < 0.5 else 1.0 - s)
+    if activity == "jumping":
+        ped["jumps"] = int(rng.integers(1, 4))
+    return ped, float(rng.uniform(15.0, 40.0))
+
+
+def crowd_scenarios(
+    bridge: dict[str, Any], n: int, rng: np.random.Generator
+) -> list[dict[str, Any]]:
+    """``n`` single-pedestrian scenarios (one crossing each) on ``bridge``."""
+    out = []
+    for _ in range(n):
+        ped, duration = draw_pedestrian(rng, bridge["length_m"])
+        sim: dict[str, Any] = {"sample_rate_hz": 100.0, "solver": "coupled"}
+        if duration is not None:
+            sim["duration_s"] = duration
+        out.append({
+            "bridge": dict(bridge),
+            "ambient": {"force_std_N": 1.0, "seed": int(rng.integers(0, 2**31 - 1))},
+            "noise": {"level": float(rng.uniform(0.0, 0.10)),
+                      "seed": int(rng.integers(0, 2**31 - 1))},
+            "simulation": sim,
+            "pedestrians": [ped],
+        })
+    return out
+
+
+def draw_trial(seed: int, trial: int, crossings: int) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+    """Bridge and crowd scenarios of trial ``trial`` of a run seeded ``seed``."""
+    rng = np.random.default_rng([seed, trial])
+    bridge = draw_bridge(rng)
+    return bridge, crowd_scenarios(bridge, crossings, rng)
+
+
+def walker_empty_bridge_hz(
+    coupled_hz: float, *, pedestrian_mass_kg: float, pacing_hz: float,
+    span_m: float, bridge_mass_per_length_kgm: float,
+) -> float:
+    """Empty-bridge frequency of a mode seen by a walker who crossed the whole span.
+
+    The walker's biodynamic model (paper Eq. 3) is eliminated as in
+    :func:`pedsense.signal.added_mass.empty_bridge_frequency_hz`, with the mode
+    shape squared averaged over the crossing (mean of sin^2 = 1/2 for every mode).
+    """
+    from pedsense.signal.added_mass import dynamic_mass_kg, walking_pedestrian
+
+    m, c, k = walking_pedestrian(pedestrian_mass_kg, pacing_hz)
+    m_dyn = dynamic_mass_kg(coupled_hz, m, c, k).real
+    ratio = 1.0 + 0.5 * m_dyn / (0.5 * bridge_mass_per_length_kgm * span_m)
+    return float(coupled_hz * np.sqrt(max(ratio, 1e-6)))
+
+
+def _hinted_identification(rec: Any, scenario: dict[str, Any], opts: dict[str, Any]) -> Any:
+    """Identify with what a deployment could know, and move the modes to the empty bridge."""
+    from dataclasses import replace
+
+    from pedsense.signal import identify
+
+    ped = scenario["pedestrians"][0]
+    br = scenario["bridge"]
+    hints: dict[str, Any] = {"activity": ped["activity"], "span_m": br["length_m"],
+                             "pedestrian_mass_kg": ped["mass_kg"],
+                             "bridge_mass_per_length_kgm": br["mass_per_length_kgm"]}
+    if ped["activity"] == "walking":
+        hints["speed_mps"] = ped["speed_mps"]
+    else:
+        hints["position_m"] = ped["position_m"]
+    ident = identify(rec, use_metadata=False, **hints, **opts)
+    modes = []
+    for m in ident.modes:
+        if m.empty_bridge_frequency_hz is not None:
+            f0 = m.empty_bridge_frequency_hz
+        elif ped["activity"] == "walking":
+            f0 = walker_empty_bridge_hz(
+                m.frequency_hz, pedestrian_mass_kg=ped["mass_kg"], pacing_hz=ped["pacing_hz"],
+                span_m=br["length_m"], bridge_mass_per_length_kgm=br["mass_per_length_kgm"])
+        else:
+            f0 = m.frequency_hz
+        modes.append(replace(m, frequency_hz=f0))
+    return replace(ident, modes=tuple(modes))
+
+
+def identify_scenarios(
+    scenarios: list[dict[str, Any]], hinted: bool = False,
+    identify_options: dict[str, Any] | None = None,
+) -> tuple[list[Any], list[float]]:
+    """Simulate and identify each scenario; also return the empty-bridge frequencies.
+
+    ``hinted=False``: blind (no metadata, no hints). ``hinted=True``: activity,
+    mass, position or speed, span and the bridge's mass per length are given and
+    each mode is moved to its empty-bridge estimate (standing/jumping: the
+    identification's own estimate; walking: :func:`walker_empty_bridge_hz`).
+    ``identify_options``: extra keyword arguments of :func:`pedsense.signal.identify`.
+    """
+    opts = dict(identify_options or {})
+    from pedsense.signal import identify
+    from pedsense.simulate import Scenario, simulate
+
+    idents = []
+    truth: list[float] = []
+    for d in scenarios:
+        sim = simulate(Scenario.from_dict(d))
+        rec = sim.recording(0)
+        if hinted:
+            idents.append(_hinted_identification(rec, d, opts))
+        else:
+            idents.append(identify(rec, use_metadata=False, **opts))
+        truth = [float(f) for f in sim.truth["bridge_frequencies_hz"]]
+    return idents, truth
+
+
+@dataclass(frozen=True)
+class TrialResult:
+    """Outcome of one crowd trial."""
+
+    trial: int
+    f1_hz: float
+    f2_hz: float
+    consensus_hz: tuple[float, ...]
+    f1_estimate_hz: float | None
+    f2_estimate_hz: float | None
+    f1_support: int
+    f2_considered: bool
+    tolerance_pct: float
+    activities: dict[str, int]
+
+    @property
+    def f1_error_pct(self) -> float | None:
+        if self.f1_estimate_hz is None:
+            return None
+        return 100.0 * (self.f1_estimate_hz / self.f1_hz - 1.0)
+
+    @property
+    def f2_error_pct(self) -> float | None:
+        if self.f2_estimate_hz is None:
+            return None
+        return 100.0 * (self.f2_estimate_hz / self.f2_hz - 1.0)
+
+    @property
+    def f1_hit(self) -> bool:
+        e = self.f1_error_pct
+        return e is not None and abs(e) <= self.tolerance_pct
+
+    @property
+    def f2_hit(self) -> bool:
+        e = self.f2_error_pct
+        return self.f2_considered and e is not None and abs(e) <= self.tolerance_pct
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "trial": self.trial, "f1_hz": self.f1_hz, "f2_hz": self.f2_hz,
+            "consensus_hz": list(self.consensus_hz), "f1_estimate_hz": self.f1_estimate_hz,
+            "f2_estimate_hz": self.f2_estimate_hz, "f1_error_pct": self.f1_error_pct,
+            "f2_error_pct": self.f2_error_pct, "f1_hit": self.f1_hit, "f2_hit": self.f2_hit,
+            "f1_support": self.f1_support, "f2_considered": self.f2_considered,
+            "activities": dict(self.activities),
+        }
+
+
+def run_trial(
+    seed: int, trial: int, crossings: int, tolerance_pct: float = 0.5,
+    consensus_kwargs: dict[str, Any] | None = None, hinted: bool = False,
+    identify_options: dict[str, Any] | None = None,
+) -> TrialResult:
+    """Simulate one crowd, vote its consensus blind and score it (a top-level, picklable job)."""
+    from pedsense.crowd.aggregate import consensus_from_identifications
+
+    bridge, scen = draw_trial(seed, trial, crossings)
+    idents, truth = identify_scenarios(scen, hinted, identify_options)
+    cons = consensus_from_identifications(idents, **(consensus_kwargs or {}))
+    f1, f2 = truth[0], truth[1]
+    nyq = 50.0
+    m1 = cons.nearest(f1, rel_tol=0.03)
+    m2 = cons.nearest(f2, rel_tol=0.03)
+    acts: dict[str, int] = {}
+    for d in scen:
+        a = d["pedestrians"][0]["activity"]
+        acts[a] = acts.get(a, 0) + 1
+    return TrialResult(
+        trial=trial, f1_hz=f1, f2_hz=f2, consensus_hz=cons.frequencies_hz,
+        f1_estimate_hz=None if m1 is None else m1.frequency_hz,
+        f2_estimate_hz=None if m2 is None else m2.frequency_hz,
+        f1_support=0 if m1 is None else m1.support,
+        f2_considered=bool(f2 < 0.8 * nyq), tolerance_pct=tolerance_pct, activities=acts,
+    )
+
+
+def summarize(results: list[TrialResult]) -> dict[str, Any]:
+    """Success rates and error percentiles over trials."""
+    n = len(results)
+    e1 = np.array([abs(r.f1_error_pct) if r.f1_error_pct is not None else np.inf for r in results])
+    f2c = [r for r in results if r.f2_considered]
+    e2 = np.array([abs(r.f2_error_pct) if r.f2_error_pct is not None else np.inf for r in f2c])
+
+    def pct(a: np.ndarray, q: float) -> float | None:
+        if a.size == 0:
+            return None
+        v = float(np.percentile(a, q, method="higher"))
+        return v if np.isfinite(v) else None
+
+    return {
+        "trials": n,
+        "f1_success": float(np.mean([r.f1_hit for r in results])) if n else None,
+        "f1_found": float(np.mean([r.f1_estimate_hz is not None for r in results])) if n else None,
+        "f1_median_abs_error_pct": pct(e1, 50),
+        "f1_p95_abs_error_pct": pct(e1, 95),
+        "f2_considered": len(f2c),
+        "f2_success": float(np.mean([r.f2_hit for r in f2c])) if f2c else None,
+        "f2_median_abs_error_pct": pct(e2, 50),
+        "f2_p95_abs_error_pct": pct(e2, 95),
+    }
+
+
+def crowd_validation(
+    crossings: int,
+    trials: int,
+    seed: int = 0,
+    workers: int | None = None,
+    *,
+    tolerance_pct: float = 0.5,
+    progress: Callable[[TrialResult], None] | None = None,
+    consensus_kwargs: dict[str, Any] | None = None,
+    hinted: bool = False,
+    identify_options: dict[str, Any] | None = None,
+) -> dict[str, Any]:
+    """Run ``trials`` random crowds of ``crossings`` pedestrians; blind consensus; success rates.
+
+    Returns ``{"crossings", "trials", "seed", "tolerance_pct", "summary": {...},
+    "results": [per-trial dicts]}``; ``summary`` holds ``f1_success`` (share of
+    trials whose consensus f_b1 is within ``tolerance_pct`` of the empty-bridge
+    value), ``f2_success`` (over the trials where f_b2 < 80 % of Nyquist) and
+    error percentiles. ``workers``: processes (None = all cores, 1 = in-process).
+    """
+    if crossings < 1:
+        raise InputError(f"crossings must be at least 1, got {crossings}")
+    if trials < 1:
+        raise InputError(f"trials must be at least 1, got {trials}")
+    if workers is not None and workers < 1:
+        raise InputError(f"workers must be at least 1, got {workers}")
+    results: list[TrialResult] = []
+    args = [(seed, t, crossings, tolerance_pct, consensus_kwargs, hinted, identify_options)
+            for t in range(trials)]
+    if workers == 1 or trials == 1:
+        for a in args:
+            r = run_trial(*a)
+            results.append(r)
+            if progress:
+                progress(r)
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as ex:
+            futs = [ex.submit(run_trial, *a) for a in args]
+            for fut in futs:
+                r = fut.result()
+                results.append(r)
+                if progress:
+                    progress(r)
+    results.sort(key=lambda r: r.trial)
+    return {
+        "crossings": crossings, "trials": trials, "seed": seed, "tolerance_pct": tolerance_pct,
+        "hinted": hinted, "identify_options": dict(identify_options or {}), "summary": summarize(results), "results": [r.to_dict() for r in results],
+    }

@@ -1,0 +1,83 @@
+"""pedsense bridge add/list/status and pedsense ingest, end to end on a SQLite file."""
+
+from __future__ import annotations
+
+import json
+
+from .conftest import write_variants
+
+
+def test_bridge_ingest_status_roundtrip(tmp_path, run_cli, base_crowd, monkeypatch):
+    monkeypatch.setenv("PEDSENSE_RAW_DIR", str(tmp_path / "raw"))
+    db = f"sqlite:///{tmp_path / 'mon.db'}"
+    recs = tmp_path / "recs"
+    paths = write_variants(recs, base_crowd, 12)
+
+    r = run_cli("bridge", "add", "Millbrook", "--span", "33", "--db", db, "--notes", "paper bridge")
+    assert r.code == 0, r.err
+    r = run_cli("bridge", "add", "Millbrook", "--span", "33", "--db", db)
+    assert r.code == 2 and "already exists" in r.err and len(r.err.strip().splitlines()) == 1
+    r = run_cli("bridge", "list", "--db", db, "--json")
+    assert r.code == 0
+    assert json.loads(r.out) == [{"name": "Millbrook", "span_m": 33.0, "notes": "paper bridge",
+                                  "recordings": 0,
+                                  "created_at": json.loads(r.out)[0]["created_at"]}]
+
+    r = run_cli("ingest", recs, "--bridge", "Millbrook", "--db", db, "--workers", "2", "--quick")
+    assert r.code == 0, r.err
+    assert "12 stored, 0 already ingested, 0 failed" in r.out
+    r = run_cli("ingest", paths[3], "--bridge", "Millbrook", "--db", db)
+    assert r.code == 0, r.err
+    assert "already ingested" in r.out and paths[3].name in r.out
+    assert "0 stored, 1 already ingested" in r.out
+
+    r = run_cli("bridge", "list", "--db", db)
+    assert "Millbrook" in r.out and "12 recording(s)" in r.out
+
+    png = tmp_path / "history.png"
+    r = run_cli("bridge", "status", "Millbrook", "--db", db, "--json", "--window", "day",
+                "--plot", png)
+    assert r.code == 0, r.err
+    st = json.loads(r.out)
+    assert st["bridge"] == "Millbrook" and st["recordings"] == 12
+    f = [m["frequency_hz"] for m in st["modes"]]
+    assert f == sorted(f) and f
+    for m in st["modes"]:
+        assert m["ci_hz"][0] <= m["frequency_hz"] <= m["ci_hz"][1]
+        assert isinstance(m["support"], int) and 2 <= m["support"] <= 12
+    # the paper bridge's first mode (3.59 Hz empty, a little lower loaded) is found
+    assert any(abs(x / 3.59 - 1) < 0.02 for x in f), f
+    assert isinstance(st["flags"], list)
+    assert len(st["windows"]) == 4  # 12 recordings 6 h apart from 07:00 day 0 to 01:00 day 3
+    assert png.stat().st_size > 1000
+
+    r = run_cli("bridge", "status", "Millbrook", "--db", db)
+    assert r.code == 0 and "mode 1:" in r.out
+
+
+def test_cli_errors_are_one_line_and_exit_2(tmp_path, run_cli, base_crowd, monkeypatch):
+    monkeypatch.setenv("PEDSENSE_RAW_DIR", str(tmp_path / "raw"))
+    db = f"sqlite:///{tmp_path / 'mon.db'}"
+    write_variants(tmp_path / "recs", base_crowd, 2)
+    assert run_cli("bridge", "add", "B", "--span", "20", "--db", db).code == 0
+    cases = [
+        ("ingest", tmp_path / "nope.csv", "--bridge", "B", "--db", db),
+        ("ingest", tmp_path / "recs", "--bridge", "Unknown", "--db", db),
+        ("ingest", tmp_path / "recs", "--bridge", "B", "--db", db, "--activity", "flying"),
+        ("ingest", tmp_path / "recs", "--bridge", "B", "--db", db, "--workers", "0"),
+        ("bridge", "status", "Unknown", "--db", db),
+        ("bridge", "status", "B", "--db", db, "--window", "fortnight"),
+        ("bridge", "add", "C", "--span", "-3", "--db", db),
+    ]
+    for args in cases:
+        r = run_cli(*args)
+        assert r.code == 2, (args, r.out, r.err)
+        assert len(r.err.strip().splitlines()) == 1, (args, r.err)
+    # nothing half-written: the failed ingests stored nothing
+    r = run_cli("bridge", "list", "--db", db, "--json")
+    assert [b["recordings"] for b in json.loads(r.out)] == [0]
+    # a broken file among good ones: exit 2, nothing stored
+    (tmp_path / "recs" / "broken.csv").write_text("time_s,x\n0,1\n")
+    r = run_cli("ingest", tmp_path / "recs", "--bridge", "B", "--db", db)
+    assert r.code == 2 and "nothing stored" in r.err
+    assert json.loads(run_cli("bridge", "list", "--db", db, "--json").out)[0]["recordings"] == 0
