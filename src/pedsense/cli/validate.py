@@ -17,6 +17,18 @@ def validate_command(
     seed: Annotated[int, typer.Option("--seed", help="Seed of the scenario draws.")] = 0,
     workers: Annotated[int | None, typer.Option("--workers", help="Worker processes (default: all cores).")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print summary and per-case results as JSON.")] = False,
+    crowd: Annotated[
+        bool,
+        typer.Option("--crowd", help="Crowd metric instead: --cases random bridges, each crossed "
+                     "by --crossings random pedestrians, blind consensus (f_b1 within 0.5 %)."),
+    ] = False,
+    crossings: Annotated[
+        int, typer.Option("--crossings", help="Pedestrians per bridge with --crowd.")
+    ] = 20,
+    hinted: Annotated[
+        bool, typer.Option("--hinted", help="With --crowd: give identification the pedestrians' "
+                           "activity, mass, position/speed and the bridge's span and mass.")
+    ] = False,
 ) -> None:
     """Validate identification on random scenarios (f_b1 1.5-8 Hz, spans 15-50 m, all activities)."""
     from rich.console import Console
@@ -25,6 +37,9 @@ def validate_command(
 
     from pedsense.signal.validate import validate
 
+    if crowd:
+        _crowd(cases, seed, workers, as_json, crossings, hinted)
+        return
     if cases < 1:
         raise InputError(f"--cases must be at least 1, got {cases}")
     if workers is not None and workers < 1:
@@ -58,3 +73,39 @@ def validate_command(
     console.print("success: f_b1 within 1 % of the empty-bridge value; blind = no hints; hinted = "
                   "activity, mass, position/speed, span and bridge mass given (empty-bridge "
                   "correction for fixed pedestrians); f_b2 counted where below 80 % of Nyquist.")
+
+
+def _crowd(trials: int, seed: int, workers: int | None, as_json: bool, crossings: int,
+           hinted: bool) -> None:
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+    from rich.table import Table
+
+    from pedsense.crowd.validate import crowd_validation
+
+    console = Console(stderr=as_json)
+    with Progress(TextColumn(f"crowd validate (N = {crossings})"), BarColumn(),
+                  MofNCompleteColumn(), TimeElapsedColumn(), console=console,
+                  transient=as_json) as prog:
+        task = prog.add_task("trials", total=trials)
+        out = crowd_validation(crossings, trials, seed, workers, hinted=hinted,
+                               progress=lambda _r: prog.advance(task))
+    if as_json:
+        typer.echo(json.dumps(out, indent=2))
+        return
+    s = out["summary"]
+
+    def pct(x: float | None) -> str:
+        return "—" if x is None else f"{100 * x:.1f} %"
+
+    def err(x: float | None) -> str:
+        return "∞ (missed)" if x is None else f"{x:.2f} %"
+
+    t = Table(title=f"pedsense validate --crowd: {trials} bridges x {crossings} crossings, "
+              f"seed {seed}{' (hinted)' if hinted else ' (blind)'}")
+    for col in ("f_b1 within 0.5 %", "f_b1 found", "median |err| f_b1", "p95 |err| f_b1",
+                "f_b2 within 0.5 % (n)"):
+        t.add_column(col, justify="right")
+    t.add_row(pct(s["f1_success"]), pct(s["f1_found"]), err(s["f1_median_abs_error_pct"]),
+              err(s["f1_p95_abs_error_pct"]), f"{pct(s['f2_success'])} ({s['f2_considered']})")
+    console.print(t)

@@ -1,0 +1,18 @@
+"""``pedsense validate --crowd`` wiring (the metric itself is tested in test_validate.py)."""
+
+import json
+
+
+def test_validate_crowd_json(run_cli):
+    r = run_cli("validate", "--crowd", "--crossings", "3", "--cases", "2", "--seed", "5",
+                "--workers", "1", "--json")
+    assert r.code == 0, r.err
+    out = json.loads(r.out)
+    assert out["crossings"] == 3 and out["trials"] == 2
+    assert 0.0 <= out["summary"]["f1_success"] <= 1.0
+    assert len(out["results"]) == 2
+
+
+def test_validate_crowd_bad_crossings(run_cli):
+    r = run_cli("validate", "--crowd", "--crossings", "0", "--cases", "1")
+    assert r.code == 2 and "crossings" in r.err
