@@ -130,3 +130,14 @@ def test_jumping_force_single_jump_then_zero():
 def test_impossible_parameters_raise_input_error(bad):
     with pytest.raises(InputError):
         bad()
+
+
+def test_stiffness_loss_in_the_middle_element_lowers_modes_1_and_3_most():
+    b = Footbridge()
+    d = b.with_stiffness_loss(4, 0.10)
+    assert d.element_stiffness_factors[4] == pytest.approx(0.9)
+    shift = d.frequencies_hz[:3] / b.frequencies_hz[:3] - 1
+    # element 5 of 10 sits at midspan: a node of mode 2, antinode of modes 1 and 3
+    assert shift[0] < -0.009 and shift[2] < -0.006 and abs(shift[1]) < 0.002
+    with pytest.raises(InputError):
+        b.with_stiffness_loss(10, 0.1)

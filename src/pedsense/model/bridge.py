@@ -11,7 +11,7 @@ Sign convention inside the models: deflection and forces are positive
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 
 import numpy as np
@@ -261,11 +261,4 @@ class Footbridge:
             raise InputError(f"stiffness loss fraction must be in [0, 1), got {fraction}")
         f = list(self.element_stiffness_factors or (1.0,) * self.elements)
         f[element] *= 1.0 - fraction
-        return Footbridge(
-            self.length_m,
-            self.flexural_rigidity_Nm2,
-            self.mass_per_length_kgm,
-            self.elements,
-            self.damping_ratio,
-            tuple(f),
-        )
+        return replace(self, element_stiffness_factors=tuple(f))
