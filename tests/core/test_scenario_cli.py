@@ -25,6 +25,8 @@ EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
         ({"pedestrians": [{"activity": "walking"}], "simulation": {"sample_rate_hz": 100,
           "time_step_s": 0.02}}, "longer than the output interval"),
         ({"pedestrians": [{"activity": "standing"}]}, "duration_s is required"),
+        ({"pedestrians": [{"activity": "standing"}], "simulation": {"duration_s": 0.5,
+          "sample_rate_hz": 2.0}}, "cannot resolve a 0.5 s record"),
         ({"pedestrians": [{"activity": "walking", "pacing_hz": 2.0}]}, "give both pacing_hz"),
         ({"pedestrians": [{"activity": "walking"}], "bridge": {"damping_ratio": 1.5}},
          "bridge.damping_ratio"),

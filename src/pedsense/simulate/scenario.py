@@ -157,6 +157,12 @@ class Scenario(_Strict):
         ):
             raise ValueError("simulation.duration_s is required when no pedestrian walks")
         dt_out = 1.0 / self.simulation.sample_rate_hz
+        duration = self.resolved_duration_s()
+        if duration * self.simulation.sample_rate_hz < 2:
+            raise ValueError(
+                f"simulation.sample_rate_hz = {self.simulation.sample_rate_hz:g} Hz cannot resolve "
+                f"a {duration:g} s record (fewer than 2 samples)"
+            )
         if self.simulation.time_step_s is not None and self.simulation.time_step_s > dt_out * (1 + 1e-9):
             raise ValueError(
                 f"simulation.time_step_s = {self.simulation.time_step_s} s is longer than the "
