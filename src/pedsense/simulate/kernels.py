@@ -23,7 +23,7 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=True, error_model="numpy")
 def _contact_shape(x, elem_len, n_elem, phi_full, out_phi, out_dphi):
     """Fill modal deflection and slope vectors at position x (Hermitian interpolation)."""
     e = int(x / elem_len)
@@ -52,7 +52,7 @@ def _contact_shape(x, elem_len, n_elem, phi_full, out_phi, out_dphi):
         out_dphi[j] = d0 * a + d1 * b + d2 * c + d3 * d
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=True, error_model="numpy")
 def _solve_small(a, b):
     """Solve a small dense system a x = b in place (Gaussian elimination, partial pivoting)."""
     n = b.shape[0]
@@ -85,7 +85,7 @@ def _solve_small(a, b):
     return b
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=True, error_model="numpy")
 def run_kernel(
     coupled,
     omega2,
