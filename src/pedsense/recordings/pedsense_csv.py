@@ -120,6 +120,8 @@ def read_pedsense_csv(path: str | os.PathLike) -> list[Recording]:
             meta.update(peds[idx])
         if "bridge" in side:
             meta.setdefault("span_m", side["bridge"].get("length_m"))
+            if side["bridge"].get("mass_per_length_kgm") is not None:
+                meta.setdefault("bridge_mass_per_length_kgm", side["bridge"]["mass_per_length_kgm"])
         recs.append(
             Recording(
                 time_s=t,

@@ -84,6 +84,7 @@ class Simulation:
                 "vertical_method": "simulated (exact vertical)",
                 **self.truth["pedestrians"][index],
                 "span_m": self.scenario.bridge.length_m,
+                "bridge_mass_per_length_kgm": self.scenario.bridge.mass_per_length_kgm,
                 "bridge_frequencies_hz": self.truth["bridge_frequencies_hz"],
             },
             provenance={"source": "simulation", "solver": self.solver_info["solver"]},
@@ -104,7 +105,8 @@ class Simulation:
         """JSON-ready description: the scenario, the truth and how it was solved."""
         return {
             "scenario": self.scenario.to_dict(),
-            "bridge": {"length_m": self.scenario.bridge.length_m},
+            "bridge": {"length_m": self.scenario.bridge.length_m,
+                       "mass_per_length_kgm": self.scenario.bridge.mass_per_length_kgm},
             "truth": {k: v for k, v in self.truth.items() if k != "pedestrians"},
             "pedestrians": self.truth["pedestrians"],
             "solver": self.solver_info,
