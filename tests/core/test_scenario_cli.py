@@ -174,3 +174,16 @@ def test_cli_usage_errors_exit_2(run_cli):
     r = run_cli("simulate", EXAMPLES / "paper-walking.toml", "--json", "--format", "xml")
     assert r.code == 2 and "--format" in r.err
     assert run_cli("no-such-command").code == 2
+
+
+def test_phyphox_export_goes_through_the_ingest_path(run_cli, tmp_path):
+    out = tmp_path / "tilted.csv"
+    assert run_cli("simulate", EXAMPLES / "paper-walking.toml", "--out", out, "--format",
+                   "phyphox", "--tilt-deg", "30").code == 0
+    r = run_cli("identify", out, "--json")
+    assert r.code == 0, r.err
+    d = json.loads(r.out)
+    assert d["pacing_hz"] == pytest.approx(2.0, rel=0.01)
+    # the tilted phone's vertical is recovered well enough to find modes 2 and 3
+    assert any(abs(f - 14.369) < 0.05 for f in d["bridge_frequencies_hz"])
+    assert any(abs(f - 32.344) < 0.1 for f in d["bridge_frequencies_hz"])
