@@ -148,6 +148,7 @@ def run_kernel(
     a4 = gamma / beta - 1.0
     a5 = dt / 2.0 * (gamma / beta - 2.0)
     kd = a0 + a1 * cdiag + omega2
+    inv_kd = 1.0 / kd
 
     phi = np.zeros((npd, nm))
     dphi = np.zeros((npd, nm))
@@ -244,11 +245,11 @@ def run_kernel(
                     g[i, j] = kc * phi[i, j] + ped_c[i] * ped_v[i, k1] * dphi[i, j]
                     rhs[j] += phi[i, j] * coef
             for j in range(nm):
-                y[j] = rhs[j] / kd[j]
+                y[j] = rhs[j] * inv_kd[j]
             if npd > 0:
                 for i in range(npd):
                     for j in range(nm):
-                        w[i, j] = phi[i, j] / kd[j]
+                        w[i, j] = phi[i, j] * inv_kd[j]
                 for i in range(npd):
                     gy = 0.0
                     for j in range(nm):
@@ -298,7 +299,7 @@ def run_kernel(
                     for j in range(nm):
                         rhs[j] += phi[i, j] * fguess[i]
                 for j in range(nm):
-                    eta[j] = rhs[j] / kd[j]
+                    eta[j] = rhs[j] * inv_kd[j]
                     etad[j] = a1 * eta[j] - beta_v[j]
                 err = 0.0
                 fmax = 0.0
