@@ -56,7 +56,7 @@ def validate_command(
         return
     t = Table(title=f"pedsense validate: {cases} cases, seed {seed}")
     for col in ("activity", "n", "blind f_b1 ok", "hinted f_b1 ok", "median |err| blind",
-                "p95 |err| blind", "f_b2 ok (n)"):
+                "p95 |err| blind", "f_b2 ok (n)", "ceiling blind/hinted"):
         t.add_column(col, justify="right" if col != "activity" else "left")
 
     def pct(x: float | None) -> str:
@@ -68,11 +68,15 @@ def validate_command(
     for name, s in summary.items():
         t.add_row(name, str(s["n"]), pct(s["blind_f1_success"]), pct(s["hinted_f1_success"]),
                   err(s["blind_f1_median_abs_error_pct"]), err(s["blind_f1_p95_abs_error_pct"]),
-                  f"{pct(s['f2_success'])} ({s['f2_considered']})")
+                  f"{pct(s['f2_success'])} ({s['f2_considered']})",
+                  "—" if s["blind_f1_ceiling"] is None
+                  else f"{pct(s['blind_f1_ceiling'])} / {pct(s['hinted_f1_ceiling'])}")
     console.print(t)
     console.print("success: f_b1 within 1 % of the empty-bridge value; blind = no hints; hinted = "
                   "activity, mass, position/speed, span and bridge mass given (empty-bridge "
-                  "correction for fixed pedestrians); f_b2 counted where below 80 % of Nyquist.")
+                  "correction for fixed pedestrians); f_b2 counted where below 80 % of Nyquist; "
+                  "ceiling = expected success of an ideal unbiased estimator at the output-only "
+                  "variance floor (fixed pedestrians only; blind includes the mass shift).")
 
 
 def _crowd(trials: int, seed: int, workers: int | None, as_json: bool, crossings: int,

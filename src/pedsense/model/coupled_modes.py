@@ -84,3 +84,27 @@ def coupled_modes(
         undamped_frequencies_hz=wu / (2 * np.pi),
         damping_ratios=-lam.real / np.abs(lam),
     )
+
+
+def crossing_frequencies_hz(
+    bridge: Footbridge,
+    pedestrian: BiodynamicSDOF,
+    n_modes: int = 3,
+    n_points: int = 65,
+) -> np.ndarray:
+    """Coupled frequencies of a walker averaged over its crossing, mode n weighted by phi_n(x)^2.
+
+    A moving pedestrian has no single coupled frequency; this is what the phone
+    sees on average: each position contributes in proportion to the mode's
+    energy there. Positions are ``n_points`` evenly spaced from 0.5 m inside
+    either support.
+    """
+    span = bridge.length_m
+    xs = np.linspace(min(0.5, 0.25 * span), span - min(0.5, 0.25 * span), int(n_points))
+    f = np.array([coupled_modes(bridge, [(pedestrian, float(x))], n_modes).frequencies_hz
+                  for x in xs])
+    out = np.empty(f.shape[1])
+    for n in range(f.shape[1]):
+        w = np.sin((n + 1) * np.pi * xs / span) ** 2
+        out[n] = float((f[:, n] * w).sum() / w.sum())
+    return out

@@ -13,6 +13,11 @@ Below the pedestrian's resonance m_dyn > m: a 61.8 kg standing body at 3.6 Hz
 weighs in as ~75 kg (damped) or ~100 kg (undamped). A rigid added mass
 (``m_dyn = m``) is the limit k -> infinity.
 
+A walker moves over the whole span; the phone sees each position in
+proportion to the mode's energy there, so phi^2 is replaced by its
+phi^2-weighted crossing mean, 3/4 (:data:`CROSSING_PHI_SQUARED`), with the
+paper's walking body model (Eq. 3) at the pacing rate.
+
 Check (GUIDE.md §4): 60 kg standing at 9.9 m on the paper's bridge,
 coupled 3.568 Hz (damped) -> 3.592 Hz, 3.560 Hz (undamped) -> 3.591 Hz;
 empty-bridge value 3.593 Hz.
@@ -23,6 +28,10 @@ from __future__ import annotations
 import numpy as np
 
 from pedsense.errors import InputError
+
+#: A walker over a whole crossing: phi_n^2 averaged with weight phi_n^2 (the mode's energy
+#: at the walker's position), int sin^4 / int sin^2 = 3/4 for every mode n.
+CROSSING_PHI_SQUARED = 0.75
 
 #: Standing pedestrian (paper Eq. 1): m = 1.03 M, k = 1340 M, c = 51.6 M.
 STANDING_MASS_FACTOR = 1.03
@@ -66,6 +75,7 @@ def empty_bridge_frequency_hz(
     bridge_mass_per_length_kgm: float,
     mode: int = 1,
     pedestrian: tuple[float, float, float] | None = None,
+    phi_squared: float | None = None,
 ) -> float:
     """Estimated frequency of mode ``mode`` of the bridge without the pedestrian.
 
@@ -80,6 +90,10 @@ def empty_bridge_frequency_hz(
     pedestrian
         (m, c, k) of the biodynamic model; default the paper's standing model
         (Eq. 1) for ``pedestrian_mass_kg``. ``(m, 0, inf)`` is a rigid mass.
+    phi_squared
+        Use this squared mode-shape value instead of sin^2(n pi x / L), e.g.
+        :data:`CROSSING_PHI_SQUARED` for a walker over a whole crossing
+        (``position_m`` is then only range-checked).
     """
     if not (span_m > 0 and bridge_mass_per_length_kgm > 0):
         raise InputError("span and bridge mass per length must be positive")
@@ -88,10 +102,11 @@ def empty_bridge_frequency_hz(
     if mode < 1:
         raise InputError(f"mode number must be >= 1, got {mode}")
     m, c, k = pedestrian if pedestrian is not None else standing_pedestrian(pedestrian_mass_kg)
-    phi = float(np.sin(mode * np.pi * position_m / span_m))
+    phi2 = (float(np.sin(mode * np.pi * position_m / span_m)) ** 2 if phi_squared is None
+            else float(phi_squared))
     modal_mass = 0.5 * bridge_mass_per_length_kgm * span_m
     m_dyn = m if not np.isfinite(k) else dynamic_mass_kg(coupled_hz, m, c, k).real
-    ratio = 1.0 + phi * phi * m_dyn / modal_mass
+    ratio = 1.0 + phi2 * m_dyn / modal_mass
     if ratio <= 0:
         raise InputError("added-mass correction undefined (pedestrian resonance dominates)")
     return float(coupled_hz * np.sqrt(ratio))

@@ -7,15 +7,20 @@ Pipeline (docs/identification.md):
    is a peak, located by log-parabolic interpolation with an uncertainty.
 3. Pacing comb (walkers, repeated jumps): f_p and its harmonics are labelled
    ``pacing`` within +-max(0.12 Hz, 2.5 bins); a rigid-ground baseline of the
-   same pedestrian masks its lines too (paper §3.4).
+   same pedestrian masks its lines too (paper §3.4). The observed pacing lines
+   are then regressed out of the record (:mod:`pedsense.signal.harmonics`) and
+   steps 2 and 4-6 run on the residual, so a mode beside a harmonic survives.
 4. Moving sensor: camel-hump pairs f_n -+ n v/(2L) are labelled ``hump``; their
    midpoint is a bridge frequency.
 5. A broad peak at the pedestrian's own body frequency is labelled ``pedestrian``.
 6. Ripples in the skirt of a stronger peak stay ``unknown`` (:func:`skirt_peaks`).
    Remaining peaks at least ``min_bridge_snr_db`` above the floor are ``bridge``;
-   the rest ``unknown``.
-7. With pedestrian mass, fixed position, span and bridge mass per length, the
-   empty-bridge frequencies are estimated (:mod:`pedsense.signal.added_mass`).
+   the rest ``unknown``. A bridge peak wider than a Hann tone (random response)
+   takes its frequency from a single-mode response fit, which also absorbs the
+   weaker candidates inside its bandwidth (:func:`interpolate.fit_mode`).
+7. With pedestrian mass, fixed position (or a walker's pacing), span and bridge
+   mass per length, the empty-bridge frequencies are estimated
+   (:mod:`pedsense.signal.added_mass`).
 
 Hints (activity, speed, span, mass, position) are optional and default to the
 recording's metadata; without any, identification runs blind.
@@ -31,12 +36,14 @@ import numpy as np
 from pedsense.errors import InputError
 from pedsense.recordings.recording import Recording
 from pedsense.signal.added_mass import (
+    CROSSING_PHI_SQUARED,
     empty_bridge_frequency_hz,
     standing_pedestrian,
     walking_pedestrian,
 )
+from pedsense.signal.harmonics import DEFAULT_ENVELOPE_TERMS, remove_lines
 from pedsense.signal.humps import find_hump_pairs
-from pedsense.signal.interpolate import excess_spread_bins, response_fit_hz
+from pedsense.signal.interpolate import excess_spread_bins, fit_mode
 from pedsense.signal.pacing import (
     PacingEstimate,
     baseline_lines,
@@ -84,6 +91,109 @@ def _half_power_width_hz(spec, peak: Peak) -> float:
     return float(f[j] - f[i] + spec.bin_spacing_hz)
 
 
+def _pacing_lines(peaks: list[Peak], labels: dict[int, tuple[str, int | None]],
+                  pacing: PacingEstimate, resolution_hz: float, duration_s: float) -> list[float]:
+    """Frequencies of the observed pacing lines: k f_p where the peak sits on the comb, else the peak.
+
+    Lines closer together than the envelope resolution of
+    :func:`remove_lines` are merged (the stronger one's frequency is kept).
+    """
+    found: list[tuple[float, float]] = []
+    for i, (lab, k) in labels.items():
+        if lab != "pacing":
+            continue
+        f = peaks[i].frequency_hz
+        if k and abs(f - k * pacing.pacing_hz) <= 0.5 * resolution_hz:
+            f = k * pacing.pacing_hz
+        found.append((f, peaks[i].amplitude))
+    found.sort()
+    min_sep = (DEFAULT_ENVELOPE_TERMS + 1.5) / duration_s
+    out: list[tuple[float, float]] = []
+    for f, a in found:
+        if out and f - out[-1][0] < min_sep:
+            if a > out[-1][1]:
+                out[-1] = (f, a)
+            continue
+        out.append((f, a))
+    return [f for f, _ in out]
+
+
+def _stationary(rec: Recording, blocks: int = 8, max_ratio: float = 3.0) -> bool:
+    """Whether the record's level is steady enough for a rectangular-window periodogram.
+
+    The RMS of ``blocks`` equal blocks, largest over median, stays below
+    ``max_ratio`` for ambient response and a walker's crossing; a jump's free
+    decay (one large transient) exceeds it, and there the Hann taper's low
+    leakage matters more than independent ordinates.
+    """
+    x = np.asarray(rec.acceleration_mps2, float)
+    n = x.size // blocks
+    if n < 8:
+        return False
+    r = np.sqrt(np.mean((x[: n * blocks] - x.mean()).reshape(blocks, n) ** 2, axis=1))
+    med = float(np.median(r))
+    return bool(med > 0 and float(np.max(r)) / med < max_ratio)
+
+
+def _bridge_peaks(
+    spec, fit_spec, peaks: list[Peak], labels: dict[int, tuple[str, int | None]], *,
+    min_bridge_snr_db: float, max_dynamic_range_db: float, weak_level_db: float,
+    weak_extra_snr_db: float, cluster_spread_bins: float,
+) -> tuple[dict[int, BridgeMode], int, int]:
+    """Bridge modes among the unlabelled peaks: ``{peak index: mode}``, skirt ripples, absorbed peaks.
+
+    Skirt ripples of stronger candidates and peaks too far below the strongest
+    are dropped; a candidate wider than a Hann tone is a random-response cluster
+    whose frequency comes from :func:`fit_mode` on ``fit_spec``. For a steady
+    record that is the rectangular-window periodogram of the same samples:
+    independent ordinates, as the Whittle likelihood assumes (measured on
+    synthetic ambient response: 1.1-1.5x the variance floor against 1.9-2.2x on
+    the Hann spectrum); for a transient (a jump) it is the Hann spectrum, whose low
+    leakage matters more there (:func:`_stationary`). The weaker candidates within two half-bandwidths of
+    the fitted centre are absorbed (strongest first).
+    """
+    res = spec.resolution_hz
+    # skirt ripples of stronger bridge candidates, and peaks far below the strongest
+    free_idx = {i for i in range(len(peaks)) if i not in labels}
+    ripples = skirt_peaks(peaks, res, free_idx) & free_idx
+    ripples_count = len(ripples)
+    strongest = max((peaks[i].amplitude for i in free_idx - ripples), default=0.0)
+    too_weak = set()
+    for i in free_idx - ripples:
+        below_db = 20.0 * np.log10(strongest / peaks[i].amplitude)
+        if below_db > max_dynamic_range_db or (
+                below_db > weak_level_db and peaks[i].snr_db < min_bridge_snr_db + weak_extra_snr_db):
+            too_weak.add(i)
+
+    # candidates, strongest first
+    candidates = [i for i, p in enumerate(peaks)
+                  if i not in labels and p.snr_db >= min_bridge_snr_db
+                  and i not in ripples and i not in too_weak]
+    mode_of: dict[int, BridgeMode] = {}
+    absorbed: set[int] = set()
+    # strongest first: a fitted cluster absorbs the weaker candidates inside its bandwidth
+    for i in sorted(candidates, key=lambda j: -peaks[j].amplitude):
+        if i in absorbed:
+            continue
+        p = peaks[i]
+        mode = BridgeMode(p.frequency_hz, p.uncertainty_hz, p.snr, "peak",
+                          bin_frequency_hz=p.bin_frequency_hz)
+        kbin = int(np.argmin(np.abs(spec.frequency_hz - p.bin_frequency_hz)))
+        if excess_spread_bins(spec, kbin) > cluster_spread_bins:
+            # a random-response cluster: fit its envelope instead of trusting the top ripple
+            fit = fit_mode(fit_spec, kbin)
+            if fit is not None:
+                mode = replace(mode, frequency_hz=fit.frequency_hz,
+                               uncertainty_hz=max(fit.uncertainty_hz, p.uncertainty_hz),
+                               source="response-fit")
+                reach = max(2.0 * fit.half_bandwidth_hz, 3.0 * res)
+                for j in candidates:
+                    if j != i and j not in mode_of and abs(peaks[j].frequency_hz - fit.frequency_hz) <= reach:
+                        absorbed.add(j)
+        mode_of[i] = mode
+    return mode_of, ripples_count, len(absorbed)
+
+
 def identify(
     recording: Recording,
     *,
@@ -102,6 +212,8 @@ def identify(
     weak_extra_snr_db: float = 0.0,
     blank_hz: float = 0.12,
     cluster_spread_bins: float = 0.5,
+    remove_pacing_lines: bool = True,
+    find_humps: bool = True,
     use_metadata: bool = True,
 ) -> Identification:
     """Identify the footbridge frequencies in one pedestrian recording.
@@ -119,7 +231,9 @@ def identify(
         assumed to cross during the whole record (split unit 1/T).
     pedestrian_mass_kg, position_m, bridge_mass_per_length_kgm
         With a fixed pedestrian (standing/jumping) and ``span_m``, the
-        empty-bridge frequencies are estimated (mode n = rank in the list).
+        empty-bridge frequencies are estimated (mode n = rank in the list); for
+        a walker (mass, span and bridge mass, pacing found) with the crossing
+        mean of the added mass (:data:`added_mass.CROSSING_PHI_SQUARED`).
     baseline
         Rigid-ground record of the same pedestrian: its spectral lines are masked.
     band_hz
@@ -142,6 +256,15 @@ def identify(
         tone) is a random-response cluster; its frequency is then that of a
         single-mode response fitted to the cluster (:func:`response_fit_hz`)
         rather than the log-parabola through its highest ripple.
+    remove_pacing_lines
+        Where a pacing comb is found, regress its observed lines out of the
+        record (slowly modulated sinusoids, :func:`pedsense.signal.harmonics.remove_lines`)
+        and search the residual for bridge peaks, so a mode beside a strong
+        harmonic is not lost in its window leakage. Pacing peaks are reported
+        from the original spectrum.
+    find_humps
+        Pair camel humps on moving-sensor records (step 4); off, every such peak
+        is judged on its own.
     use_metadata
         Take missing hints from ``recording.metadata`` (set False for a truly
         blind run of a simulated record that carries its own truth).
@@ -171,6 +294,7 @@ def identify(
         notes.append(f"record has {len(segs) - 1} gap(s); analysed the longest segment "
                      f"({rec.duration_s:.1f} s)")
     spec = spectrum(rec)
+    analysed = rec  # the record behind ``spec`` (the residual once pacing lines are removed)
     band = resolve_band(spec, band_hz)
     floor = noise_floor(spec)
     peaks = find_peaks(spec, band_hz=band, floor=floor, min_snr_db=min_peak_snr_db)
@@ -217,6 +341,25 @@ def identify(
             f"{', '.join(str(k) for k, _, _ in pacing.harmonics)}); blanked +-{half:.3f} Hz"
         )
 
+    # --- regress the pacing lines out and look for the bridge in what is left ----------
+    if remove_pacing_lines and pacing is not None:
+        lines = _pacing_lines(peaks, labels, pacing, res, rec.duration_s)
+        if lines:
+            resid = remove_lines(rec.acceleration_mps2, rec.sample_rate_hz, lines)
+            analysed = replace(rec, acceleration_mps2=resid)
+            spec = spectrum(analysed)
+            floor = noise_floor(spec)
+            kept = [(p, labels[i]) for i, p in enumerate(peaks) if i in labels]
+            fresh = [p for p in find_peaks(spec, band_hz=band, floor=floor, min_snr_db=min_peak_snr_db)
+                     if (harmonic_of(p.frequency_hz, pacing, half) is None
+                         and not any(abs(p.frequency_hz - b) <= half for b in base_lines))]
+            merged = sorted([(p, lab) for p, lab in kept] + [(p, None) for p in fresh],
+                            key=lambda t: t[0].frequency_hz)
+            peaks = [p for p, _ in merged]
+            labels = {i: lab for i, (_, lab) in enumerate(merged) if lab is not None}
+            notes.append(f"{len(lines)} pacing line(s) regressed out before the bridge search "
+                         "(pacing peaks keep their original spectrum values)")
+
     # --- pedestrian body resonance ---------------------------------------------------
     ped_hz: float | None = None
     if activity in ("standing", "jumping"):
@@ -237,7 +380,8 @@ def identify(
                 labels[i] = ("pedestrian", None)
 
     # --- camel humps -------------------------------------------------------------------
-    moving = activity == "walking" or (activity is None and (pacing is not None or speed is not None))
+    moving = find_humps and (
+        activity == "walking" or (activity is None and (pacing is not None or speed is not None)))
     pairs = []
     if moving:
         free = [p for i, p in enumerate(peaks) if i not in labels]
@@ -251,36 +395,36 @@ def identify(
         if speed is None or span is None:
             notes.append("hump split unit taken as 1/T (one crossing over the whole record)")
 
-    # --- skirt ripples of stronger bridge-candidate peaks ------------------------------
-    free_idx = {i for i in range(len(peaks)) if i not in labels}
-    ripples = skirt_peaks(peaks, res, free_idx) & free_idx
-    ripples_count = len(ripples)
-    strongest = max((peaks[i].amplitude for i in free_idx - ripples), default=0.0)
-    too_weak = set()
-    for i in free_idx - ripples:
-        below_db = 20.0 * np.log10(strongest / peaks[i].amplitude)
-        if below_db > max_dynamic_range_db or (
-                below_db > weak_level_db and peaks[i].snr_db < min_bridge_snr_db + weak_extra_snr_db):
-            too_weak.add(i)
-
-    # --- bridge peaks ------------------------------------------------------------------
+    # --- bridge peaks (skirt ripples and clusters resolved) ----------------------------
+    fit_spec = spectrum(analysed, window="boxcar") if _stationary(analysed) else spec
+    sel = dict(min_bridge_snr_db=min_bridge_snr_db, max_dynamic_range_db=max_dynamic_range_db,
+               weak_level_db=weak_level_db, weak_extra_snr_db=weak_extra_snr_db,
+               cluster_spread_bins=cluster_spread_bins)
+    mode_of, ripples_count, absorbed_count = _bridge_peaks(spec, fit_spec, peaks, labels, **sel)
+    # a hump pair is mode n >= 2, so a lower mode must exist: a pair below every single-peak
+    # mode is unconfirmed (measured: a noise peak 1/T below mode 1 paired with it as "order 3")
+    lowest = min((m.frequency_hz for m in mode_of.values()), default=float("inf"))
+    unconfirmed = [h for h in pairs if h.midpoint_hz < lowest]
+    if unconfirmed:
+        index_of = {id(p): i for i, p in enumerate(peaks)}
+        for h in unconfirmed:
+            labels.pop(index_of[id(h.left)], None)
+            labels.pop(index_of[id(h.right)], None)
+        pairs = [h for h in pairs if h not in unconfirmed]
+        notes.append(f"{len(unconfirmed)} hump pair(s) below every single-peak mode unpaired "
+                     "(a pair is mode n >= 2 and needs a lower mode)")
+        mode_of, ripples_count, absorbed_count = _bridge_peaks(spec, fit_spec, peaks, labels, **sel)
+    if absorbed_count:
+        notes.append(f"{absorbed_count} peak(s) left 'unknown' inside the bandwidth of a fitted mode")
     modes: list[BridgeMode] = []
     labelled: list[Peak] = []
     for i, p in enumerate(peaks):
         if i in labels:
             lab, harm = labels[i]
             labelled.append(replace(p, label=lab, harmonic=harm))
-        elif p.snr_db >= min_bridge_snr_db and i not in ripples and i not in too_weak:
+        elif i in mode_of:
             labelled.append(replace(p, label="bridge"))
-            f_mode = p.frequency_hz
-            kbin = int(np.argmin(np.abs(spec.frequency_hz - p.bin_frequency_hz)))
-            if excess_spread_bins(spec, kbin) > cluster_spread_bins:
-                # a random-response cluster: fit its envelope instead of trusting the top ripple
-                fit = response_fit_hz(spec, kbin)
-                if fit is not None:
-                    f_mode = fit
-            modes.append(BridgeMode(f_mode, p.uncertainty_hz, p.snr, "peak",
-                                    bin_frequency_hz=p.bin_frequency_hz))
+            modes.append(mode_of[i])
         else:
             labelled.append(p)
     for h in pairs:
@@ -306,6 +450,23 @@ def identify(
         empty = tuple(est)
         notes.append("empty-bridge estimate: paper's standing body model, sine modes, "
                      "mode number = rank")
+    elif (modes and activity == "walking" and pacing is not None
+          and None not in (mass, span, mb)):
+        try:
+            body = walking_pedestrian(mass, pacing.pacing_hz)
+        except InputError:
+            body = None
+        if body is not None:
+            est = [
+                empty_bridge_frequency_hz(m_.frequency_hz, pedestrian_mass_kg=mass, position_m=0.0,
+                                          span_m=span, bridge_mass_per_length_kgm=mb, mode=n + 1,
+                                          pedestrian=body, phi_squared=CROSSING_PHI_SQUARED)
+                for n, m_ in enumerate(modes)
+            ]
+            modes = [replace(m_, empty_bridge_frequency_hz=e) for m_, e in zip(modes, est, strict=True)]
+            empty = tuple(est)
+            notes.append("empty-bridge estimate: paper's walking body model at the pacing rate, "
+                         "phi^2 averaged over the crossing (3/4), mode number = rank")
     elif modes and mass is not None and activity in ("standing", "jumping"):
         missing = [n for n, v in (("position_m", position), ("span_m", span),
                                   ("bridge_mass_per_length_kgm", mb)) if v is None]

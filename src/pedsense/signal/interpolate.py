@@ -110,14 +110,32 @@ def log_parabola(
     )
 
 
-def response_fit_hz(
+@dataclass(frozen=True)
+class ModeFit:
+    """Result of :func:`fit_mode`: natural frequency, half-power half-bandwidth and a one-sigma uncertainty.
+
+    ``uncertainty_hz`` is the output-only variance floor of a single-mode
+    frequency estimate from a record of length T, ``sqrt(g / (2 pi T))`` with
+    ``g = xi f`` the half-bandwidth (the relative form sqrt(xi / (2 pi f T)) of
+    GUIDE.md section 4), and at least the bin-level bias bound.
+    """
+
+    frequency_hz: float
+    half_bandwidth_hz: float
+    uncertainty_hz: float
+
+
+def fit_mode(
     spec: Spectrum,
     index: int,
     *,
     half_width_bins: int | None = None,
     max_shift_bins: float = 3.0,
-) -> float | None:
-    """Natural frequency from a single-mode acceleration response fitted to the periodogram around ``index``.
+    max_shift_bandwidths: float = 1.5,
+    min_peak_to_background: float = 3.0,
+    max_damping_ratio: float = 0.06,
+) -> ModeFit | None:
+    """Fit a single-mode acceleration response to the periodogram around bin ``index``.
 
     For a lightly damped mode under broadband (ambient) excitation the spectrum
     is a cluster of random ripples whose envelope is the mode's response; the
@@ -127,15 +145,16 @@ def response_fit_hz(
 
         S(f) = c (f/f0)^4 / ((f0^2 - f^2)^2 / (4 f0^2) + g^2) + n (f/f_k)^b,
 
-    fitted to the power ``A^2`` over ``+-max(15 bins, 5 % of f)`` by minimising
+    fitted to the power ``A^2`` over ``+-max(15 bins, 8 % of f)`` by minimising
     the Whittle negative log-likelihood ``sum(ln S + P / S)`` (periodogram
-    ordinates are exponentially distributed). Returns ``None`` when the fit fails
-    or moves more than ``max_shift_bins`` from the peak bin.
-
-    Measured on 240 random standing/jumping validation cases (dev seed 1,
-    against the coupled frequency): median |error| 0.21 %, 95th pct 1.35 %,
-    mean -0.03 %; the log-parabola through the top ripple: 0.33 % / 2.24 %; a
-    symmetric Lorentzian plus constant: 0.20 % / 1.59 %, mean +0.18 %.
+    ordinates are exponentially distributed). ``g`` is the half-power
+    half-bandwidth (about xi f). Returns ``None`` when the fit fails, ends on the
+    window's edge, is broader than ``max_damping_ratio`` (g > xi_max f: footbridge
+    modes, pedestrians included, stay well below 6 %), leaves the mode less than ``min_peak_to_background`` times the
+    background (power) at its centre, or moves further from the peak bin than
+    ``max(max_shift_bins bins, max_shift_bandwidths g)``: a strongly damped
+    mode's top ripple may lie a bandwidth away from its centre (measured:
+    2.5 % at xi = 2 %), a lightly damped one's within a bin or two.
     """
     from threadpoolctl import threadpool_limits
 
@@ -144,7 +163,7 @@ def response_fit_hz(
     df = spec.bin_spacing_hz
     f_all = spec.frequency_hz
     if half_width_bins is None:
-        half_width_bins = max(15, int(round(0.05 * f_all[k] / df)))
+        half_width_bins = max(15, int(round(0.08 * f_all[k] / df)))
     lo, hi = max(k - half_width_bins, 1), min(k + half_width_bins + 1, f_all.size)
     if hi - lo < 9:
         return None
@@ -168,28 +187,61 @@ def response_fit_hz(
             return 1e30
         return float(np.sum(np.log(s) + pw / s))
 
-    th0 = np.array([fk, np.log(res), np.log(res**2),
-                    np.log(max(float(np.median(pw)) * 0.3, 1e-12)), 0.0])
+    # two starts: the top ripple with a narrow peak, and the cluster's power centroid with
+    # the cluster's spread as bandwidth (the ripple likelihood has local minima)
+    ln0 = np.log(max(float(np.median(pw)) * 0.3, 1e-12))
+    core = np.abs(ff - fk) <= 0.5 * (ff[-1] - ff[0]) * 0.5
+    w = pw[core]
+    cen = float(np.sum(w * ff[core]) / np.sum(w))
+    spread = float(np.sqrt(np.sum(w * (ff[core] - cen) ** 2) / np.sum(w)))
+    g1 = max(spread, res)
+    starts = [np.array([fk, np.log(res), np.log(res**2), ln0, 0.0]),
+              np.array([cen, np.log(g1), np.log(g1**2 * float(np.max(pw))), ln0, 0.0])]
+    best = None
     try:
         # tiny vectors: OpenBLAS's thread pool only adds synchronisation (13x slower on 2 cores)
         with threadpool_limits(limits=1, user_api="blas"):
-            r = _fit(nll, th0, fk, res, max_shift_bins)
+            for th0 in starts:
+                r = _fit(nll, th0, float(ff[1]), float(ff[-2]), res)
+                if best is None or r.fun < best.fun:
+                    best = r
     except (ValueError, FloatingPointError):
         return None
-    fc = float(r.x[0])
-    if not np.isfinite(fc) or abs(fc - fk) > max_shift_bins * res:
+    r = best
+    fc, g = float(r.x[0]), float(np.exp(r.x[1]))
+    if not (np.isfinite(fc) and np.isfinite(g)):
         return None
-    return fc
+    if g > max_damping_ratio * fc:
+        return None  # far too broad for a footbridge mode: background shape, not a resonance
+    # the fitted mode must stand above the fitted background at its centre: a weak
+    # peak on a slope otherwise "fits" as a broad mode far from any real one
+    mode_at_fc = float(np.exp(r.x[2]) / g**2)
+    bg_at_fc = float(np.exp(r.x[3]) * (fc / fk) ** r.x[4])
+    if not mode_at_fc >= min_peak_to_background * bg_at_fc:
+        return None
+    if not ff[1] < fc < ff[-2]:
+        return None
+    if abs(fc - fk) > max(max_shift_bins * res, max_shift_bandwidths * g):
+        return None
+    duration = 1.0 / res
+    sigma = max(float(np.sqrt(g / (2.0 * np.pi * duration))), HANN_LOG_PARABOLA_BIAS_BINS * df)
+    return ModeFit(frequency_hz=fc, half_bandwidth_hz=g, uncertainty_hz=sigma)
 
 
-def _fit(nll, th0: np.ndarray, fk: float, res: float, max_shift_bins: float):
+def response_fit_hz(spec: Spectrum, index: int, **kwargs) -> float | None:
+    """Frequency of :func:`fit_mode` (``None`` where the fit is rejected)."""
+    fit = fit_mode(spec, index, **kwargs)
+    return None if fit is None else fit.frequency_hz
+
+
+def _fit(nll, th0: np.ndarray, f_lo: float, f_hi: float, res: float):
     """Bounded L-BFGS-B minimisation of the Whittle likelihood ``nll``."""
     from scipy.optimize import minimize
 
     return minimize(
         nll, th0, method="L-BFGS-B",
-        bounds=[(fk - 2 * max_shift_bins * res, fk + 2 * max_shift_bins * res),
+        bounds=[(f_lo, f_hi),
                 (np.log(1e-3 * res), np.log(50 * res)), (None, None),
-                (None, None), (-12.0, 12.0)],
+                (None, None), (-4.0, 4.0)],
         options={"maxiter": 400},
     )

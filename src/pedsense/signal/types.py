@@ -136,14 +136,15 @@ class Peak:
 class BridgeMode:
     """One identified bridge frequency and where it came from.
 
-    ``source`` is ``"peak"`` (a single spectral peak) or ``"hump-pair"`` (midpoint
-    of the two camel humps f_n -+ n v/(2L)).
+    ``source`` is ``"peak"`` (a single spectral peak, log-parabola),
+    ``"response-fit"`` (a random-response cluster, single-mode envelope fitted to
+    it) or ``"hump-pair"`` (midpoint of the two camel humps f_n -+ n v/(2L)).
     """
 
     frequency_hz: float
     uncertainty_hz: float
     snr: float
-    source: Literal["peak", "hump-pair"]
+    source: Literal["peak", "response-fit", "hump-pair"]
     bin_frequency_hz: float = float("nan")
     empty_bridge_frequency_hz: float | None = None
 

@@ -45,6 +45,8 @@ class CaseResult:
     f2_considered: bool
     f2_hit: bool
     blind_pacing_hz: float | None
+    coupled_damping_ratio: float | None = None
+    duration_s: float | None = None
 
     @property
     def blind_error_pct(self) -> float:
@@ -57,6 +59,32 @@ class CaseResult:
         if self.hinted_f1_hz is None:
             return float("inf")
         return 100.0 * (self.hinted_f1_hz - self.true_f1_hz) / self.true_f1_hz
+
+    def ceiling(self, *, hinted: bool) -> float | None:
+        """Best success probability any unbiased estimator can have on this case.
+
+        Fixed pedestrians: the output-only variance floor of a single-mode
+        frequency estimate (GUIDE.md section 4), sigma/f = sqrt(xi / (2 pi f T))
+        with the coupled mode's damping ratio xi, frequency f and record length
+        T, around the coupled frequency. Blind, the record holds the coupled
+        frequency, so the pedestrian's mass shift counts against the 1 % window;
+        hinted, it is corrected. Walkers: no variance floor is defined for a
+        transient crossing, so the ceiling is 1 where the crossing-averaged
+        coupled frequency lies within 1 % (blind) and 1 hinted. Measurement
+        noise is left out: an upper bound.
+        """
+        if self.coupled_f1_hz is None:
+            return None
+        fc = self.coupled_f1_hz
+        shift = 0.0 if hinted else (fc - self.true_f1_hz) / self.true_f1_hz
+        if self.coupled_damping_ratio is None or not self.duration_s:
+            return float(abs(shift) <= 0.01)
+        from scipy.stats import norm
+
+        sig = float(np.sqrt(max(self.coupled_damping_ratio, 0.0) / (2 * np.pi * fc * self.duration_s)))
+        if sig == 0.0:
+            return float(abs(shift) <= 0.01)
+        return float(norm.cdf((0.01 - shift) / sig) - norm.cdf((-0.01 - shift) / sig))
 
     @property
     def blind_success(self) -> bool:
@@ -76,6 +104,9 @@ class CaseResult:
             "blind_success": self.blind_success, "hinted_success": self.hinted_success,
             "f2_considered": self.f2_considered, "f2_hit": self.f2_hit,
             "blind_pacing_hz": self.blind_pacing_hz,
+            "coupled_damping_ratio": self.coupled_damping_ratio,
+            "blind_ceiling": self.ceiling(hinted=False),
+            "hinted_ceiling": self.ceiling(hinted=True),
         }
 
 
@@ -144,6 +175,17 @@ def run_case(seed: int, case: int) -> CaseResult:
     hinted = identify(rec, use_metadata=False, **hints)
     bf = blind.bridge_frequencies_hz
     hf = (hinted.empty_bridge_frequencies_hz or hinted.bridge_frequencies_hz)
+    coupled_damping = (None if not truth.get("coupled_damping_ratios")
+                       else float(truth["coupled_damping_ratios"][0]))
+    if ped["activity"] == "walking":
+        # a walker has no fixed coupled system: its crossing-averaged coupled frequency
+        from pedsense.model import Footbridge, walking_sdof
+        from pedsense.model.coupled_modes import crossing_frequencies_hz
+
+        pacing = float(truth["pedestrians"][0]["pacing_hz"])
+        coupled = [float(f) for f in crossing_frequencies_hz(
+            Footbridge(**d["bridge"]), walking_sdof(ped["mass_kg"], pacing), 1, 33)]
+        coupled_damping = None
     nyq = 0.5 * rec.sample_rate_hz
     f2 = float(f_true[1])
     f2_considered = f2 < 0.8 * nyq
@@ -163,6 +205,8 @@ def run_case(seed: int, case: int) -> CaseResult:
         hinted_f1_hz=float(hf[0]) if hf else None,
         f2_considered=bool(f2_considered), f2_hit=bool(f2_hit),
         blind_pacing_hz=blind.pacing_hz,
+        coupled_damping_ratio=coupled_damping,
+        duration_s=rec.duration_s,
     )
 
 
@@ -177,6 +221,8 @@ def summarize(results: list[CaseResult]) -> dict[str, Any]:
         be = np.array([abs(r.blind_error_pct) for r in rs])
         he = np.array([abs(r.hinted_error_pct) for r in rs])
         f2 = [r for r in rs if r.f2_considered]
+        cb = [c for r in rs if (c := r.ceiling(hinted=False)) is not None]
+        ch = [c for r in rs if (c := r.ceiling(hinted=True)) is not None]
         out[name] = {
             "n": len(rs),
             "blind_f1_success": float(np.mean([r.blind_success for r in rs])),
@@ -186,6 +232,10 @@ def summarize(results: list[CaseResult]) -> dict[str, Any]:
             "hinted_f1_median_abs_error_pct": _finite(_pct(he, 50)),
             "f2_considered": len(f2),
             "f2_success": float(np.mean([r.f2_hit for r in f2])) if f2 else None,
+            # expected success of an ideal estimator over the fixed-pedestrian cases
+            "blind_f1_ceiling": float(np.mean(cb)) if cb else None,
+            "hinted_f1_ceiling": float(np.mean(ch)) if ch else None,
+            "ceiling_cases": len(cb),
         }
     return out
 

@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from pedsense.model import Footbridge, walking_sdof
-from pedsense.model.coupled_modes import coupled_modes
+from pedsense.model.coupled_modes import crossing_frequencies_hz
 from pedsense.simulate import Scenario, Simulation, simulate
 from pedsense.studies import paper
 from pedsense.studies.methods import (
@@ -72,15 +72,8 @@ def walking_coupled_reference_hz(scenario: Scenario, n_points: int = 65) -> list
 def _walking_reference(bridge_args: tuple, mass_kg: float, pacing_hz: float,
                        n_points: int) -> tuple[float, ...]:
     bridge = Footbridge(*bridge_args)
-    model = walking_sdof(mass_kg, pacing_hz)
-    span = bridge.length_m
-    xs = np.linspace(0.5, span - 0.5, n_points)
-    f = np.array([coupled_modes(bridge, [(model, x)], 3).frequencies_hz for x in xs])
-    out = []
-    for n in range(3):
-        w = np.sin((n + 1) * np.pi * xs / span) ** 2
-        out.append(float((f[:, n] * w).sum() / w.sum()))
-    return tuple(out)
+    return tuple(float(f) for f in crossing_frequencies_hz(
+        bridge, walking_sdof(mass_kg, pacing_hz), 3, n_points))
 
 
 @dataclass(frozen=True)
