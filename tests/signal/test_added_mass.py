@@ -43,3 +43,25 @@ def test_bad_inputs():
         empty_bridge_frequency_hz(3.5, **dict(PAPER, position_m=40.0))
     with pytest.raises(InputError):
         empty_bridge_frequency_hz(3.5, **dict(PAPER, bridge_mass_per_length_kgm=0.0))
+
+
+@pytest.mark.parametrize(("span", "ei", "mb", "mass", "pacing"), [
+    (33.0, 1.389e9, 224.0, 60.0, 2.0), (33.0, 1.389e9, 224.0, 100.0, 1.7),
+    (20.0, 5.0e8, 160.0, 90.0, 2.3),
+])
+def test_walker_crossing_mean_maps_back_to_the_empty_bridge(span, ei, mb, mass, pacing):
+    # the phi^2-weighted crossing mean of the coupled eigenfrequencies (model layer) against the
+    # 3/4 rule with the walking body model: measured residual <= 0.003 % for shifts of 0.04-0.3 %
+    from pedsense.model import Footbridge, walking_sdof
+    from pedsense.model.coupled_modes import crossing_frequencies_hz
+    from pedsense.signal.added_mass import CROSSING_PHI_SQUARED, walking_pedestrian
+
+    bridge = Footbridge(span, ei, mb, 10, 0.0)
+    crossing = crossing_frequencies_hz(bridge, walking_sdof(mass, pacing), 2)
+    assert crossing[0] < bridge.frequencies_hz[0]
+    for n in range(2):
+        est = empty_bridge_frequency_hz(
+            crossing[n], pedestrian_mass_kg=mass, position_m=0.0, span_m=span,
+            bridge_mass_per_length_kgm=mb, mode=n + 1, pedestrian=walking_pedestrian(mass, pacing),
+            phi_squared=CROSSING_PHI_SQUARED)
+        assert est == pytest.approx(bridge.frequencies_hz[n], rel=1e-4)

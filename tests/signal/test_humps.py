@@ -54,3 +54,17 @@ def test_fixed_sensor_does_not_pair_peaks():
     ident = identify(recording(x + 1e-5 * np.random.default_rng(0).standard_normal(t.size)),
                      activity="standing")
     assert not any(p.label == "hump" for p in ident.peaks)
+
+
+def test_a_pair_below_every_single_peak_mode_is_unpaired():
+    # only mode 2's humps (f2 -+ v/L): a pair is mode n >= 2, so without a lower mode it is
+    # unconfirmed and its peaks are judged on their own
+    f2 = 14.373
+    rec = _crossing([(f2, 2, 0.005)])
+    ident = identify(rec, activity="walking")
+    assert not any(m.source == "hump-pair" for m in ident.modes)
+    assert any("unpaired" in n for n in ident.notes)
+    # with mode 1 present the same humps are paired and give f2 at their midpoint
+    ident = identify(_crossing([(3.593, 1, 0.02), (f2, 2, 0.005)]), activity="walking")
+    pair = [m for m in ident.modes if m.source == "hump-pair"]
+    assert len(pair) == 1 and pair[0].frequency_hz == pytest.approx(f2, rel=3e-4)

@@ -2,6 +2,7 @@
 
 import json
 
+import numpy as np
 import pytest
 
 pytest.importorskip("pedsense.simulate")
@@ -45,3 +46,34 @@ def test_cli_validate_json(run_cli):
 def test_cli_validate_bad_cases(run_cli):
     r = run_cli("validate", "--cases", "0")
     assert r.code == 2 and r.err.strip().count("\n") == 0
+
+
+def test_ceiling_is_the_variance_floor_probability_with_and_without_the_mass_shift():
+    from scipy.stats import norm
+
+    from pedsense.signal.validate import CaseResult
+
+    def case(coupled, xi, duration=20.0, true=4.0):
+        return CaseResult(case=0, activity="standing", params={}, true_f1_hz=true, true_f2_hz=16.0,
+                          coupled_f1_hz=coupled, blind_f1_hz=None, hinted_f1_hz=None,
+                          f2_considered=False, f2_hit=False, blind_pacing_hz=None,
+                          coupled_damping_ratio=xi, duration_s=duration)
+
+    # sigma/f = sqrt(xi / (2 pi f T)) chosen as 0.5 %: P(|e| <= 1 %) = 2 Phi(2) - 1
+    xi = 0.005**2 * 2 * np.pi * 4.0 * 20.0
+    assert case(4.0, xi).ceiling(hinted=False) == pytest.approx(2 * norm.cdf(2.0) - 1, rel=1e-9)
+    # a 2 % mass shift: blind success is out of reach, hinted it is corrected
+    shifted = case(3.92, 1e-6)
+    assert shifted.ceiling(hinted=False) < 1e-6
+    assert shifted.ceiling(hinted=True) > 0.999
+    # walkers: no variance floor, shift only
+    walker = case(3.99, None)
+    assert walker.ceiling(hinted=False) == 1.0 and case(3.9, None).ceiling(hinted=False) == 0.0
+    assert case(None, 0.01).ceiling(hinted=True) is None
+
+
+def test_summary_reports_ceilings():
+    results, summary = validate(3, 3, workers=1)
+    for name in ("standing", "jumping"):
+        s = summary[name]
+        assert 0.0 <= s["blind_f1_ceiling"] <= s["hinted_f1_ceiling"] + 1e-12 <= 1.0 + 1e-12
