@@ -97,24 +97,6 @@ def draw_trial(seed: int, trial: int, crossings: int) -> tuple[dict[str, Any], l
     return bridge, crowd_scenarios(bridge, crossings, rng)
 
 
-def walker_empty_bridge_hz(
-    coupled_hz: float, *, pedestrian_mass_kg: float, pacing_hz: float,
-    span_m: float, bridge_mass_per_length_kgm: float,
-) -> float:
-    """Empty-bridge frequency of a mode seen by a walker who crossed the whole span.
-
-    The walker's biodynamic model (paper Eq. 3) is eliminated as in
-    :func:`pedsense.signal.added_mass.empty_bridge_frequency_hz`, with the mode
-    shape squared averaged over the crossing (mean of sin^2 = 1/2 for every mode).
-    """
-    from pedsense.signal.added_mass import dynamic_mass_kg, walking_pedestrian
-
-    m, c, k = walking_pedestrian(pedestrian_mass_kg, pacing_hz)
-    m_dyn = dynamic_mass_kg(coupled_hz, m, c, k).real
-    ratio = 1.0 + 0.5 * m_dyn / (0.5 * bridge_mass_per_length_kgm * span_m)
-    return float(coupled_hz * np.sqrt(max(ratio, 1e-6)))
-
-
 def _hinted_identification(rec: Any, scenario: dict[str, Any], opts: dict[str, Any]) -> Any:
     """Identify with what a deployment could know, and move the modes to the empty bridge."""
     from dataclasses import replace
@@ -133,14 +115,7 @@ def _hinted_identification(rec: Any, scenario: dict[str, Any], opts: dict[str, A
     ident = identify(rec, use_metadata=False, **hints, **opts)
     modes = []
     for m in ident.modes:
-        if m.empty_bridge_frequency_hz is not None:
-            f0 = m.empty_bridge_frequency_hz
-        elif ped["activity"] == "walking":
-            f0 = walker_empty_bridge_hz(
-                m.frequency_hz, pedestrian_mass_kg=ped["mass_kg"], pacing_hz=ped["pacing_hz"],
-                span_m=br["length_m"], bridge_mass_per_length_kgm=br["mass_per_length_kgm"])
-        else:
-            f0 = m.frequency_hz
+        f0 = m.frequency_hz if m.empty_bridge_frequency_hz is None else m.empty_bridge_frequency_hz
         modes.append(replace(m, frequency_hz=f0))
     return replace(ident, modes=tuple(modes))
 
@@ -153,8 +128,8 @@ def identify_scenarios(
 
     ``hinted=False``: blind (no metadata, no hints). ``hinted=True``: activity,
     mass, position or speed, span and the bridge's mass per length are given and
-    each mode is moved to its empty-bridge estimate (standing/jumping: the
-    identification's own estimate; walking: :func:`walker_empty_bridge_hz`).
+    each mode is moved to the identification's empty-bridge estimate (walkers:
+    the crossing mean of the added mass, where the pacing rate was found).
     ``identify_options``: extra keyword arguments of :func:`pedsense.signal.identify`.
     """
     opts = dict(identify_options or {})

@@ -57,6 +57,10 @@ from pedsense.signal.spectrum import spectrum
 from pedsense.signal.types import BridgeMode, Identification, Peak
 
 ACTIVITIES = ("standing", "jumping", "walking")
+#: A residual peak within this many bins of a regressed-out pacing line, and more than
+#: ``REMNANT_BELOW_DB`` under it, is a remnant of the line, not a mode.
+REMNANT_BINS = 3.5
+REMNANT_BELOW_DB = 30.0
 
 
 def _hint(value: Any, metadata: dict[str, Any], key: str) -> Any:
@@ -92,8 +96,10 @@ def _half_power_width_hz(spec, peak: Peak) -> float:
 
 
 def _pacing_lines(peaks: list[Peak], labels: dict[int, tuple[str, int | None]],
-                  pacing: PacingEstimate, resolution_hz: float, duration_s: float) -> list[float]:
-    """Frequencies of the observed pacing lines: k f_p where the peak sits on the comb, else the peak.
+                  pacing: PacingEstimate, resolution_hz: float,
+                  duration_s: float) -> list[tuple[float, float]]:
+    """``(frequency, amplitude)`` of the observed pacing lines: k f_p where the peak sits on the
+    comb, else the peak's own frequency.
 
     Lines closer together than the envelope resolution of
     :func:`remove_lines` are merged (the stronger one's frequency is kept).
@@ -115,7 +121,7 @@ def _pacing_lines(peaks: list[Peak], labels: dict[int, tuple[str, int | None]],
                 out[-1] = (f, a)
             continue
         out.append((f, a))
-    return [f for f, _ in out]
+    return out
 
 
 def _stationary(rec: Recording, blocks: int = 8, max_ratio: float = 3.0) -> bool:
@@ -254,7 +260,7 @@ def identify(
     cluster_spread_bins
         A bridge peak whose power spreads more than this (bins, beyond a Hann
         tone) is a random-response cluster; its frequency is then that of a
-        single-mode response fitted to the cluster (:func:`response_fit_hz`)
+        single-mode response fitted to the cluster (:func:`fit_mode`)
         rather than the log-parabola through its highest ripple.
     remove_pacing_lines
         Where a pacing comb is found, regress its observed lines out of the
@@ -345,13 +351,23 @@ def identify(
     if remove_pacing_lines and pacing is not None:
         lines = _pacing_lines(peaks, labels, pacing, res, rec.duration_s)
         if lines:
-            resid = remove_lines(rec.acceleration_mps2, rec.sample_rate_hz, lines)
+            resid = remove_lines(rec.acceleration_mps2, rec.sample_rate_hz, [f for f, _ in lines])
             analysed = replace(rec, acceleration_mps2=resid)
             spec = spectrum(analysed)
             floor = noise_floor(spec)
             kept = [(p, labels[i]) for i, p in enumerate(peaks) if i in labels]
+            # what the envelope basis cannot hold of a line (entry/exit transients) leaks to
+            # just beyond its +-2 bins: measured 2.6-3 bins out and 39-48 dB under the line,
+            # where real modes beside a line were 20-25 dB under it
+            remnant = max(half, REMNANT_BINS * res)
+
+            def is_remnant(p: Peak) -> bool:
+                return any(abs(p.frequency_hz - f) <= remnant
+                           and 20.0 * np.log10(a / max(p.amplitude, 1e-300)) > REMNANT_BELOW_DB
+                           for f, a in lines)
+
             fresh = [p for p in find_peaks(spec, band_hz=band, floor=floor, min_snr_db=min_peak_snr_db)
-                     if (harmonic_of(p.frequency_hz, pacing, half) is None
+                     if (harmonic_of(p.frequency_hz, pacing, half) is None and not is_remnant(p)
                          and not any(abs(p.frequency_hz - b) <= half for b in base_lines))]
             merged = sorted([(p, lab) for p, lab in kept] + [(p, None) for p in fresh],
                             key=lambda t: t[0].frequency_hz)

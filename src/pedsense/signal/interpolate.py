@@ -175,17 +175,35 @@ def fit_mode(
     pw = pw / scale
     fk = float(f_all[k])
 
-    def nll(th: np.ndarray) -> float:
+    lnf = np.log(ff / fk)
+
+    def nll(th: np.ndarray) -> tuple[float, np.ndarray]:
+        """Whittle negative log-likelihood and its analytic gradient."""
         fc, lg, lc, ln, b = th
+        bad = (1e30, np.zeros(5))
         if fc <= 0:
-            return 1e30
-        with np.errstate(over="ignore", invalid="ignore"):
-            s = (np.exp(lc) * (ff / fc) ** 4
-                 / ((fc**2 - ff**2) ** 2 / (4 * fc**2) + np.exp(2 * lg))
-                 + np.exp(ln) * (ff / fk) ** b)
-        if not np.all(np.isfinite(s)) or np.any(s <= 0):
-            return 1e30
-        return float(np.sum(np.log(s) + pw / s))
+            return bad
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            u = fc * fc - ff * ff
+            d = u * u / (4 * fc * fc) + np.exp(2 * lg)
+            m = np.exp(lc) * (ff / fc) ** 4 / d
+            bg = np.exp(ln + b * lnf)
+            sp = m + bg
+            if not np.all(np.isfinite(sp)) or np.any(sp <= 0):
+                return bad
+            w = (sp - pw) / (sp * sp)  # d(ln S + P/S)/dS
+            dd_fc = u / fc - u * u / (2 * fc**3)
+            grad = np.array([
+                np.sum(w * (m * (-4.0 / fc) - m / d * dd_fc)),
+                np.sum(w * (-m / d * 2.0 * np.exp(2 * lg))),
+                np.sum(w * m),
+                np.sum(w * bg),
+                np.sum(w * bg * lnf),
+            ])
+        val = float(np.sum(np.log(sp) + pw / sp))
+        if not (np.isfinite(val) and np.all(np.isfinite(grad))):
+            return bad
+        return val, grad
 
     # two starts: the top ripple with a narrow peak, and the cluster's power centroid with
     # the cluster's spread as bandwidth (the ripple likelihood has local minima)
@@ -228,18 +246,12 @@ def fit_mode(
     return ModeFit(frequency_hz=fc, half_bandwidth_hz=g, uncertainty_hz=sigma)
 
 
-def response_fit_hz(spec: Spectrum, index: int, **kwargs) -> float | None:
-    """Frequency of :func:`fit_mode` (``None`` where the fit is rejected)."""
-    fit = fit_mode(spec, index, **kwargs)
-    return None if fit is None else fit.frequency_hz
-
-
 def _fit(nll, th0: np.ndarray, f_lo: float, f_hi: float, res: float):
-    """Bounded L-BFGS-B minimisation of the Whittle likelihood ``nll``."""
+    """Bounded L-BFGS-B minimisation of the Whittle likelihood ``nll`` (returns value and gradient)."""
     from scipy.optimize import minimize
 
     return minimize(
-        nll, th0, method="L-BFGS-B",
+        nll, th0, method="L-BFGS-B", jac=True,
         bounds=[(f_lo, f_hi),
                 (np.log(1e-3 * res), np.log(50 * res)), (None, None),
                 (None, None), (-4.0, 4.0)],
