@@ -171,3 +171,45 @@ def test_100k_recordings_vote_in_seconds():
     assert len(c.modes) == 2, c.frequencies_hz
     # ~1 s on a quiet 2-core machine (benchmarks/bench_crowd.py); generous for shared CI
     assert dt < 10.0, dt
+
+
+def _loaded_crowd(seed=0, n_walk=12, n_fixed=8, f1=4.0, f2=16.0, shift=-0.015):
+    """Walkers (a pacing peak each) see f1 unbiased; fixed pedestrians see it lowered by ``shift``
+    (their added mass); everyone sees f2 (above 9 Hz) unbiased."""
+    rng = np.random.default_rng(seed)
+    rid, f, snr, unc, lab = [], [], [], [], []
+    for r in range(n_walk + n_fixed):
+        walker = r < n_walk
+        rows = [(f1 * (1 + (0.0 if walker else shift) + 0.002 * rng.standard_normal()), "mode"),
+                (f2 * (1 + 0.002 * rng.standard_normal()), "mode")]
+        if walker:
+            rows.append((rng.uniform(1.6, 2.4), "pacing"))
+        for fr, lb in rows:
+            rid.append(r)
+            f.append(fr)
+            snr.append(20.0)
+            unc.append(0.003 * fr)
+            lab.append(lb)
+    n = n_walk + n_fixed
+    return CrowdPeaks(np.array(rid), np.array(f), np.array(snr), np.array(unc), np.array(lab),
+                      np.arange(n))
+
+
+@pytest.mark.parametrize("estimator", ["trimmed-mean", "median"])
+def test_walkers_refine_low_modes_and_everyone_supports_them(estimator):
+    pk = _loaded_crowd()
+    c = consensus(pk, estimator=estimator)
+    m1, m2 = c.nearest(4.0, rel_tol=0.03), c.nearest(16.0, rel_tol=0.03)
+    assert m1.support == 20 and m2.support == 20
+    assert abs(m1.frequency_hz / 4.0 - 1) < 0.002  # the walkers' value, not pulled 0.6 % low
+    assert m1.ci_hz[0] < 4.0 < m1.ci_hz[1]
+    assert abs(m2.frequency_hz / 16.0 - 1) < 0.002
+    off = consensus(pk, estimator=estimator, prefer_walkers=False).nearest(4.0, rel_tol=0.03)
+    assert off.frequency_hz < m1.frequency_hz - 0.002 * 4.0
+
+
+def test_too_few_walkers_leave_the_mode_to_everyone():
+    pk = _loaded_crowd(n_walk=2, n_fixed=18)
+    m1 = consensus(pk).nearest(4.0, rel_tol=0.03)
+    off = consensus(pk, prefer_walkers=False).nearest(4.0, rel_tol=0.03)
+    assert m1.frequency_hz == pytest.approx(off.frequency_hz)

@@ -39,7 +39,8 @@ def test_jumping_f1_within_0p3_percent_of_coupled_every_seed():
 
 
 def test_standing_f1_median_error_against_coupled():
-    # measured over 40 seeds: median 0.28 %, 95th pct 1.4 % (random response of a 0.16 %-damped mode)
+    # measured over 40 seeds (2026-12-15): median 0.14 %, 95th pct 0.82 %, max 1.3 % (random
+    # response of a 0.16 %-damped mode; variance floor 0.18 %)
     errs = _f1_errors("standing", range(12))
     assert np.median(errs) <= 0.5
     assert np.mean(errs <= 1.0) >= 0.8
@@ -55,7 +56,7 @@ def test_walking_pacing_and_f1_blind():
         fb = ident.bridge_frequencies_hz
         errs.append(abs(fb[0] - ref) / ref * 100 if fb else np.inf)
     assert all(p is not None and abs(p - 2.0) < 0.02 for p in paces)
-    # measured over 40 seeds: median 0.37 % against the empty bridge
+    # measured over 40 seeds (2026-12-15): median 0.42 %, max 1.0 % against the empty bridge
     assert np.median(errs) <= 1.0
 
 

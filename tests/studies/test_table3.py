@@ -107,15 +107,15 @@ def test_pedsense_fb1_jumping_within_0p3pct_of_coupled_over_seeds():
 
 def test_pedsense_fb1_standing_against_coupled_over_seeds():
     """The issue's target is f_b1 within 0.3 % of the coupled frequency. One 22 s ambient record
-    scatters f_b1 by ~0.5 % (GUIDE §4), so it is met in only part of the realisations: this
-    guards what is reached (measured 55-68 % of seeds within 0.3 %, median ~0.2-0.26 %); the
-    shortfall is reported in docs/reproduction.md. Over these 10 seeds: median 0.36 %, 50 %
-    within 0.3 % (measured 2026-12-13)."""
+    scatters f_b1 by several tenths of a percent (GUIDE §4), so it is met in only part of the
+    realisations: this guards what is reached (measured 2026-12-15 over 40 seeds: 75 % within
+    0.3 %, median 0.14 %); the shortfall is reported in docs/reproduction.md."""
     r = [run_scenario("standing", s) for s in range(10)]
     errs = np.array([abs(x.pedsense_hz[0] - x.coupled_hz[0]) / x.coupled_hz[0]
                      if x.pedsense_hz[0] is not None else np.inf for x in r])
-    assert np.median(errs) <= 0.0045
-    assert np.mean(errs <= 0.003) >= 0.3
+    # these 10 seeds: median 0.19 %, 70 % within 0.3 %
+    assert np.median(errs) <= 0.003
+    assert np.mean(errs <= 0.003) >= 0.5
 
 
 def test_pedsense_beats_half_a_bin_on_standing_median():

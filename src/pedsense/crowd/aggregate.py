@@ -21,7 +21,10 @@ Method (docs/crowdsensing.md):
 3. **Refine.** The mode frequency is the weighted mean of the members within 2.5
    robust sigmas of their weighted median (``estimator="trimmed-mean"``, the
    default) or the weighted median itself (``"median"``); weights are
-   ``1/(u^2 + u_floor^2)`` from each peak's uncertainty. The spread is the
+   ``1/(u^2 + u_floor^2)`` from each peak's uncertainty. Where at least three
+   walkers' recordings (those with a ``pacing`` peak) support a mode, only they
+   refine it: a walker's added mass shifts the frequency far less than a person
+   standing at one spot (``prefer_walkers``). The spread is the
    scaled MAD, the confidence interval mean +- 1.96 sigma/sqrt(n) (or the
    distribution-free order-statistic interval of the median), and the
    supporting recording ids are kept as evidence.
@@ -363,8 +366,16 @@ def _weighted_median_sorted(
     return values[pos]
 
 
-def _order_stat_ci(values: np.ndarray, starts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """~95 % distribution-free CI of each group's median (values sorted within groups)."""
+def _order_stat_ci(values: np.ndarray, starts: np.ndarray,
+                   used: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """~95 % distribution-free CI of each group's median (values sorted within groups).
+
+    With ``used``, only those members count (every group must keep at least one).
+    """
+    if used is not None and not np.all(used):
+        grp = np.repeat(np.arange(starts.size), np.diff(np.r_[starts, values.size]))[used]
+        values = values[used]
+        starts = np.searchsorted(grp, np.arange(starts.size))
     n = np.diff(np.r_[starts, values.size]).astype(float)
     half = 0.5 * _Z95 * np.sqrt(n)
     lo_rank = np.clip(np.floor(0.5 * n - half), 0, n - 1).astype(np.int64)
@@ -394,6 +405,9 @@ def consensus(
     estimator: str = "trimmed-mean",
     trim_sigmas: float = 2.5,
     max_tolerance_rel: float = 0.03,
+    prefer_walkers: bool = True,
+    min_walker_support: int = 3,
+    walker_preference_below_hz: float = 9.0,
 ) -> Consensus:
     """Vote the consensus modes of a set of recordings of one bridge.
 
@@ -423,6 +437,21 @@ def consensus(
         median, CI mean +- 1.96 sigma/sqrt(n); as robust to outliers, but ~1.5x
         more efficient than the median for the near-Gaussian scatter of
         interpolated peaks.
+    prefer_walkers, min_walker_support
+        Mass-aware refinement: a recording with a ``pacing`` peak is a walker's
+        (identification found a gait comb). A pedestrian's added mass lowers the
+        frequencies the phone feels; a walker moves through the mode shape and the
+        walking body model (paper Eq. 3) is light, so its shift is small (median
+        -0.1 % on random bridges), while a person standing or jumping at one spot
+        shifts f_b1 by more than 1 % in ~10 % of cases. Where at least
+        ``min_walker_support`` walkers' recordings support a mode below
+        ``walker_preference_below_hz``, its frequency, spread and CI come from
+        them alone; support still counts everyone. Above 9 Hz the standing body
+        (paper Eq. 1) weighs in at less than half its mass (Re m_dyn / M = 0.49
+        at 9 Hz, 0.16 at 15 Hz), the bias it causes is small, and the fixed
+        pedestrians' sharper peaks are worth more than the walkers' camel humps
+        (measured: f_b2 within 0.5 % fell from 86-90 % to 68-78 % of 50-crowd
+        trials when walkers refined every mode).
     """
     if estimator not in ("median", "trimmed-mean"):
         raise InputError(f"estimator must be 'median' or 'trimmed-mean', got {estimator!r}")
@@ -434,7 +463,9 @@ def consensus(
         raise InputError(f"min_support must be at least 1, got {min_support}")
     n_rec = peaks.n_recordings
     params = {"estimator": estimator, "top_k": top_k, "min_fraction": min_fraction, "min_support": min_support,
-              "band_hz": None if band_hz is None else [float(b) for b in band_hz]}
+              "band_hz": None if band_hz is None else [float(b) for b in band_hz],
+              "prefer_walkers": bool(prefer_walkers), "min_walker_support": int(min_walker_support),
+              "walker_preference_below_hz": float(walker_preference_below_hz)}
     cand = select_candidates(peaks, top_k)
     if band_hz is not None:
         f_c = peaks.frequency_hz[cand]
@@ -541,21 +572,31 @@ def consensus(
     floor = uncertainty_floor_rel * fv
     uu = np.where(np.isfinite(uu) & (uu > 0), uu, floor)
     wts = 1.0 / (uu**2 + floor**2)
-    fmed = _weighted_median_sorted(fv, wts, st)
-    # MAD around the weighted median
-    dev = np.abs(fv - np.repeat(fmed, np.diff(np.r_[st, fv.size])))
-    gd = np.repeat(np.arange(st.size), np.diff(np.r_[st, fv.size]))
-    od = np.lexsort((dev, gd))
-    devs = dev[od]
     cnt = np.diff(np.r_[st, fv.size])
-    mad = 0.5 * (devs[st + (cnt - 1) // 2] + devs[st + cnt // 2])
+    # the members that estimate each mode: its walkers where there are enough of them
+    used = np.ones(fv.size, dtype=bool)
+    if prefer_walkers:
+        walker_ids = np.unique(peaks.recording_id[_label_in(peaks.label, ("pacing",))])
+        walker = np.isin(rid[mm], walker_ids)
+        n_walk = np.add.reduceat(walker.astype(np.int64), st)
+        low = np.add.reduceat(fv, st) / cnt < walker_preference_below_hz
+        used = np.where(np.repeat((n_walk >= min_walker_support) & low, cnt), walker, True)
+    n_used = np.add.reduceat(used.astype(np.int64), st)
+    wts = np.where(used, wts, 0.0)
+    fmed = _weighted_median_sorted(fv, wts, st)
+    # MAD of the used members around the weighted median
+    dev = np.abs(fv - np.repeat(fmed, cnt))
+    gd = np.repeat(np.arange(st.size), cnt)
+    od = np.lexsort((np.where(used, dev, np.inf), gd))
+    devs = np.where(used, dev, np.inf)[od]
+    mad = 0.5 * (devs[st + (n_used - 1) // 2] + devs[st + n_used // 2])
     sigma = 1.4826 * mad
     if estimator == "median":
         centre = fmed
-        ci_lo, ci_hi = _order_stat_ci(fv, st)
+        ci_lo, ci_hi = _order_stat_ci(fv, st, used)
     else:
         sig_rep = np.repeat(np.maximum(sigma, np.median(floor)), cnt)
-        inl = dev <= trim_sigmas * sig_rep
+        inl = (dev <= trim_sigmas * sig_rep) & used
         wi = np.where(inl, wts, 0.0)
         sw = np.add.reduceat(wi, st)
         centre = np.where(sw > 0, np.add.reduceat(wi * fv, st) / np.where(sw > 0, sw, 1.0), fmed)
