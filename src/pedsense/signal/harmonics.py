@@ -25,6 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 from pedsense.errors import InputError
+from pedsense.signal._blas import single_thread_blas
 
 #: Envelope terms beyond the constant (cos(j pi t / T), j = 1..J).
 DEFAULT_ENVELOPE_TERMS = 4
@@ -67,5 +68,6 @@ def remove_lines(
         cols.append(env * np.cos(w)[:, None])
         cols.append(env * np.sin(w)[:, None])
     a = np.hstack(cols)
-    coef, *_ = np.linalg.lstsq(a, y, rcond=None)
-    return y - a @ coef
+    with single_thread_blas():
+        coef, *_ = np.linalg.lstsq(a, y, rcond=None)
+        return y - a @ coef

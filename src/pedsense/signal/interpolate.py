@@ -11,7 +11,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
+from pedsense.signal._blas import single_thread_blas
 from pedsense.signal.types import Spectrum
 
 #: Largest bias of the log-parabola on a Hann-windowed pure tone, in bins.
@@ -156,8 +158,6 @@ def fit_mode(
     mode's top ripple may lie a bandwidth away from its centre (measured:
     2.5 % at xi = 2 %), a lightly damped one's within a bin or two.
     """
-    from threadpoolctl import threadpool_limits
-
     k = int(index)
     res = spec.resolution_hz
     df = spec.bin_spacing_hz
@@ -179,30 +179,8 @@ def fit_mode(
 
     def nll(th: np.ndarray) -> tuple[float, np.ndarray]:
         """Whittle negative log-likelihood and its analytic gradient."""
-        fc, lg, lc, ln, b = th
-        bad = (1e30, np.zeros(5))
-        if fc <= 0:
-            return bad
-        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            u = fc * fc - ff * ff
-            d = u * u / (4 * fc * fc) + np.exp(2 * lg)
-            m = np.exp(lc) * (ff / fc) ** 4 / d
-            bg = np.exp(ln + b * lnf)
-            sp = m + bg
-            if not np.all(np.isfinite(sp)) or np.any(sp <= 0):
-                return bad
-            w = (sp - pw) / (sp * sp)  # d(ln S + P/S)/dS
-            dd_fc = u / fc - u * u / (2 * fc**3)
-            grad = np.array([
-                np.sum(w * (m * (-4.0 / fc) - m / d * dd_fc)),
-                np.sum(w * (-m / d * 2.0 * np.exp(2 * lg))),
-                np.sum(w * m),
-                np.sum(w * bg),
-                np.sum(w * bg * lnf),
-            ])
-        val = float(np.sum(np.log(sp) + pw / sp))
-        if not (np.isfinite(val) and np.all(np.isfinite(grad))):
-            return bad
+        grad = np.empty(5)
+        val = _whittle_nll(np.asarray(th, dtype=float), ff, pw, lnf, grad)
         return val, grad
 
     # two starts: the top ripple with a narrow peak, and the cluster's power centroid with
@@ -218,7 +196,7 @@ def fit_mode(
     best = None
     try:
         # tiny vectors: OpenBLAS's thread pool only adds synchronisation (13x slower on 2 cores)
-        with threadpool_limits(limits=1, user_api="blas"):
+        with single_thread_blas():
             for th0 in starts:
                 r = _fit(nll, th0, float(ff[1]), float(ff[-2]), res)
                 if best is None or r.fun < best.fun:
@@ -244,6 +222,51 @@ def fit_mode(
     duration = 1.0 / res
     sigma = max(float(np.sqrt(g / (2.0 * np.pi * duration))), HANN_LOG_PARABOLA_BIAS_BINS * df)
     return ModeFit(frequency_hz=fc, half_bandwidth_hz=g, uncertainty_hz=sigma)
+
+
+@njit(cache=True, error_model="numpy")
+def _whittle_nll(th: np.ndarray, ff: np.ndarray, pw: np.ndarray, lnf: np.ndarray,
+                 grad: np.ndarray) -> float:
+    """Whittle NLL sum(ln S + P/S) of the single-mode model of :func:`fit_mode`; fills ``grad``.
+
+    S(f) = e^lc (f/fc)^4 / ((fc^2 - f^2)^2 / (4 fc^2) + e^(2 lg)) + e^(ln + b ln(f/fk)),
+    th = (fc, lg, lc, ln, b). An invalid point returns 1e30 with a zero gradient.
+    """
+    fc, lg, lc, ln, b = th[0], th[1], th[2], th[3], th[4]
+    grad[:] = 0.0
+    if not fc > 0.0:
+        return 1e30
+    g2 = np.exp(2.0 * lg)
+    ec = np.exp(lc)
+    val = 0.0
+    d0 = d1 = d2 = d3 = d4 = 0.0
+    for i in range(ff.size):
+        f = ff[i]
+        u = fc * fc - f * f
+        d = u * u / (4.0 * fc * fc) + g2
+        r = f / fc
+        m = ec * r * r * r * r / d
+        bg = np.exp(ln + b * lnf[i])
+        sp = m + bg
+        if not (sp > 0.0 and np.isfinite(sp)):
+            grad[:] = 0.0
+            return 1e30
+        val += np.log(sp) + pw[i] / sp
+        w = (sp - pw[i]) / (sp * sp)
+        dd_fc = u / fc - u * u / (2.0 * fc * fc * fc)
+        d0 += w * (m * (-4.0 / fc) - m / d * dd_fc)
+        d1 += w * (-m / d * 2.0 * g2)
+        d2 += w * m
+        d3 += w * bg
+        d4 += w * bg * lnf[i]
+    if not np.isfinite(val):
+        return 1e30
+    grad[0] = d0
+    grad[1] = d1
+    grad[2] = d2
+    grad[3] = d3
+    grad[4] = d4
+    return val
 
 
 def _fit(nll, th0: np.ndarray, f_lo: float, f_hi: float, res: float):
