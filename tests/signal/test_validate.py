@@ -66,7 +66,7 @@ def test_ceiling_is_the_variance_floor_probability_with_and_without_the_mass_shi
     shifted = case(3.92, 1e-6)
     assert shifted.ceiling(hinted=False) < 1e-6
     assert shifted.ceiling(hinted=True) > 0.999
-    # walkers: no variance floor, shift only
+    # no damping ratio known: the mass shift alone decides
     walker = case(3.99, None)
     assert walker.ceiling(hinted=False) == 1.0 and case(3.9, None).ceiling(hinted=False) == 0.0
     assert case(None, 0.01).ceiling(hinted=True) is None

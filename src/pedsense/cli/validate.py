@@ -55,28 +55,28 @@ def validate_command(
                                "results": [r.to_dict() for r in results]}, indent=2))
         return
     t = Table(title=f"pedsense validate: {cases} cases, seed {seed}")
-    for col in ("activity", "n", "blind f_b1 ok", "hinted f_b1 ok", "median |err| blind",
-                "p95 |err| blind", "f_b2 ok (n)", "ceiling blind/hinted"):
+    for col in ("activity", "n", "blind ok", "hinted ok", "ceiling blind", "ceiling hinted",
+                "median |err|", "p95 |err|", "f_b2 ok (n)"):
         t.add_column(col, justify="right" if col != "activity" else "left")
 
     def pct(x: float | None) -> str:
         return "—" if x is None else f"{100 * x:.1f} %"
 
     def err(x: float | None) -> str:
-        return "∞ (missed)" if x is None else f"{x:.2f} %"
+        return "missed" if x is None else f"{x:.2f} %"
 
     for name, s in summary.items():
         t.add_row(name, str(s["n"]), pct(s["blind_f1_success"]), pct(s["hinted_f1_success"]),
+                  pct(s["blind_f1_ceiling"]), pct(s["hinted_f1_ceiling"]),
                   err(s["blind_f1_median_abs_error_pct"]), err(s["blind_f1_p95_abs_error_pct"]),
-                  f"{pct(s['f2_success'])} ({s['f2_considered']})",
-                  "—" if s["blind_f1_ceiling"] is None
-                  else f"{pct(s['blind_f1_ceiling'])} / {pct(s['hinted_f1_ceiling'])}")
+                  f"{pct(s['f2_success'])} ({s['f2_considered']})")
     console.print(t)
-    console.print("success: f_b1 within 1 % of the empty-bridge value; blind = no hints; hinted = "
+    console.print("ok: f_b1 within 1 % of the empty-bridge value; blind = no hints; hinted = "
                   "activity, mass, position/speed, span and bridge mass given (empty-bridge "
-                  "correction for fixed pedestrians); f_b2 counted where below 80 % of Nyquist; "
-                  "ceiling = expected success of an ideal unbiased estimator at the output-only "
-                  "variance floor (fixed pedestrians only; blind includes the mass shift).")
+                  "correction); ceiling = expected success of an ideal unbiased estimator "
+                  "(fixed pedestrians: at the output-only variance floor; walkers: the share whose "
+                  "crossing-mean coupled f_b1 is within 1 %; blind includes the pedestrian's mass "
+                  "shift); |err| = blind f_b1 error; f_b2 counted where below 80 % of Nyquist.")
 
 
 def _crowd(trials: int, seed: int, workers: int | None, as_json: bool, crossings: int,
@@ -103,7 +103,7 @@ def _crowd(trials: int, seed: int, workers: int | None, as_json: bool, crossings
         return "—" if x is None else f"{100 * x:.1f} %"
 
     def err(x: float | None) -> str:
-        return "∞ (missed)" if x is None else f"{x:.2f} %"
+        return "missed" if x is None else f"{x:.2f} %"
 
     t = Table(title=f"pedsense validate --crowd: {trials} bridges x {crossings} crossings, "
               f"seed {seed}{' (hinted)' if hinted else ' (blind)'}")

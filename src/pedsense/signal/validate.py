@@ -63,15 +63,16 @@ class CaseResult:
     def ceiling(self, *, hinted: bool) -> float | None:
         """Best success probability any unbiased estimator can have on this case.
 
-        Fixed pedestrians: the output-only variance floor of a single-mode
-        frequency estimate (GUIDE.md section 4), sigma/f = sqrt(xi / (2 pi f T))
-        with the coupled mode's damping ratio xi, frequency f and record length
-        T, around the coupled frequency. Blind, the record holds the coupled
-        frequency, so the pedestrian's mass shift counts against the 1 % window;
-        hinted, it is corrected. Walkers: no variance floor is defined for a
-        transient crossing, so the ceiling is 1 where the crossing-averaged
-        coupled frequency lies within 1 % (blind) and 1 hinted. Measurement
-        noise is left out: an upper bound.
+        The output-only variance floor of a single-mode frequency estimate
+        (GUIDE.md section 4), sigma/f = sqrt(xi / (2 pi f T)) with the mode's
+        damping ratio xi, frequency f and record length T, around the coupled
+        frequency (fixed pedestrians: the coupled eigenvalue, pedestrian damping
+        included; walkers: the crossing-mean coupled frequency and the bridge's
+        own damping, the walker's added damping left out). Blind, the record
+        holds the coupled frequency, so the pedestrian's mass shift counts
+        against the 1 % window; hinted, it is corrected. Measurement noise, the
+        moving sensor's envelope and the pacing lines are left out: an upper
+        bound.
         """
         if self.coupled_f1_hz is None:
             return None
@@ -185,7 +186,8 @@ def run_case(seed: int, case: int) -> CaseResult:
         pacing = float(truth["pedestrians"][0]["pacing_hz"])
         coupled = [float(f) for f in crossing_frequencies_hz(
             Footbridge(**d["bridge"]), walking_sdof(ped["mass_kg"], pacing), 1, 33)]
-        coupled_damping = None
+        # the bridge's own damping: the walker's added damping is left out (an upper bound)
+        coupled_damping = float(truth["modal_damping_ratios"][0])
     nyq = 0.5 * rec.sample_rate_hz
     f2 = float(f_true[1])
     f2_considered = f2 < 0.8 * nyq
