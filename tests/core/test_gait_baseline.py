@@ -53,3 +53,45 @@ def test_cli_gait_baseline_roundtrip(run_cli, tmp_path, walk_file):
     assert side["gait_baseline"]["offset_s"] == 10.0
     rec = read_pedsense_csv(out)[0]
     assert np.std(rec.acceleration_mps2) > 1.0  # real walking: ~2 m/s^2 RMS
+
+
+OXFORD = {
+    "user1 in hand": "oxford-step-counter/validation/user1_hand_1506421989895.csv",
+    "user2 front pocket": "oxford-step-counter/validation/user2_frontpocket_1506422217391.csv",
+    "Pixel in hand": "oxford-step-counter/optimisation/Pixel_Jamie_Hard_InHand_1/accelerometer.csv",
+    "Samsung front pocket":
+        "oxford-step-counter/optimisation/Samsung_Carmelo_Hard_FrontPocket_1/accelerometer.csv",
+}
+
+
+def _paper_walk_with(recordings_dir, name, ambient_n):
+    from pedsense.signal import identify
+
+    d = {"bridge": {"length_m": 33.0, "flexural_rigidity_Nm2": 1.389e9, "mass_per_length_kgm": 224.0,
+                    "elements": 10, "damping_ratio": 0.0},
+         "ambient": {"force_std_N": ambient_n, "seed": 0},
+         "simulation": {"sample_rate_hz": 100.0},
+         "pedestrians": [{"activity": "walking", "gait": "normal", "mass_kg": 60.0}]}
+    sim, recs, _ = simulate_with_baseline(Scenario.from_dict(d), recordings_dir / OXFORD[name],
+                                          offset_s=5.0)
+    ident = identify(recs[0], activity="walking", speed_mps=1.5, span_m=33.0, use_metadata=False)
+    return sim.truth["bridge_frequencies_hz"][:3], ident
+
+
+@pytest.mark.parametrize("name", sorted(OXFORD))
+def test_real_gait_plus_bridge_reports_no_false_mode(recordings_dir, name):
+    """The real gait motion (4-80x the bridge's contribution) hides the bridge at the paper's 1 N
+    ambient level; what identify reports must then be nothing, not gait artefacts (measured
+    before the stride-line, line-spread and weaker-hump rules: up to 5 false 'bridge' peaks on
+    the Samsung front-pocket record, at 1.5/2.5/3.5/4.5 f_p)."""
+    truth, ident = _paper_walk_with(recordings_dir, name, 1.0)
+    for f in ident.bridge_frequencies_hz:
+        assert min(abs(f - t) / t for t in truth) < 0.01, (name, ident.bridge_frequencies_hz)
+
+
+def test_real_gait_plus_strongly_excited_bridge_shows_the_higher_modes(recordings_dir):
+    # at 30 N ambient the in-hand record shows f_b2 and f_b3 as camel-hump pairs
+    truth, ident = _paper_walk_with(recordings_dir, "user1 in hand", 30.0)
+    fb = np.array(ident.bridge_frequencies_hz)
+    for t in truth[1:]:
+        assert fb.size and np.min(np.abs(fb - t)) / t < 0.005, fb

@@ -68,3 +68,23 @@ def test_baseline_masks_the_pedestrians_own_lines():
     masked = identify(bridge, baseline=base)
     assert masked.bridge_frequencies_hz[0] == pytest.approx(4.4, rel=1e-3)
     assert any(p.label == "pacing" and abs(p.frequency_hz - 2.9) < 0.01 for p in masked.peaks)
+
+
+def test_stride_lines_beside_a_step_comb_are_pacing_not_bridge():
+    # a phone on the leg: step comb k f_p plus stride lines at 1.5, 2.5, 3.5 f_p
+    fp = 1.7
+    t = time_axis(22.0)
+    x = walker(t, fp) + sum(a * np.sin(2 * np.pi * m * fp * t + m)
+                            for m, a in ((1.5, 0.05), (2.5, 0.02), (3.5, 0.02)))
+    x += damped_modes(t, [(7.3, 0.004, 0.0)]) + RNG_NOISE * np.random.default_rng(0).standard_normal(t.size)
+    ident = identify(recording(x))
+    assert ident.pacing_hz == pytest.approx(fp, rel=2e-3)
+    stride = [p for p in ident.peaks if p.label == "pacing" and p.harmonic == 0]
+    assert len(stride) == 3
+    assert ident.bridge_frequencies_hz and min(abs(f - 7.3) for f in ident.bridge_frequencies_hz) < 0.01
+    assert all(min(abs(f - m * fp) for m in (1.5, 2.5, 3.5)) > 0.1 for f in ident.bridge_frequencies_hz)
+    # a single odd half-multiple is not a stride comb: a mode there stays a bridge mode
+    y = walker(t, fp) + damped_modes(t, [(1.5 * fp, 0.01, 0.0)])
+    y += RNG_NOISE * np.random.default_rng(1).standard_normal(t.size)
+    ident = identify(recording(y))
+    assert any(abs(f - 1.5 * fp) < 0.01 for f in ident.bridge_frequencies_hz)

@@ -51,10 +51,11 @@ from pedsense.signal.pacing import (
     find_pacing,
     find_stride_pacing,
     harmonic_of,
+    with_stride_lines,
 )
 from pedsense.signal.peaks import find_peaks, noise_floor, resolve_band, skirt_peaks
 from pedsense.signal.spectrum import spectrum
-from pedsense.signal.types import BridgeMode, Identification, Peak
+from pedsense.signal.types import BridgeMode, Identification, Peak, Spectrum
 
 ACTIVITIES = ("standing", "jumping", "walking")
 #: A residual peak within this many bins of a regressed-out pacing line, and more than
@@ -63,6 +64,10 @@ ACTIVITIES = ("standing", "jumping", "walking")
 REMNANT_BINS = 3.5
 REMNANT_BELOW_DB = 30.0
 RESIDUAL_CORE_BINS = 1.5
+#: Pacing lines spreading more than this (bins, beyond a Hann tone) are not regressed out.
+MAX_LINE_SPREAD_BINS = 0.8
+#: The weaker hump of a pair must stand this much above the peak threshold (min_peak_snr_db).
+HUMP_WEAKER_EXTRA_DB = 2.0
 
 
 def _hint(value: Any, metadata: dict[str, Any], key: str) -> Any:
@@ -97,11 +102,17 @@ def _half_power_width_hz(spec, peak: Peak) -> float:
     return float(f[j] - f[i] + spec.bin_spacing_hz)
 
 
-def _pacing_lines(peaks: list[Peak], labels: dict[int, tuple[str, int | None]],
+def _pacing_lines(spec: Spectrum, peaks: list[Peak], labels: dict[int, tuple[str, int | None]],
                   pacing: PacingEstimate, resolution_hz: float,
                   duration_s: float) -> list[tuple[float, float]]:
-    """``(frequency, amplitude)`` of the observed pacing lines: k f_p where the peak sits on the
-    comb, else the peak's own frequency.
+    """``(frequency, amplitude)`` of the narrow observed pacing lines: k f_p where the peak sits on
+    the comb, else the peak's own frequency.
+
+    Only lines within ``MAX_LINE_SPREAD_BINS`` of a Hann tone's spread are
+    returned: a crossing's modulation spreads a simulated walker's lines by
+    0.45-0.7 bin, while a real gait's cadence wanders and spreads its higher
+    harmonics by 0.9-2.9 bins (the four Oxford records), which a slowly
+    modulated sinusoid cannot remove; those keep the blank.
 
     Lines closer together than the envelope resolution of
     :func:`remove_lines` are merged (the stronger one's frequency is kept).
@@ -110,6 +121,9 @@ def _pacing_lines(peaks: list[Peak], labels: dict[int, tuple[str, int | None]],
     for i, (lab, k) in labels.items():
         if lab != "pacing":
             continue
+        kbin = int(np.argmin(np.abs(spec.frequency_hz - peaks[i].bin_frequency_hz)))
+        if excess_spread_bins(spec, kbin) > MAX_LINE_SPREAD_BINS:
+            continue  # a broad line (a real gait's wandering cadence): keep the blank
         f = peaks[i].frequency_hz
         if k and abs(f - k * pacing.pacing_hz) <= 0.5 * resolution_hz:
             f = k * pacing.pacing_hz
@@ -323,6 +337,11 @@ def identify(
                 notes.append(f"pacing from a stride comb (leg swing at {pacing.pacing_hz / 2:.3f} Hz)")
         if pacing is not None and activity == "jumping":
             notes.append(f"repeated-jump comb at {pacing.pacing_hz:.3f} Hz")
+        elif pacing is not None and not pacing.stride_lines_hz:
+            pacing = with_stride_lines(pacing, peaks, res, band_hz=band)
+            if pacing.stride_lines_hz:
+                notes.append(f"{len(pacing.stride_lines_hz)} stride line(s) (odd multiples of "
+                             f"f_p/2: a phone on the leg) labelled pacing")
     base_lines: list[float] = []
     if baseline is not None:
         if not isinstance(baseline, Recording):
@@ -351,7 +370,7 @@ def identify(
 
     # --- regress the pacing lines out and look for the bridge in what is left ----------
     if remove_pacing_lines and pacing is not None:
-        lines = _pacing_lines(peaks, labels, pacing, res, rec.duration_s)
+        lines = _pacing_lines(spec, peaks, labels, pacing, res, rec.duration_s)
         if lines:
             resid = remove_lines(rec.acceleration_mps2, rec.sample_rate_hz, [f for f, _ in lines])
             analysed = replace(rec, acceleration_mps2=resid)
@@ -416,7 +435,8 @@ def identify(
         free = [p for i, p in enumerate(peaks) if i not in labels]
         crossing = rec.duration_s
         pairs = find_hump_pairs(spec, free, speed_mps=speed, span_m=span, crossing_s=crossing)
-        pairs = [h for h in pairs if max(h.left.snr_db, h.right.snr_db) >= min_bridge_snr_db - 2.0]
+        pairs = [h for h in pairs if max(h.left.snr_db, h.right.snr_db) >= min_bridge_snr_db - 2.0
+                 and min(h.left.snr_db, h.right.snr_db) >= min_peak_snr_db + HUMP_WEAKER_EXTRA_DB]
         index_of = {id(p): i for i, p in enumerate(peaks)}
         for h in pairs:
             labels[index_of[id(h.left)]] = ("hump", h.order)
@@ -430,18 +450,20 @@ def identify(
                weak_level_db=weak_level_db, weak_extra_snr_db=weak_extra_snr_db,
                cluster_spread_bins=cluster_spread_bins)
     mode_of, ripples_count, absorbed_count = _bridge_peaks(spec, fit_spec, peaks, labels, **sel)
-    # a hump pair is mode n >= 2, so a lower mode must exist: a pair below every single-peak
-    # mode is unconfirmed (measured: a noise peak 1/T below mode 1 paired with it as "order 3")
+    # a hump pair is mode n >= 2, so a lower mode must exist, near f / n^2 on a simply
+    # supported span: a pair below every single-peak mode whose mode 1 would fall below the
+    # band is unconfirmed (measured: a noise peak 3/T below mode 1 paired with it as "order 3")
     lowest = min((m.frequency_hz for m in mode_of.values()), default=float("inf"))
-    unconfirmed = [h for h in pairs if h.midpoint_hz < lowest]
+    unconfirmed = [h for h in pairs if h.midpoint_hz < lowest
+                   and h.midpoint_hz / (h.order or 2) ** 2 < band[0]]
     if unconfirmed:
         index_of = {id(p): i for i, p in enumerate(peaks)}
         for h in unconfirmed:
             labels.pop(index_of[id(h.left)], None)
             labels.pop(index_of[id(h.right)], None)
         pairs = [h for h in pairs if h not in unconfirmed]
-        notes.append(f"{len(unconfirmed)} hump pair(s) below every single-peak mode unpaired "
-                     "(a pair is mode n >= 2 and needs a lower mode)")
+        notes.append(f"{len(unconfirmed)} hump pair(s) unpaired: below every single-peak mode, "
+                     "and their order would put mode 1 below the band")
         mode_of, ripples_count, absorbed_count = _bridge_peaks(spec, fit_spec, peaks, labels, **sel)
     if absorbed_count:
         notes.append(f"{absorbed_count} peak(s) left 'unknown' inside the bandwidth of a fitted mode")

@@ -224,3 +224,49 @@ def baseline_lines(
     est = find_pacing(spec, peaks, floor, band_hz=band)
     lines = [p.frequency_hz for p in peaks if p.snr_db >= min_snr_db]
     return lines, est
+
+
+def with_stride_lines(
+    pacing: PacingEstimate,
+    peaks: list[Peak],
+    resolution_hz: float,
+    *,
+    band_hz: tuple[float, float],
+    min_first_snr_db: float = 15.0,
+    min_snr_db: float = 10.0,
+    min_more: int = 2,
+    max_multiple: int = 7,
+) -> PacingEstimate:
+    """``pacing`` with the stride lines (odd multiples of f_p / 2) the record shows, if it shows several.
+
+    A phone on the leg (a trouser pocket) moves once per stride as well as once
+    per step, so beside the step comb k f_p it records lines at (2j + 1) f_p / 2.
+    Measured on the real Samsung front-pocket record with a simulated bridge
+    added: 1.5, 2.5, 3.5 and 4.5 f_p at 23, 13, 15 and 13 dB, which became
+    "bridge" peaks once the step lines were regressed out. Required: the
+    1.5 f_p line at ``min_first_snr_db`` and at least ``min_more`` of the odd
+    multiples 2.5 ... ``max_multiple - 0.5`` f_p at ``min_snr_db``, each within
+    1.5 bins (a bridge mode on three odd half-multiples at once is implausible;
+    the simulator's walkers show none). All odd multiples found are returned.
+    """
+    if pacing.stride_lines_hz:
+        return pacing
+    fp = pacing.pacing_hz
+    tol = 1.5 * resolution_hz
+
+    def line(m: float, snr_db: float) -> float | None:
+        f = m * fp
+        if not band_hz[0] <= f <= band_hz[1]:
+            return None
+        near = [p for p in peaks if abs(p.frequency_hz - f) <= tol and p.snr_db >= snr_db]
+        return max(near, key=lambda p: p.snr).frequency_hz if near else None
+
+    first = line(1.5, min_first_snr_db)
+    if first is None:
+        return pacing
+    more = [f for j in range(2, max_multiple) if (f := line(j + 0.5, min_snr_db)) is not None]
+    if len(more) < min_more:
+        return pacing
+    from dataclasses import replace
+
+    return replace(pacing, stride_lines_hz=(first, *more))
