@@ -56,15 +56,15 @@ def test_fixed_sensor_does_not_pair_peaks():
     assert not any(p.label == "hump" for p in ident.peaks)
 
 
-def test_a_pair_below_every_single_peak_mode_is_unpaired():
-    # only mode 2's humps (f2 -+ v/L): a pair is mode n >= 2, so without a lower mode it is
-    # unconfirmed and its peaks are judged on their own
-    f2 = 14.373
-    rec = _crossing([(f2, 2, 0.005)])
+def test_a_pair_whose_order_puts_mode_1_below_the_band_is_unpaired():
+    # a pair of "order 3" at 5.2 Hz would be mode 3 of a bridge with f_1 = 0.58 Hz, below the
+    # 1 Hz band: with no single-peak mode below it, it is unconfirmed and not a mode
+    rec = _crossing([(5.2, 3, 0.005)])
     ident = identify(rec, activity="walking")
     assert not any(m.source == "hump-pair" for m in ident.modes)
     assert any("unpaired" in n for n in ident.notes)
-    # with mode 1 present the same humps are paired and give f2 at their midpoint
-    ident = identify(_crossing([(3.593, 1, 0.02), (f2, 2, 0.005)]), activity="walking")
+    # mode 2's humps alone are consistent (mode 1 near 14.373 / 4 = 3.59 Hz): kept as a pair
+    f2 = 14.373
+    ident = identify(_crossing([(f2, 2, 0.005)]), activity="walking")
     pair = [m for m in ident.modes if m.source == "hump-pair"]
     assert len(pair) == 1 and pair[0].frequency_hz == pytest.approx(f2, rel=3e-4)
