@@ -78,3 +78,31 @@ def test_bad_hints_raise(kwargs):
 def test_not_a_recording():
     with pytest.raises(InputError):
         identify(np.zeros(100))
+
+
+def test_false_alarm_threshold_grows_with_the_number_of_bins():
+    from pedsense.signal import spectrum
+    from pedsense.signal.identify import false_alarm_snr_db
+
+    short = spectrum(np.random.default_rng(0).standard_normal(2200), FS)
+    long_ = spectrum(np.random.default_rng(0).standard_normal(120_000), 200.0)
+    assert false_alarm_snr_db(short, (1.0, 45.0), 12.0) == 12.0  # 968 bins: as calibrated
+    # Rayleigh level exceeded once in n bins: sqrt(2 ln n) medians / 1.18; ~53 400 bins
+    n = (90.0 - 1.0) * 600.0
+    expect = 12.0 + 10 * np.log10(np.log(n) / np.log(2000))
+    assert false_alarm_snr_db(long_, (1.0, 90.0), 12.0) == pytest.approx(expect, abs=0.01)
+
+
+def test_long_walking_record_reports_the_mode_and_no_noise():
+    from sigfixtures import walker
+
+    fs, dur = 200.0, 300.0
+    t = np.arange(int(fs * dur)) / fs
+    x = walker(t, 1.8) + 0.002 * np.sin(2 * np.pi * 4.4 * t)
+    x = x + 1e-3 * np.random.default_rng(3).standard_normal(t.size)
+    ident = identify(recording(x, fs=fs))
+    assert ident.pacing_hz == pytest.approx(1.8, rel=1e-3)
+    assert len(ident.bridge_frequencies_hz) == 1
+    assert ident.bridge_frequencies_hz[0] == pytest.approx(4.4, rel=1e-4)
+    assert any("long record" in n for n in ident.notes)
+    assert any("no camel-hump pairing" in n for n in ident.notes)

@@ -64,6 +64,15 @@ ACTIVITIES = ("standing", "jumping", "walking")
 REMNANT_BINS = 3.5
 REMNANT_BELOW_DB = 30.0
 RESIDUAL_CORE_BINS = 1.5
+#: Without speed and span, a walking record is taken as one crossing (split unit 1/T) only up
+#: to this length: footbridge crossings of 15-60 m at 0.8-3.5 m/s take at most about 75 s.
+MAX_BLIND_CROSSING_S = 90.0
+#: Bins in the band up to which ``min_bridge_snr_db`` applies as given (45 s at 100 Hz).
+FALSE_ALARM_REFERENCE_BINS = 2000
+#: Largest least-squares design (samples x basis columns) for pacing-line removal: 8e6 cells
+#: are 64 MB; a 60 s 400 Hz crossing with 8 lines needs 1.9e6. The envelope basis describes
+#: one crossing anyway, not an hour of walking.
+MAX_LINE_REMOVAL_CELLS = 8_000_000
 #: Pacing lines spreading more than this (bins, beyond a Hann tone) are not regressed out.
 MAX_LINE_SPREAD_BINS = 0.8
 #: The weaker hump of a pair must stand this much above the peak threshold (min_peak_snr_db).
@@ -138,6 +147,26 @@ def _pacing_lines(spec: Spectrum, peaks: list[Peak], labels: dict[int, tuple[str
             continue
         out.append((f, a))
     return out
+
+
+def false_alarm_snr_db(spec: Spectrum, band: tuple[float, float], base_db: float) -> float:
+    """``base_db`` raised so that a longer record does not report more noise peaks than a short one.
+
+    ``base_db`` (12 dB by default) is calibrated on records of up to
+    :data:`FALSE_ALARM_REFERENCE_BINS` bins in the band (white noise, 22 s at
+    100 Hz, 968 bins: 0.15-0.20 peaks per record pass 12 dB). Noise-only
+    amplitude ordinates are Rayleigh: the level exceeded once in n bins is
+    k = sqrt(2 ln n) / 1.18 times the running median, so for n bins the
+    threshold rises by 20 log10(k(n) / k(n_ref)). Measured on white noise
+    (300 s at 200 Hz, 26 700 bins, 20 seeds): 1.5 peaks per record pass 12 dB,
+    0.35 pass 13 dB, 0.05 pass 14 dB; this rule asks 13.3 dB.
+    """
+    f = spec.frequency_hz
+    n = float(np.count_nonzero((f >= band[0]) & (f <= band[1])) * spec.bin_spacing_hz
+              / spec.resolution_hz)
+    if n <= FALSE_ALARM_REFERENCE_BINS:
+        return float(base_db)
+    return float(base_db + 10.0 * np.log10(np.log(n) / np.log(FALSE_ALARM_REFERENCE_BINS)))
 
 
 def _stationary(rec: Recording, blocks: int = 8, max_ratio: float = 3.0) -> bool:
@@ -261,7 +290,10 @@ def identify(
     band_hz
         ``(low, high)``; ``high=None`` means 90 % of Nyquist. Above Nyquist is an error.
     min_bridge_snr_db
-        SNR a single unlabelled peak needs to be called ``bridge``.
+        SNR a single unlabelled peak needs to be called ``bridge``; raised for
+        records with more than 2000 bins in the band so that noise passes it no
+        more often than in a 45 s, 100 Hz record (:func:`false_alarm_snr_db`:
+        13.3 dB for 5 min at 200 Hz, 13.8 dB for 10 min at 400 Hz).
     min_peak_snr_db
         SNR for a local maximum to be listed as a peak at all.
     max_dynamic_range_db
@@ -371,6 +403,11 @@ def identify(
     # --- regress the pacing lines out and look for the bridge in what is left ----------
     if remove_pacing_lines and pacing is not None:
         lines = _pacing_lines(spec, peaks, labels, pacing, res, rec.duration_s)
+        cells = rec.n_samples * len(lines) * 2 * (DEFAULT_ENVELOPE_TERMS + 1)
+        if lines and cells > MAX_LINE_REMOVAL_CELLS:
+            notes.append(f"record too long to regress its {len(lines)} pacing line(s) out "
+                         f"({rec.n_samples} samples); they are blanked only")
+            lines = []
         if lines:
             resid = remove_lines(rec.acceleration_mps2, rec.sample_rate_hz, [f for f, _ in lines])
             analysed = replace(rec, acceleration_mps2=resid)
@@ -427,15 +464,23 @@ def identify(
                     and _half_power_width_hz(spec, p) > max(6 * res, 0.1 * ped_hz)):
                 labels[i] = ("pedestrian", None)
 
+    bridge_snr_db = false_alarm_snr_db(spec, band, min_bridge_snr_db)
+    if bridge_snr_db > min_bridge_snr_db + 0.05:
+        notes.append(f"long record: bridge peaks need {bridge_snr_db:.1f} dB so that no more noise "
+                     "passes than in a 45 s, 100 Hz record")
     # --- camel humps -------------------------------------------------------------------
     moving = find_humps and (
         activity == "walking" or (activity is None and (pacing is not None or speed is not None)))
     pairs = []
+    if moving and (speed is None or span is None) and rec.duration_s > MAX_BLIND_CROSSING_S:
+        notes.append(f"no camel-hump pairing: a {rec.duration_s:.0f} s record is not one crossing "
+                     "and speed/span were not given")
+        moving = False
     if moving:
         free = [p for i, p in enumerate(peaks) if i not in labels]
         crossing = rec.duration_s
         pairs = find_hump_pairs(spec, free, speed_mps=speed, span_m=span, crossing_s=crossing)
-        pairs = [h for h in pairs if max(h.left.snr_db, h.right.snr_db) >= min_bridge_snr_db - 2.0
+        pairs = [h for h in pairs if max(h.left.snr_db, h.right.snr_db) >= bridge_snr_db - 2.0
                  and min(h.left.snr_db, h.right.snr_db) >= min_peak_snr_db + HUMP_WEAKER_EXTRA_DB]
         index_of = {id(p): i for i, p in enumerate(peaks)}
         for h in pairs:
@@ -446,7 +491,7 @@ def identify(
 
     # --- bridge peaks (skirt ripples and clusters resolved) ----------------------------
     fit_spec = spectrum(analysed, window="boxcar") if _stationary(analysed) else spec
-    sel = dict(min_bridge_snr_db=min_bridge_snr_db, max_dynamic_range_db=max_dynamic_range_db,
+    sel = dict(min_bridge_snr_db=bridge_snr_db, max_dynamic_range_db=max_dynamic_range_db,
                weak_level_db=weak_level_db, weak_extra_snr_db=weak_extra_snr_db,
                cluster_spread_bins=cluster_spread_bins)
     mode_of, ripples_count, absorbed_count = _bridge_peaks(spec, fit_spec, peaks, labels, **sel)

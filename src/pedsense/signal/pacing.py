@@ -73,7 +73,8 @@ def find_pacing(
     SNR within a tolerance ``max(1.5 bins, 1.5 % of k f)`` of k f. It is accepted
     only if its second and (when inside the band) third harmonics are detected
     peaks at ``min_harmonic_snr_db`` (the third only with ``require_third``: relaxed
-    when the user says the pedestrian walks).
+    when the user says the pedestrian walks). f_p is the least-squares fit
+    k f_p ~ f_k through the observed harmonics, weighted by their amplitude SNR.
     """
     res = spec.resolution_hz
     hi = band_hz[1]
@@ -109,7 +110,11 @@ def find_pacing(
             continue
         ks = np.array([k for k, _, _ in found], float)
         fs = np.array([f for _, f, _ in found], float)
-        fp = float(np.sum(ks * fs) / np.sum(ks**2))
+        # least squares weighted by the lines' amplitude SNR: in a long record the +-1.5 %
+        # tolerance of a high harmonic spans many bins and may catch a noise peak, which must
+        # not pull f_p (measured: 1.8095 Hz for an exact 1.8 Hz comb over 300 s, unweighted)
+        w = 10.0 ** (np.array([sn for _, _, sn in found], float) / 20.0)
+        fp = float(np.sum(w * ks * fs) / np.sum(w * ks**2))
         est = PacingEstimate(pacing_hz=fp, harmonics=tuple(found), score_db=score)
         if best is None or est.score_db > best.score_db:
             best = est
