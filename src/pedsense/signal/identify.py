@@ -59,11 +59,9 @@ from pedsense.signal.types import BridgeMode, Identification, Peak, Spectrum
 
 ACTIVITIES = ("standing", "jumping", "walking")
 #: A residual peak within this many bins of a regressed-out pacing line, and more than
-#: ``REMNANT_BELOW_DB`` under it, is a remnant of the line, not a mode; within
-#: ``RESIDUAL_CORE_BINS`` it is dropped whatever its level (the fit took that band).
+#: ``REMNANT_BELOW_DB`` under it, is a remnant of the line, not a mode.
 REMNANT_BINS = 3.5
 REMNANT_BELOW_DB = 30.0
-RESIDUAL_CORE_BINS = 1.5
 #: Without speed and span, a walking record is taken as one crossing (split unit 1/T) only up
 #: to this length: footbridge crossings of 15-60 m at 0.8-3.5 m/s take at most about 75 s.
 MAX_BLIND_CROSSING_S = 90.0
@@ -416,9 +414,9 @@ def identify(
             kept = [(p, labels[i]) for i, p in enumerate(peaks) if i in labels]
             # what the envelope basis cannot hold of a line (entry/exit transients) leaks to
             # just beyond its +-2 bins: measured 2.6-3 bins out and 39-48 dB under the line,
-            # where real modes beside a line were 20-25 dB under it. Around a removed line
-            # only its core (1.5 bins) and such remnants are dropped, not the whole blank
-            # (dev seeds: f_b2 success 36 -> 40 % and 20 -> 24 %, f_b1 unchanged)
+            # where real modes beside a line were 20-25 dB under it. The blank stays: a
+            # resonant walker's line (paper Fig. 18, case 4) leaves remnants only 29 dB under
+            # it inside the blank, which a core-only blank reported as modes
             remnant = max(half, REMNANT_BINS * res)
 
             def is_remnant(p: Peak) -> bool:
@@ -426,18 +424,9 @@ def identify(
                            and 20.0 * np.log10(a / max(p.amplitude, 1e-300)) > REMNANT_BELOW_DB
                            for f, a in lines)
 
-            core = RESIDUAL_CORE_BINS * res
-
-            def blanked(p: Peak) -> bool:
-                # a removed line no longer needs its blank, only its remnants and its core;
-                # harmonics that were not removed keep the blank
-                near = [abs(p.frequency_hz - f) for f, _ in lines]
-                if near and min(near) <= remnant:
-                    return min(near) <= core or is_remnant(p)
-                return harmonic_of(p.frequency_hz, pacing, half) is not None
-
             fresh = [p for p in find_peaks(spec, band_hz=band, floor=floor, min_snr_db=min_peak_snr_db)
-                     if not blanked(p) and not any(abs(p.frequency_hz - b) <= half for b in base_lines)]
+                     if harmonic_of(p.frequency_hz, pacing, half) is None and not is_remnant(p)
+                     and not any(abs(p.frequency_hz - b) <= half for b in base_lines)]
             merged = sorted([(p, lab) for p, lab in kept] + [(p, None) for p in fresh],
                             key=lambda t: t[0].frequency_hz)
             peaks = [p for p, _ in merged]
