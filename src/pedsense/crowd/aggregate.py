@@ -22,9 +22,9 @@ Method (docs/crowdsensing.md):
    robust sigmas of their weighted median (``estimator="trimmed-mean"``, the
    default) or the weighted median itself (``"median"``); weights are
    ``1/(u^2 + u_floor^2)`` from each peak's uncertainty. Where at least three
-   walkers' recordings (those with a ``pacing`` peak) support a mode, only they
-   refine it: a walker's added mass shifts the frequency far less than a person
-   standing at one spot (``prefer_walkers``). The spread is the
+   walkers' recordings (those with a ``pacing`` peak) support a mode below 9 Hz,
+   only they refine it: a walker's added mass shifts the frequency far less than
+   a person standing at one spot (``prefer_walkers``). The spread is the
    scaled MAD, the confidence interval mean +- 1.96 sigma/sqrt(n) (or the
    distribution-free order-statistic interval of the median), and the
    supporting recording ids are kept as evidence.
@@ -437,7 +437,7 @@ def consensus(
         median, CI mean +- 1.96 sigma/sqrt(n); as robust to outliers, but ~1.5x
         more efficient than the median for the near-Gaussian scatter of
         interpolated peaks.
-    prefer_walkers, min_walker_support
+    prefer_walkers, min_walker_support, walker_preference_below_hz
         Mass-aware refinement: a recording with a ``pacing`` peak is a walker's
         (identification found a gait comb). A pedestrian's added mass lowers the
         frequencies the phone feels; a walker moves through the mode shape and the

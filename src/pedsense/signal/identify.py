@@ -96,9 +96,14 @@ def _positive_or_none(name: str, value: Any) -> float | None:
     return v
 
 
+def _bin_of(spec: Spectrum, peak: Peak) -> int:
+    """Index of the spectrum bin a peak was found at."""
+    return int(np.argmin(np.abs(spec.frequency_hz - peak.bin_frequency_hz)))
+
+
 def _half_power_width_hz(spec, peak: Peak) -> float:
     f, a = spec.frequency_hz, spec.amplitude
-    k = int(np.searchsorted(f, peak.bin_frequency_hz))
+    k = _bin_of(spec, peak)
     level = a[k] / np.sqrt(2.0) if spec.kind == "amplitude" else a[k] / 2.0
     i = k
     while i > 0 and a[i - 1] >= level:
@@ -128,8 +133,7 @@ def _pacing_lines(spec: Spectrum, peaks: list[Peak], labels: dict[int, tuple[str
     for i, (lab, k) in labels.items():
         if lab != "pacing":
             continue
-        kbin = int(np.argmin(np.abs(spec.frequency_hz - peaks[i].bin_frequency_hz)))
-        if excess_spread_bins(spec, kbin) > MAX_LINE_SPREAD_BINS:
+        if excess_spread_bins(spec, _bin_of(spec, peaks[i])) > MAX_LINE_SPREAD_BINS:
             continue  # a broad line (a real gait's wandering cadence): keep the blank
         f = peaks[i].frequency_hz
         if k and abs(f - k * pacing.pacing_hz) <= 0.5 * resolution_hz:
@@ -197,9 +201,9 @@ def _bridge_peaks(
     record that is the rectangular-window periodogram of the same samples:
     independent ordinates, as the Whittle likelihood assumes (measured on
     synthetic ambient response: 1.1-1.5x the variance floor against 1.9-2.2x on
-    the Hann spectrum); for a transient (a jump) it is the Hann spectrum, whose low
-    leakage matters more there (:func:`_stationary`). The weaker candidates within two half-bandwidths of
-    the fitted centre are absorbed (strongest first).
+    the Hann spectrum); for a transient (a jump) it is the Hann spectrum, whose
+    low leakage matters more there (:func:`_stationary`). The weaker candidates
+    within two half-bandwidths of the fitted centre are absorbed (strongest first).
     """
     res = spec.resolution_hz
     # skirt ripples of stronger bridge candidates, and peaks far below the strongest
@@ -227,7 +231,7 @@ def _bridge_peaks(
         p = peaks[i]
         mode = BridgeMode(p.frequency_hz, p.uncertainty_hz, p.snr, "peak",
                           bin_frequency_hz=p.bin_frequency_hz)
-        kbin = int(np.argmin(np.abs(spec.frequency_hz - p.bin_frequency_hz)))
+        kbin = _bin_of(spec, p)
         if excess_spread_bins(spec, kbin) > cluster_spread_bins:
             # a random-response cluster: fit its envelope instead of trusting the top ripple
             fit = fit_mode(fit_spec, kbin)
