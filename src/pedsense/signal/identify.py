@@ -115,8 +115,7 @@ def _half_power_width_hz(spec, peak: Peak) -> float:
 
 
 def _pacing_lines(spec: Spectrum, peaks: list[Peak], labels: dict[int, tuple[str, int | None]],
-                  pacing: PacingEstimate, resolution_hz: float,
-                  duration_s: float) -> list[tuple[float, float]]:
+                  pacing: PacingEstimate, duration_s: float) -> list[tuple[float, float]]:
     """``(frequency, amplitude)`` of the narrow observed pacing lines: k f_p where the peak sits on
     the comb, else the peak's own frequency.
 
@@ -136,7 +135,7 @@ def _pacing_lines(spec: Spectrum, peaks: list[Peak], labels: dict[int, tuple[str
         if excess_spread_bins(spec, _bin_of(spec, peaks[i])) > MAX_LINE_SPREAD_BINS:
             continue  # a broad line (a real gait's wandering cadence): keep the blank
         f = peaks[i].frequency_hz
-        if k and abs(f - k * pacing.pacing_hz) <= 0.5 * resolution_hz:
+        if k and abs(f - k * pacing.pacing_hz) <= 0.5 * spec.resolution_hz:
             f = k * pacing.pacing_hz
         found.append((f, peaks[i].amplitude))
     found.sort()
@@ -404,7 +403,7 @@ def identify(
 
     # --- regress the pacing lines out and look for the bridge in what is left ----------
     if remove_pacing_lines and pacing is not None:
-        lines = _pacing_lines(spec, peaks, labels, pacing, res, rec.duration_s)
+        lines = _pacing_lines(spec, peaks, labels, pacing, rec.duration_s)
         cells = rec.n_samples * len(lines) * 2 * (DEFAULT_ENVELOPE_TERMS + 1)
         if lines and cells > MAX_LINE_REMOVAL_CELLS:
             notes.append(f"record too long to regress its {len(lines)} pacing line(s) out "

@@ -151,9 +151,10 @@ def fit_mode(
     the Whittle negative log-likelihood ``sum(ln S + P / S)`` (periodogram
     ordinates are exponentially distributed). ``g`` is the half-power
     half-bandwidth (about xi f). Returns ``None`` when the fit fails, ends on the
-    window's edge, is broader than ``max_damping_ratio`` (g > xi_max f: footbridge
-    modes, pedestrians included, stay well below 6 %), leaves the mode less than ``min_peak_to_background`` times the
-    background (power) at its centre, or moves further from the peak bin than
+    window's edge, is broader than ``max_damping_ratio`` (g > xi_max f:
+    footbridge modes, pedestrians included, stay well below 6 %), leaves the
+    mode less than ``min_peak_to_background`` times the background (power) at
+    its centre, or moves further from the peak bin than
     ``max(max_shift_bins bins, max_shift_bandwidths g)``: a strongly damped
     mode's top ripple may lie a bandwidth away from its centre (measured:
     2.5 % at xi = 2 %), a lightly damped one's within a bin or two.
@@ -186,7 +187,7 @@ def fit_mode(
     # two starts: the top ripple with a narrow peak, and the cluster's power centroid with
     # the cluster's spread as bandwidth (the ripple likelihood has local minima)
     ln0 = np.log(max(float(np.median(pw)) * 0.3, 1e-12))
-    core = np.abs(ff - fk) <= 0.5 * (ff[-1] - ff[0]) * 0.5
+    core = np.abs(ff - fk) <= 0.25 * (ff[-1] - ff[0])  # the inner half of the window
     w = pw[core]
     cen = float(np.sum(w * ff[core]) / np.sum(w))
     spread = float(np.sqrt(np.sum(w * (ff[core] - cen) ** 2) / np.sum(w)))
