@@ -212,4 +212,52 @@ def test_too_few_walkers_leave_the_mode_to_everyone():
     pk = _loaded_crowd(n_walk=2, n_fixed=18)
     m1 = consensus(pk).nearest(4.0, rel_tol=0.03)
     off = consensus(pk, prefer_walkers=False).nearest(4.0, rel_tol=0.03)
-    assert m1.frequency_hz == pytest.approx(off.frequency_hz)
+    unbounded = consensus(pk, fixed_bound=False).nearest(4.0, rel_tol=0.03)
+    assert unbounded.frequency_hz == pytest.approx(off.frequency_hz)
+    assert m1.frequency_hz >= unbounded.frequency_hz
+
+
+def _bound_crowd(walker_shift, fixed, f0=4.0, n_walk=10, scatter=0.003):
+    """Walkers at f0 (1 + walker_shift) +- scatter (u 0.6 %); ``fixed``: (relative shift, relative u)."""
+    rng = np.random.default_rng(3)
+    rows = []
+    for r in range(n_walk):
+        rows += [(r, f0 * (1 + walker_shift + scatter * rng.standard_normal()), 0.006, "mode"),
+                 (r, rng.uniform(1.6, 2.4), 0.01, "pacing")]
+    for j, (sh, u) in enumerate(fixed):
+        rows.append((n_walk + j, f0 * (1 + sh), u, "mode"))
+    rid, f, u, lab = (np.array(c) for c in zip(*rows, strict=True))
+    return CrowdPeaks(rid, f, np.full(rid.size, 20.0), u * f, lab, np.arange(n_walk + len(fixed)))
+
+
+def test_a_precise_fixed_pedestrian_bounds_a_low_mode_from_below():
+    # walkers' mean 0.3 % low (noise); a jumper's sharp peak 0.05 % low (light, near a support)
+    # and a standing person's 1.2 % low (heavy, midspan): mass can only lower the mode, so the
+    # highest precise fixed estimate is a lower bound of the empty-bridge value
+    pk = _bound_crowd(-0.003, [(-0.0005, 0.0025), (-0.012, 0.003)])
+    m = consensus(pk).nearest(4.0, rel_tol=0.03)
+    free = consensus(pk, fixed_bound=False).nearest(4.0, rel_tol=0.03)
+    assert free.frequency_hz < 4.0 * (1 - 0.002)
+    assert m.frequency_hz == pytest.approx(4.0 * (1 - 0.0005))
+    assert m.ci_hz[0] <= m.frequency_hz <= m.ci_hz[1]
+
+
+def test_the_fixed_bound_ignores_imprecise_inconsistent_and_high_modes():
+    free = consensus(_bound_crowd(-0.003, [])).nearest(4.0, rel_tol=0.03).frequency_hz
+    # imprecise (u 0.8 %): not a bound
+    pk = _bound_crowd(-0.003, [(0.0, 0.008)])
+    assert consensus(pk).nearest(4.0, rel_tol=0.03).frequency_hz == pytest.approx(free, rel=2e-4)
+    # 2 % above ten walkers (many standard errors): an outlier, not a bound
+    pk = _bound_crowd(-0.003, [(0.017, 0.002)])
+    assert consensus(pk).nearest(4.0, rel_tol=0.03).frequency_hz < 4.0
+    # walkers scattering 1.3 % while claiming 0.6 %: their uncertainties (and the bound's) are
+    # not believable, so no bound
+    pk = _bound_crowd(-0.003, [(0.0, 0.0025)], scatter=0.013)
+    on = consensus(pk).nearest(4.0, rel_tol=0.03).frequency_hz
+    assert on == pytest.approx(consensus(pk, fixed_bound=False).nearest(4.0, rel_tol=0.03).frequency_hz)
+    assert consensus(_bound_crowd(-0.003, [(0.0, 0.0025)], scatter=0.004)).nearest(
+        4.0, rel_tol=0.03).frequency_hz == pytest.approx(4.0)
+    # above 9 Hz everyone refines the mode and no bound applies
+    pk = _bound_crowd(-0.003, [(-0.0005, 0.0025)], f0=12.0)
+    on = consensus(pk).nearest(12.0, rel_tol=0.03).frequency_hz
+    assert on == pytest.approx(consensus(pk, fixed_bound=False).nearest(12.0, rel_tol=0.03).frequency_hz)

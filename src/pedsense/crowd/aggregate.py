@@ -28,6 +28,10 @@ Method (docs/crowdsensing.md):
    scaled MAD, the confidence interval mean +- 1.96 sigma/sqrt(n) (or the
    distribution-free order-statistic interval of the median), and the
    supporting recording ids are kept as evidence.
+4. **Bound.** Below 9 Hz a person standing or jumping can only lower a mode, so
+   the highest precise estimate from a recording without a gait comb, when it
+   lies above the walkers' mean (by at most 3 standard errors), becomes the
+   mode's frequency (``fixed_bound``).
 
 Everything is vectorised (sorting, ``searchsorted``, ``bincount``, ``reduceat``);
 the only Python loops run over clusters, never over peaks: 100 000 recordings
@@ -408,6 +412,9 @@ def consensus(
     prefer_walkers: bool = True,
     min_walker_support: int = 3,
     walker_preference_below_hz: float = 9.0,
+    fixed_bound: bool = True,
+    bound_uncertainty_rel: float = 0.005,
+    bound_consistency_se: float = 3.0,
 ) -> Consensus:
     """Vote the consensus modes of a set of recordings of one bridge.
 
@@ -452,6 +459,19 @@ def consensus(
         pedestrians' sharper peaks are worth more than the walkers' camel humps
         (measured: f_b2 within 0.5 % fell from 86-90 % to 68-78 % of 50-crowd
         trials when walkers refined every mode).
+    fixed_bound, bound_uncertainty_rel, bound_consistency_se
+        One-sided mass correction below ``walker_preference_below_hz`` (with
+        ``prefer_walkers``): a person standing or jumping at one spot can only
+        lower such a mode (positive added mass), so a precise estimate from a
+        recording without a gait comb (relative uncertainty below
+        ``bound_uncertainty_rel``) is a lower bound of the empty-bridge value.
+        The mode's frequency is raised to the highest such estimate when that lies
+        above it, but never by more than ``bound_consistency_se`` standard errors
+        of the estimate (a bound far above every walker is an outlier, not a
+        bound), and only where the members' robust scatter is at most 1.5x their
+        mean stated uncertainty (the uncertainties must be believable). Measured
+        on 200 random 20-pedestrian crowds: f_b1 within 0.5 % of the empty bridge
+        in 86 % of trials instead of 78 % (docs/crowdsensing.md).
     """
     if estimator not in ("median", "trimmed-mean"):
         raise InputError(f"estimator must be 'median' or 'trimmed-mean', got {estimator!r}")
@@ -465,7 +485,9 @@ def consensus(
     params = {"estimator": estimator, "top_k": top_k, "min_fraction": min_fraction, "min_support": min_support,
               "band_hz": None if band_hz is None else [float(b) for b in band_hz],
               "prefer_walkers": bool(prefer_walkers), "min_walker_support": int(min_walker_support),
-              "walker_preference_below_hz": float(walker_preference_below_hz)}
+              "walker_preference_below_hz": float(walker_preference_below_hz),
+              "fixed_bound": bool(fixed_bound), "bound_uncertainty_rel": float(bound_uncertainty_rel),
+              "bound_consistency_se": float(bound_consistency_se)}
     cand = select_candidates(peaks, top_k)
     if band_hz is not None:
         f_c = peaks.frequency_hz[cand]
@@ -575,6 +597,8 @@ def consensus(
     cnt = np.diff(np.r_[st, fv.size])
     # the members that estimate each mode: its walkers where there are enough of them
     used = np.ones(fv.size, dtype=bool)
+    walker = np.zeros(fv.size, dtype=bool)
+    low = np.zeros(st.size, dtype=bool)
     if prefer_walkers:
         walker_ids = np.unique(peaks.recording_id[_label_in(peaks.label, ("pacing",))])
         walker = np.isin(rid[mm], walker_ids)
@@ -604,6 +628,10 @@ def consensus(
         # spread of the inliers around their mean (robust sigma if too few)
         half = _Z95 * np.maximum(sigma, 1e-12 * fmed) / np.sqrt(np.maximum(n_in, 1))
         ci_lo, ci_hi = centre - half, centre + half
+    if fixed_bound and prefer_walkers:
+        centre = _fixed_pedestrian_bound(
+            centre, fv, uu, walker, st, cnt, low, sigma, used, floor,
+            bound_uncertainty_rel, bound_consistency_se)
     fmed = centre
     ids_all = rid[mm]
     for k, s0 in enumerate(st):
@@ -626,6 +654,31 @@ def consensus(
         )
     modes.sort(key=lambda md: md.frequency_hz)
     return Consensus(tuple(modes), n_rec, tol, params)
+
+
+def _fixed_pedestrian_bound(
+    centre: np.ndarray, fv: np.ndarray, uu: np.ndarray, walker: np.ndarray,
+    st: np.ndarray, cnt: np.ndarray, low: np.ndarray, sigma: np.ndarray,
+    used: np.ndarray, floor: np.ndarray, max_uncertainty_rel: float, max_se: float,
+    max_scatter_ratio: float = 1.5,
+) -> np.ndarray:
+    """Raise each low mode's centre to its highest precise fixed-pedestrian member (see consensus).
+
+    Members are sorted by frequency within groups ``st``/``cnt``; ``sigma`` is the
+    robust spread of the ``used`` members; a candidate bound must lie within
+    ``max_se`` standard errors (sigma / sqrt(n_used), sigma floored at the
+    uncertainty floor) above the centre.
+    """
+    n_used = np.maximum(np.add.reduceat(used.astype(np.int64), st), 1)
+    se = np.maximum(sigma, np.add.reduceat(floor, st) / cnt) / np.sqrt(n_used)
+    limit = np.repeat(centre + max_se * se, cnt)
+    # the bound trusts the peaks' uncertainties only where the members' scatter agrees with them
+    mean_u = np.add.reduceat(np.where(used, uu, 0.0), st) / n_used
+    calibrated = sigma <= max_scatter_ratio * mean_u
+    ok = (~walker & (uu < max_uncertainty_rel * fv) & (fv <= limit)
+          & np.repeat(low & calibrated, cnt))
+    bound = np.maximum.reduceat(np.where(ok, fv, -np.inf), st)
+    return np.where(np.isfinite(bound), np.maximum(centre, bound), centre)
 
 
 def _merge_overlapping(

@@ -34,7 +34,9 @@ def bridge_status(
 
     ``modes`` (ascending) is the consensus of all the bridge's recordings in
     ``[since, until)``; ``windows`` and ``flags`` come from tracking them
-    per ``scheme`` window against the ``baseline``.
+    per ``scheme`` window against the ``baseline``. The all-time modes use the
+    consensus's fixed-pedestrian lower bound; tracking leaves it off (see
+    :func:`pedsense.crowd.tracking.track`).
     """
     b = store.get_bridge(bridge)
     frame = store.peaks_frame(b.name, since=since, until=until)

@@ -207,7 +207,9 @@ def run_trial(
 
     bridge, scen = draw_trial(seed, trial, crossings)
     idents, truth = identify_scenarios(scen, hinted, identify_options)
-    cons = consensus_from_identifications(idents, **(consensus_kwargs or {}))
+    # hinted modes are already moved to the empty bridge: the one-sided mass bound no longer holds
+    ckw = {"fixed_bound": not hinted, **(consensus_kwargs or {})}
+    cons = consensus_from_identifications(idents, **ckw)
     f1, f2 = truth[0], truth[1]
     nyq = 50.0
     m1 = cons.nearest(f1, rel_tol=0.03)
