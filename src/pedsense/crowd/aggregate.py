@@ -471,7 +471,7 @@ def consensus(
         bound), and only where the members' robust scatter is at most 1.5x their
         mean stated uncertainty (the uncertainties must be believable). Measured
         on 200 random 20-pedestrian crowds: f_b1 within 0.5 % of the empty bridge
-        in 86 % of trials instead of 78 % (docs/crowdsensing.md).
+        in 85.5 % of trials instead of 78 % (docs/crowdsensing.md).
     """
     if estimator not in ("median", "trimmed-mean"):
         raise InputError(f"estimator must be 'median' or 'trimmed-mean', got {estimator!r}")
