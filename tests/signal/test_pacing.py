@@ -34,6 +34,24 @@ def test_no_pacing_for_a_standing_like_record_with_beam_modes():
     assert ident.bridge_frequencies_hz[0] == pytest.approx(f1, rel=1e-3)
 
 
+def test_a_harmonic_split_into_sidebands_still_counts():
+    # a moving phone sees a force harmonic through the mode shapes: the 2nd harmonic of a
+    # 2.3 Hz gait as two lines 0.25 Hz either side of 4.6 Hz (none at the centre), more than
+    # the +-1.5 bin tolerance away; the comb must still be found, and the lines are not modes
+    t = time_axis(9.0)
+    fp = 2.3
+    x = (0.3 * np.sin(2 * np.pi * fp * t) + 0.05 * np.sin(2 * np.pi * 3 * fp * t + 1.4)
+         + 0.08 * np.cos(2 * np.pi * 0.25 * t) * np.sin(2 * np.pi * 2 * fp * t + 0.7))
+    x += damped_modes(t, [(1.57, 0.004, 0.0)])
+    x += RNG_NOISE * np.random.default_rng(1).standard_normal(t.size)
+    rec = recording(x)
+    assert estimate_pacing_hz(rec) == pytest.approx(fp, rel=3e-3)
+    ident = identify(rec)
+    assert ident.pacing_hz == pytest.approx(fp, rel=3e-3)
+    assert not any(4.2 < f < 5.0 or abs(f - 3 * fp) < 0.2 for f in ident.bridge_frequencies_hz)
+    assert ident.bridge_frequencies_hz[0] == pytest.approx(1.57, rel=1e-2)
+
+
 def test_harmonics_labelled_pacing_and_bridge_kept_out_of_them():
     rec = _walk(2.0, [(3.71, 0.01, 0.0), (14.3, 0.003, 0.0)])
     ident = identify(rec)

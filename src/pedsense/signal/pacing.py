@@ -73,7 +73,8 @@ def find_pacing(
     SNR within a tolerance ``max(1.5 bins, 1.5 % of k f)`` of k f. It is accepted
     only if its second and (when inside the band) third harmonics are detected
     peaks at ``min_harmonic_snr_db`` (the third only with ``require_third``: relaxed
-    when the user says the pedestrian walks). f_p is the least-squares fit
+    when the user says the pedestrian walks); a symmetric pair of peaks about
+    k f (:func:`_sideband_pair`) stands in for a missing line. f_p is the least-squares fit
     k f_p ~ f_k through the observed harmonics, weighted by their amplitude SNR.
     """
     res = spec.resolution_hz
@@ -95,11 +96,16 @@ def find_pacing(
                 s = cand.snr_db
             else:
                 near = [p for p in peaks if abs(p.frequency_hz - k * f0) <= tol]
+                pair = None if near else _sideband_pair(peaks, k * f0, tol, res,
+                                                        min_harmonic_snr_db)
                 if near:
                     pk = max(near, key=lambda p: p.snr)
                     s = pk.snr_db
                     if s >= min_harmonic_snr_db:
                         found.append((k, pk.frequency_hz, s))
+                elif pair is not None:
+                    s = pair[1]
+                    found.append((k, pair[0], s))
                 else:
                     s = snr_db_at(spec, floor, k * f0, tol)
             score += float(np.clip(s, 0.0, 40.0)) - missing_penalty_db
@@ -118,6 +124,33 @@ def find_pacing(
         est = PacingEstimate(pacing_hz=fp, harmonics=tuple(found), score_db=score)
         if best is None or est.score_db > best.score_db:
             best = est
+    return best
+
+
+def _sideband_pair(
+    peaks: list[Peak], f: float, tol: float, res: float, min_snr_db: float,
+    max_offset_bins: float = 4.0,
+) -> tuple[float, float] | None:
+    """A pair of peaks placed symmetrically about ``f`` (midpoint within ``tol``), or ``None``.
+
+    A walker's phone moves through the mode shapes that carry a force harmonic, so
+    the harmonic's line may split into sidebands at ``k f_p +- n v / L`` with little
+    left at its centre (measured: the 2nd harmonic of a 2.3 Hz gait on a 20 m span
+    as two peaks 0.18 Hz either side of 4.6 Hz). Returns the midpoint and the weaker
+    peak's SNR (dB); offsets up to ``max_offset_bins`` resolutions.
+    """
+    side = [p for p in peaks if tol < abs(p.frequency_hz - f) <= max_offset_bins * res + tol
+            and p.snr_db >= min_snr_db]
+    lo = [p for p in side if p.frequency_hz < f]
+    hi = [p for p in side if p.frequency_hz > f]
+    best: tuple[float, float] | None = None
+    for a in lo:
+        for b in hi:
+            mid = 0.5 * (a.frequency_hz + b.frequency_hz)
+            if abs(mid - f) <= tol:
+                cand = (mid, min(a.snr_db, b.snr_db))
+                if best is None or cand[1] > best[1]:
+                    best = cand
     return best
 
 
