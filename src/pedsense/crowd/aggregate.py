@@ -238,9 +238,12 @@ class CrowdMode:
     Attributes
     ----------
     frequency_hz
-        Weighted median of the supporting recordings' peak frequencies.
+        The refined frequency (see :func:`consensus`: trimmed weighted mean, or the
+        weighted median, of the members; for low modes the walkers' members, raised
+        to the fixed-pedestrian lower bound where that applies).
     ci_hz
-        Distribution-free ~95 % confidence interval of the median (order statistics).
+        ~95 % confidence interval: mean +- 1.96 sigma / sqrt(n) (trimmed mean) or
+        the order-statistic interval of the median; always contains ``frequency_hz``.
     spread_hz
         Robust spread of the members (1.4826 x median absolute deviation).
     support
