@@ -34,3 +34,19 @@ def test_crowd_validation_structure_and_scoring():
     assert r == crowd_validation(5, 2, seed=1, workers=1, identify_options=FAST)
     with pytest.raises(InputError):
         crowd_validation(0, 1)
+
+
+def test_hinted_crowds_vote_every_corrected_record():
+    """Hinted, each record's modes are moved to the empty bridge, so the consensus uses
+    everyone (no walker preference, no one-sided bound) and reaches the 0.5 % window
+    (measured: 97-100 % of 100 trials at N = 20, three seeds; docs/crowdsensing.md)."""
+    from pedsense.crowd.aggregate import consensus_from_identifications
+    from pedsense.crowd.validate import identify_scenarios, run_trial
+
+    _, scen = draw_trial(0, 0, 20)
+    idents, truth = identify_scenarios(scen, hinted=True)
+    ref = consensus_from_identifications(idents, prefer_walkers=False, fixed_bound=False)
+    t = run_trial(0, 0, 20, hinted=True)
+    assert t.consensus_hz == ref.frequencies_hz
+    r = crowd_validation(20, 8, seed=0, workers=2, hinted=True)
+    assert sum(x["f1_hit"] for x in r["results"]) >= 7, [x["f1_error_pct"] for x in r["results"]]

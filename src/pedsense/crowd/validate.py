@@ -20,6 +20,10 @@ the consensus is compared with the *empty-bridge* FE frequencies:
   f_b1 is within 0.5 %);
 * f_b2 is counted where it lies below 80 % of Nyquist and hit likewise.
 
+With ``hinted=True`` every record's modes are first moved to its empty-bridge
+estimate, and the consensus then uses every record (no walker preference, no
+one-sided bound: there is no added mass left to work around).
+
 The trial seeds are ``[seed, trial]`` so results do not depend on scheduling.
 """
 
@@ -207,8 +211,10 @@ def run_trial(
 
     bridge, scen = draw_trial(seed, trial, crossings)
     idents, truth = identify_scenarios(scen, hinted, identify_options)
-    # hinted modes are already moved to the empty bridge: the one-sided mass bound no longer holds
-    ckw = {"fixed_bound": not hinted, **(consensus_kwargs or {})}
+    # hinted modes are already moved to the empty bridge: the mass-aware refinement (walkers
+    # only) and the one-sided mass bound have nothing left to correct, and every corrected
+    # record, the precise jumps included, is worth its weight
+    ckw = {"fixed_bound": not hinted, "prefer_walkers": not hinted, **(consensus_kwargs or {})}
     cons = consensus_from_identifications(idents, **ckw)
     f1, f2 = truth[0], truth[1]
     nyq = 50.0
