@@ -54,3 +54,31 @@ def test_bad_inputs_exit_2(run_cli, tmp_path):
     assert r.code == 2 and "--column" in r.err
     r = run_cli("identify", _csv(tmp_path, 2), "--column", "pedestrian_2_acceleration_mps2", "--json")
     assert r.code == 0
+
+
+def test_body_filter_flag_reaches_the_fit(run_cli, tmp_path):
+    """A walker's damped mode 1 (6.5 Hz, well above the 2.7 Hz walking body) is fitted
+    through the body's |H|^2 by default, which moves it up; --no-body-filter fits the
+    plain model."""
+    from pedsense.simulate import Scenario, simulate
+
+    sim = simulate(Scenario.from_dict({
+        "bridge": {"length_m": 33.0, "flexural_rigidity_Nm2": 4.55e9, "mass_per_length_kgm": 224.0,
+                   "elements": 10, "damping_ratio": 0.018},
+        "ambient": {"force_std_N": 5.0, "seed": 4}, "noise": {"level": 0.0, "seed": 1},
+        "simulation": {"sample_rate_hz": 100.0},
+        "pedestrians": [{"activity": "walking", "mass_kg": 75.0, "gait": "normal"}],
+    }))
+    path = tmp_path / "walk.csv"
+    write_pedsense_csv(path, sim.time_s, [sim.pedestrian_acceleration_mps2[0]])
+    out = {}
+    for flag in ("--body-filter", "--no-body-filter"):
+        r = run_cli("identify", path, "--json", flag)
+        assert r.code == 0, r.err
+        d = json.loads(r.out)
+        assert d["pacing_hz"] is not None
+        out[flag] = [m["frequency_hz"] for m in d["modes"] if 6.2 < m["frequency_hz"] < 6.8]
+    on, off = out["--body-filter"], out["--no-body-filter"]
+    assert on and off
+    # measured: 6.508 Hz with the filter, 6.488 Hz without (FE: 6.501 Hz)
+    assert on[0] > off[0] + 0.01

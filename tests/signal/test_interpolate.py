@@ -113,3 +113,33 @@ def test_mode_fit_on_ambient_response_near_the_variance_floor():
     assert box.std() < 1.6 * crb
     assert box.std() < 0.8 * hann.std()
     assert box.std() < 0.6 * np.std(top)
+
+
+def test_mode_fit_with_the_body_gain_removes_the_tilt_bias():
+    """A walker's phone sees the mode through the body's |H|^2 (slope ~ -2.4 at 6.5 Hz).
+
+    On the expected (noise-free) periodogram of a 1.8 %-damped mode seen through the
+    walking body model, the plain fit is pulled low by the tilt, the fit that knows the
+    gain is not (the tilt moves the spectrum's own peak by only 0.05 %).
+    """
+    from dataclasses import replace
+
+    from pedsense.signal.added_mass import body_power_gain, walking_pedestrian
+    from pedsense.signal.interpolate import fit_mode
+
+    f0, xi, duration = 6.52, 0.018, 20.0
+    t = time_axis(duration)
+    s = spectrum(np.random.default_rng(0).standard_normal(t.size), FS, window="boxcar")
+    f = s.frequency_hz
+    gain = body_power_gain(*walking_pedestrian(75.0, 2.0))
+    mode = f**4 / ((f0**2 - f**2) ** 2 + (2 * xi * f0 * f) ** 2)
+    power = gain(f) * mode + 1e-3 * mode.max()
+    s = replace(s, amplitude=np.sqrt(power))
+    k = int(np.argmax(np.where(np.abs(f - f0) < 0.5, power, 0.0)))
+    plain = fit_mode(s, k)
+    with_gain = fit_mode(s, k, gain=gain)
+    assert plain is not None and with_gain is not None
+    assert plain.frequency_hz / f0 - 1 < -0.002
+    assert abs(with_gain.frequency_hz / f0 - 1) < 0.0005
+    # a gain of the wrong shape is refused, not silently used
+    assert fit_mode(s, k, gain=lambda ff: np.ones(3)) is None

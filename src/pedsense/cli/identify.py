@@ -94,6 +94,10 @@ def identify_command(
     band: Annotated[tuple[float, float] | None, typer.Option("--band", help="Analysis band LO HI in Hz.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
     plot: Annotated[Path | None, typer.Option("--plot", help="Write the spectrum with the peaks to this PNG.")] = None,
+    body_filter: Annotated[bool, typer.Option(
+        "--body-filter/--no-body-filter",
+        help="Fit a walker's modes through the walking body's transmissibility (paper Eq. 3); "
+             "--no-body-filter for a sensor fixed to the bridge.")] = True,
 ) -> None:
     """Identify the footbridge's natural frequencies from a pedestrian's vertical acceleration."""
     from pedsense.recordings.io import read_recording
@@ -110,7 +114,7 @@ def identify_command(
         rec, activity=activity, speed_mps=speed, span_m=span,
         pedestrian_mass_kg=pedestrian_mass, position_m=position,
         bridge_mass_per_length_kgm=bridge_mass, baseline=base,
-        band_hz=band if band is not None else (1.0, None),
+        band_hz=band if band is not None else (1.0, None), body_filter=body_filter,
     )
     if plot is not None:
         _plot(ident, plot, Path(file).name)

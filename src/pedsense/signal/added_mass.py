@@ -59,6 +59,27 @@ def walking_pedestrian(mass_kg: float, pacing_hz: float) -> tuple[float, float, 
     return m, c, k
 
 
+#: Body mass assumed for a pedestrian's transmissibility when none is given (the
+#: walking model depends on it only weakly: the log-log slope of |H|^2 above 4 Hz is
+#: -2.3 ... -2.6 for 45-100 kg at 1.6-2.0 Hz pacing; the standing model not at all).
+TYPICAL_BODY_MASS_KG = 75.0
+
+
+def body_power_gain(m: float, c: float, k: float):
+    """|H(f)|^2 of a base-driven spring-damper-mass: the body's motion over the bridge's.
+
+    The phone on a pedestrian records the body, which the bridge drives through
+    this transmissibility, ``H = (k + i w c) / (k - w^2 m + i w c)``. Returns a
+    function of a frequency array (Hz).
+    """
+    def gain(f_hz: np.ndarray) -> np.ndarray:
+        w = 2.0 * np.pi * np.asarray(f_hz, dtype=float)
+        z = k + 1j * w * c
+        return np.abs(z / (z - w * w * m)) ** 2
+
+    return gain
+
+
 def dynamic_mass_kg(frequency_hz: float, m: float, c: float, k: float) -> complex:
     """Complex dynamic mass of a base-driven spring-damper-mass at ``frequency_hz``."""
     w = 2.0 * np.pi * frequency_hz

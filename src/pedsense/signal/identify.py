@@ -37,6 +37,8 @@ from pedsense.errors import InputError
 from pedsense.recordings.recording import Recording
 from pedsense.signal.added_mass import (
     CROSSING_PHI_SQUARED,
+    TYPICAL_BODY_MASS_KG,
+    body_power_gain,
     empty_bridge_frequency_hz,
     standing_pedestrian,
     walking_pedestrian,
@@ -187,10 +189,36 @@ def _stationary(rec: Recording, blocks: int = 8, max_ratio: float = 3.0) -> bool
     return bool(med > 0 and float(np.max(r)) / med < max_ratio)
 
 
+#: The walker's body filter is applied to modes above this multiple of the body frequency.
+BODY_GAIN_ABOVE_RESONANCE = 1.5
+
+
+def _body_gain(activity: str | None, mass: float | None, pacing: Any):
+    """``(|H(f)|^2, lowest frequency to apply it)`` of a walker's body (paper Eq. 3), or None.
+
+    Only walkers: their light body model barely couples to the bridge, so the phone
+    sees the bridge's mode through the body as through a filter. A standing body is
+    part of the coupled mode (1.1-1.25x its mass below 6 Hz); treating it as a filter
+    lowered hinted standing success from 93 to 90 % (seed 1) and 92 to 90 % (seed 11).
+    """
+    if pacing is None or activity not in (None, "walking"):
+        return None
+    try:
+        m, c, k = walking_pedestrian(mass if mass is not None else TYPICAL_BODY_MASS_KG,
+                                     pacing.pacing_hz)
+    except InputError:
+        return None
+    gain = body_power_gain(m, c, k)
+    # near and below the body's own resonance its slope depends on the (unknown) mass and
+    # the filter picture fails; well above it the slope is -2.3 ... -2.6 whatever the mass
+    f_body = float(np.sqrt(k / m) / (2.0 * np.pi))
+    return gain, BODY_GAIN_ABOVE_RESONANCE * f_body
+
+
 def _bridge_peaks(
     spec, fit_spec, peaks: list[Peak], labels: dict[int, tuple[str, int | None]], *,
     min_bridge_snr_db: float, max_dynamic_range_db: float, weak_level_db: float,
-    weak_extra_snr_db: float, cluster_spread_bins: float,
+    weak_extra_snr_db: float, cluster_spread_bins: float, gain=None,
 ) -> tuple[dict[int, BridgeMode], int, int]:
     """Bridge modes among the unlabelled peaks: ``{peak index: mode}``, skirt ripples, absorbed peaks.
 
@@ -233,7 +261,8 @@ def _bridge_peaks(
         kbin = _bin_of(spec, p)
         if excess_spread_bins(spec, kbin) > cluster_spread_bins:
             # a random-response cluster: fit its envelope instead of trusting the top ripple
-            fit = fit_mode(fit_spec, kbin)
+            use_gain = gain is not None and p.frequency_hz > gain[1]
+            fit = fit_mode(fit_spec, kbin, gain=gain[0] if use_gain else None)
             if fit is not None:
                 mode = replace(mode, frequency_hz=fit.frequency_hz,
                                uncertainty_hz=max(fit.uncertainty_hz, p.uncertainty_hz),
@@ -266,6 +295,7 @@ def identify(
     cluster_spread_bins: float = 0.5,
     remove_pacing_lines: bool = True,
     find_humps: bool = True,
+    body_filter: bool = True,
     use_metadata: bool = True,
 ) -> Identification:
     """Identify the footbridge frequencies in one pedestrian recording.
@@ -320,6 +350,13 @@ def identify(
     find_humps
         Pair camel humps on moving-sensor records (step 4); off, every such peak
         is judged on its own.
+    body_filter
+        The phone records the pedestrian's body, which the bridge drives through
+        the body's transmissibility; where a pacing comb was found, the response
+        fit (:func:`fit_mode`) includes |H(f)|^2 of the paper's walking body
+        model (Eq. 3) at that pacing rate, with the given mass or
+        :data:`added_mass.TYPICAL_BODY_MASS_KG` (docs/identification.md, step 6).
+        Set False for a sensor that does not ride on a walker.
     use_metadata
         Take missing hints from ``recording.metadata`` (set False for a truly
         blind run of a simulated record that carries its own truth).
@@ -485,7 +522,8 @@ def identify(
     fit_spec = spectrum(analysed, window="boxcar") if _stationary(analysed) else spec
     sel = dict(min_bridge_snr_db=bridge_snr_db, max_dynamic_range_db=max_dynamic_range_db,
                weak_level_db=weak_level_db, weak_extra_snr_db=weak_extra_snr_db,
-               cluster_spread_bins=cluster_spread_bins)
+               cluster_spread_bins=cluster_spread_bins,
+               gain=_body_gain(activity, mass, pacing) if body_filter else None)
     mode_of, ripples_count, absorbed_count = _bridge_peaks(spec, fit_spec, peaks, labels, **sel)
     # a hump pair is mode n >= 2, so a lower mode must exist, near f / n^2 on a simply
     # supported span: a pair below every single-peak mode whose mode 1 would fall below the

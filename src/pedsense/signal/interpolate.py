@@ -8,6 +8,7 @@ window-exact formulas (Grandke, Jacobsen) lose accuracy (GUIDE.md §6).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -136,6 +137,7 @@ def fit_mode(
     max_shift_bandwidths: float = 1.5,
     min_peak_to_background: float = 3.0,
     max_damping_ratio: float = 0.06,
+    gain: Callable[[np.ndarray], np.ndarray] | None = None,
 ) -> ModeFit | None:
     """Fit a single-mode acceleration response to the periodogram around bin ``index``.
 
@@ -158,6 +160,13 @@ def fit_mode(
     ``max(max_shift_bins bins, max_shift_bandwidths g)``: a strongly damped
     mode's top ripple may lie a bandwidth away from its centre (measured:
     2.5 % at xi = 2 %), a lightly damped one's within a bin or two.
+
+    ``gain``: a known power transfer |H(f)|^2 between the bridge and the sensor
+    (the pedestrian's body, :func:`pedsense.signal.added_mass.body_power_gain`),
+    multiplied onto the mode term. Its slope across the window would otherwise
+    pull the centre by about ``s W g / (pi f)`` (s the log-log slope, W the
+    window half-width): measured -0.44 % for a walker on a 6.5 Hz mode at 1.8 %
+    damping, where the spectrum's own peak moves only -0.05 %.
     """
     k = int(index)
     res = spec.resolution_hz
@@ -177,11 +186,18 @@ def fit_mode(
     fk = float(f_all[k])
 
     lnf = np.log(ff / fk)
+    if gain is None:
+        gn = np.ones_like(ff)
+    else:
+        gn = np.asarray(gain(ff), dtype=float)
+        if gn.shape != ff.shape or not np.all(np.isfinite(gn) & (gn > 0)):
+            return None
+        gn = gn / float(np.interp(fk, ff, gn))
 
     def nll(th: np.ndarray) -> tuple[float, np.ndarray]:
         """Whittle negative log-likelihood and its analytic gradient."""
         grad = np.empty(5)
-        val = _whittle_nll(np.asarray(th, dtype=float), ff, pw, lnf, grad)
+        val = _whittle_nll(np.asarray(th, dtype=float), ff, pw, lnf, gn, grad)
         return val, grad
 
     # two starts: the top ripple with a narrow peak, and the cluster's power centroid with
@@ -212,7 +228,7 @@ def fit_mode(
         return None  # far too broad for a footbridge mode: background shape, not a resonance
     # the fitted mode must stand above the fitted background at its centre: a weak
     # peak on a slope otherwise "fits" as a broad mode far from any real one
-    mode_at_fc = float(np.exp(r.x[2]) / g**2)
+    mode_at_fc = float(np.exp(r.x[2]) / g**2 * np.interp(fc, ff, gn))
     bg_at_fc = float(np.exp(r.x[3]) * (fc / fk) ** r.x[4])
     if not mode_at_fc >= min_peak_to_background * bg_at_fc:
         return None
@@ -227,7 +243,7 @@ def fit_mode(
 
 @njit(cache=True, error_model="numpy")
 def _whittle_nll(th: np.ndarray, ff: np.ndarray, pw: np.ndarray, lnf: np.ndarray,
-                 grad: np.ndarray) -> float:
+                 gn: np.ndarray, grad: np.ndarray) -> float:
     """Whittle NLL sum(ln S + P/S) of the single-mode model of :func:`fit_mode`; fills ``grad``.
 
     S(f) = e^lc (f/fc)^4 / ((fc^2 - f^2)^2 / (4 fc^2) + e^(2 lg)) + e^(ln + b ln(f/fk)),
@@ -246,7 +262,7 @@ def _whittle_nll(th: np.ndarray, ff: np.ndarray, pw: np.ndarray, lnf: np.ndarray
         u = fc * fc - f * f
         d = u * u / (4.0 * fc * fc) + g2
         r = f / fc
-        m = ec * r * r * r * r / d
+        m = ec * r * r * r * r / d * gn[i]
         bg = np.exp(ln + b * lnf[i])
         sp = m + bg
         if not (sp > 0.0 and np.isfinite(sp)):
