@@ -79,3 +79,20 @@ def test_hinted_standing_reports_empty_bridge_estimate_closer_to_truth():
     coupled = sim.truth["coupled_frequencies_hz"][0]
     shift = ident.empty_bridge_frequencies_hz[0] / ident.bridge_frequencies_hz[0]
     assert shift == pytest.approx(true_empty / coupled, rel=1e-3)
+
+
+@pytest.mark.parametrize("case", [31, 37, 144])
+def test_ripples_of_the_body_mode_below_f1_are_not_reported(case):
+    """Validation draws (seed 2026) where a pedestrian's own heavily damped coupled mode left
+    a weak (~13 dB) ripple 27-79 % below f_b1 that was reported as the lowest bridge mode
+    (two jumpers, one person standing)."""
+    from pedsense.signal.validate import draw_case
+    from pedsense.simulate import Scenario, simulate
+
+    sim = simulate(Scenario.from_dict(draw_case(2026, case)))
+    ident = identify(sim.recording(0), use_metadata=False)
+    fc = sim.truth["coupled_frequencies_hz"][0]
+    assert ident.bridge_frequencies_hz[0] == pytest.approx(fc, rel=0.01)
+    assert any("ripples of the pedestrian" in n for n in ident.notes)
+    lows = [p for p in ident.peaks if p.frequency_hz < 0.8 * fc and p.snr_db > 12.0]
+    assert lows and all(p.label == "unknown" for p in lows)

@@ -215,6 +215,34 @@ def _body_gain(activity: str | None, mass: float | None, pacing: Any):
     return gain, BODY_GAIN_ABOVE_RESONANCE * f_body
 
 
+#: Below a bridge mode at least this much stronger (dB) ...
+BODY_RIPPLE_BELOW_DB = 6.0
+#: ... a candidate with less than this margin over the bridge threshold (dB) is a ripple.
+BODY_RIPPLE_MARGIN_DB = 2.0
+
+
+def _body_mode_ripples(peaks: list[Peak], mode_of: dict[int, BridgeMode],
+                       bridge_snr_db: float) -> list[int]:
+    """Weak candidates below a much stronger mode in a record without a gait comb.
+
+    A person standing or jumping adds a heavily damped coupled mode of their own
+    (zeta ~ 0.7, below f_b1 when f_b1 lies above the body's 5.7 Hz); its broad
+    response carries random ripples that pass the bridge threshold now and then.
+    Measured blind on 500 standing/jumping validation records (seeds 1 and
+    2026): 10 reported a lowest mode more than 3 % below the coupled f_b1; 5 of
+    them were under 14 dB and 7-13 dB below the record's strongest mode, a
+    combination none of the 487 true lowest modes showed.
+    """
+    if len(mode_of) < 2:
+        return []
+    top = max(mode_of, key=lambda i: peaks[i].snr)
+    top_f, top_db = peaks[top].frequency_hz, peaks[top].snr_db
+    return [i for i in mode_of
+            if peaks[i].frequency_hz < top_f
+            and peaks[i].snr_db < bridge_snr_db + BODY_RIPPLE_MARGIN_DB
+            and top_db - peaks[i].snr_db > BODY_RIPPLE_BELOW_DB]
+
+
 def _bridge_peaks(
     spec, fit_spec, peaks: list[Peak], labels: dict[int, tuple[str, int | None]], *,
     min_bridge_snr_db: float, max_dynamic_range_db: float, weak_level_db: float,
@@ -542,6 +570,13 @@ def identify(
         mode_of, ripples_count, absorbed_count = _bridge_peaks(spec, fit_spec, peaks, labels, **sel)
     if absorbed_count:
         notes.append(f"{absorbed_count} peak(s) left 'unknown' inside the bandwidth of a fitted mode")
+    if pacing is None and activity != "walking":
+        body_ripples = _body_mode_ripples(peaks, mode_of, bridge_snr_db)
+        for i in body_ripples:
+            del mode_of[i]
+        if body_ripples:
+            notes.append(f"{len(body_ripples)} weak peak(s) below a much stronger mode left "
+                         "'unknown' (ripples of the pedestrian's own damped response)")
     modes: list[BridgeMode] = []
     labelled: list[Peak] = []
     for i, p in enumerate(peaks):
