@@ -59,3 +59,28 @@ def test_pacing_matches_ground_truth_cadence(recordings_dir, name, kind):
     assert found == pytest.approx(truth, rel=0.03), (
         f"{name}: found {found:.3f} Hz, truth {truth:.3f} Hz"
     )
+
+
+@pytest.mark.parametrize(
+    "name,bridge_allowed",
+    [("validation/user1_hand_1506421989895.csv", 0),
+     ("validation/user2_frontpocket_1506422217391.csv", 0),
+     ("optimisation/Pixel_Jamie_Hard_InHand_1/accelerometer.csv", 0),
+     ("optimisation/Samsung_Carmelo_Hard_FrontPocket_1/accelerometer.csv", 0)],
+    ids=["user1_hand", "user2_frontpocket", "pixel_inhand", "samsung_frontpocket"],
+)
+def test_rigid_ground_walks_report_no_bridge(recordings_dir, name, bridge_allowed):
+    """These walks are on rigid ground: every "bridge" peak would be a false alarm.
+
+    A real cadence wanders over a 3-minute walk, so line k of the gait spreads k
+    times as far as the fundamental; the blank widens with the order (pacing.
+    cadence_wander_hz). Before that, user2 reported 7.93 and 12.22 Hz (4.5 and
+    6.9 f_p) and Samsung 1.44 and 5.64 Hz; Samsung keeps a 13.2 dB peak 9 % below
+    f_p (the threshold there is 13.1 dB), which no per-order blank reaches.
+    """
+    from pedsense.signal import identify
+
+    ident = identify(read_recording(recordings_dir / OXFORD / name))
+    assert ident.pacing_hz is not None
+    assert any("cadence wanders" in n for n in ident.notes)
+    assert len(ident.bridge_frequencies_hz) <= bridge_allowed, ident.bridge_frequencies_hz

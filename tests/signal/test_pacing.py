@@ -106,3 +106,39 @@ def test_stride_lines_beside_a_step_comb_are_pacing_not_bridge():
     y += RNG_NOISE * np.random.default_rng(1).standard_normal(t.size)
     ident = identify(recording(y))
     assert any(abs(f - 1.5 * fp) < 0.01 for f in ident.bridge_frequencies_hz)
+
+
+def test_a_wandering_cadence_widens_the_blank_with_the_order():
+    """A real step rate drifts over a long walk: line k spreads k times as far as f_p.
+
+    Synthetic gait only (no bridge): pacing 1.8 Hz wandering +-3 % over a 180 s walk,
+    harmonics 1..8. The fixed +-0.12 Hz blank would leave the wings of the high
+    harmonics as "bridge" peaks; the order-scaled blank labels them pacing.
+    A steady comb of the same lines is not flagged.
+    """
+    from pedsense.signal.pacing import cadence_wander_hz
+
+    t = time_axis(180.0)
+    fp0 = 1.8
+    rng = np.random.default_rng(2)
+    # a smooth random drift of the step rate (time scale ~10 s), 2 % rms
+    drift = np.convolve(rng.standard_normal(t.size), np.hanning(2001), mode="same")
+    fp_t = fp0 * (1 + 0.02 * drift / drift.std())
+    phase = 2 * np.pi * np.cumsum(fp_t) * (t[1] - t[0])
+    amps = (0.5, 0.2, 0.12, 0.08, 0.05, 0.04, 0.03, 0.02)
+    gait = sum(a * np.sin((k + 1) * phase + k) for k, a in enumerate(amps))
+    rec = recording(gait + 2e-3 * rng.standard_normal(t.size))
+    ident = identify(rec)
+    assert ident.pacing_hz == pytest.approx(fp0, rel=0.03)
+    assert any("cadence wanders" in n for n in ident.notes)
+    assert ident.bridge_frequencies_hz == ()
+    steady = recording(walker(t, fp0, amps) + 2e-3 * rng.standard_normal(t.size))
+    s = identify(steady)
+    assert not any("cadence wanders" in n for n in s.notes)
+    from pedsense.signal import spectrum
+    from pedsense.signal.peaks import noise_floor
+    sp = spectrum(steady)
+    from pedsense.signal.pacing import PacingEstimate
+
+    comb = PacingEstimate(fp0, tuple((k, k * fp0, 30.0) for k in (1, 2, 3)), 0.0)
+    assert cadence_wander_hz(sp, noise_floor(sp), comb) == (0.0, fp0, 0.0)

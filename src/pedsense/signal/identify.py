@@ -47,9 +47,11 @@ from pedsense.signal.harmonics import DEFAULT_ENVELOPE_TERMS, remove_lines
 from pedsense.signal.humps import find_hump_pairs
 from pedsense.signal.interpolate import excess_spread_bins, fit_mode
 from pedsense.signal.pacing import (
+    WANDER_SIGMAS,
     PacingEstimate,
     baseline_lines,
     blank_half_width_hz,
+    cadence_wander_hz,
     find_pacing,
     find_stride_pacing,
     harmonic_of,
@@ -440,6 +442,14 @@ def identify(
             if pacing.stride_lines_hz:
                 notes.append(f"{len(pacing.stride_lines_hz)} stride line(s) (odd multiples of "
                              f"f_p/2: a phone on the leg) labelled pacing")
+    if pacing is not None:
+        wander, centre, extent = cadence_wander_hz(spec, floor, pacing)
+        if wander > 0:
+            pacing = replace(pacing, wander_hz=wander, wander_centre_hz=centre,
+                             wander_extent_hz=extent)
+            notes.append(f"the cadence wanders (a real gait): line k spreads over k x "
+                         f"{wander:.3f} Hz (sigma) and is blanked over "
+                         f"{WANDER_SIGMAS:g} or more sigmas (pacing.wander_half_width_hz)")
     base_lines: list[float] = []
     if baseline is not None:
         if not isinstance(baseline, Recording):

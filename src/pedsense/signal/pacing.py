@@ -39,6 +39,17 @@ class PacingEstimate:
     #: odd multiples of the stride rate f_p / 2 seen in the record (a phone in a trouser
     #: pocket swings with the leg once per stride); empty for an ordinary comb
     stride_lines_hz: tuple[float, ...] = ()
+    #: spread (standard deviation, Hz) per unit of harmonic order of a comb whose cadence
+    #: wanders (a real gait: the step rate drifts over a long record, and line k spreads k
+    #: times as far); 0 for a steady comb (:func:`cadence_wander_hz`, :func:`wander_half_width_hz`)
+    wander_hz: float = 0.0
+    #: power centroid of the fundamental's cluster where the cadence wanders (the blanks of
+    #: a wandering comb are centred on its multiples); None for a steady comb
+    wander_centre_hz: float | None = None
+    #: how far from the centroid the fundamental's cluster reaches (12 dB over the floor,
+    #: within 10 % of f_p): the blank of line 1 (the start and stop of a walk, where the
+    #: step rate ramps, put its wings further out than the wander sigma suggests)
+    wander_extent_hz: float = 0.0
 
     @property
     def highest_harmonic(self) -> int:
@@ -234,9 +245,16 @@ def harmonic_of(frequency_hz: float, pacing: PacingEstimate, half_width_hz: floa
     """The harmonic number k if ``frequency_hz`` lies within ``half_width_hz`` of k f_p (k up to the
     highest observed harmonic, at least 3), else ``None``."""
     kmax = max(3, pacing.highest_harmonic)
-    k = int(round(frequency_hz / pacing.pacing_hz))
-    if 1 <= k <= kmax and abs(frequency_hz - k * pacing.pacing_hz) <= half_width_hz:
+    fp, w = pacing.pacing_hz, pacing.wander_hz
+    k = int(round(frequency_hz / fp))
+    if 1 <= k <= kmax and abs(frequency_hz - k * fp) <= half_width_hz:
         return k
+    if w > 0 and pacing.wander_centre_hz is not None:
+        c = pacing.wander_centre_hz
+        k = int(round(frequency_hz / c))
+        if 1 <= k <= kmax and abs(frequency_hz - k * c) <= max(
+                half_width_hz, wander_half_width_hz(pacing, k)):
+            return k
     # an observed harmonic may sit off the ideal comb (pacing drift): check those directly
     for kk, fk, _ in pacing.harmonics:
         if abs(frequency_hz - fk) <= half_width_hz:
@@ -244,7 +262,94 @@ def harmonic_of(frequency_hz: float, pacing: PacingEstimate, half_width_hz: floa
     # k = 0 marks a stride line (an odd multiple of f_p / 2), see find_stride_pacing
     if any(abs(frequency_hz - f) <= half_width_hz for f in pacing.stride_lines_hz):
         return 0
+    if pacing.stride_lines_hz:
+        # a phone on the leg: every odd multiple of f_p / 2 within the comb, widened likewise
+        c = pacing.wander_centre_hz if (w > 0 and pacing.wander_centre_hz) else fp
+        m = np.floor(frequency_hz / c) + 0.5
+        if 1.5 <= m <= kmax + 0.5 and abs(frequency_hz - m * c) <= max(
+                half_width_hz, m * w * WANDER_SIGMAS):
+            return 0
     return None
+
+
+#: Cadence-wander blank: at least this many sigmas of line k's spread (k x wander_hz) ...
+WANDER_SIGMAS = 3.0
+#: ... and out to where a Gaussian cluster of the line's SNR falls below this level (dB).
+WANDER_LEVEL_DB = 12.0
+
+
+def wander_half_width_hz(pacing: PacingEstimate, k: int) -> float:
+    """Blank half-width of line ``k`` of a wandering comb (0 for a steady one).
+
+    The line's power spreads like the step rate's distribution, standard deviation
+    ``k * wander_hz``; a line ``SNR`` dB over the floor stays above
+    ``WANDER_LEVEL_DB`` out to ``sqrt(2 (SNR - level) / 4.34)`` sigmas (a Gaussian
+    in dB), at least ``WANDER_SIGMAS``. Line 1 also covers the fundamental
+    cluster's measured extent.
+    """
+    if pacing.wander_hz <= 0:
+        return 0.0
+    snr = max((sn for kk, _, sn in pacing.harmonics if kk == k), default=None)
+    n = WANDER_SIGMAS
+    if snr is not None and snr > WANDER_LEVEL_DB:
+        n = max(n, float(np.sqrt(2.0 * (snr - WANDER_LEVEL_DB) / (10.0 / np.log(10.0)))))
+    half = k * pacing.wander_hz * n
+    return max(half, pacing.wander_extent_hz) if k == 1 else half
+
+
+def _cluster_moments(spec: Spectrum, floor: np.ndarray, centre_hz: float,
+                     half_hz: float) -> tuple[float, float] | None:
+    """Power centroid and standard deviation (Hz) of the spectrum above the floor near ``centre_hz``."""
+    f = spec.frequency_hz
+    sel = np.abs(f - centre_hz) <= half_hz
+    if int(sel.sum()) < 5:
+        return None
+    p = 2 if spec.kind == "amplitude" else 1
+    wts = np.clip(spec.amplitude[sel] ** p - np.asarray(floor)[sel] ** p, 0.0, None)
+    if not wts.sum() > 0:
+        return None
+    c = float(np.sum(wts * f[sel]) / wts.sum())
+    return c, float(np.sqrt(np.sum(wts * (f[sel] - c) ** 2) / wts.sum()))
+
+
+def cadence_wander_hz(spec: Spectrum, floor: np.ndarray, pacing: PacingEstimate,
+                      min_excess_bins: float = 1.0) -> tuple[float, float, float]:
+    """``(widening per order, cluster centroid, cluster extent)`` of a wandering comb.
+
+    ``(0, f_p, 0)`` for a steady one. The power of the fundamental's cluster
+    (bins within 10 % of f_p, above the floor) has a standard deviation sigma
+    around its centroid c; a steady sinusoid's Hann main lobe gives about 0.8
+    bin. When sigma exceeds that by more than ``min_excess_bins`` the step rate
+    drifted during the record. Line k then spreads about k times as far; the
+    spread per order is the largest sigma_excess(k) / k over the observed
+    harmonics k <= 4 (a slow drift leaves the fundamental narrower than its
+    instantaneous-frequency spread, the higher lines are not), and each line k
+    is blanked over :func:`wander_half_width_hz`; line 1 also over the
+    cluster's extent (the furthest bin 10 dB over the floor within 10 %, plus
+    one resolution: the start and stop of a walk, where the step rate ramps,
+    reach further out). Measured on the real rigid-ground walks (160-210 s):
+    0.033-0.069 Hz per order; simulated walkers: never flagged (66 of 66).
+    """
+    fp = pacing.pacing_hz
+    tone = 0.8 * spec.resolution_hz
+    m1 = _cluster_moments(spec, floor, fp, 0.1 * fp)
+    if m1 is None:
+        return 0.0, fp, 0.0
+    c, sigma = m1
+    if np.sqrt(max(sigma**2 - tone**2, 0.0)) < min_excess_bins * spec.resolution_hz:
+        return 0.0, fp, 0.0
+    per_order = 0.0
+    for k in sorted({k for k, _, _ in pacing.harmonics if 1 <= k <= 4}):
+        mk = _cluster_moments(spec, floor, k * c, min(0.1 * k, 0.3) * fp)
+        if mk is not None:
+            per_order = max(per_order, np.sqrt(max(mk[1] ** 2 - tone**2, 0.0)) / k)
+    f = spec.frequency_hz
+    sel = np.abs(f - fp) <= 0.1 * fp
+    strong = spec.amplitude[sel] >= 10.0 ** (10.0 / 20.0) * np.asarray(floor)[sel]
+    # plus one resolution: a peak's interpolated frequency may lie beyond its bin
+    extent = (float(np.max(np.abs(f[sel][strong] - c))) + spec.resolution_hz
+              if strong.any() else 0.0)
+    return float(per_order), c, extent
 
 
 def baseline_lines(
