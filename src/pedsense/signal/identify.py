@@ -385,7 +385,7 @@ def identify(
         the body's transmissibility; where a pacing comb was found, the response
         fit (:func:`fit_mode`) includes |H(f)|^2 of the paper's walking body
         model (Eq. 3) at that pacing rate, with the given mass or
-        :data:`added_mass.TYPICAL_BODY_MASS_KG` (docs/identification.md, step 6).
+        :data:`added_mass.TYPICAL_BODY_MASS_KG` (docs/identification.md, step 9).
         Set False for a sensor that does not ride on a walker.
     use_metadata
         Take missing hints from ``recording.metadata`` (set False for a truly

@@ -46,9 +46,9 @@ class PacingEstimate:
     #: power centroid of the fundamental's cluster where the cadence wanders (the blanks of
     #: a wandering comb are centred on its multiples); None for a steady comb
     wander_centre_hz: float | None = None
-    #: how far from the centroid the fundamental's cluster reaches (12 dB over the floor,
-    #: within 10 % of f_p): the blank of line 1 (the start and stop of a walk, where the
-    #: step rate ramps, put its wings further out than the wander sigma suggests)
+    #: how far from the centroid the fundamental's cluster reaches (10 dB over the floor,
+    #: within 10 % of f_p, plus one bin): the blank of line 1 (the start and stop of a walk,
+    #: where the step rate ramps, put its wings further out than the wander sigma suggests)
     wander_extent_hz: float = 0.0
 
     @property
@@ -314,7 +314,7 @@ def _cluster_moments(spec: Spectrum, floor: np.ndarray, centre_hz: float,
 
 def cadence_wander_hz(spec: Spectrum, floor: np.ndarray, pacing: PacingEstimate,
                       min_excess_bins: float = 1.0) -> tuple[float, float, float]:
-    """``(widening per order, cluster centroid, cluster extent)`` of a wandering comb.
+    """``(spread sigma per order, cluster centroid, cluster extent)`` of a wandering comb (Hz).
 
     ``(0, f_p, 0)`` for a steady one. The power of the fundamental's cluster
     (bins within 10 % of f_p, above the floor) has a standard deviation sigma
