@@ -633,7 +633,7 @@ def consensus(
         ci_lo, ci_hi = centre - half, centre + half
     if fixed_bound and prefer_walkers:
         centre = _fixed_pedestrian_bound(
-            centre, fv, uu, walker, st, cnt, low, sigma, used, floor,
+            centre, fv, uu, walker, st, cnt, low, sigma, used, n_used, floor,
             bound_uncertainty_rel, bound_consistency_se)
     fmed = centre
     ids_all = rid[mm]
@@ -662,8 +662,8 @@ def consensus(
 def _fixed_pedestrian_bound(
     centre: np.ndarray, fv: np.ndarray, uu: np.ndarray, walker: np.ndarray,
     st: np.ndarray, cnt: np.ndarray, low: np.ndarray, sigma: np.ndarray,
-    used: np.ndarray, floor: np.ndarray, max_uncertainty_rel: float, max_se: float,
-    max_scatter_ratio: float = 1.5,
+    used: np.ndarray, n_used: np.ndarray, floor: np.ndarray, max_uncertainty_rel: float,
+    max_se: float, max_scatter_ratio: float = 1.5,
 ) -> np.ndarray:
     """Raise each low mode's centre to its highest precise fixed-pedestrian member (see consensus).
 
@@ -672,7 +672,7 @@ def _fixed_pedestrian_bound(
     ``max_se`` standard errors (sigma / sqrt(n_used), sigma floored at the
     uncertainty floor) above the centre.
     """
-    n_used = np.maximum(np.add.reduceat(used.astype(np.int64), st), 1)
+    n_used = np.maximum(n_used, 1)
     se = np.maximum(sigma, np.add.reduceat(floor, st) / cnt) / np.sqrt(n_used)
     limit = np.repeat(centre + max_se * se, cnt)
     # the bound trusts the peaks' uncertainties only where the members' scatter agrees with them

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pedsense.recordings.recording import Recording
+from pedsense.signal.interpolate import HANN_TONE_SPREAD_BINS
 from pedsense.signal.peaks import find_peaks, noise_floor, resolve_band, snr_db_at
 from pedsense.signal.spectrum import spectrum
 from pedsense.signal.types import Peak, Spectrum
@@ -318,8 +319,8 @@ def cadence_wander_hz(spec: Spectrum, floor: np.ndarray, pacing: PacingEstimate,
 
     ``(0, f_p, 0)`` for a steady one. The power of the fundamental's cluster
     (bins within 10 % of f_p, above the floor) has a standard deviation sigma
-    around its centroid c; a steady sinusoid's Hann main lobe gives about 0.8
-    bin. When sigma exceeds that by more than ``min_excess_bins`` the step rate
+    around its centroid c; a steady sinusoid's Hann main lobe gives
+    ``HANN_TONE_SPREAD_BINS`` (0.58 bin). When sigma exceeds that by more than ``min_excess_bins`` the step rate
     drifted during the record. Line k then spreads about k times as far; the
     spread per order is the largest sigma_excess(k) / k over the observed
     harmonics k <= 4 (a slow drift leaves the fundamental narrower than its
@@ -331,7 +332,7 @@ def cadence_wander_hz(spec: Spectrum, floor: np.ndarray, pacing: PacingEstimate,
     0.033-0.069 Hz per order; simulated walkers: never flagged (66 of 66).
     """
     fp = pacing.pacing_hz
-    tone = 0.8 * spec.resolution_hz
+    tone = HANN_TONE_SPREAD_BINS * spec.bin_spacing_hz
     m1 = _cluster_moments(spec, floor, fp, 0.1 * fp)
     if m1 is None:
         return 0.0, fp, 0.0
