@@ -65,26 +65,25 @@ def walking_pedestrian(mass_kg: float, pacing_hz: float) -> tuple[float, float, 
 TYPICAL_BODY_MASS_KG = 75.0
 
 
+def transmissibility(frequency_hz, m: float, c: float, k: float):
+    """``H = (k + i w c) / (k - w^2 m + i w c)``: body motion over base motion (array or scalar)."""
+    w = 2.0 * np.pi * np.asarray(frequency_hz, dtype=float)
+    z = k + 1j * w * c
+    return z / (z - w * w * m)
+
+
 def body_power_gain(m: float, c: float, k: float):
-    """|H(f)|^2 of a base-driven spring-damper-mass: the body's motion over the bridge's.
+    """|H(f)|^2 of a base-driven spring-damper-mass (:func:`transmissibility`), as a function.
 
     The phone on a pedestrian records the body, which the bridge drives through
-    this transmissibility, ``H = (k + i w c) / (k - w^2 m + i w c)``. Returns a
-    function of a frequency array (Hz).
+    this transmissibility. Returns a function of a frequency array (Hz).
     """
-    def gain(f_hz: np.ndarray) -> np.ndarray:
-        w = 2.0 * np.pi * np.asarray(f_hz, dtype=float)
-        z = k + 1j * w * c
-        return np.abs(z / (z - w * w * m)) ** 2
-
-    return gain
+    return lambda f_hz: np.abs(transmissibility(f_hz, m, c, k)) ** 2
 
 
 def dynamic_mass_kg(frequency_hz: float, m: float, c: float, k: float) -> complex:
-    """Complex dynamic mass of a base-driven spring-damper-mass at ``frequency_hz``."""
-    w = 2.0 * np.pi * frequency_hz
-    z = k + 1j * w * c
-    return complex(m * z / (z - w * w * m))
+    """Complex dynamic mass of a base-driven spring-damper-mass at ``frequency_hz``: m H."""
+    return complex(m * transmissibility(frequency_hz, m, c, k))
 
 
 def empty_bridge_frequency_hz(
