@@ -261,3 +261,17 @@ def test_the_fixed_bound_ignores_imprecise_inconsistent_and_high_modes():
     pk = _bound_crowd(-0.003, [(-0.0005, 0.0025)], f0=12.0)
     on = consensus(pk).nearest(12.0, rel_tol=0.03).frequency_hz
     assert on == pytest.approx(consensus(pk, fixed_bound=False).nearest(12.0, rel_tol=0.03).frequency_hz)
+
+
+def test_a_dense_core_survives_a_window_widened_over_ripples():
+    """Crowd trial 44 of seed 0 (20 simulated crossings, f_b1 6.744 Hz at 0.9 % damping):
+    15 recordings' modes lie at 6.63-6.80 Hz among ~20 weak ripples at 6.4-7.0 Hz. The
+    adaptive window widened over the ripples and recentred off the dense core, which then
+    failed the concentration test at the drifted centre: no consensus mode within 3 % of
+    f_b1 at all. Concentration is now tested anywhere in the window."""
+    from pedsense.crowd.validate import run_trial
+
+    t = run_trial(0, 44, 20)
+    assert t.f1_estimate_hz is not None, t.consensus_hz
+    assert t.f1_support >= 10
+    assert abs(t.f1_error_pct) < 1.0

@@ -16,7 +16,7 @@ Method (docs/crowdsensing.md):
    overlap are merged. Each recording casts at most one vote per cluster (its
    identified mode, else its strongest peak). A cluster is a mode when at least
    ``max(min_support, min_fraction * n_recordings)`` recordings vote for it
-   *within ``tol`` of its centre*. Pacing harmonics wander with each person's
+   *within ``tol`` of one point of its window*. Pacing harmonics wander with each person's
    pace, so they do not pile up; bridge modes do.
 3. **Refine.** The mode frequency is the weighted mean of the members within 2.5
    robust sigmas of their weighted median (``estimator="trimmed-mean"``, the
@@ -578,10 +578,13 @@ def consensus(
     m = m[o]
     first = np.r_[True, (lab[m][1:] != lab[m][:-1]) | (rid[m][1:] != rid[m][:-1])]
     m = m[first]
-    # a mode needs its votes *concentrated*: at least `need` of them within the seed
-    # tolerance of its centre (the adapted window only gathers the rest of its members),
-    # so a widened window over uniformly scattered noise peaks does not become a mode
-    core = np.bincount(lab[m][dist[m] <= tol], minlength=cen.size)
+    # a mode needs its votes *concentrated*: at least `need` of them within one seed
+    # tolerance of some point of its window (the adapted window only gathers the rest of its
+    # members), so a widened window over uniformly scattered noise peaks does not become a
+    # mode; "some point", not its centre: a window widened over a field of weak ripples may
+    # recentre off the dense core that seeded it (measured: 15 recordings' modes at
+    # 6.63-6.80 Hz lost, the centre having drifted with 20 ripples at 6.4-7.0 Hz)
+    core = _densest_count(lab[m], x[m], cen.size, tol)
     m = m[core[lab[m]] >= need]
     g = lab[m]
     st = _group_starts(g)
@@ -682,6 +685,20 @@ def _fixed_pedestrian_bound(
           & np.repeat(low & calibrated, cnt))
     bound = np.maximum.reduceat(np.where(ok, fv, -np.inf), st)
     return np.where(np.isfinite(bound), np.maximum(centre, bound), centre)
+
+
+def _densest_count(labels: np.ndarray, x: np.ndarray, n_clusters: int, tol: float) -> np.ndarray:
+    """Per cluster, the most votes within any interval of width ``2 tol`` (log frequency)."""
+    out = np.zeros(n_clusters, dtype=np.int64)
+    o = np.lexsort((x, labels))
+    lab_s, x_s = labels[o], x[o]
+    starts = _group_starts(lab_s)
+    ends = np.r_[starts[1:], lab_s.size]
+    for a, b in zip(starts, ends, strict=True):  # loop over clusters, not peaks
+        xs = x_s[a:b]
+        out[lab_s[a]] = int(np.max(np.searchsorted(xs, xs + 2.0 * tol, side="right")
+                                   - np.arange(xs.size)))
+    return out
 
 
 def _merge_overlapping(
