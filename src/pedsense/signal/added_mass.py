@@ -65,6 +65,11 @@ def walking_pedestrian(mass_kg: float, pacing_hz: float) -> tuple[float, float, 
 TYPICAL_BODY_MASS_KG = 75.0
 
 
+def natural_frequency_hz(m: float, k: float) -> float:
+    """Undamped natural frequency sqrt(k/m) / (2 pi) of a spring-mass body on a rigid base."""
+    return float(np.sqrt(k / m) / (2.0 * np.pi))
+
+
 def transmissibility(frequency_hz, m: float, c: float, k: float):
     """``H = (k + i w c) / (k - w^2 m + i w c)``: body motion over base motion (array or scalar)."""
     w = 2.0 * np.pi * np.asarray(frequency_hz, dtype=float)

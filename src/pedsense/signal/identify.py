@@ -40,6 +40,7 @@ from pedsense.signal.added_mass import (
     TYPICAL_BODY_MASS_KG,
     body_power_gain,
     empty_bridge_frequency_hz,
+    natural_frequency_hz,
     standing_pedestrian,
     walking_pedestrian,
 )
@@ -213,7 +214,7 @@ def _body_gain(activity: str | None, mass: float | None, pacing: Any):
     gain = body_power_gain(m, c, k)
     # near and below the body's own resonance its slope depends on the (unknown) mass and
     # the filter picture fails; well above it the slope is -2.3 ... -2.6 whatever the mass
-    f_body = float(np.sqrt(k / m) / (2.0 * np.pi))
+    f_body = natural_frequency_hz(m, k)
     return gain, BODY_GAIN_ABOVE_RESONANCE * f_body
 
 
@@ -516,11 +517,11 @@ def identify(
     ped_hz: float | None = None
     if activity in ("standing", "jumping"):
         m, c, k = standing_pedestrian(mass or 60.0)
-        ped_hz = float(np.sqrt(k / m) / (2 * np.pi))
+        ped_hz = natural_frequency_hz(m, k)
     elif activity == "walking" and mass is not None and pacing is not None:
         try:
             m, c, k = walking_pedestrian(mass, pacing.pacing_hz)
-            ped_hz = float(np.sqrt(k / m) / (2 * np.pi))
+            ped_hz = natural_frequency_hz(m, k)
         except InputError:
             ped_hz = None
     if ped_hz is not None:
