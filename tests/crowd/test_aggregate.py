@@ -80,9 +80,11 @@ def test_minimum_fraction_of_recordings():
     # keep mode 9 Hz in only 4 of 20 recordings
     drop = (pk.frequency_hz > 8) & (pk.recording_id >= 4)
     pk = pk.select(~drop)
-    assert consensus(pk, min_fraction=0.15).nearest(9.0, 0.01).support == 4
-    assert consensus(pk, min_fraction=0.25).nearest(9.0, 0.01) is None
-    assert consensus(pk, min_fraction=0.25).nearest(4.0, 0.01).support == 20
+    # symmetric synthetic errors, no pedestrians' added mass: the trimmed mean
+    sym = {"estimator": "trimmed-mean"}
+    assert consensus(pk, min_fraction=0.15, **sym).nearest(9.0, 0.01).support == 4
+    assert consensus(pk, min_fraction=0.25, **sym).nearest(9.0, 0.01) is None
+    assert consensus(pk, min_fraction=0.25, **sym).nearest(4.0, 0.01).support == 20
 
 
 def test_robust_to_outliers_and_median_estimator():
@@ -210,11 +212,13 @@ def test_walkers_refine_low_modes_and_everyone_supports_them(estimator):
 
 def test_too_few_walkers_leave_the_mode_to_everyone():
     pk = _loaded_crowd(n_walk=2, n_fixed=18)
+    sym = {"estimator": "trimmed-mean"}
     m1 = consensus(pk).nearest(4.0, rel_tol=0.03)
-    off = consensus(pk, prefer_walkers=False).nearest(4.0, rel_tol=0.03)
-    unbounded = consensus(pk, fixed_bound=False).nearest(4.0, rel_tol=0.03)
-    assert unbounded.frequency_hz == pytest.approx(off.frequency_hz)
-    assert m1.frequency_hz >= unbounded.frequency_hz
+    off = consensus(pk, prefer_walkers=False, **sym).nearest(4.0, rel_tol=0.03)
+    two = consensus(pk, **sym).nearest(4.0, rel_tol=0.03)
+    assert two.frequency_hz == pytest.approx(off.frequency_hz)
+    # the one-sided likelihood reads the 18 fixed pedestrians as lowered
+    assert m1.frequency_hz > two.frequency_hz
 
 
 def _bound_crowd(walker_shift, fixed, f0=4.0, n_walk=10, scatter=0.003):
@@ -230,37 +234,77 @@ def _bound_crowd(walker_shift, fixed, f0=4.0, n_walk=10, scatter=0.003):
     return CrowdPeaks(rid, f, np.full(rid.size, 20.0), u * f, lab, np.arange(n_walk + len(fixed)))
 
 
+def _rel(pk, f0=4.0, **kw):
+    return consensus(pk, **kw).nearest(f0, rel_tol=0.03).frequency_hz / f0 - 1.0
+
+
 def test_a_precise_fixed_pedestrian_bounds_a_low_mode_from_below():
     # walkers' mean 0.3 % low (noise); a jumper's sharp peak 0.05 % low (light, near a support)
-    # and a standing person's 1.2 % low (heavy, midspan): mass can only lower the mode, so the
-    # highest precise fixed estimate is a lower bound of the empty-bridge value
+    # and a standing person's 1.2 % low (heavy, midspan): mass can only lower the mode, so a
+    # precise fixed estimate is a (soft) lower bound of the empty-bridge value
     pk = _bound_crowd(-0.003, [(-0.0005, 0.0025), (-0.012, 0.003)])
     m = consensus(pk).nearest(4.0, rel_tol=0.03)
-    free = consensus(pk, fixed_bound=False).nearest(4.0, rel_tol=0.03)
-    assert free.frequency_hz < 4.0 * (1 - 0.002)
-    assert m.frequency_hz == pytest.approx(4.0 * (1 - 0.0005))
-    assert m.ci_hz[0] <= m.frequency_hz <= m.ci_hz[1]
+    free = _rel(pk, estimator="trimmed-mean")
+    assert free < -0.002
+    # pulled up towards the jumper's value by as much as its stated uncertainty (0.32 % with
+    # the 0.2 % floor) allows against ten walkers (standard error 0.2 %)
+    assert free + 0.0005 < m.frequency_hz / 4.0 - 1 < 0.0
+    assert m.ci_hz[0] <= 4.0 <= m.ci_hz[1]
+    # a sharper jump (u 0.1 %, floor 0.05 %) bounds harder
+    sharp = consensus(_bound_crowd(-0.003, [(-0.0005, 0.001), (-0.012, 0.003)]),
+                      uncertainty_floor_rel=0.0005).nearest(4.0, rel_tol=0.03)
+    assert -0.0015 < sharp.frequency_hz / 4.0 - 1 < 0.0
+    # the heavy standing person 1.2 % low says little: a lower bound far below
+    assert _rel(_bound_crowd(-0.003, [(-0.012, 0.003)])) == pytest.approx(
+        _rel(_bound_crowd(-0.003, [])), abs=0.0005)
 
 
-def test_the_fixed_bound_ignores_imprecise_inconsistent_and_high_modes():
-    free = consensus(_bound_crowd(-0.003, [])).nearest(4.0, rel_tol=0.03).frequency_hz
-    # imprecise (u 0.8 %): not a bound
-    pk = _bound_crowd(-0.003, [(0.0, 0.008)])
-    assert consensus(pk).nearest(4.0, rel_tol=0.03).frequency_hz == pytest.approx(free, rel=2e-4)
-    # 2 % above ten walkers (many standard errors): an outlier, not a bound
-    pk = _bound_crowd(-0.003, [(0.017, 0.002)])
-    assert consensus(pk).nearest(4.0, rel_tol=0.03).frequency_hz < 4.0
-    # walkers scattering 1.3 % while claiming 0.6 %: their uncertainties (and the bound's) are
-    # not believable, so no bound
-    pk = _bound_crowd(-0.003, [(0.0, 0.0025)], scatter=0.013)
-    on = consensus(pk).nearest(4.0, rel_tol=0.03).frequency_hz
-    assert on == pytest.approx(consensus(pk, fixed_bound=False).nearest(4.0, rel_tol=0.03).frequency_hz)
-    assert consensus(_bound_crowd(-0.003, [(0.0, 0.0025)], scatter=0.004)).nearest(
-        4.0, rel_tol=0.03).frequency_hz == pytest.approx(4.0)
-    # above 9 Hz everyone refines the mode and no bound applies
-    pk = _bound_crowd(-0.003, [(-0.0005, 0.0025)], f0=12.0)
-    on = consensus(pk).nearest(12.0, rel_tol=0.03).frequency_hz
-    assert on == pytest.approx(consensus(pk, fixed_bound=False).nearest(12.0, rel_tol=0.03).frequency_hz)
+def test_the_one_sided_likelihood_resists_outliers_and_imprecise_bounds():
+    walkers_only = _rel(_bound_crowd(-0.003, []))
+    assert walkers_only == pytest.approx(_rel(_bound_crowd(-0.003, []), estimator="trimmed-mean"),
+                                         abs=0.001)
+    # imprecise (u 0.8 %) at the true value: a weak bound, a small pull
+    assert _rel(_bound_crowd(-0.003, [(0.0, 0.008)])) - walkers_only < 0.001
+    # 1.7 % above ten walkers (many standard errors): an outlier, not a bound
+    assert _rel(_bound_crowd(-0.003, [(0.017, 0.002)])) < 0.0
+    # above 9 Hz a standing body weighs in at a fraction of its mass (0.26 M at 12 Hz):
+    # a fixed estimate 1 % below the walkers is then evidence against them, not a loose bound
+    low = _rel(_bound_crowd(0.0, [(-0.01, 0.002)] * 5, f0=4.0), f0=4.0)
+    high = _rel(_bound_crowd(0.0, [(-0.01, 0.002)] * 5, f0=12.0), f0=12.0)
+    assert high < low
+
+
+def test_the_shift_scale_follows_the_standing_body_dynamic_mass():
+    from pedsense.crowd.onesided import fixed_shift_scale_rel
+
+    assert fixed_shift_scale_rel(3.0) == pytest.approx(0.01, rel=0.15)
+    assert fixed_shift_scale_rel(9.0) == pytest.approx(0.01 * 0.493 / 1.1, rel=0.02)
+    assert fixed_shift_scale_rel(15.0) < 0.002
+    assert fixed_shift_scale_rel(200.0) == pytest.approx(0.01 * 0.02)
+
+
+def test_a_crowd_without_walkers_is_read_as_lowered():
+    """Everyone standing or jumping: each estimate is the loaded bridge's, so the mode lies
+    above their trimmed mean by about the mean shift (1 % at 4 Hz)."""
+    rng = np.random.default_rng(5)
+    f0 = 4.0
+    shifts = rng.exponential(0.01, 40)
+    f = f0 * (1 - shifts) * (1 + 0.002 * rng.standard_normal(40))
+    pk = CrowdPeaks(np.arange(40), f, np.full(40, 20.0), 0.002 * f, np.full(40, "mode"),
+                    np.arange(40))
+    one = _rel(pk)
+    sym = _rel(pk, estimator="trimmed-mean")
+    assert sym < -0.005
+    assert abs(one) < 0.004 < abs(sym)
+
+
+def test_the_profile_interval_narrows_with_more_walkers():
+    def width(n):
+        m = consensus(_bound_crowd(0.0, [], n_walk=n)).nearest(4.0, rel_tol=0.03)
+        assert m.ci_hz[0] < m.frequency_hz < m.ci_hz[1]
+        return m.ci_hz[1] - m.ci_hz[0]
+
+    assert width(40) < 0.7 * width(10)
 
 
 def test_a_dense_core_survives_a_window_widened_over_ripples():

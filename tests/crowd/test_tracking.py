@@ -15,6 +15,7 @@ T0 = datetime(2026, 2, 2, tzinfo=UTC)  # Monday
 
 
 def timed_peaks(n_weeks: int, per_week: int, f1_by_week, seed=0, scatter=0.007) -> CrowdPeaks:
+    """Walkers' recordings (a pacing peak each: symmetric errors, no added-mass shift)."""
     rng = np.random.default_rng(seed)
     rid, f, snr, unc, lab, st = [], [], [], [], [], []
     r = 0
@@ -29,6 +30,12 @@ def timed_peaks(n_weeks: int, per_week: int, f1_by_week, seed=0, scatter=0.007) 
                     unc.append(0.003 * m)
                     lab.append("mode")
                     st.append(np.datetime64(t.replace(tzinfo=None), "us"))
+            rid.append(r)
+            f.append(rng.uniform(1.6, 2.4))
+            snr.append(40.0)
+            unc.append(0.01)
+            lab.append("pacing")
+            st.append(np.datetime64(t.replace(tzinfo=None), "us"))
             r += 1
     return CrowdPeaks(np.array(rid), np.array(f), np.array(snr), np.array(unc), np.array(lab),
                       np.arange(r), np.array(st, dtype="datetime64[us]"))

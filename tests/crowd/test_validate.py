@@ -31,6 +31,10 @@ def test_crowd_validation_structure_and_scoring():
     for t in r["results"]:
         if t["f1_estimate_hz"] is not None:
             assert t["f1_hit"] == (abs(t["f1_error_pct"]) <= 0.5)
+        shifts = t["coupled_f1_shift_pct"]
+        assert len(shifts) == 5
+        assert t["f1_reachable"] == (min(abs(x) for x in shifts) <= 0.5)
+    assert s["f1_reachable"] == sum(t["f1_reachable"] for t in r["results"]) / 2
     assert r == crowd_validation(5, 2, seed=1, workers=1, identify_options=FAST)
     with pytest.raises(InputError):
         crowd_validation(0, 1)
@@ -38,15 +42,48 @@ def test_crowd_validation_structure_and_scoring():
 
 def test_hinted_crowds_vote_every_corrected_record():
     """Hinted, each record's modes are moved to the empty bridge, so the consensus uses
-    everyone (no walker preference, no one-sided bound) and reaches the 0.5 % window
+    everyone symmetrically (trimmed mean, no walker preference) and reaches the 0.5 % window
     (measured: 97-100 % of 100 trials at N = 20, three seeds; docs/crowdsensing.md)."""
     from pedsense.crowd.aggregate import consensus_from_identifications
     from pedsense.crowd.validate import identify_scenarios, run_trial
 
     _, scen = draw_trial(0, 0, 20)
     idents, truth = identify_scenarios(scen, hinted=True)
-    ref = consensus_from_identifications(idents, prefer_walkers=False, fixed_bound=False)
+    ref = consensus_from_identifications(idents, prefer_walkers=False, estimator="trimmed-mean")
     t = run_trial(0, 0, 20, hinted=True)
     assert t.consensus_hz == ref.frequencies_hz
     r = crowd_validation(20, 8, seed=0, workers=2, hinted=True)
     assert sum(x["f1_hit"] for x in r["results"]) >= 7, [x["f1_error_pct"] for x in r["results"]]
+
+
+def test_reachable_is_judged_on_the_pedestrians_coupled_frequencies():
+    from pedsense.crowd.validate import TrialResult
+
+    def trial(coupled):
+        return TrialResult(trial=0, f1_hz=4.0, f2_hz=16.0, consensus_hz=(4.0,), f1_estimate_hz=4.0,
+                           f2_estimate_hz=None, f1_support=3, f2_considered=True,
+                           tolerance_pct=0.5, activities={"standing": 2}, coupled_f1_hz=coupled)
+
+    assert trial((3.96, 3.99)).f1_reachable is True  # -0.25 % is inside the window
+    assert trial((3.96, 3.97)).f1_reachable is False  # -1 % and -0.75 %: every record is low
+    assert trial(()).f1_reachable is None
+
+
+def test_a_fixed_pedestrian_lowers_f_b1_and_a_walker_barely_does():
+    """Below 9 Hz a standing body's dynamic mass is positive (paper Eq. 1), so the coupled f_b1
+    lies below the empty bridge's; the light walking body (Eq. 3) moving through the mode
+    shape shifts it far less (docs/crowdsensing.md: median -0.1 %)."""
+    from pedsense.crowd.validate import coupled_f1_hz
+    from pedsense.simulate import Scenario, simulate
+
+    bridge, scen = draw_trial(0, 0, 20)
+    shifts: dict[str, list[float]] = {"walking": [], "fixed": []}
+    for d in scen[:8]:
+        d = {**d, "simulation": {**d["simulation"], "duration_s": 2.0}}
+        sim = simulate(Scenario.from_dict(d))
+        f1 = sim.truth["bridge_frequencies_hz"][0]
+        kind = "walking" if d["pedestrians"][0]["activity"] == "walking" else "fixed"
+        shifts[kind].append(coupled_f1_hz(sim) / f1 - 1.0)
+    assert shifts["walking"] and shifts["fixed"]
+    assert all(s < 0 for s in shifts["fixed"])
+    assert max(abs(s) for s in shifts["walking"]) < min(abs(s) for s in shifts["fixed"])

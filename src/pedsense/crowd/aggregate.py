@@ -18,20 +18,18 @@ Method (docs/crowdsensing.md):
    ``max(min_support, min_fraction * n_recordings)`` recordings vote for it
    *within ``tol`` of one point of its window*. Pacing harmonics wander with each person's
    pace, so they do not pile up; bridge modes do.
-3. **Refine.** The mode frequency is the weighted mean of the members within 2.5
-   robust sigmas of their weighted median (``estimator="trimmed-mean"``, the
-   default) or the weighted median itself (``"median"``); weights are
-   ``1/(u^2 + u_floor^2)`` from each peak's uncertainty. Where at least three
-   walkers' recordings (those with a ``pacing`` peak) support a mode below 9 Hz,
-   only they refine it: a walker's added mass shifts the frequency far less than
-   a person standing at one spot (``prefer_walkers``). The spread is the
-   scaled MAD, the confidence interval mean +- 1.96 sigma/sqrt(n) (or the
-   distribution-free order-statistic interval of the median), and the
+3. **Refine.** The mode frequency is the maximum-likelihood value of a model
+   that knows what added mass does (``estimator="one-sided"``, the default;
+   :mod:`pedsense.crowd.onesided`): walkers' recordings (with a ``pacing``
+   peak) read the mode unbiased, recordings without a gait comb (people
+   standing or jumping at one spot) read it lowered by an unknown positive
+   shift, so theirs are soft lower bounds. Its CI is the profile-likelihood
+   interval. ``"trimmed-mean"`` (the weighted mean of the members within 2.5
+   robust sigmas of their weighted median; weights ``1/(u^2 + u_floor^2)``) and
+   ``"median"`` serve recordings without added mass or already corrected for it;
+   with them, where at least three walkers support a mode below 9 Hz, only they
+   refine it (``prefer_walkers``). The spread is the scaled MAD, and the
    supporting recording ids are kept as evidence.
-4. **Bound.** Below 9 Hz a person standing or jumping can only lower a mode, so
-   the highest precise estimate from a recording without a gait comb, when it
-   lies above the walkers' mean (by at most 3 standard errors), becomes the
-   mode's frequency (``fixed_bound``).
 
 Everything is vectorised (sorting, ``searchsorted``, ``bincount``, ``reduceat``);
 the only Python loops run over clusters, never over peaks: 100 000 recordings
@@ -46,6 +44,12 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from pedsense.crowd.onesided import (
+    FIXED_SHIFT_SCALE_REL,
+    OUTLIER_FRACTION,
+    WALKER_T_DOF,
+    one_sided_ml,
+)
 from pedsense.errors import InputError
 
 #: Labels of peaks that an identification called a bridge mode.
@@ -56,6 +60,9 @@ OPEN_LABELS: tuple[str, ...] = ("unknown", "")
 EXCLUDED_LABELS: tuple[str, ...] = ("pacing", "pedestrian", "hump")
 
 _Z95 = 1.959963984540054
+
+#: How a mode's frequency is estimated from its members (see :func:`consensus`).
+ESTIMATORS: tuple[str, ...] = ("one-sided", "trimmed-mean", "median")
 
 
 class PeakLike(Protocol):
@@ -238,12 +245,12 @@ class CrowdMode:
     Attributes
     ----------
     frequency_hz
-        The refined frequency (see :func:`consensus`: trimmed weighted mean, or the
-        weighted median, of the members; for low modes the walkers' members, raised
-        to the fixed-pedestrian lower bound where that applies).
+        The refined frequency (see :func:`consensus`: the one-sided maximum-likelihood
+        value, the trimmed weighted mean or the weighted median of the members).
     ci_hz
-        ~95 % confidence interval: mean +- 1.96 sigma / sqrt(n) (trimmed mean) or
-        the order-statistic interval of the median; always contains ``frequency_hz``.
+        ~95 % confidence interval: the profile-likelihood interval (one-sided), mean
+        +- 1.96 sigma / sqrt(n) (trimmed mean) or the order-statistic interval of the
+        median; always contains ``frequency_hz``.
     spread_hz
         Robust spread of the members (1.4826 x median absolute deviation).
     support
@@ -409,15 +416,16 @@ def consensus(
     min_support: int = 2,
     band_hz: tuple[float, float] | None = None,
     uncertainty_floor_rel: float = 0.002,
-    estimator: str = "trimmed-mean",
+    estimator: str = "one-sided",
     trim_sigmas: float = 2.5,
     max_tolerance_rel: float = 0.03,
     prefer_walkers: bool = True,
     min_walker_support: int = 3,
     walker_preference_below_hz: float = 9.0,
-    fixed_bound: bool = True,
-    bound_uncertainty_rel: float = 0.005,
-    bound_consistency_se: float = 3.0,
+    fixed_shift_scale_rel: float = FIXED_SHIFT_SCALE_REL,
+    walker_t_dof: float = WALKER_T_DOF,
+    outlier_fraction: float = OUTLIER_FRACTION,
+    unclassified_uncertainty_rel: float = 0.01,
 ) -> Consensus:
     """Vote the consensus modes of a set of recordings of one bridge.
 
@@ -441,43 +449,42 @@ def consensus(
         Relative floor added (in quadrature) to each peak's uncertainty for the
         refinement weights, so that no single over-confident peak dominates.
     estimator
-        ``"median"``: the weighted median of the members, with the order-statistic
-        CI of the median. ``"trimmed-mean"`` (default): the weighted mean of the
-        members within ``trim_sigmas`` robust sigmas (1.4826 MAD) of the weighted
-        median, CI mean +- 1.96 sigma/sqrt(n); as robust to outliers, but ~1.5x
-        more efficient than the median for the near-Gaussian scatter of
-        interpolated peaks.
+        ``"one-sided"`` (default): the maximum-likelihood frequency of a model
+        that knows what a pedestrian's added mass does
+        (:mod:`pedsense.crowd.onesided`): a walker's recording (one with a
+        ``pacing`` peak: identification found a gait comb) reads the mode
+        unbiased, with a Student-t error of its stated uncertainty; a recording
+        without a gait comb (a person standing or jumping at one spot) reads it
+        lowered by an exponentially distributed shift whose mean follows the
+        standing body's dynamic mass (``fixed_shift_scale_rel`` below 6 Hz, half
+        that at 9 Hz, a sixth at 15 Hz), so its estimate is a soft lower bound;
+        a share ``outlier_fraction`` of those are wrong peaks. The CI is the
+        95 % profile-likelihood interval. Unclassified peaks that vote count with
+        at least ``unclassified_uncertainty_rel``. Measured on 200 cached blind
+        crowd trials per N (seeds 0, 4242): f_b1 within 0.5 % of the empty
+        bridge in 95.5 % (N = 20) and 81.5 % (N = 5) of trials, against 88 % and
+        71.5 % with the trimmed mean and the walker preference
+        (docs/crowdsensing.md). ``"trimmed-mean"``: the weighted mean of the
+        members within ``trim_sigmas`` robust sigmas (1.4826 MAD) of the
+        weighted median, CI mean +- 1.96 sigma/sqrt(n): the estimator for
+        recordings without added mass (a fixed sensor) or already corrected for
+        it. ``"median"``: the weighted median, with the order-statistic CI.
     prefer_walkers, min_walker_support, walker_preference_below_hz
-        Mass-aware refinement: a recording with a ``pacing`` peak is a walker's
-        (identification found a gait comb). A pedestrian's added mass lowers the
-        frequencies the phone feels; a walker moves through the mode shape and the
-        walking body model (paper Eq. 3) is light, so its shift is small (median
-        -0.1 % on random bridges), while a person standing or jumping at one spot
-        shifts f_b1 by more than 1 % in ~10 % of cases. Where at least
+        With ``"trimmed-mean"`` or ``"median"``: where at least
         ``min_walker_support`` walkers' recordings support a mode below
         ``walker_preference_below_hz``, its frequency, spread and CI come from
-        them alone; support still counts everyone. Above 9 Hz the standing body
-        (paper Eq. 1) weighs in at less than half its mass (Re m_dyn / M = 0.49
-        at 9 Hz, 0.16 at 15 Hz), the bias it causes is small, and the fixed
-        pedestrians' sharper peaks are worth more than the walkers' camel humps
-        (measured: f_b2 within 0.5 % fell from 86-90 % to 68-78 % of 50-crowd
-        trials when walkers refined every mode).
-    fixed_bound, bound_uncertainty_rel, bound_consistency_se
-        One-sided mass correction below ``walker_preference_below_hz`` (with
-        ``prefer_walkers``): a person standing or jumping at one spot can only
-        lower such a mode (positive added mass), so a precise estimate from a
-        recording without a gait comb (relative uncertainty below
-        ``bound_uncertainty_rel``) is a lower bound of the empty-bridge value.
-        The mode's frequency is raised to the highest such estimate when that lies
-        above it, but never by more than ``bound_consistency_se`` standard errors
-        of the estimate (a bound far above every walker is an outlier, not a
-        bound), and only where the members' robust scatter is at most 1.5x their
-        mean stated uncertainty (the uncertainties must be believable). Measured
-        on 200 random 20-pedestrian crowds: f_b1 within 0.5 % of the empty bridge
-        in 85.5 % of trials instead of 78 % (docs/crowdsensing.md).
+        them alone (support still counts everyone). A walker moves through the
+        mode shape and the walking body model (paper Eq. 3) is light, so its
+        shift is small (median -0.1 % on random bridges), while a person
+        standing or jumping at one spot shifts f_b1 by more than 1 % in ~10 % of
+        cases; above 9 Hz the standing body (paper Eq. 1) weighs in at less than
+        half its mass (Re m_dyn / M = 0.49 at 9 Hz, 0.16 at 15 Hz).
+    fixed_shift_scale_rel, walker_t_dof, outlier_fraction, unclassified_uncertainty_rel
+        The one-sided likelihood's settings (see ``estimator``).
     """
-    if estimator not in ("median", "trimmed-mean"):
-        raise InputError(f"estimator must be 'median' or 'trimmed-mean', got {estimator!r}")
+    if estimator not in ESTIMATORS:
+        raise InputError(f"estimator must be one of {', '.join(map(repr, ESTIMATORS))}, "
+                         f"got {estimator!r}")
     if not isinstance(peaks, CrowdPeaks):
         peaks = CrowdPeaks.from_frame(peaks)
     if not 0.0 <= min_fraction <= 1.0:
@@ -489,8 +496,9 @@ def consensus(
               "band_hz": None if band_hz is None else [float(b) for b in band_hz],
               "prefer_walkers": bool(prefer_walkers), "min_walker_support": int(min_walker_support),
               "walker_preference_below_hz": float(walker_preference_below_hz),
-              "fixed_bound": bool(fixed_bound), "bound_uncertainty_rel": float(bound_uncertainty_rel),
-              "bound_consistency_se": float(bound_consistency_se)}
+              "fixed_shift_scale_rel": float(fixed_shift_scale_rel),
+              "walker_t_dof": float(walker_t_dof), "outlier_fraction": float(outlier_fraction),
+              "unclassified_uncertainty_rel": float(unclassified_uncertainty_rel)}
     cand = select_candidates(peaks, top_k)
     if band_hz is not None:
         f_c = peaks.frequency_hz[cand]
@@ -604,10 +612,11 @@ def consensus(
     # the members that estimate each mode: its walkers where there are enough of them
     used = np.ones(fv.size, dtype=bool)
     walker = np.zeros(fv.size, dtype=bool)
-    low = np.zeros(st.size, dtype=bool)
-    if prefer_walkers:
+    one_sided = estimator == "one-sided"
+    if prefer_walkers or one_sided:
         walker_ids = np.unique(peaks.recording_id[_label_in(peaks.label, ("pacing",))])
         walker = np.isin(rid[mm], walker_ids)
+    if prefer_walkers and not one_sided:
         n_walk = np.add.reduceat(walker.astype(np.int64), st)
         low = np.add.reduceat(fv, st) / cnt < walker_preference_below_hz
         used = np.where(np.repeat((n_walk >= min_walker_support) & low, cnt), walker, True)
@@ -634,10 +643,18 @@ def consensus(
         # spread of the inliers around their mean (robust sigma if too few)
         half = _Z95 * np.maximum(sigma, 1e-12 * fmed) / np.sqrt(np.maximum(n_in, 1))
         ci_lo, ci_hi = centre - half, centre + half
-    if fixed_bound and prefer_walkers:
-        centre = _fixed_pedestrian_bound(
-            centre, fv, uu, walker, st, cnt, low, sigma, used, n_used, floor,
-            bound_uncertainty_rel, bound_consistency_se)
+    if one_sided:
+        # an unclassified peak inside the cluster is weak evidence: its interpolation error
+        # locates a tone, not whether that tone is the mode
+        s_rel = np.sqrt(uu**2 + floor**2) / fv
+        s_rel = np.where(prio[mm] == 1, np.maximum(s_rel, unclassified_uncertainty_rel), s_rel)
+        for k, s0 in enumerate(st):  # loop over clusters, not peaks
+            if cnt[k] < need:
+                continue
+            sl = slice(s0, s0 + cnt[k])
+            centre[k], ci_lo[k], ci_hi[k] = one_sided_ml(
+                fv[sl], s_rel[sl], walker[sl], shift_scale_rel=fixed_shift_scale_rel,
+                t_dof=walker_t_dof, outlier_fraction=outlier_fraction)
     fmed = centre
     ids_all = rid[mm]
     for k, s0 in enumerate(st):
@@ -660,31 +677,6 @@ def consensus(
         )
     modes.sort(key=lambda md: md.frequency_hz)
     return Consensus(tuple(modes), n_rec, tol, params)
-
-
-def _fixed_pedestrian_bound(
-    centre: np.ndarray, fv: np.ndarray, uu: np.ndarray, walker: np.ndarray,
-    st: np.ndarray, cnt: np.ndarray, low: np.ndarray, sigma: np.ndarray,
-    used: np.ndarray, n_used: np.ndarray, floor: np.ndarray, max_uncertainty_rel: float,
-    max_se: float, max_scatter_ratio: float = 1.5,
-) -> np.ndarray:
-    """Raise each low mode's centre to its highest precise fixed-pedestrian member (see consensus).
-
-    Members are sorted by frequency within groups ``st``/``cnt``; ``sigma`` is the
-    robust spread of the ``used`` members; a candidate bound must lie within
-    ``max_se`` standard errors (sigma / sqrt(n_used), sigma floored at the
-    uncertainty floor) above the centre.
-    """
-    n_used = np.maximum(n_used, 1)
-    se = np.maximum(sigma, np.add.reduceat(floor, st) / cnt) / np.sqrt(n_used)
-    limit = np.repeat(centre + max_se * se, cnt)
-    # the bound trusts the peaks' uncertainties only where the members' scatter agrees with them
-    mean_u = np.add.reduceat(np.where(used, uu, 0.0), st) / n_used
-    calibrated = sigma <= max_scatter_ratio * mean_u
-    ok = (~walker & (uu < max_uncertainty_rel * fv) & (fv <= limit)
-          & np.repeat(low & calibrated, cnt))
-    bound = np.maximum.reduceat(np.where(ok, fv, -np.inf), st)
-    return np.where(np.isfinite(bound), np.maximum(centre, bound), centre)
 
 
 def _densest_count(labels: np.ndarray, x: np.ndarray, n_clusters: int, tol: float) -> np.ndarray:

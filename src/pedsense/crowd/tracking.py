@@ -239,16 +239,13 @@ def track(
         this relative distance (5 %: wider than any shift worth detecting,
         narrower than the gap between beam modes).
     consensus_kwargs
-        Passed to :func:`consensus` (``top_k``, ``min_fraction``, ...). Tracking
-        leaves the consensus's one-sided mass correction off (``fixed_bound=False``)
-        unless told otherwise: change detection compares windows with each other,
-        so the pedestrians' added mass, the same in every window on average,
-        cancels, while a bound taken from one recording of each window adds scatter
-        between windows (measured in the damage demonstration: the 3 baseline
-        weeks scattered over 0.9 % with it, 0.3 % without, and the 10 % EI loss
-        was no longer flagged after 40 crossings).
+        Passed to :func:`consensus` (``top_k``, ``min_fraction``, ``estimator``, ...).
+        The default one-sided likelihood also steadies the windows: in the damage
+        demonstration (40 crossings per week, seeds 0-3) the control weeks' f_b1
+        moved by at most 0.22 % from the baseline with it and by up to 0.76 % with
+        the trimmed mean, and the 10 % EI loss was flagged on 4 seeds of 4 (trimmed
+        mean: 3 of 4).
     """
-    consensus_kwargs = {"fixed_bound": False, **consensus_kwargs}
     rec_start = getattr(peaks, "recording_start_time", None)
     rec_ids_all = getattr(peaks, "recordings", None)
     if not isinstance(peaks, CrowdPeaks):

@@ -136,12 +136,21 @@ def identify_scenarios(
     the crossing mean of the added mass, where the pacing rate was found).
     ``identify_options``: extra keyword arguments of :func:`pedsense.signal.identify`.
     """
+    idents, truth, _ = _simulate_and_identify(scenarios, hinted, identify_options)
+    return idents, truth
+
+
+def _simulate_and_identify(
+    scenarios: list[dict[str, Any]], hinted: bool, identify_options: dict[str, Any] | None,
+) -> tuple[list[Any], list[float], list[float]]:
+    """:func:`identify_scenarios` plus each pedestrian's coupled f_b1 (:func:`coupled_f1_hz`)."""
     opts = dict(identify_options or {})
     from pedsense.signal import identify
     from pedsense.simulate import Scenario, simulate
 
     idents = []
     truth: list[float] = []
+    coupled: list[float] = []
     for d in scenarios:
         sim = simulate(Scenario.from_dict(d))
         rec = sim.recording(0)
@@ -150,7 +159,23 @@ def identify_scenarios(
         else:
             idents.append(identify(rec, use_metadata=False, **opts))
         truth = [float(f) for f in sim.truth["bridge_frequencies_hz"]]
-    return idents, truth
+        coupled.append(coupled_f1_hz(sim))
+    return idents, truth, coupled
+
+
+def coupled_f1_hz(sim: Any) -> float:
+    """The f_b1 a single pedestrian's noise-free record holds: the bridge with them on it.
+
+    Standing or jumping: the coupled eigenvalue with the body at its position (the
+    simulator's truth). Walking: the coupled f_b1 averaged over the crossing, weighted
+    by the mode's energy phi_1(x)^2 (:func:`pedsense.model.coupled_modes.crossing_frequencies_hz`).
+    """
+    coupled = sim.truth.get("coupled_frequencies_hz")
+    if coupled:
+        return float(coupled[0])
+    from pedsense.model.coupled_modes import crossing_frequencies_hz
+
+    return float(crossing_frequencies_hz(sim.scenario.bridge.build(), sim.pedestrian_models[0], 1)[0])
 
 
 @dataclass(frozen=True)
@@ -167,6 +192,8 @@ class TrialResult:
     f2_considered: bool
     tolerance_pct: float
     activities: dict[str, int]
+    #: each pedestrian's coupled f_b1 (:func:`coupled_f1_hz`), in crowd order
+    coupled_f1_hz: tuple[float, ...] = ()
 
     @property
     def f1_error_pct(self) -> float | None:
@@ -179,6 +206,20 @@ class TrialResult:
         if self.f2_estimate_hz is None:
             return None
         return 100.0 * (self.f2_estimate_hz / self.f2_hz - 1.0)
+
+    @property
+    def f1_reachable(self) -> bool | None:
+        """Whether some pedestrian's coupled f_b1 lies within the tolerance of the empty bridge.
+
+        When none does, every noise-free record misses the window, and a consensus
+        that stays within the range of its records' frequencies cannot hit it
+        (blind: the pedestrians' added mass is what puts them outside). None when
+        the coupled frequencies are not known.
+        """
+        if not self.coupled_f1_hz:
+            return None
+        return bool(min(abs(100.0 * (fc / self.f1_hz - 1.0)) for fc in self.coupled_f1_hz)
+                    <= self.tolerance_pct)
 
     @property
     def f1_hit(self) -> bool:
@@ -198,6 +239,8 @@ class TrialResult:
             "f2_error_pct": self.f2_error_pct, "f1_hit": self.f1_hit, "f2_hit": self.f2_hit,
             "f1_support": self.f1_support, "f2_considered": self.f2_considered,
             "activities": dict(self.activities),
+            "coupled_f1_shift_pct": [100.0 * (fc / self.f1_hz - 1.0) for fc in self.coupled_f1_hz],
+            "f1_reachable": self.f1_reachable,
         }
 
 
@@ -210,11 +253,12 @@ def run_trial(
     from pedsense.crowd.aggregate import consensus_from_identifications
 
     bridge, scen = draw_trial(seed, trial, crossings)
-    idents, truth = identify_scenarios(scen, hinted, identify_options)
+    idents, truth, coupled = _simulate_and_identify(scen, hinted, identify_options)
     # hinted modes are already moved to the empty bridge: the mass-aware refinement (walkers
     # only) and the one-sided mass bound have nothing left to correct, and every corrected
     # record, the precise jumps included, is worth its weight
-    ckw = {"fixed_bound": not hinted, "prefer_walkers": not hinted, **(consensus_kwargs or {})}
+    ckw = {"estimator": "trimmed-mean" if hinted else "one-sided", "prefer_walkers": not hinted,
+           **(consensus_kwargs or {})}
     cons = consensus_from_identifications(idents, **ckw)
     f1, f2 = truth[0], truth[1]
     nyq = 50.0
@@ -230,6 +274,7 @@ def run_trial(
         f2_estimate_hz=None if m2 is None else m2.frequency_hz,
         f1_support=0 if m1 is None else m1.support,
         f2_considered=bool(f2 < 0.8 * nyq), tolerance_pct=tolerance_pct, activities=acts,
+        coupled_f1_hz=tuple(coupled),
     )
 
 
@@ -239,6 +284,8 @@ def summarize(results: list[TrialResult]) -> dict[str, Any]:
     e1 = np.array([abs(r.f1_error_pct) if r.f1_error_pct is not None else np.inf for r in results])
     f2c = [r for r in results if r.f2_considered]
     e2 = np.array([abs(r.f2_error_pct) if r.f2_error_pct is not None else np.inf for r in f2c])
+
+    reach = [r.f1_reachable for r in results if r.f1_reachable is not None]
 
     def pct(a: np.ndarray, q: float) -> float | None:
         if a.size == 0:
@@ -250,6 +297,8 @@ def summarize(results: list[TrialResult]) -> dict[str, Any]:
         "trials": n,
         "f1_success": float(np.mean([r.f1_hit for r in results])) if n else None,
         "f1_found": float(np.mean([r.f1_estimate_hz is not None for r in results])) if n else None,
+        # noise-free reference: some pedestrian's coupled f_b1 within the tolerance
+        "f1_reachable": float(np.mean(reach)) if reach else None,
         "f1_median_abs_error_pct": pct(e1, 50),
         "f1_p95_abs_error_pct": pct(e1, 95),
         "f2_considered": len(f2c),

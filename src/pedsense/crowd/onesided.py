@@ -1,0 +1,152 @@
+"""One-sided likelihood of a crowd mode: walkers read it unbiased, fixed pedestrians read it low.
+
+Every pedestrian's added mass lowers the frequency their phone feels. A walker's
+shift is small (they move through the mode shape and the walking body model,
+paper Eq. 3, is light: median -0.1 % on the validation's random bridges), so a
+walker's estimate is modelled as symmetric about the empty-bridge value mu, with
+a Student-t error (``t_dof`` degrees of freedom: interpolated peaks have heavier
+tails than a Gaussian) of the peak's stated relative uncertainty s. A person
+standing or jumping at one spot adds phi(x)^2 Re m_dyn, which is positive for
+the standing body (paper Eq. 1) at every frequency, so their estimate is
+
+    x = mu (1 - delta) + mu s e,    delta ~ Exponential(mean lambda(f)),  e ~ N(0, 1):
+
+an exponentially modified Gaussian in y = x / mu - 1 (a soft lower bound). The
+shift's scale follows the standing body's dynamic mass, lambda(f) =
+``shift_scale_rel`` x Re m_dyn(f) / (1.1 M) (1.1-1.25 M below 6 Hz, 0.49 M at
+9 Hz, 0.16 M at 15 Hz), floored at 2 % of the low-frequency scale. A fixed
+pedestrian's estimate is an outlier (a wrong peak) with probability
+``outlier_fraction``, uniform over ``outlier_width_rel``.
+
+The mode's frequency is the maximum-likelihood mu; its 95 % interval the
+profile-likelihood interval (negative log-likelihood within 1.92 of its minimum).
+The stated uncertainties are scaled up where the members scatter more than they
+claim (:func:`uncertainty_scale`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import brentq, minimize_scalar
+from scipy.special import log_ndtr
+
+from pedsense.signal.added_mass import dynamic_mass_kg, standing_pedestrian
+
+#: Mean relative shift of a fixed pedestrian's estimate at low frequency (exponential scale).
+FIXED_SHIFT_SCALE_REL = 0.01
+#: Degrees of freedom of a walker's Student-t error.
+WALKER_T_DOF = 4.0
+#: Share of fixed pedestrians' estimates taken as outliers (uniform over the window).
+OUTLIER_FRACTION = 0.05
+#: Relative width over which an outlier is uniform.
+OUTLIER_WIDTH_REL = 0.06
+#: Half the 95 % quantile of chi-square with one degree of freedom (profile-likelihood interval).
+_HALF_CHI2_95 = 1.920729410347062
+#: Grid points of the global search before the local refinement.
+_GRID = 64
+#: Members evaluated at once on the grid (bounds the memory of a 100 000-recording mode).
+_CHUNK = 16384
+#: Standing body's Re m_dyn / M at low frequency (paper Eq. 1): the shift scale's reference.
+_LOW_FREQUENCY_DYNAMIC_MASS = 1.1
+
+
+def fixed_shift_scale_rel(frequency_hz: float, scale_rel: float = FIXED_SHIFT_SCALE_REL) -> float:
+    """Mean relative added-mass shift of a fixed pedestrian's estimate at ``frequency_hz``."""
+    m, c, k = standing_pedestrian(1.0)
+    ratio = dynamic_mass_kg(float(frequency_hz), m, c, k).real / _LOW_FREQUENCY_DYNAMIC_MASS
+    return float(scale_rel * max(ratio, 0.02))
+
+
+def _negative_log_likelihood(mu: np.ndarray, f: np.ndarray, s: np.ndarray, walker: np.ndarray,
+                             lam: float, t_dof: float, log_eps: float, log_keep: float) -> np.ndarray:
+    """Negative log-likelihood at each candidate ``mu`` (constants in mu dropped)."""
+    out = np.zeros(mu.size)
+    a = 1.0 / lam
+    for lo in range(0, f.size, _CHUNK):
+        sl = slice(lo, lo + _CHUNK)
+        y = f[None, sl] / mu[:, None] - 1.0
+        z = y / s[None, sl]
+        w = walker[sl]
+        if np.any(w):
+            out += 0.5 * (t_dof + 1.0) * np.log1p(z[:, w] ** 2 / t_dof).sum(axis=1)
+        if not np.all(w):
+            yf, zf, sf = y[:, ~w], z[:, ~w], s[None, sl][:, ~w]
+            emg = np.log(a) + a * yf + 0.5 * (a * sf) ** 2 + log_ndtr(-zf - a * sf)
+            out -= np.logaddexp(log_keep + emg, log_eps).sum(axis=1)
+    return out
+
+
+def uncertainty_scale(frequency_hz: np.ndarray, sigma_rel: np.ndarray, walker: np.ndarray,
+                      min_walkers: int = 3) -> float:
+    """Factor (>= 1) by which the members' scatter exceeds their stated uncertainties.
+
+    The likelihood trusts the stated uncertainties; where the members scatter more
+    than they claim, a one-sided term would otherwise read the upper tail as a hard
+    bound. Judged on the walkers (symmetric errors) when at least ``min_walkers``
+    of them are there, else on every member (conservative: the fixed pedestrians'
+    added-mass shifts widen their spread too).
+    """
+    sel = walker if np.count_nonzero(walker) >= min_walkers else np.ones(walker.size, bool)
+    if np.count_nonzero(sel) < 3:
+        return 1.0
+    y = np.log(frequency_hz[sel])
+    spread = 1.4826 * float(np.median(np.abs(y - np.median(y))))
+    return max(1.0, spread / float(np.median(sigma_rel[sel])))
+
+
+def one_sided_ml(
+    frequency_hz: np.ndarray,
+    sigma_rel: np.ndarray,
+    walker: np.ndarray,
+    *,
+    shift_scale_rel: float = FIXED_SHIFT_SCALE_REL,
+    t_dof: float = WALKER_T_DOF,
+    outlier_fraction: float = OUTLIER_FRACTION,
+    outlier_width_rel: float = OUTLIER_WIDTH_REL,
+) -> tuple[float, float, float]:
+    """``(mu, ci_low, ci_high)`` of one mode from its members (see the module docstring).
+
+    ``frequency_hz``: the members' estimates; ``sigma_rel``: their relative
+    uncertainties (> 0); ``walker``: True for a walker's recording (a gait comb).
+    """
+    f = np.asarray(frequency_hz, float)
+    w = np.asarray(walker, bool)
+    s = np.asarray(sigma_rel, float)
+    # walkers' scatter calibrates walkers' uncertainties; without enough walkers, everyone's
+    # scatter calibrates everyone's (the fixed pedestrians' own calibration is confounded
+    # with their added-mass shifts)
+    enough = np.count_nonzero(w) >= 3
+    kappa = uncertainty_scale(f, s, w)
+    s = np.where(w | (not enough), kappa * s, s)
+    lam = fixed_shift_scale_rel(float(np.median(f)), shift_scale_rel)
+    log_eps = float(np.log(outlier_fraction / outlier_width_rel)) if outlier_fraction > 0 else -np.inf
+    log_keep = float(np.log1p(-outlier_fraction))
+
+    def nll(mu: np.ndarray) -> np.ndarray:
+        return _negative_log_likelihood(np.atleast_1d(mu), f, s, w, lam, t_dof, log_eps, log_keep)
+
+    # the maximum lies between the lowest member and a little above the highest (a fixed
+    # pedestrian's estimate is a lower bound); the interval may reach further out
+    reach = 4.0 * float(np.max(s))
+    lo, hi = float(f.min()) * (1.0 - reach), float(f.max()) * (1.0 + reach)
+    grid = np.linspace(lo, hi, _GRID)
+    v = nll(grid)
+    i = int(np.argmin(v))
+    a_, b_ = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
+    res = minimize_scalar(lambda x: float(nll(np.array([x]))[0]), bounds=(a_, b_),
+                          method="bounded", options={"xatol": 1e-7 * grid[i]})
+    mu, vmin = (float(res.x), float(res.fun)) if res.fun <= v[i] else (float(grid[i]), float(v[i]))
+
+    def drop(x: float) -> float:
+        return float(nll(np.array([x]))[0]) - vmin - _HALF_CHI2_95
+
+    def edge(side: int) -> float:
+        # the nearest grid point beyond the 1.92 drop, then the exact crossing
+        idx = np.arange(i, -1, -1) if side < 0 else np.arange(i, grid.size)
+        over = idx[v[idx] - vmin > _HALF_CHI2_95]
+        if over.size == 0:
+            return float(grid[0] if side < 0 else grid[-1])
+        g = float(grid[over[0]])
+        return float(brentq(drop, g, mu) if side < 0 else brentq(drop, mu, g))
+
+    return mu, min(edge(-1), mu), max(edge(+1), mu)
