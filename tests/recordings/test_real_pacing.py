@@ -80,7 +80,13 @@ def test_rigid_ground_walks_report_no_bridge(recordings_dir, name, bridge_allowe
     """
     from pedsense.signal import identify
 
-    ident = identify(read_recording(recordings_dir / OXFORD / name))
+    rec = read_recording(recordings_dir / OXFORD / name)
+    ident = identify(rec)
     assert ident.pacing_hz is not None
     assert any("cadence wanders" in n for n in ident.notes)
     assert len(ident.bridge_frequencies_hz) <= bridge_allowed, ident.bridge_frequencies_hz
+    # a correct hint must not make it worse: told "walking", the Samsung front-pocket walk
+    # once took the ordinary comb, skipped the stride lines and reported 2.38, 2.40 and
+    # 5.66 Hz (1.5 and 3.5 f_p, off the ideal comb by the wandering cadence)
+    hinted = identify(rec, activity="walking")
+    assert len(hinted.bridge_frequencies_hz) <= bridge_allowed, hinted.bridge_frequencies_hz

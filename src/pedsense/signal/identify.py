@@ -438,11 +438,6 @@ def identify(
                 notes.append(f"pacing from a stride comb (leg swing at {pacing.pacing_hz / 2:.3f} Hz)")
         if pacing is not None and activity == "jumping":
             notes.append(f"repeated-jump comb at {pacing.pacing_hz:.3f} Hz")
-        elif pacing is not None and not pacing.stride_lines_hz:
-            pacing = with_stride_lines(pacing, peaks, res, band_hz=band)
-            if pacing.stride_lines_hz:
-                notes.append(f"{len(pacing.stride_lines_hz)} stride line(s) (odd multiples of "
-                             f"f_p/2: a phone on the leg) labelled pacing")
     if pacing is not None:
         wander, centre, extent = cadence_wander_hz(spec, floor, pacing)
         if wander > 0:
@@ -451,6 +446,12 @@ def identify(
             notes.append(f"the cadence wanders (a real gait): line k spreads over k x "
                          f"{wander:.3f} Hz (sigma) and is blanked over "
                          f"{WANDER_SIGMAS:g} or more sigmas (pacing.wander_half_width_hz)")
+        # after the wander: a wandering cadence spreads the stride lines too
+        if activity != "jumping" and not pacing.stride_lines_hz:
+            pacing = with_stride_lines(pacing, peaks, res, band_hz=band)
+            if pacing.stride_lines_hz:
+                notes.append(f"{len(pacing.stride_lines_hz)} stride line(s) (odd multiples of "
+                             f"f_p/2: a phone on the leg) labelled pacing")
     base_lines: list[float] = []
     if baseline is not None:
         if not isinstance(baseline, Recording):

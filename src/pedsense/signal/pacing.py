@@ -390,18 +390,23 @@ def with_stride_lines(
     "bridge" peaks once the step lines were regressed out. Required: the
     1.5 f_p line at ``min_first_snr_db`` and at least ``min_more`` of the odd
     multiples 2.5 ... ``max_multiple - 0.5`` f_p at ``min_snr_db``, each within
-    1.5 bins (a bridge mode on three odd half-multiples at once is implausible;
-    the simulator's walkers show none). All odd multiples found are returned.
+    1.5 bins, or within m sigmas of a wandering cadence (``pacing.wander_hz``:
+    line m spreads m times as far as the step rate; measured on the Samsung
+    front-pocket walk, 3.5 f_p lay 0.017 Hz = 3 bins off the ideal comb). A
+    bridge mode on three odd half-multiples at once is implausible; the
+    simulator's walkers show none. All odd multiples found are returned.
     """
     if pacing.stride_lines_hz:
         return pacing
-    fp = pacing.pacing_hz
-    tol = 1.5 * resolution_hz
+    w = pacing.wander_hz
+    fp = pacing.wander_centre_hz if (w > 0 and pacing.wander_centre_hz) else pacing.pacing_hz
 
     def line(m: float, snr_db: float) -> float | None:
         f = m * fp
         if not band_hz[0] <= f <= band_hz[1]:
             return None
+        # a wandering cadence (pacing.wander_hz) spreads line m over m sigmas
+        tol = max(1.5 * resolution_hz, m * w)
         near = [p for p in peaks if abs(p.frequency_hz - f) <= tol and p.snr_db >= snr_db]
         return max(near, key=lambda p: p.snr).frequency_hz if near else None
 
