@@ -34,6 +34,24 @@ def _register() -> None:
                 raise
 
 
+#: Image formats a ``--plot`` option writes (matplotlib's, chosen by the file's extension).
+PLOT_FORMATS = (".png", ".pdf", ".svg", ".jpg", ".jpeg")
+
+
+def check_plot_path(out) -> None:
+    """One-line error for a ``--plot`` path that cannot be written, before any work is done."""
+    from pathlib import Path
+
+    from pedsense.errors import InputError
+
+    out = Path(out)
+    if out.suffix.lower() not in PLOT_FORMATS:
+        raise InputError(f"--plot {out}: unsupported image format {out.suffix or '(none)'!r}; "
+                         f"use one of {', '.join(PLOT_FORMATS)}")
+    if out.is_dir():
+        raise InputError(f"--plot {out} is a folder, not an image file")
+
+
 def fail(message: str) -> typer.Exit:
     """Print one error line and return the exit (``raise fail("...")``)."""
     typer.echo(f"error: {message}", err=True)

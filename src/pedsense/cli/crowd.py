@@ -11,7 +11,7 @@ from typing import Annotated
 
 import typer
 
-from pedsense.cli import app
+from pedsense.cli import app, check_plot_path
 from pedsense.errors import InputError
 
 bridge = typer.Typer(help="Monitored bridges: add, list, status.", no_args_is_help=True)
@@ -79,6 +79,8 @@ def bridge_status_command(
     from pedsense.crowd.tracking import parse_scheme
 
     parse_scheme(window)
+    if plot is not None:
+        check_plot_path(plot)
     if baseline_windows is not None and baseline_windows < 1:
         raise InputError("--baseline-windows must be at least 1")
     with _open(db) as store:

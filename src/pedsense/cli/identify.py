@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from pedsense.cli import app
+from pedsense.cli import app, check_plot_path
 from pedsense.errors import InputError
 
 
@@ -32,14 +32,19 @@ def _plot(ident, out: Path, title: str) -> None:
         lab = p.label if p.label not in shown else None
         shown.add(p.label)
         ax.plot(p.frequency_hz, p.amplitude, "v", color=colors[p.label], ms=7, label=lab)
-    for f in ident.bridge_frequencies_hz:
-        ax.axvline(f, color="tab:red", lw=0.6, ls="--")
-        ax.annotate(f"{f:.3f}", (f, 1.0), xycoords=("data", "axes fraction"), rotation=90,
-                    va="top", ha="right", fontsize=8, color="tab:red")
-    ax.set_xlim(0, spec.nyquist_hz)
+    for j, f in enumerate(ident.bridge_frequencies_hz):
+        ax.axvline(f, color="tab:red", lw=0.6, ls="--",
+                   label="bridge frequency (mode estimate)" if j == 0 else None)
+        ax.annotate(f"{f:.3f}", (f, 1.0 - 0.06 * (j % 2)), xycoords=("data", "axes fraction"),
+                    rotation=90, va="top", ha="right", fontsize=8, color="tab:red")
+    # the band where footbridge modes live, not all the way to Nyquist
+    top = max([25.0, *(1.25 * f for f in ident.bridge_frequencies_hz)])
+    ax.set_xlim(0, min(spec.nyquist_hz, top))
     ax.set_xlabel("Frequency (Hz)")
     ax.set_ylabel("Amplitude (m/s²)")
-    ax.set_title(f"{title}  (Δf = {ident.resolution_hz:.4f} Hz)")
+    fb = ", ".join(f"{f:.3f}" for f in ident.bridge_frequencies_hz) or "none found"
+    ax.set_title(f"{title}: bridge frequencies (Hz) {fb}  (Δf = {ident.resolution_hz:.4f} Hz)",
+                 fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(loc="lower left", fontsize=8)
     fig.tight_layout()
@@ -60,15 +65,35 @@ def _table(ident, title: str) -> None:
     t.add_column("label")
     t.add_column("k/n", justify="right")
     style = {"bridge": "bold red", "pacing": "blue", "hump": "yellow", "pedestrian": "green"}
+    # a real gait labels dozens of pacing peaks (harmonics spread by a wandering cadence):
+    # list the strongest per harmonic, count the rest
+    best_pacing: dict[int | None, object] = {}
+    for p in ident.peaks:
+        if p.label == "pacing" and (p.harmonic not in best_pacing
+                                    or p.snr > best_pacing[p.harmonic].snr):
+            best_pacing[p.harmonic] = p
+    shown = {id(p) for p in best_pacing.values()}
+    hidden = 0
     for p in ident.peaks:
         if p.label == "unknown" and p.snr_db < 12.0:
+            continue
+        if p.label == "pacing" and id(p) not in shown:
+            hidden += 1
             continue
         t.add_row(f"{p.frequency_hz:.4f}", f"{p.uncertainty_hz:.4f}", f"{p.snr_db:.1f}",
                   p.label, "" if p.harmonic is None else str(p.harmonic),
                   style=style.get(p.label))
     console.print(t)
-    fb = ", ".join(f"{f:.4f}" for f in ident.bridge_frequencies_hz) or "none found"
+    console.print("[dim]k/n: harmonic number k of a pacing line (0: a stride line, an odd "
+                  "multiple of f_p/2), order n of a camel hump"
+                  + (f"; {hidden} weaker pacing peak(s) not listed (--json lists all)" if hidden
+                     else "") + "[/dim]")
+    fb = ", ".join(f"{m.frequency_hz:.4f} ± {m.uncertainty_hz:.4f}" for m in ident.modes) \
+        or "none found"
     console.print(f"bridge frequencies (Hz): [bold]{fb}[/bold]")
+    if ident.modes:
+        console.print("[dim](mode estimates: a random-response cluster's fitted centre or a "
+                      "camel-hump midpoint may differ from its highest peak in the table)[/dim]")
     if ident.empty_bridge_frequencies_hz is not None:
         console.print("estimated empty-bridge frequencies (Hz): "
                       + ", ".join(f"{f:.4f}" for f in ident.empty_bridge_frequencies_hz))
@@ -94,6 +119,10 @@ def identify_command(
     band: Annotated[tuple[float, float] | None, typer.Option("--band", help="Analysis band LO HI in Hz.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
     plot: Annotated[Path | None, typer.Option("--plot", help="Write the spectrum with the peaks to this PNG.")] = None,
+    no_metadata: Annotated[bool, typer.Option(
+        "--no-metadata",
+        help="Ignore the hints stored with the recording (a pedsense CSV's JSON sidecar holds "
+             "the simulation's activity, speed, span and masses): a truly blind run.")] = False,
     body_filter: Annotated[bool, typer.Option(
         "--body-filter/--no-body-filter",
         help="Fit a walker's modes through the walking body's transmissibility (paper Eq. 3); "
@@ -107,6 +136,8 @@ def identify_command(
         raise InputError(f"--activity must be standing, jumping or walking, got {activity!r}")
     if band is not None and not band[0] < band[1]:
         raise InputError(f"--band needs LO < HI, got {band[0]:g} {band[1]:g}")
+    if plot is not None:
+        check_plot_path(plot)
     rec = read_recording(file, format=format, column=column)
     base = read_recording(baseline, format=format) if baseline is not None else None
     # library errors (InputError) propagate: pedsense.cli.run prints one line, exit 2
@@ -115,6 +146,7 @@ def identify_command(
         pedestrian_mass_kg=pedestrian_mass, position_m=position,
         bridge_mass_per_length_kgm=bridge_mass, baseline=base,
         band_hz=band if band is not None else (1.0, None), body_filter=body_filter,
+        use_metadata=not no_metadata,
     )
     if plot is not None:
         _plot(ident, plot, Path(file).name)

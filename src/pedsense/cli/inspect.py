@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from pedsense.cli import app
+from pedsense.cli import app, check_plot_path
 
 
 @app.command("inspect")
@@ -39,6 +39,8 @@ def inspect_command(
     from pedsense.recordings.inspect import format_report, inspect_recording
     from pedsense.recordings.io import read_recording
 
+    if plot is not None:
+        check_plot_path(plot)
     rec = read_recording(file, format=format, column=column)
     report = inspect_recording(rec)
     if plot is not None:

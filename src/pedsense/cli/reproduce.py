@@ -100,7 +100,7 @@ def reproduce_cmd(
 
 @app.command("sweep")
 def sweep_cmd(
-    sweep_file: Annotated[Path, typer.Argument(help="Sweep TOML: a scenario plus a [sweep] table.")],
+    sweep_file: Annotated[Path, typer.Argument(help="Sweep TOML: a scenario plus a \\[sweep] table.")],
     out: Annotated[Path | None, typer.Option(
         "--out", "-o", help="Results table (.csv or .parquet); default SWEEP_results.csv.")] = None,
     workers: Annotated[int | None, typer.Option(

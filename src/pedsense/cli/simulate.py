@@ -13,7 +13,7 @@ from pedsense.cli import app, fail
 
 @app.command("simulate")
 def simulate_cmd(
-    scenario: Annotated[Path, typer.Argument(help="Scenario TOML file (see docs/scenarios.md).")],
+    scenario: Annotated[Path, typer.Argument(help="Scenario TOML file (see docs/simulation.md).")],
     out: Annotated[
         Path | None, typer.Option("--out", "-o", help="CSV to write (+ a .json sidecar beside it).")
     ] = None,
