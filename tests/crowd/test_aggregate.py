@@ -319,3 +319,19 @@ def test_a_dense_core_survives_a_window_widened_over_ripples():
     assert t.f1_estimate_hz is not None, t.consensus_hz
     assert t.f1_support >= 10
     assert abs(t.f1_error_pct) < 1.0
+
+
+def test_unclassified_peaks_alone_do_not_make_a_mode():
+    """Weak unknown peaks that line up by chance (no recording called them a mode) are noise;
+    the same cluster with a few identified modes in it is a mode."""
+    rng = np.random.default_rng(2)
+    n = 20
+    f = 40.0 * (1 + 0.004 * rng.standard_normal(n))
+    unknown = CrowdPeaks(np.arange(n), f, np.full(n, 3.0), 0.004 * f, np.full(n, "unknown"),
+                         np.arange(n))
+    assert consensus(unknown).nearest(40.0, 0.02) is None
+    assert consensus(unknown, min_mode_fraction=0.0).nearest(40.0, 0.02) is not None
+    lab = np.full(n, "unknown")
+    lab[:3] = "mode"
+    some = CrowdPeaks(np.arange(n), f, np.full(n, 3.0), 0.004 * f, lab, np.arange(n))
+    assert consensus(some).nearest(40.0, 0.02).support == n

@@ -16,8 +16,10 @@ Method (docs/crowdsensing.md):
    overlap are merged. Each recording casts at most one vote per cluster (its
    identified mode, else its strongest peak). A cluster is a mode when at least
    ``max(min_support, min_fraction * n_recordings)`` recordings vote for it
-   *within ``tol`` of one point of its window*. Pacing harmonics wander with each person's
-   pace, so they do not pile up; bridge modes do.
+   *within ``tol`` of one point of its window*, and at least ``min_mode_fraction`` (10 %)
+   of the recordings identified it as a mode (a cluster of unclassified peaks only is
+   noise that lined up). Pacing harmonics wander with each person's pace, so they do not
+   pile up; bridge modes do.
 3. **Refine.** The mode frequency is the maximum-likelihood value of a model
    that knows what added mass does (``estimator="one-sided"``, the default;
    :mod:`pedsense.crowd.onesided`): walkers' recordings (with a ``pacing``
@@ -426,6 +428,7 @@ def consensus(
     walker_t_dof: float = WALKER_T_DOF,
     outlier_fraction: float = OUTLIER_FRACTION,
     unclassified_uncertainty_rel: float = 0.01,
+    min_mode_fraction: float = 0.1,
 ) -> Consensus:
     """Vote the consensus modes of a set of recordings of one bridge.
 
@@ -443,6 +446,14 @@ def consensus(
     min_fraction, min_support
         A mode needs votes from at least ``max(min_support, min_fraction * n)``
         of the ``n`` recordings.
+    min_mode_fraction
+        ... of which at least ``min_mode_fraction * n`` must be identified modes
+        (label ``mode``/``bridge``), not unclassified peaks: a cluster of weak
+        unknown peaks only is noise that lined up. At 40 Hz a 1 % window is 0.8 Hz
+        wide, and 20 records' top-8 candidates put a few votes into any such window
+        by chance (measured on 200 cached blind 20-crowds: 458 modes more than
+        3 % from every FE mode below f_b3 without the rule, 14 with it, at the
+        cost of f_b2 within 0.5 % in 91 % of trials instead of 94 %).
     band_hz
         Only candidates in ``[low, high]`` vote.
     uncertainty_floor_rel
@@ -498,7 +509,8 @@ def consensus(
               "walker_preference_below_hz": float(walker_preference_below_hz),
               "fixed_shift_scale_rel": float(fixed_shift_scale_rel),
               "walker_t_dof": float(walker_t_dof), "outlier_fraction": float(outlier_fraction),
-              "unclassified_uncertainty_rel": float(unclassified_uncertainty_rel)}
+              "unclassified_uncertainty_rel": float(unclassified_uncertainty_rel),
+              "min_mode_fraction": float(min_mode_fraction)}
     cand = select_candidates(peaks, top_k)
     if band_hz is not None:
         f_c = peaks.frequency_hz[cand]
@@ -643,13 +655,17 @@ def consensus(
         # spread of the inliers around their mean (robust sigma if too few)
         half = _Z95 * np.maximum(sigma, 1e-12 * fmed) / np.sqrt(np.maximum(n_in, 1))
         ci_lo, ci_hi = centre - half, centre + half
+    # a mode needs some recordings that identified it as one (a cluster of unclassified
+    # peaks only is noise that happened to line up)
+    n_mode_votes = np.add.reduceat((prio[mm] == 0).astype(np.int64), st)
+    keep = (cnt >= need) & (n_mode_votes >= int(np.ceil(min_mode_fraction * n_rec - 1e-9)))
     if one_sided:
         # an unclassified peak inside the cluster is weak evidence: its interpolation error
         # locates a tone, not whether that tone is the mode
         s_rel = np.sqrt(uu**2 + floor**2) / fv
         s_rel = np.where(prio[mm] == 1, np.maximum(s_rel, unclassified_uncertainty_rel), s_rel)
         for k, s0 in enumerate(st):  # loop over clusters, not peaks
-            if cnt[k] < need:
+            if not keep[k]:
                 continue
             sl = slice(s0, s0 + cnt[k])
             centre[k], ci_lo[k], ci_hi[k] = one_sided_ml(
@@ -658,7 +674,7 @@ def consensus(
     fmed = centre
     ids_all = rid[mm]
     for k, s0 in enumerate(st):
-        if cnt[k] < need:
+        if not keep[k]:
             continue
         sl = slice(s0, s0 + cnt[k])
         ids = ids_all[sl]
