@@ -246,6 +246,31 @@ def _body_mode_ripples(peaks: list[Peak], mode_of: dict[int, BridgeMode],
             and top_db - peaks[i].snr_db > BODY_RIPPLE_BELOW_DB]
 
 
+#: A hump pair of order n is confirmed by a lower single-peak mode m within this fraction
+#: of where a simply supported span puts it, (m / n)^2 times the pair's midpoint.
+PAIR_ORDER_TOLERANCE = 0.2
+
+
+def _pair_order_consistent(pair: Any, single_modes_hz: list[float]) -> bool:
+    """Whether the single-peak modes below a hump pair agree with its order.
+
+    A pair's split n v / L says it is mode n, and the camel-hump picture is that
+    of sine mode shapes, whose frequencies go as n^2: mode m < n lies near
+    (m / n)^2 times the pair's midpoint. Where single-peak modes exist below the
+    pair, one of them must be there. Measured: two noise peaks of 11.6 and 8.2 dB
+    (the single-peak threshold is 12 dB) 7 v/L apart paired as "mode 7" at
+    43.6 Hz on a simulated walk over the paper's bridge (f_b1 3.59 Hz: 43.6 / 49
+    = 0.89 Hz is no mode), and such pairs piled up into false crowd modes at
+    31-44 Hz. With no single-peak mode below it, the pair is left alone.
+    """
+    n = pair.order or 2
+    below = [f for f in single_modes_hz if f < pair.midpoint_hz]
+    if n < 2 or not below:
+        return True
+    return any(abs(f / (pair.midpoint_hz * (m / n) ** 2) - 1.0) <= PAIR_ORDER_TOLERANCE
+               for f in below for m in range(1, n))
+
+
 def _bridge_peaks(
     spec, fit_spec, peaks: list[Peak], labels: dict[int, tuple[str, int | None]], *,
     min_bridge_snr_db: float, max_dynamic_range_db: float, weak_level_db: float,
@@ -426,7 +451,15 @@ def identify(
 
     # --- pacing comb ----------------------------------------------------------------
     pacing: PacingEstimate | None = None
-    if activity != "standing":
+    if activity == "standing":
+        # a person standing still has no gait, but someone else walking on the span puts
+        # their comb into the record through the bridge: the strict test (f_p, 2 f_p and
+        # 3 f_p all seen) keeps those lines out of the bridge list
+        pacing = find_pacing(spec, peaks, floor, band_hz=band)
+        if pacing is not None:
+            notes.append(f"a gait comb at {pacing.pacing_hz:.3f} Hz in a standing person's "
+                         "record: someone else walking on the span; its lines are labelled pacing")
+    else:
         pacing = find_pacing(spec, peaks, floor, band_hz=band)
         if pacing is None and activity == "walking":
             # the user says it is a walk: f_p and 2 f_p suffice
@@ -569,16 +602,18 @@ def identify(
     # supported span: a pair below every single-peak mode whose mode 1 would fall below the
     # band is unconfirmed (measured: a noise peak 3/T below mode 1 paired with it as "order 3")
     lowest = min((m.frequency_hz for m in mode_of.values()), default=float("inf"))
-    unconfirmed = [h for h in pairs if h.midpoint_hz < lowest
-                   and h.midpoint_hz / (h.order or 2) ** 2 < band[0]]
+    single = [m.frequency_hz for m in mode_of.values()]
+    unconfirmed = [h for h in pairs if (h.midpoint_hz < lowest
+                                        and h.midpoint_hz / (h.order or 2) ** 2 < band[0])
+                   or not _pair_order_consistent(h, single)]
     if unconfirmed:
         index_of = {id(p): i for i, p in enumerate(peaks)}
         for h in unconfirmed:
             labels.pop(index_of[id(h.left)], None)
             labels.pop(index_of[id(h.right)], None)
         pairs = [h for h in pairs if h not in unconfirmed]
-        notes.append(f"{len(unconfirmed)} hump pair(s) unpaired: below every single-peak mode, "
-                     "and their order would put mode 1 below the band")
+        notes.append(f"{len(unconfirmed)} hump pair(s) unpaired: their order puts mode 1 below "
+                     "the band, or no lower single-peak mode sits where it says (f_n ~ n^2 f_1)")
         mode_of, ripples_count, absorbed_count = _bridge_peaks(spec, fit_spec, peaks, labels, **sel)
     if absorbed_count:
         notes.append(f"{absorbed_count} peak(s) left 'unknown' inside the bandwidth of a fitted mode")
