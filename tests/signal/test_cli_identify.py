@@ -82,3 +82,33 @@ def test_body_filter_flag_reaches_the_fit(run_cli, tmp_path):
     assert on and off
     # measured: 6.508 Hz with the filter, 6.488 Hz without (FE: 6.501 Hz)
     assert on[0] > off[0] + 0.01
+
+
+def test_plot_format_is_checked_before_any_work(run_cli, tmp_path):
+    for bad in ("spec.txt", "spec"):
+        r = run_cli("identify", _csv(tmp_path), "--plot", tmp_path / bad)
+        assert r.code == 2 and r.err.strip().count("\n") == 0, r.err
+        assert "image format" in r.err
+        assert not (tmp_path / bad).exists()
+    r = run_cli("inspect", _csv(tmp_path), "--plot", tmp_path / "x.xyz")
+    assert r.code == 2 and r.err.strip().count("\n") == 0, r.err
+
+
+def test_no_metadata_ignores_the_sidecar_hints(run_cli, tmp_path):
+    """A pedsense CSV's sidecar carries the simulation's hints; --no-metadata runs blind."""
+    path = _csv(tmp_path)
+    sidecar = path.with_suffix(".json")
+    # the shape `pedsense simulate` writes
+    sidecar.write_text(json.dumps({
+        "bridge": {"length_m": 33.0, "mass_per_length_kgm": 224.0},
+        "pedestrians": [{"activity": "standing", "pedestrian_mass_kg": 60.0, "position_m": 9.9}]}))
+    hinted = json.loads(run_cli("identify", path, "--json").out)
+    blind = json.loads(run_cli("identify", path, "--json", "--no-metadata").out)
+    assert hinted.get("empty_bridge_frequencies_hz")
+    assert not blind.get("empty_bridge_frequencies_hz")
+
+
+def test_table_lists_mode_estimates_with_uncertainty(run_cli, tmp_path):
+    r = run_cli("identify", _csv(tmp_path))
+    assert r.code == 0, r.err
+    assert re.search(r"bridge frequencies \(Hz\): 3\.5\d+ ± 0\.\d+", r.out), r.out

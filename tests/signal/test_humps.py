@@ -68,3 +68,29 @@ def test_a_pair_whose_order_puts_mode_1_below_the_band_is_unpaired():
     ident = identify(_crossing([(f2, 2, 0.005)]), activity="walking")
     pair = [m for m in ident.modes if m.source == "hump-pair"]
     assert len(pair) == 1 and pair[0].frequency_hz == pytest.approx(f2, rel=3e-4)
+
+
+def test_a_pair_that_disagrees_with_the_lower_modes_is_unpaired():
+    """A pair's order n says it is mode n, near n^2 f_1 on a simply supported span: a pair at
+    25 Hz of "order 3" beside a single-peak mode 1 at 3.59 Hz would need f_1 near 2.8 Hz
+    (measured before: two sub-threshold noise peaks paired into a "mode" at 43.6 Hz)."""
+    from pedsense.signal.identify import _pair_order_consistent
+    from pedsense.signal.humps import HumpPair
+    from pedsense.signal.types import Peak
+
+    def pair(mid, n):
+        return HumpPair(left=Peak(mid - 0.1, 1.0, 20.0), right=Peak(mid + 0.1, 1.0, 20.0),
+                        order=n, trough_depth_db=6.0)
+
+    assert _pair_order_consistent(pair(32.35, 3), [3.59])        # 32.35 / 9 = 3.59
+    assert _pair_order_consistent(pair(14.37, 2), [3.59])        # 14.37 / 4
+    assert not _pair_order_consistent(pair(25.0, 3), [3.59])     # 2.78 or 11.1 Hz expected
+    assert not _pair_order_consistent(pair(43.6, 5), [3.59])     # 1.74, 6.98, 15.7 or 27.9 Hz
+    assert _pair_order_consistent(pair(25.0, 3), [])             # nothing below: left alone
+    # in a whole identification: mode 3's pair kept, the 25 Hz pair unpaired (its humps,
+    # strong here, are then judged as single peaks like any other)
+    rec = _crossing([(3.593, 1, 0.02), (32.353, 3, 0.003), (25.0, 3, 0.003)])
+    ident = identify(rec, activity="walking", speed_mps=SPEED, span_m=SPAN)
+    pairs = [m.frequency_hz for m in ident.modes if m.source == "hump-pair"]
+    assert len(pairs) == 1 and pairs[0] == pytest.approx(32.353, abs=0.02)
+    assert any("unpaired" in n for n in ident.notes)

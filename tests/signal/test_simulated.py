@@ -96,3 +96,23 @@ def test_ripples_of_the_body_mode_below_f1_are_not_reported(case):
     assert any("ripples of the pedestrian" in n for n in ident.notes)
     lows = [p for p in ident.peaks if p.frequency_hz < 0.8 * fc and p.snr_db > 12.0]
     assert lows and all(p.label == "unknown" for p in lows)
+
+
+def test_a_standing_record_with_someone_else_walking_keeps_their_comb_out():
+    """examples/two-pedestrians.toml: a person standing at 9.9 m while another walks across.
+    Told "standing", identification used to skip the comb search and reported the walker's
+    harmonics (2.0, 4.0, 6.0 Hz) as bridge frequencies."""
+    from pathlib import Path
+
+    from pedsense.simulate import Scenario, simulate
+
+    toml = Path(__file__).resolve().parents[2] / "examples" / "two-pedestrians.toml"
+    sim = simulate(Scenario.from_toml(toml))
+    rec = sim.recording(0)
+    ident = identify(rec, activity="standing", use_metadata=False)
+    fp = ident.pacing_hz
+    assert fp == pytest.approx(2.0, abs=0.01)
+    for f in ident.bridge_frequencies_hz:
+        k = round(f / fp)
+        assert abs(f - k * fp) > 0.1, ident.bridge_frequencies_hz
+    assert any("someone else walking" in n for n in ident.notes)
