@@ -89,3 +89,27 @@ def test_foreign_tables_without_version_are_refused(db_url: str, tmp_path: Path)
     engine.dispose()
     with pytest.raises(SchemaVersionError, match="not created by pedsense"):
         Store(db_url, raw_dir=tmp_path / "raw")
+
+
+def test_another_applications_database_is_left_alone(db_url: str, tmp_path: Path) -> None:
+    """A database that holds some other application's tables (and none of pedsense's) is
+    refused, instead of having pedsense's tables added to it."""
+    engine = make_engine(parse_url(db_url))
+    with engine.begin() as conn:
+        conn.exec_driver_sql("CREATE TABLE stuff (id INTEGER PRIMARY KEY, label TEXT)")
+    engine.dispose()
+    with pytest.raises(SchemaVersionError, match="another application's tables") as err:
+        Store(db_url, raw_dir=tmp_path / "raw")
+    assert "\n" not in str(err.value)
+    engine = make_engine(parse_url(db_url))
+    with engine.connect() as conn:
+        assert set(sa.inspect(conn).get_table_names()) == {"stuff"}
+    engine.dispose()
+
+
+def test_an_unparsable_url_hides_its_password() -> None:
+    from pedsense.store import StoreConnectionError
+
+    with pytest.raises(StoreConnectionError) as err:
+        parse_url("postgresql://u:secretpw@127.0.0.1:notaport/x")
+    assert "secretpw" not in str(err.value)

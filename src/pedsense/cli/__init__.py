@@ -77,7 +77,13 @@ def run(argv: list[str] | None = None) -> int:
         # click's (or typer's vendored click's) usage errors, Exit and Abort, matched by
         # behaviour so that either packaging of click works
         if hasattr(exc, "exit_code"):
-            if hasattr(exc, "show"):
+            if hasattr(exc, "format_message"):
+                # a usage error: one line naming the problem (and the command's --help)
+                ctx = getattr(exc, "ctx", None)
+                where = f" (see 'pedsense {ctx.command_path.split(' ', 1)[1]} --help')" if (
+                    ctx is not None and " " in ctx.command_path) else " (see 'pedsense --help')"
+                typer.echo(f"error: {exc.format_message()}{where}", err=True)
+            elif hasattr(exc, "show"):
                 exc.show()
             return int(exc.exit_code)
         if type(exc).__name__ == "Abort":

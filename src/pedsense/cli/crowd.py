@@ -86,12 +86,14 @@ def bridge_status_command(
     with _open(db) as store:
         status, tracking = bridge_status(store, name, scheme=window, baseline=baseline_windows,
                                          k_sigma=k_sigma, threshold_pct=threshold)
+        # the plot first: a plot that cannot be written must not leave saved windows behind
+        if plot is not None:
+            if tracking is None:
+                raise InputError(f"bridge {status['bridge']!r} has no recordings to plot")
+            plot_history(tracking, plot,
+                         title=f"{status['bridge']}: consensus per {tracking.scheme}")
         if save and tracking is not None:
             status["saved_windows"] = save_tracking(store, status["bridge"], tracking)
-    if plot is not None:
-        if tracking is None:
-            raise InputError(f"bridge {status['bridge']!r} has no recordings to plot")
-        plot_history(tracking, plot, title=f"{status['bridge']}: consensus per {tracking.scheme}")
     if as_json:
         typer.echo(json.dumps(status, indent=2))
         return

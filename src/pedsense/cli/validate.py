@@ -10,6 +10,9 @@ import typer
 from pedsense.cli import app
 from pedsense.errors import InputError
 
+#: Default crowd size of ``--crossings``.
+CROSSINGS_DEFAULT = 20
+
 
 @app.command("validate")
 def validate_command(
@@ -24,7 +27,7 @@ def validate_command(
     ] = False,
     crossings: Annotated[
         int, typer.Option("--crossings", help="Pedestrians per bridge with --crowd.")
-    ] = 20,
+    ] = CROSSINGS_DEFAULT,
     hinted: Annotated[
         bool, typer.Option("--hinted", help="With --crowd: give identification the pedestrians' "
                            "activity, mass, position/speed and the bridge's span and mass.")
@@ -37,13 +40,22 @@ def validate_command(
 
     from pedsense.signal.validate import validate
 
+    # checked before any progress bar is drawn
+    if cases < 1:
+        raise InputError(f"--cases must be at least 1, got {cases}")
+    if seed < 0:
+        raise InputError(f"--seed must be a non-negative integer, got {seed}")
+    if workers is not None and workers < 1:
+        raise InputError(f"--workers must be at least 1, got {workers}")
+    if crowd and crossings < 1:
+        raise InputError(f"--crossings must be at least 1, got {crossings}")
+    if hinted and not crowd:
+        raise InputError("--hinted applies to the crowd metric: add --crowd")
+    if crossings != CROSSINGS_DEFAULT and not crowd:
+        raise InputError("--crossings applies to the crowd metric: add --crowd")
     if crowd:
         _crowd(cases, seed, workers, as_json, crossings, hinted)
         return
-    if cases < 1:
-        raise InputError(f"--cases must be at least 1, got {cases}")
-    if workers is not None and workers < 1:
-        raise InputError(f"--workers must be at least 1, got {workers}")
     console = Console(stderr=as_json)
     with Progress(TextColumn("validate"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                   console=console, transient=as_json) as prog:

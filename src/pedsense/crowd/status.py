@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from pedsense.crowd.aggregate import CrowdPeaks, consensus
-from pedsense.crowd.tracking import Tracking, track
+from pedsense.crowd.tracking import Tracking, check_flag_settings, parse_scheme, track
 
 
 def bridge_status(
@@ -35,9 +35,11 @@ def bridge_status(
     ``modes`` (ascending) is the consensus of all the bridge's recordings in
     ``[since, until)``; ``windows`` and ``flags`` come from tracking them
     per ``scheme`` window against the ``baseline``. The all-time modes use the
-    consensus's fixed-pedestrian lower bound; tracking leaves it off (see
-    :func:`pedsense.crowd.tracking.track`).
+    consensus's one-sided likelihood (fixed pedestrians' estimates as soft lower
+    bounds), as do the windows (see :func:`pedsense.crowd.tracking.track`).
     """
+    parse_scheme(scheme)
+    check_flag_settings(k_sigma, threshold_pct)
     b = store.get_bridge(bridge)
     frame = store.peaks_frame(b.name, since=since, until=until)
     peaks = CrowdPeaks.from_frame(frame)

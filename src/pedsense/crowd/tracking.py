@@ -47,6 +47,20 @@ class Window:
         return {"start": self.start.isoformat(), "end": self.end.isoformat()}
 
 
+#: Shortest custom window (a crowd needs crossings in each) and longest (about 100 years).
+MIN_WINDOW_HOURS = 1.0
+MIN_WINDOW_DAYS = MIN_WINDOW_HOURS / 24.0
+MAX_WINDOW_DAYS = 36_525.0
+
+
+def check_flag_settings(k_sigma: float, threshold_pct: float) -> None:
+    """One-line error unless k_sigma > 0 and threshold_pct >= 0 are finite numbers."""
+    if not (np.isfinite(k_sigma) and k_sigma > 0) or not (np.isfinite(threshold_pct)
+                                                         and threshold_pct >= 0):
+        raise InputError(f"k_sigma must be a positive number and threshold_pct a number >= 0, "
+                         f"got {k_sigma} and {threshold_pct}")
+
+
 def parse_scheme(scheme: str | float | timedelta) -> tuple[str, timedelta]:
     """``"day"``, ``"week"``, a number of days (``"3"``, ``2.5``) or a timedelta -> (name, length)."""
     if isinstance(scheme, timedelta):
@@ -69,6 +83,9 @@ def parse_scheme(scheme: str | float | timedelta) -> tuple[str, timedelta]:
         days = float(scheme)
     if not np.isfinite(days) or days <= 0:
         raise InputError(f"window length must be a positive number of days, got {scheme!r}")
+    if not MIN_WINDOW_DAYS <= days <= MAX_WINDOW_DAYS:
+        raise InputError(f"window length must be between {MIN_WINDOW_HOURS:g} hour and "
+                         f"{MAX_WINDOW_DAYS:g} days, got {scheme!r} days")
     return "custom", timedelta(days=days)
 
 
@@ -252,8 +269,7 @@ def track(
         peaks = CrowdPeaks.from_frame(peaks)
     if peaks.start_time is None:
         raise InputError("tracking needs the recordings' start times")
-    if k_sigma <= 0 or threshold_pct < 0:
-        raise InputError("k_sigma must be > 0 and threshold_pct >= 0")
+    check_flag_settings(k_sigma, threshold_pct)
     name, _ = parse_scheme(scheme)
     # one start time per recording
     if rec_start is not None and rec_ids_all is not None and len(rec_start) == len(rec_ids_all):

@@ -258,10 +258,11 @@ def _pair_order_consistent(pair: Any, single_modes_hz: list[float]) -> bool:
     of sine mode shapes, whose frequencies go as n^2: mode m < n lies near
     (m / n)^2 times the pair's midpoint. Where single-peak modes exist below the
     pair, one of them must be there. Measured: two noise peaks of 11.6 and 8.2 dB
-    (the single-peak threshold is 12 dB) 7 v/L apart paired as "mode 7" at
-    43.6 Hz on a simulated walk over the paper's bridge (f_b1 3.59 Hz: 43.6 / 49
-    = 0.89 Hz is no mode), and such pairs piled up into false crowd modes at
-    31-44 Hz. With no single-peak mode below it, the pair is left alone.
+    (the single-peak threshold is 12 dB) paired into a "mode" at 43.6 Hz on a
+    simulated walk over the paper's bridge, and such pairs piled up into false
+    crowd modes at 31-44 Hz; on 200 validation walks the rule cut modes more than
+    3 % from every FE mode from 58 to 39 and lost 3 of 193 true ones. With no
+    single-peak mode below it, the pair is left alone.
     """
     n = pair.order or 2
     below = [f for f in single_modes_hz if f < pair.midpoint_hz]

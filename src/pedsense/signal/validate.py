@@ -253,10 +253,12 @@ def validate(
 
     ``progress`` is called in the parent process after each finished case.
     """
-    if cases < 1:
-        from pedsense.errors import InputError
+    from pedsense.errors import InputError
 
+    if cases < 1:
         raise InputError(f"--cases must be at least 1, got {cases}")
+    if seed < 0:
+        raise InputError(f"--seed must be a non-negative integer, got {seed}")
     results: list[CaseResult] = []
     if workers == 1:
         for i in range(cases):

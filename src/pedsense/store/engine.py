@@ -60,6 +60,13 @@ def safe_url(url: URL) -> str:
     return url.render_as_string(hide_password=True)
 
 
+def _mask_password(text: str) -> str:
+    """``scheme://user:secret@host...`` with the secret hidden (for a URL that does not parse)."""
+    import re
+
+    return re.sub(r"(://[^:/@]*:)[^@]*@", r"\1***@", text)
+
+
 def parse_url(url: str | URL | None) -> URL:
     """Parse and normalise a database URL (``None``: :func:`default_url`).
 
@@ -76,8 +83,8 @@ def parse_url(url: str | URL | None) -> URL:
             parsed = make_url(text)
         except Exception:
             raise StoreConnectionError(
-                f"invalid database URL {text!r}: expected e.g. sqlite:///path/to/pedsense.db "
-                "or postgresql://user@host:5432/dbname"
+                f"invalid database URL {_mask_password(text)!r}: expected e.g. "
+                "sqlite:///path/to/pedsense.db or postgresql://user@host:5432/dbname"
             ) from None
     else:
         parsed = url

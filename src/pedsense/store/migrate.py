@@ -96,11 +96,20 @@ def ensure_schema(engine: Engine) -> str:
                     f"(knows up to {head!r}): upgrade pedsense to open it"
                 )
             if rev is None:
-                present = set(sa.inspect(conn).get_table_names()) & set(TABLE_NAMES)
+                tables = set(sa.inspect(conn).get_table_names())
+                present = tables & set(TABLE_NAMES)
                 if present:
                     raise SchemaVersionError(
                         f"database {url} has tables {sorted(present)} but no pedsense schema "
                         "version: it was not created by pedsense; use another database"
+                    )
+                other = sorted(tables - {"alembic_version"})
+                if other:
+                    # never add pedsense's tables to another application's database
+                    shown = ", ".join(other[:5]) + (", ..." if len(other) > 5 else "")
+                    raise SchemaVersionError(
+                        f"database {url} holds another application's tables ({shown}) and no "
+                        "pedsense schema: give pedsense a database of its own"
                     )
             cfg = alembic_config()
             cfg.attributes["connection"] = conn

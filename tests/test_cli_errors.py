@@ -1,0 +1,33 @@
+"""Command-line errors: one line naming the problem, exit code 2, nothing half-written."""
+
+from __future__ import annotations
+
+import pytest
+
+
+@pytest.mark.parametrize("args", [
+    ("reproduce", "--workers", "0"),
+    ("identify", "--speed", "abc", "x.csv"),
+    ("nosuchcommand",),
+    ("bridge", "add", "X"),                      # --span missing
+    ("validate", "--seed", "-1", "--cases", "2"),
+    ("validate", "--crowd", "--crossings", "0"),
+    ("validate", "--hinted"),
+    ("validate", "--crossings", "5"),
+])
+def test_usage_and_option_errors_are_one_line(run_cli, args):
+    r = run_cli(*args)
+    assert r.code == 2
+    lines = r.err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), r.err
+    assert r.out == ""  # no progress bar drawn before the error
+
+
+def test_bridge_status_checks_and_leaves_no_saved_windows(tmp_path, run_cli, monkeypatch):
+    monkeypatch.setenv("PEDSENSE_RAW_DIR", str(tmp_path / "raw"))
+    db = f"sqlite:///{tmp_path / 'm.db'}"
+    assert run_cli("bridge", "add", "Foot A", "--span", "33", "--db", db).code == 0
+    for args in (("--window", "1e-9"), ("--window", "1e12"), ("--k-sigma", "nan"),
+                 ("--threshold-pct", "nan"), ("--plot", tmp_path / "h.txt")):
+        r = run_cli("bridge", "status", "Foot A", "--db", db, *args)
+        assert r.code == 2 and len(r.err.strip().splitlines()) == 1, (args, r.err)
