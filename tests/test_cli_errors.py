@@ -31,3 +31,10 @@ def test_bridge_status_checks_and_leaves_no_saved_windows(tmp_path, run_cli, mon
                  ("--threshold-pct", "nan"), ("--plot", tmp_path / "h.txt")):
         r = run_cli("bridge", "status", "Foot A", "--db", db, *args)
         assert r.code == 2 and len(r.err.strip().splitlines()) == 1, (args, r.err)
+
+
+def test_version(run_cli):
+    from pedsense import __version__
+
+    r = run_cli("--version")
+    assert r.code == 0 and r.out.strip() == f"pedsense {__version__}"

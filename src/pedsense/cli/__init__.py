@@ -22,6 +22,22 @@ app = typer.Typer(
 )
 
 
+def _version(value: bool) -> None:
+    if value:
+        from pedsense import __version__
+
+        typer.echo(f"pedsense {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(
+    version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                 help="Print the version and exit."),
+) -> None:
+    """Pedestrian-sensed footbridge monitoring: simulate, identify, ingest, reproduce the paper."""
+
+
 def _register() -> None:
     # Imported for their side effect of adding commands to ``app``.
     import importlib
