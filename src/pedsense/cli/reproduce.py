@@ -28,6 +28,21 @@ def _default_workers() -> int:
     return max(1, min(2, os.cpu_count() or 1))
 
 
+#: what the studies write: ``<study>.<ext>`` and ``<study>_<what>.<ext>``
+STUDY_FILE_TYPES = (".png", ".csv", ".json")
+
+
+def _check_targets(out: Path, names: list[str], extra: tuple[str, ...] = ()) -> None:
+    """One-line error, before any work, for a folder in ``out`` where a study writes a file."""
+    if not out.is_dir():
+        return
+    for entry in sorted(out.iterdir()):
+        study_file = entry.suffix in STUDY_FILE_TYPES and any(
+            entry.name.startswith((f"{n}.", f"{n}_")) for n in names)
+        if entry.is_dir() and (study_file or entry.name in extra):
+            raise InputError(f"{entry} is a folder, where reproduce writes a file")
+
+
 @app.command("reproduce")
 def reproduce_cmd(
     what: Annotated[str, typer.Argument(
@@ -59,16 +74,28 @@ def reproduce_cmd(
         raise InputError("give --out DIR")
     if out.exists() and not out.is_dir():
         raise InputError(f"{out} exists and is not a directory")
-    if what == "all":
-        from pedsense.studies.report import reproduce_all
+    # every study writes into a temporary folder; its files are moved into --out only when
+    # it has finished, so a failure leaves nothing new (see write_staged)
+    from pedsense.cli.simulate import write_staged
 
+    if what == "all":
+        from pedsense.studies.report import REPORT_FILES, reproduce_all
+
+        _check_targets(out, names, REPORT_FILES)
         n_workers = workers or _default_workers()
         bar, task = _progress(len(names), "reproducing the paper")
         with bar:
             def done(name: str, _r) -> None:
                 bar.update(task, advance=1, description=f"done {name}")
 
-            summary = reproduce_all(out, seed=seed, workers=n_workers, on_done=done)
+            def write_all(stage: Path) -> list[Path]:
+                nonlocal summary
+                summary = reproduce_all(stage, seed=seed, workers=n_workers, on_done=done)
+                files = sorted(p for p in stage.iterdir() if p.name not in REPORT_FILES)
+                return files + [stage / f for f in REPORT_FILES]  # the report last
+
+            summary: dict = {}
+            write_staged([("reproduce all", out, write_all)])
         checks = [c for s in summary["studies"] for c in s["checks"]]
         agree = sum(c["agrees"] for c in checks)
         if json_out:
@@ -78,12 +105,19 @@ def reproduce_cmd(
                        f"{agree}/{len(checks)} checks agree with the paper "
                        f"({summary['meta']['wall_time_s']:.0f} s)")
         return
+    _check_targets(out, [what])
     kwargs = {"n_seeds": seeds} if what == "table3" else {}
     units = WORK_UNITS.get(what, 1) if what != "table3" else 3 + 3 * seeds
     bar, task = _progress(units, what)
     with bar:
-        result = run_study(what, out, seed=seed, progress=lambda: bar.update(task, advance=1),
-                           **kwargs)
+        def write_study(stage: Path) -> list[Path]:
+            nonlocal result
+            result = run_study(what, stage, seed=seed,
+                               progress=lambda: bar.update(task, advance=1), **kwargs)
+            return list(result.files)
+
+        result = None
+        files = write_staged([(f"reproduce {what}", out, write_study)])
         bar.update(task, completed=units)
     if json_out:
         if what == "table3":
@@ -95,7 +129,7 @@ def reproduce_cmd(
     for c in result.checks:
         typer.echo(f"[{'agrees' if c.passed else 'differs'}] {c.statement}: {c.measured}")
     typer.echo(f"{what}: {agree}/{len(result.checks)} checks agree; wrote "
-               + ", ".join(str(p) for p in result.files))
+               + ", ".join(str(p) for p in files))
 
 
 @app.command("sweep")
@@ -113,6 +147,8 @@ def sweep_cmd(
         raise InputError(f"{out}: results must be .csv or .parquet")
     spec = load_sweep(sweep_file)
     target = out or sweep_file.with_name(f"{sweep_file.stem}_results.csv")
+    if target.is_dir():
+        raise InputError(f"{target} is a folder, not a results file")
     n_workers = workers or max(1, os.cpu_count() or 1)
     bar, task = _progress(len(spec.cases), f"sweep {sweep_file.name}")
     with bar:

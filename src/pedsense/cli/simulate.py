@@ -2,13 +2,97 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
+import math
+import os
+import shutil
+import tempfile
+from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
 from pedsense.cli import app, fail
+from pedsense.errors import InputError
+
+#: A staged write: (what asked for it, the folder its files go to, writer). The writer is
+#: given a temporary folder inside that folder and returns the files it wrote there.
+StagedWrite = tuple[str, Path, Callable[[Path], list[Path]]]
+
+
+def write_staged(jobs: list[StagedWrite]) -> list[Path]:
+    """Run every writer into a hidden temporary folder beside its targets, then move the files
+    into place, in the order the writers return them.
+
+    Nothing is moved until every writer has succeeded and no target is a folder or is written
+    twice, so a failure leaves nothing new behind (folders made for the targets are removed
+    again). Returns the final paths.
+    """
+    made: list[Path] = []
+    stages: list[Path] = []
+    moves: dict[Path, tuple[Path, Path, str]] = {}  # resolved final -> (final, staged, who)
+    done = False
+    try:
+        for who, folder, write in jobs:
+            try:
+                _make_folder(folder, made)
+            except OSError as exc:
+                raise InputError(f"{who}: cannot create the folder {folder} ({exc.strerror})") from None
+            stage = Path(tempfile.mkdtemp(dir=folder, prefix=".pedsense-", suffix=".tmp"))
+            stages.append(stage)
+            for staged in write(stage):
+                final = folder / staged.relative_to(stage)
+                key = final.resolve()
+                if key in moves:
+                    raise InputError(f"{final} would be written by both {moves[key][2]} and {who}; "
+                                     "choose distinct output paths")
+                if final.is_dir():
+                    raise InputError(f"{final} is a folder, where {who} writes a file")
+                moves[key] = (final, staged, who)
+        for final, staged, _ in moves.values():
+            os.replace(staged, final)
+        done = True
+    finally:
+        for stage in stages:
+            shutil.rmtree(stage, ignore_errors=True)
+        if not done:
+            for d in reversed(made):  # deepest first; only if still empty
+                with contextlib.suppress(OSError):
+                    d.rmdir()
+    return [final for final, _, _ in moves.values()]
+
+
+def _make_folder(folder: Path, made: list[Path]) -> None:
+    """Create ``folder`` and any missing parents, recording those created in ``made``."""
+    for d in reversed([d for d in (folder, *folder.parents) if not d.exists()]):
+        d.mkdir()
+        made.append(d)
+
+
+def _check_outputs(out: Path | None, details: Path | None) -> None:
+    """One-line error, before any work, for output paths that are folders or coincide."""
+    from pedsense.recordings.pedsense_csv import sidecar_path
+
+    targets: list[tuple[str, Path]] = []
+    if out is not None:
+        targets += [("--out", out), ("the --out sidecar", sidecar_path(out))]
+    if details is not None:
+        targets.append(("--details", details))
+    seen: dict[Path, str] = {}
+    for what, path in targets:
+        if path.is_dir():
+            raise InputError(f"{what} {path} is a folder, not a file")
+        key = path.resolve()
+        above = next(d for d in key.parents if d.exists())
+        if not (above.is_dir() and os.access(above, os.W_OK)):
+            raise InputError(f"{what} {path}: cannot create files in {above}")
+        if key in seen:
+            hint = " (the sidecar is --out with a .json suffix)" if "sidecar" in seen[key] + what else ""
+            raise InputError(f"{seen[key]} and {what} {path} are the same file; choose distinct "
+                             f"output paths{hint}")
+        seen[key] = f"{what} {path}"
 
 
 @app.command("simulate")
@@ -58,7 +142,19 @@ def simulate_cmd(
         raise fail("give --out FILE.csv, --details FILE.csv and/or --json")
     if fmt not in ("pedsense", "phyphox"):
         raise fail(f"--format must be 'pedsense' or 'phyphox', got {fmt!r}")
+    if not math.isfinite(tilt_deg):
+        raise fail(f"--tilt-deg must be a finite angle in degrees, got {tilt_deg}")
+    if not math.isfinite(baseline_offset_s):
+        raise fail(f"--baseline-offset-s must be a finite time in seconds, got {baseline_offset_s}")
+    _check_outputs(out, details)
     sc = Scenario.from_toml(scenario)
+    if out is not None and not sc.pedestrians:
+        raise fail(f"{scenario}: no [[pedestrians]], so no phone recording for --out; add a "
+                   "pedestrian, or use --details (with simulation.stations_m) or --json for the "
+                   "bridge alone")
+    if details is not None and not sc.pedestrians and not sc.simulation.stations_m:
+        raise fail(f"{scenario}: nothing for --details: no [[pedestrians]] and no "
+                   "simulation.stations_m")
     if gait_baseline is not None:
         sim, recordings, extra = simulate_with_baseline(sc, gait_baseline, baseline_offset_s)
     else:
@@ -67,12 +163,17 @@ def simulate_cmd(
         extra = {}
     sidecar = sim.sidecar()
     sidecar.update(extra)
-    written = []
+    jobs: list[StagedWrite] = []
     if out is not None:
-        written += export_simulation(out, recordings, sidecar, fmt=fmt, tilt_deg=tilt_deg)
+        jobs.append(("--out", out.parent, lambda stage: export_simulation(
+            stage / out.name, recordings, sidecar, fmt=fmt, tilt_deg=tilt_deg)))
     if details is not None:
-        write_details_csv(details, sim.time_s, sim.detail_columns())
-        written.append(details)
+        def write_details(stage: Path) -> list[Path]:
+            write_details_csv(stage / details.name, sim.time_s, sim.detail_columns())
+            return [stage / details.name]
+
+        jobs.append(("--details", details.parent, write_details))
+    written = write_staged(jobs)
     if not json_out:
         for p in written:
             typer.echo(f"wrote {p}")
@@ -85,15 +186,17 @@ def modes_cmd(
     length: Annotated[float, typer.Option("--length", help="Span L (m).")] = 33.0,
     ei: Annotated[float, typer.Option("--ei", help="Flexural rigidity EI (N m^2).")] = 1.389e9,
     mass: Annotated[float, typer.Option("--mass", help="Mass per unit length (kg/m).")] = 224.0,
-    elements: Annotated[int, typer.Option("--elements", help="Number of beam elements.")] = 10,
-    count: Annotated[int, typer.Option("--count", help="How many modes to print.")] = 5,
+    elements: Annotated[int, typer.Option("--elements", help="Number of beam elements (2-400).")] = 10,
+    count: Annotated[int, typer.Option("--count", help="How many modes to print (at least 1).")] = 5,
     json_out: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
 ) -> None:
     """Natural frequencies of a simply supported footbridge (FE and closed form)."""
     from pedsense.model import Footbridge
 
+    if count < 1:
+        raise fail(f"--count must be at least 1, got {count}")
     bridge = Footbridge(length, ei, mass, elements)
-    n = max(1, min(count, bridge.frequencies_hz.size))
+    n = min(count, bridge.frequencies_hz.size)
     fe = [float(f) for f in bridge.frequencies_hz[:n]]
     exact = [float(f) for f in bridge.analytic_frequencies_hz(n)]
     if json_out:

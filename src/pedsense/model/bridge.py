@@ -19,6 +19,18 @@ import scipy.linalg
 
 from pedsense.errors import InputError
 
+#: Physical range of each beam parameter (generous: from a light rope bridge to a heavy
+#: viaduct). Beyond it the FE matrices under- or overflow double precision.
+PARAMETER_RANGES: dict[str, tuple[float, float, str]] = {
+    "length_m": (0.1, 1e4, "m"),
+    "flexural_rigidity_Nm2": (1.0, 1e15, "N m²"),
+    "mass_per_length_kgm": (0.1, 1e7, "kg/m"),
+}
+#: Range of the closed-form first natural frequency of a structure worth simulating (Hz).
+FIRST_FREQUENCY_RANGE_HZ = (0.01, 1000.0)
+#: Most beam elements (the FE matrices are dense: 400 elements are 802 DOFs).
+MAX_ELEMENTS = 400
+
 
 @dataclass(frozen=True)
 class ModalBasis:
@@ -110,12 +122,19 @@ class Footbridge:
     element_stiffness_factors: tuple[float, ...] | None = field(default=None)
 
     def __post_init__(self) -> None:
-        for name in ("length_m", "flexural_rigidity_Nm2", "mass_per_length_kgm"):
+        for name, (lo, hi, unit) in PARAMETER_RANGES.items():
             v = getattr(self, name)
-            if not (np.isfinite(v) and v > 0):
-                raise InputError(f"bridge.{name} must be a positive number, got {v}")
-        if int(self.elements) != self.elements or self.elements < 2:
-            raise InputError(f"bridge.elements must be an integer >= 2, got {self.elements}")
+            if not (lo <= v <= hi):  # also NaN
+                raise InputError(f"bridge.{name} = {v:g} {unit} is outside the physical range "
+                                 f"{lo:g} to {hi:g} {unit}")
+        if int(self.elements) != self.elements or not (2 <= self.elements <= MAX_ELEMENTS):
+            raise InputError(f"bridge.elements must be an integer from 2 to {MAX_ELEMENTS}, "
+                             f"got {self.elements}")
+        f1 = float(self.analytic_frequencies_hz(1)[0])
+        lo, hi = FIRST_FREQUENCY_RANGE_HZ
+        if not (lo <= f1 <= hi):
+            raise InputError(f"bridge: {self.describe()} give a first natural frequency of "
+                             f"{f1:.3g} Hz, outside the physical range {lo:g} to {hi:g} Hz")
         if not (0.0 <= self.damping_ratio < 1.0):
             raise InputError(f"bridge.damping_ratio must be in [0, 1), got {self.damping_ratio}")
         if self.element_stiffness_factors is not None:
@@ -127,6 +146,11 @@ class Footbridge:
             if any(not (np.isfinite(x) and x > 0) for x in f):
                 raise InputError("bridge.element_stiffness_factors must all be positive")
             object.__setattr__(self, "element_stiffness_factors", f)
+
+    def describe(self) -> str:
+        """The beam's parameters in one phrase, for messages."""
+        return (f"L = {self.length_m:g} m, EI = {self.flexural_rigidity_Nm2:.4g} N m² and "
+                f"m = {self.mass_per_length_kgm:g} kg/m")
 
     # ------------------------------------------------------------------ geometry
     @property
@@ -182,8 +206,14 @@ class Footbridge:
     @cached_property
     def modes(self) -> ModalBasis:
         """All modes of the free-DOF model, mass-normalised."""
-        w2, phi = scipy.linalg.eigh(self.stiffness_matrix, self.mass_matrix)
-        w2 = np.clip(w2, 0.0, None)
+        try:
+            w2, phi = scipy.linalg.eigh(self.stiffness_matrix, self.mass_matrix)
+        except (np.linalg.LinAlgError, ValueError):
+            w2 = phi = np.array([np.nan])
+        if not (np.all(np.isfinite(w2)) and np.all(np.isfinite(phi)) and w2[0] > 0):
+            raise InputError(f"bridge: the FE eigenproblem of {self.describe()} "
+                             f"({self.elements} elements) has no finite, positive natural "
+                             "frequencies; check the parameters and element_stiffness_factors")
         full = np.zeros((self.n_global_dofs, phi.shape[1]))
         full[self.free_dofs] = phi
         # fix the sign so each mode's largest translation is positive (reproducible output)

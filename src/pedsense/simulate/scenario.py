@@ -21,11 +21,18 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from pedsense.errors import InputError
-from pedsense.model.bridge import Footbridge
+from pedsense.model.bridge import MAX_ELEMENTS, Footbridge
 from pedsense.model.pedestrians import GAITS, JUMP_CYCLE_S, WALKING_HARMONICS
 
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+
+#: Most step samples (integration steps x pedestrians) a scenario may ask for. The solver
+#: keeps every pedestrian's position, velocity and force at every step (about 230 bytes
+#: per step sample in all): at the limit 10 000 s of one pedestrian at the default 0.5 ms
+#: step, about 5 GB of memory.
+MAX_STEP_SAMPLES = 20_000_000
+DEFAULT_TIME_STEP_S = 5e-4
 
 
 class _Strict(BaseModel):
@@ -36,9 +43,14 @@ class BridgeConfig(_Strict):
     length_m: Positive = 33.0
     flexural_rigidity_Nm2: Positive = 1.389e9
     mass_per_length_kgm: Positive = 224.0
-    elements: Annotated[int, Field(ge=2, le=400)] = 10
+    elements: Annotated[int, Field(ge=2, le=MAX_ELEMENTS)] = 10
     damping_ratio: Annotated[float, Field(ge=0, lt=1, allow_inf_nan=False)] = 0.0
     element_stiffness_factors: list[Positive] | None = None
+
+    @model_validator(mode="after")
+    def _physical(self) -> BridgeConfig:
+        self.build()  # the model's physical-range checks (cheap: no eigen-solve)
+        return self
 
     def build(self) -> Footbridge:
         f = tuple(self.element_stiffness_factors) if self.element_stiffness_factors else None
@@ -168,7 +180,23 @@ class Scenario(_Strict):
                 f"simulation.time_step_s = {self.simulation.time_step_s} s is longer than the "
                 f"output interval {dt_out} s"
             )
+        self._check_size(duration)
         return self
+
+    def _check_size(self, duration: float) -> None:
+        """Refuse a record too long (or a step too short) to hold in memory."""
+        fs = self.simulation.sample_rate_hz
+        dt = min(self.simulation.time_step_s or DEFAULT_TIME_STEP_S, 1.0 / fs)
+        bodies = max(1, len(self.pedestrians))
+        samples = duration / dt * bodies  # float: inf for absurd requests
+        if not samples <= MAX_STEP_SAMPLES:
+            how = "" if self.simulation.duration_s is not None else " (until the last walker leaves)"
+            raise ValueError(
+                f"simulation: {duration:.4g} s{how} at a {dt:.3g} s integration step for "
+                f"{bodies} pedestrian(s) is {samples:.3g} step samples, more than the limit of "
+                f"{MAX_STEP_SAMPLES:,}; shorten simulation.duration_s or lengthen "
+                "simulation.time_step_s"
+            )
 
     # ------------------------------------------------------------------ loading
     @classmethod
@@ -220,7 +248,7 @@ class Scenario(_Strict):
         100 Hz phone's Nyquist accurate to better than a tenth of a percent.
         """
         dt_out = 1.0 / self.simulation.sample_rate_hz
-        target = self.simulation.time_step_s or 5e-4
+        target = self.simulation.time_step_s or DEFAULT_TIME_STEP_S
         sub = max(1, math.ceil(dt_out / target - 1e-9))
         return dt_out / sub, sub
 
@@ -245,4 +273,6 @@ def _first_error(exc: ValidationError) -> str:
         msg = f"unknown activity {act!r} (standing, jumping or walking)"
     if msg.startswith("Value error, "):
         msg = msg[len("Value error, "):]
-    return f"{loc}: {msg}" if loc else msg
+    if not loc or msg.startswith(f"{loc}.") or msg.startswith(f"{loc}:"):
+        return msg  # the message names the key itself
+    return f"{loc}: {msg}"

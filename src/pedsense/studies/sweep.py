@@ -38,6 +38,7 @@ from pedsense.simulate import Scenario, simulate
 SWEEP_KEYS = {"grid", "random", "draws", "seed", "pedestrian", "vary_ambient_seed"}
 DISTRIBUTIONS = {"uniform", "loguniform", "normal", "integers", "choice"}
 N_MODES = 3
+MAX_CASES = 100_000
 
 
 @dataclass(frozen=True)
@@ -100,6 +101,13 @@ def set_path(d: dict[str, Any], path: str, value: Any, source: str = "sweep") ->
             raise InputError(f"{source}: sweep key {path!r}: {'.'.join(parts[:j])!r} is not a table")
 
 
+def _finite(x: float) -> bool:
+    try:
+        return math.isfinite(x)
+    except OverflowError:  # an integer beyond any float
+        return False
+
+
 def _draw(rng: np.random.Generator, key: str, spec: Any, n: int, source: str) -> list[Any]:
     if not isinstance(spec, dict) or len(spec) != 1:
         raise InputError(f"{source}: sweep.random.{key!r} must be one of "
@@ -112,22 +120,33 @@ def _draw(rng: np.random.Generator, key: str, spec: Any, n: int, source: str) ->
         raise InputError(f"{source}: sweep.random.{key!r}.{kind} needs a list")
     if kind == "choice":
         return [args[int(i)] for i in rng.integers(0, len(args), n)]
+    where = f"{source}: sweep.random.{key!r}.{kind}"
     if len(args) != 2 or not all(isinstance(a, int | float) and not isinstance(a, bool) for a in args):
-        raise InputError(f"{source}: sweep.random.{key!r}.{kind} needs two numbers")
+        raise InputError(f"{where} needs two numbers")
+    if not all(_finite(a) for a in args):
+        raise InputError(f"{where} needs finite numbers, got {args}")
     a, b = float(args[0]), float(args[1])
     if kind == "normal":
         if b < 0:
-            raise InputError(f"{source}: sweep.random.{key!r}.normal: std must be >= 0")
+            raise InputError(f"{where}: std must be >= 0")
         return [float(x) for x in rng.normal(a, b, n)]
     if b < a:
-        raise InputError(f"{source}: sweep.random.{key!r}.{kind}: upper bound below lower bound")
+        raise InputError(f"{where}: upper bound below lower bound")
     if kind == "uniform":
+        if not math.isfinite(b - a):
+            raise InputError(f"{where}: the range {args} is too wide to draw from")
         return [float(x) for x in rng.uniform(a, b, n)]
     if kind == "loguniform":
         if a <= 0:
-            raise InputError(f"{source}: sweep.random.{key!r}.loguniform needs positive bounds")
+            raise InputError(f"{where} needs positive bounds")
         return [float(x) for x in np.exp(rng.uniform(math.log(a), math.log(b), n))]
-    return [int(x) for x in rng.integers(int(a), int(b) + 1, n)]
+    lo, hi = args
+    int64 = np.iinfo(np.int64)
+    if not all(float(x).is_integer() for x in args):
+        raise InputError(f"{where} needs whole-number bounds, got {args}")
+    if not (int64.min <= lo and hi < int64.max):
+        raise InputError(f"{where}: bounds {args} are beyond 64-bit integers")
+    return [int(x) for x in rng.integers(int(lo), int(hi) + 1, n)]
 
 
 def parse_sweep(data: dict[str, Any], source: str = "sweep") -> SweepSpec:
@@ -170,13 +189,14 @@ def parse_sweep(data: dict[str, Any], source: str = "sweep") -> SweepSpec:
     if not isinstance(vary, bool):
         raise InputError(f"{source}: sweep.vary_ambient_seed must be true or false")
 
+    n_cases = math.prod(len(v) for v in grid.values()) * (draws if rand else 1)
+    if n_cases > MAX_CASES:  # before expanding or drawing anything
+        raise InputError(f"{source}: sweep expands to {n_cases} cases (limit {MAX_CASES})")
     grid_points = [dict(zip(grid, combo, strict=True)) for combo in itertools.product(*grid.values())]
     rng = np.random.default_rng(seed)
     drawn = {k: _draw(rng, k, spec, draws, source) for k, spec in rand.items()} if rand else {}
     rand_points = ([{k: drawn[k][i] for k in drawn} for i in range(draws)] if rand else [{}])
     cases = [{**g, **r} for r in rand_points for g in grid_points]
-    if len(cases) > 100_000:
-        raise InputError(f"{source}: sweep expands to {len(cases)} cases (limit 100000)")
     spec = SweepSpec(base, cases, ped, vary, source)
     for i in range(len(cases)):  # validate every case before running any
         sc = Scenario.from_dict(spec.scenario_dict(i), source=f"{source} case {i}")

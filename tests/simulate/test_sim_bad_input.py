@@ -1,0 +1,241 @@
+"""Bad input to scenarios, ``pedsense simulate`` and ``pedsense modes``: one line, exit 2,
+nothing written (and nothing that was there lost)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+from pedsense.errors import InputError
+from pedsense.simulate import Scenario
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+WALK = EXAMPLES / "paper-walking.toml"
+TWO = EXAMPLES / "two-pedestrians.toml"
+
+WALKER = """
+[simulation]
+sample_rate_hz = 100.0
+{simulation}
+[[pedestrians]]
+activity = "walking"
+mass_kg = 60.0
+{walker}
+"""
+
+
+def scenario_file(tmp_path: Path, simulation: str = "", walker: str = 'gait = "normal"',
+                  bridge: str = "") -> Path:
+    p = tmp_path / "scenario.toml"
+    text = ("[bridge]\n" + bridge + "\n" if bridge else "") + WALKER.format(
+        simulation=simulation, walker=walker)
+    p.write_text(text, encoding="utf-8")
+    return p
+
+
+def files(folder: Path) -> set[str]:
+    """Everything under ``folder``, hidden files and folders included."""
+    return {str(p.relative_to(folder)) for p in folder.rglob("*")}
+
+
+def one_line_error(res, *fragments: str) -> None:
+    assert res.code == 2, (res.out, res.err)
+    assert res.err.startswith("error: ") and len(res.err.strip().splitlines()) == 1, res.err
+    assert "Traceback" not in res.err
+    for f in fragments:
+        assert f in res.err, res.err
+
+
+# ------------------------------------------------------------------ 1: bridge physics
+def test_absurd_bridge_mass_in_a_scenario_names_the_key(tmp_path, run_cli):
+    with pytest.raises(InputError, match=r"^scenario: bridge\.mass_per_length_kgm = 1e-300 kg/m is outside"):
+        Scenario.from_dict({"bridge": {"mass_per_length_kgm": 1e-300},
+                            "pedestrians": [{"activity": "walking"}]})
+    sc = scenario_file(tmp_path, bridge="mass_per_length_kgm = 1e-300")
+    before = files(tmp_path)
+    one_line_error(run_cli("simulate", sc, "--out", tmp_path / "r.csv"), "mass_per_length_kgm")
+    assert files(tmp_path) == before
+
+
+@pytest.mark.parametrize("args, fragment", [
+    (["--mass", "1e-300"], "bridge.mass_per_length_kgm"),
+    (["--ei", "1e300"], "bridge.flexural_rigidity_Nm2"),
+    (["--length", "1e-300"], "bridge.length_m"),
+    (["--length", "1e300"], "bridge.length_m"),
+    (["--elements", "100000"], "from 2 to 400, got 100000"),  # would be a 298 GB matrix
+    (["--count", "0"], "--count must be at least 1, got 0"),
+    (["--count", "-5"], "--count must be at least 1, got -5"),
+])
+def test_modes_refuses_impossible_requests(args, fragment, run_cli):
+    one_line_error(run_cli("modes", *args, "--json"), fragment)
+
+
+def test_modes_count_still_caps_at_the_model_size(run_cli):
+    import json
+
+    res = run_cli("modes", "--elements", "2", "--count", "50", "--json")
+    assert res.code == 0 and len(json.loads(res.out)["frequencies_hz"]) == 4  # 4 free DOFs
+
+
+# ------------------------------------------------------------------ 2: memory
+@pytest.mark.parametrize("data, asked", [
+    ({"simulation": {"time_step_s": 1e-12}, "pedestrians": [{"activity": "walking"}]}, "2.2e+13"),
+    ({"simulation": {"duration_s": 1e9}, "pedestrians": [{"activity": "walking"}]}, "2e+12"),
+    ({"pedestrians": [{"activity": "walking", "speed_mps": 1e-6, "pacing_hz": 2.0}]}, "6.6e+10"),
+    ({"pedestrians": [{"activity": "walking", "start_time_s": 1e7}]}, "2e+10"),
+    ({"simulation": {"duration_s": 1e300}, "pedestrians": [{"activity": "standing"}]}, "2e+303"),
+])
+def test_records_too_big_for_memory_are_refused_with_what_was_asked(data, asked):
+    with pytest.raises(InputError) as exc:
+        Scenario.from_dict(data)
+    msg = str(exc.value)
+    assert f"is {asked} step samples, more than the limit of 20,000,000" in msg, msg
+
+
+def test_the_step_limit_is_at_the_documented_size():
+    from pedsense.simulate.scenario import MAX_STEP_SAMPLES
+
+    def sc(duration_s, peds=1):
+        return {"simulation": {"duration_s": duration_s},
+                "pedestrians": [{"activity": "standing"}] * peds}
+
+    # 10 000 s of one pedestrian at 0.5 ms is exactly the limit; a second more, or two people, not
+    assert MAX_STEP_SAMPLES == 20_000_000
+    Scenario.from_dict(sc(10_000.0))
+    with pytest.raises(InputError, match="for 1 pedestrian"):
+        Scenario.from_dict(sc(10_001.0))
+    with pytest.raises(InputError, match="for 2 pedestrian"):
+        Scenario.from_dict(sc(10_000.0, peds=2))
+
+
+def test_cli_refuses_a_tiny_time_step_before_allocating(tmp_path, run_cli):
+    sc = scenario_file(tmp_path, simulation="time_step_s = 1e-12")
+    before = files(tmp_path)
+    one_line_error(run_cli("simulate", sc, "--out", tmp_path / "r.csv"),
+                   "limit of 20,000,000", "until the last walker leaves")
+    assert files(tmp_path) == before
+
+
+# ------------------------------------------------------------------ 3, 6: non-finite options
+@pytest.mark.parametrize("value", ["nan", "inf", "-inf"])
+def test_non_finite_baseline_offset_is_refused(value, tmp_path, run_cli, recordings_dir):
+    walk = recordings_dir / "oxford-step-counter/validation/user1_hand_1506421989895.csv"
+    before = files(tmp_path)
+    one_line_error(run_cli("simulate", WALK, "--out", tmp_path / "r.csv", "--gait-baseline", walk,
+                           "--baseline-offset-s", value), "--baseline-offset-s must be a finite")
+    assert files(tmp_path) == before
+
+
+@pytest.mark.parametrize("value", ["nan", "inf"])
+def test_non_finite_tilt_is_refused(value, tmp_path, run_cli):
+    one_line_error(run_cli("simulate", WALK, "--out", tmp_path / "r.csv", "--format", "phyphox",
+                           "--tilt-deg", value), "--tilt-deg must be a finite angle")
+    assert files(tmp_path) == set()
+
+
+# ------------------------------------------------------------------ 7: no pedestrians
+def test_a_scenario_without_pedestrians_has_no_recording_to_write(tmp_path, run_cli):
+    sc = tmp_path / "bridge.toml"
+    sc.write_text("[simulation]\nduration_s = 5\n", encoding="utf-8")
+    for fmt in ("pedsense", "phyphox"):
+        one_line_error(run_cli("simulate", sc, "--out", tmp_path / "r.csv", "--format", fmt),
+                       "no [[pedestrians]], so no phone recording for --out")
+    one_line_error(run_cli("simulate", sc, "--details", tmp_path / "d.csv"),
+                   "nothing for --details")
+    assert files(tmp_path) == {"bridge.toml"}
+    assert run_cli("simulate", sc, "--json").code == 0  # the sidecar (bridge truth) is fine
+
+
+def test_a_scenario_without_pedestrians_can_write_bridge_details(tmp_path, run_cli):
+    sc = tmp_path / "bridge.toml"
+    sc.write_text("[simulation]\nduration_s = 5\nstations_m = [16.5]\n", encoding="utf-8")
+    res = run_cli("simulate", sc, "--details", tmp_path / "d.csv")
+    assert res.code == 0, res.err
+    head = (tmp_path / "d.csv").read_text().splitlines()[0]
+    assert head == "time_s,bridge_16.5m_displacement_m,bridge_16.5m_acceleration_mps2"
+
+
+# ------------------------------------------------------------------ 8: colliding paths
+@pytest.mark.parametrize("args, fragment", [
+    (["--out", "x.json"], "--out x.json and the --out sidecar x.json are the same file"),
+    (["--out", "a.csv", "--details", "a.csv"], "--out a.csv and --details a.csv are the same"),
+    (["--out", "a.csv", "--details", "a.json"], "the --out sidecar a.json and --details a.json"),
+    (["--out", "a.csv", "--details", "./sub/../a.json"], "are the same file"),
+])
+def test_colliding_output_paths_are_refused_and_nothing_is_lost(args, fragment, tmp_path,
+                                                                  run_cli, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "sub").mkdir()
+    for name in ("x.json", "a.csv", "a.json"):
+        (tmp_path / name).write_text("keep me\n")
+    one_line_error(run_cli("simulate", WALK, *args), fragment)
+    assert files(tmp_path) == {"sub", "x.json", "a.csv", "a.json"}
+    assert all((tmp_path / n).read_text() == "keep me\n" for n in ("x.json", "a.csv", "a.json"))
+
+
+def test_details_colliding_with_a_per_pedestrian_file_is_refused(tmp_path, run_cli):
+    # the phyphox names are only known to the writer: found after writing, before moving
+    one_line_error(run_cli("simulate", TWO, "--out", tmp_path / "p.csv", "--format", "phyphox",
+                           "--details", tmp_path / "p_pedestrian_2.csv"),
+                   "would be written by both --out and --details")
+    assert files(tmp_path) == set()
+
+
+# ------------------------------------------------------------------ 9: nothing half-written
+def test_out_that_is_a_folder_leaves_no_sidecar(tmp_path, run_cli):
+    (tmp_path / "existing_dir").mkdir()
+    one_line_error(run_cli("simulate", WALK, "--out", tmp_path / "existing_dir"),
+                   "is a folder, not a file")
+    assert files(tmp_path) == {"existing_dir"}
+
+
+def test_a_per_pedestrian_file_that_is_a_folder_leaves_nothing(tmp_path, run_cli):
+    (tmp_path / "p_pedestrian_1.csv").mkdir()
+    one_line_error(run_cli("simulate", TWO, "--out", tmp_path / "p.csv", "--format", "phyphox"),
+                   "p_pedestrian_1.csv is a folder, where --out writes a file")
+    assert files(tmp_path) == {"p_pedestrian_1.csv"}
+
+
+def test_details_under_a_file_is_refused_before_simulating(tmp_path, run_cli):
+    (tmp_path / "afile").write_text("x")
+    one_line_error(run_cli("simulate", WALK, "--out", tmp_path / "ok.csv",
+                           "--details", tmp_path / "afile" / "d.csv"), "cannot create files in")
+    assert files(tmp_path) == {"afile"}
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="needs Linux /proc")
+def test_unwritable_details_folder_leaves_no_recording(tmp_path, run_cli):
+    one_line_error(run_cli("simulate", WALK, "--out", tmp_path / "new" / "ok.csv",
+                           "--details", "/proc/nope/d.csv"), "cannot create the folder /proc/nope")
+    assert files(tmp_path) == set()  # not even the folder made for --out
+
+
+def test_a_failing_writer_leaves_nothing_new(tmp_path):
+    from pedsense.cli.simulate import write_staged
+
+    (tmp_path / "old.csv").write_text("old\n")
+
+    def good(stage: Path) -> list[Path]:
+        (stage / "old.csv").write_text("new\n")
+        return [stage / "old.csv"]
+
+    def bad(stage: Path) -> list[Path]:
+        (stage / "half.csv").write_text("half")
+        raise OSError(28, "No space left on device")
+
+    with pytest.raises(OSError):
+        write_staged([("a", tmp_path, good), ("b", tmp_path / "x" / "y", bad)])
+    assert files(tmp_path) == {"old.csv"} and (tmp_path / "old.csv").read_text() == "old\n"
+    assert write_staged([("a", tmp_path, good)]) == [tmp_path / "old.csv"]
+    assert files(tmp_path) == {"old.csv"} and (tmp_path / "old.csv").read_text() == "new\n"
+
+
+def test_good_outputs_still_land_where_asked(tmp_path, run_cli):
+    res = run_cli("simulate", TWO, "--out", tmp_path / "new" / "r.csv",
+                  "--details", tmp_path / "d.csv")
+    assert res.code == 0, res.err
+    assert files(tmp_path) == {"new", "new/r.csv", "new/r.json", "d.csv"}
+    assert res.out.split() == ["wrote", str(tmp_path / "new" / "r.csv"), "wrote",
+                               str(tmp_path / "new" / "r.json"), "wrote", str(tmp_path / "d.csv")]
