@@ -107,8 +107,8 @@ def test_phyphox_zip_meta_device_and_pause_gaps(tmp_path):
 
 
 def test_phyphox_zip_decimal_comma_meta(tmp_path):
-    w = walk(duration_s=12)
-    p = phyphox_zip(tmp_path / "w.zip", w, pauses=[(6.0, 2.0)], sep=";", decimal=",")
+    w = walk(duration_s=20)
+    p = phyphox_zip(tmp_path / "w.zip", w, pauses=[(10.0, 2.0)], sep=";", decimal=",")
     rec = read_recording(p)
     assert len(rec.segments()) == 2
 
@@ -126,7 +126,7 @@ def test_phyphox_export_folder(tmp_path):
 
 def test_phyphox_xlsx(tmp_path):
     openpyxl = pytest.importorskip("openpyxl")
-    w = walk(duration_s=8)
+    w = walk(duration_s=20)
     wb = openpyxl.Workbook()
     ws = wb.active
     ws.title = "Raw Data"
@@ -148,8 +148,8 @@ def test_phyphox_xlsx(tmp_path):
     mt = wb.create_sheet("Metadata Time")
     mt.append(["event", "experiment time", "system time", "system time text"])
     mt.append(["START", 0.0, 1_700_000_000.0, ""])
-    mt.append(["PAUSE", 4.0, 1_700_000_004.0, ""])
-    mt.append(["START", 4.0, 1_700_000_010.0, ""])
+    mt.append(["PAUSE", 10.0, 1_700_000_010.0, ""])
+    mt.append(["START", 10.0, 1_700_000_016.0, ""])
     p = tmp_path / "walk.xlsx"
     wb.save(p)
     assert detect_format(p) == "xlsx"
@@ -234,7 +234,7 @@ def test_sensor_logger_single_csv_in_export_uses_siblings(tmp_path):
 
 
 def test_sensor_logger_json_export(tmp_path):
-    w = walk(duration_s=6)
+    w = walk(duration_s=10)
     p = tmp_path / "export.json"
     p.write_text(sensor_logger_json(w))
     assert detect_format(p) == "sensor-logger"

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import tempfile
 import zipfile
@@ -13,7 +14,7 @@ from hypothesis import strategies as st
 from recfixtures import generic_csv, phyphox_table, sensor_logger_files, sensor_logger_json, walk
 
 from pedsense.errors import RecordingError
-from pedsense.recordings import Recording, read_recording
+from pedsense.recordings import Recording, inspect_recording, read_recording
 from pedsense.recordings.timing import regularise
 
 #: More examples for a soak run: PEDSENSE_HYPOTHESIS_EXAMPLES=2000 (then random, not derandomized).
@@ -25,13 +26,14 @@ SETTINGS = settings(
     derandomize=_N <= 60,
 )
 
-_W = walk(duration_s=3, rate_hz=50.0)
+# 10 s: long enough to analyse (plausibility.MIN_DURATION_S), so mutations can still succeed
+_W = walk(duration_s=10, rate_hz=50.0)
 SEEDS = {
     "generic.csv": generic_csv(_W, "ms", True).encode(),
     "noheader.csv": generic_csv(_W, "ns", False, "g").encode(),
     "phyphox.csv": phyphox_table(_W.time_s, _W.total_mps2, ";", ",").encode(),
     "TotalAcceleration.csv": sensor_logger_files(_W)["TotalAcceleration.csv"].encode(),
-    "export.json": sensor_logger_json(walk(duration_s=1, rate_hz=50.0)).encode(),
+    "export.json": sensor_logger_json(walk(duration_s=10, rate_hz=25.0)).encode(),
 }
 
 
@@ -49,6 +51,8 @@ def _check(path: Path, fmt: str = "auto") -> None:
     assert np.all(np.diff(rec.time_s) > 0)
     assert rec.sample_rate_hz > 0
     assert "vertical_method" in rec.metadata
+    # the report is strict JSON: no Infinity or NaN
+    json.dumps(inspect_recording(rec), allow_nan=False)
 
 
 @SETTINGS

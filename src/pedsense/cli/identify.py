@@ -108,7 +108,7 @@ def _table(ident, title: str) -> None:
 def identify_command(
     file: Annotated[Path, typer.Argument(help="Recording file (pedsense CSV, phone export, ...).")],
     format: Annotated[str, typer.Option("--format", help="Input format (default: auto).")] = "auto",
-    column: Annotated[str | None, typer.Option("--column", help="Pedestrian column of a multi-column CSV.")] = None,
+    column: Annotated[str | None, typer.Option("--column", help="Column to read: a pedsense CSV's pedestrian (name or number), or a generic CSV's vertical (or x,y,z), counted from 1 including the time column (time,ax,ay,az: az is 4); the time column cannot be chosen.")] = None,
     activity: Annotated[str | None, typer.Option("--activity", help="standing | jumping | walking (optional hint).")] = None,
     speed: Annotated[float | None, typer.Option("--speed", help="Walking speed in m/s (hint).")] = None,
     span: Annotated[float | None, typer.Option("--span", help="Bridge span in m (hint).")] = None,

@@ -27,7 +27,8 @@ def inspect_command(
     column: Annotated[
         str | None,
         typer.Option(
-            help="Column to read: a pedsense CSV pedestrian, or a generic CSV's vertical (or x,y,z)."
+            help="Column to read: a pedsense CSV's pedestrian, or a generic CSV's vertical (or "
+            "x,y,z), counted from 1 including the time column (time,ax,ay,az: az is 4)."
         ),
     ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON.")] = False,

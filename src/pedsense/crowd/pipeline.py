@@ -22,9 +22,9 @@ import os
 import tempfile
 import zipfile
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from datetime import UTC, datetime
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 from typing import Any
 
 from pedsense.errors import InputError, PedsenseError
@@ -46,7 +46,8 @@ class RecordingTask:
     is read when ``data`` is None; otherwise ``data`` (and ``sidecar``, a
     pedsense-CSV's JSON) are written to a temporary folder under ``name``'s
     file name and read from there. ``mtime`` (UTC seconds) stands in for the
-    start time when the file carries no clock.
+    start time when the file carries no clock. ``error`` marks a task that
+    failed before reading (an archive member with an unsafe or repeated name).
     """
 
     name: str
@@ -58,6 +59,7 @@ class RecordingTask:
     pedestrian_mass_kg: float | None = None
     span_m: float | None = None
     identify_options: tuple[tuple[str, Any], ...] = ()
+    error: str | None = None
 
     def with_bytes(self) -> RecordingTask:
         """A copy that carries the file's bytes (for workers without the file system)."""
@@ -66,14 +68,10 @@ class RecordingTask:
         p = Path(self.path)
         side = p.with_suffix(".json")
         if p.is_dir():  # an export folder travels as a deterministic zip of itself
-            return RecordingTask(self.name, self.path, _member_bytes(str(p)), None,
-                                 self.mtime, self.activity, self.pedestrian_mass_kg, self.span_m,
-                                 self.identify_options)
-        return RecordingTask(
-            self.name, self.path, p.read_bytes(),
-            side.read_bytes() if p.suffix.lower() == ".csv" and side.is_file() else None,
-            self.mtime, self.activity, self.pedestrian_mass_kg, self.span_m,
-            self.identify_options,
+            return replace(self, data=_member_bytes(str(p)))
+        return replace(
+            self, data=p.read_bytes(),
+            sidecar=side.read_bytes() if p.suffix.lower() == ".csv" and side.is_file() else None,
         )
 
 
@@ -114,14 +112,40 @@ def _json_scalar(v: Any) -> bool:
     return v is None or isinstance(v, str | bool | int | float)
 
 
-def _read(task: RecordingTask) -> Any:
-    from pedsense.recordings.io import read_recording
+class _FileFailure(Exception):
+    """One file's failure, with its one-line message already written."""
 
+
+def _failure_message(exc: BaseException, name: str, renames: Sequence[tuple[str, str]] = ()) -> str:
+    """One line naming the file. An exception that is no input error is a bug, and says so."""
+    text = str(exc).strip()
+    msg = text.splitlines()[0] if text else type(exc).__name__
+    for old, new in renames:
+        msg = msg.replace(old, new)
+    if not isinstance(exc, PedsenseError | OSError | ValueError):
+        msg = f"internal error while reading ({type(exc).__name__}: {msg[:200]}); please report it"
+    return msg if name in msg else f"{name}: {msg}"
+
+
+def _read_file(path: Path, name: str) -> Any:
+    from pedsense.recordings.io import read_recordings
+
+    recs = read_recordings(path)
+    if len(recs) > 1:
+        cols = ", ".join(str(r.metadata.get("column")) for r in recs)
+        raise InputError(
+            f"{name}: {len(recs)} pedestrian columns ({cols}); ingest stores one recording per "
+            "file: split it into one CSV per pedestrian"
+        )
+    return recs[0]
+
+
+def _read(task: RecordingTask) -> Any:
     if task.data is None:
         if task.path is None:
             raise InputError(f"{task.name}: nothing to read")
-        return read_recording(task.path)
-    fname = Path(task.name).name or "recording"
+        return _read_file(Path(task.path), task.name)
+    fname = Path(task.name).name or "recording"  # the base name only: nothing lands outside tmp
     if task.data[:4] == b"PK\x03\x04" and Path(fname).suffix.lower() not in (".zip", ".xlsx"):
         fname += ".zip"  # an export folder sent as a zip
     with tempfile.TemporaryDirectory(prefix="pedsense-") as tmp:
@@ -129,20 +153,29 @@ def _read(task: RecordingTask) -> Any:
         p.write_bytes(task.data)
         if task.sidecar is not None:
             p.with_suffix(".json").write_bytes(task.sidecar)
-        rec = read_recording(p)
-    return rec
+        try:
+            return _read_file(p, task.name)
+        except Exception as exc:
+            # messages name the temporary copy: name the original instead
+            renames = [(str(p.with_suffix(".json")), str(Path(task.name).with_suffix(".json"))),
+                       (str(p), task.name), (tmp + os.sep, "")]
+            raise _FileFailure(_failure_message(exc, task.name, renames)) from exc
 
 
 def process_recording(task: RecordingTask) -> ProcessedRecording:
     """Read one recording, identify it, and return its peaks and what is known about it.
 
     Never raises for a bad file: the result's ``error`` holds the one-line reason.
+    Any exception while reading or identifying is that file's failure; one that
+    is not an input error (a bug) is reported as an internal error, with its type.
     Hints: ``task.activity``/``task.pedestrian_mass_kg`` override the file's
     metadata; ``task.span_m`` (the bridge's span) is passed to identification.
     """
     from pedsense.crowd.aggregate import peak_records
     from pedsense.signal import identify
 
+    if task.error is not None:
+        return ProcessedRecording(task.name, task.path, error=task.error)
     try:
         rec = _read(task)
         meta = dict(rec.metadata)
@@ -159,11 +192,10 @@ def process_recording(task: RecordingTask) -> ProcessedRecording:
             span_m=task.span_m,
             **dict(task.identify_options),
         )
-    except (PedsenseError, OSError, ValueError) as exc:
-        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        if task.name not in msg:
-            msg = f"{task.name}: {msg}"
-        return ProcessedRecording(task.name, task.path, error=msg)
+    except _FileFailure as exc:
+        return ProcessedRecording(task.name, task.path, error=str(exc))
+    except Exception as exc:  # noqa: BLE001 - one file's failure must not stop the others
+        return ProcessedRecording(task.name, task.path, error=_failure_message(exc, task.name))
     stored_meta = {k: meta[k] for k in _META_KEYS if k in meta and _json_scalar(meta[k])}
     start = meta.get("start_time_utc")
     start_dt: datetime | None = None
@@ -211,18 +243,47 @@ def _is_export(path: Path) -> bool:
     return True
 
 
+def _member_name(name: str) -> str | None:
+    """A zip member's name without ``./`` and repeated ``/``; ``None`` if absolute or with ``..``."""
+    parts = [p for p in name.split("/") if p not in ("", ".")]
+    if name.startswith("/") or ".." in parts or not parts:
+        return None
+    return "/".join(parts)
+
+
+def _zip_members(zf: zipfile.ZipFile) -> tuple[dict[str, zipfile.ZipInfo], list[str]]:
+    """Files of an archive by normalised name, and the names that cannot be used safely."""
+    members: dict[str, zipfile.ZipInfo] = {}
+    unsafe = []
+    for info in zf.infolist():
+        if info.is_dir():
+            continue
+        norm = _member_name(info.filename)
+        if norm is None or norm in members:
+            unsafe.append(info.filename)
+        else:
+            members[norm] = info
+    return members, unsafe
+
+
 def _zip_tasks(path: Path, hints: dict[str, Any]) -> list[RecordingTask]:
     tasks = []
     mtime = path.stat().st_mtime
     with zipfile.ZipFile(path) as zf:
-        names = sorted(n for n in zf.namelist() if not n.endswith("/"))
-        for n in names:
+        members, unsafe = _zip_members(zf)
+        for n in sorted(members):
             if not n.lower().endswith(RECORDING_SUFFIXES) or n.lower().endswith(".json"):
                 continue
-            side = str(Path(n).with_suffix(".json"))
-            data = zf.read(n)
-            sidecar = zf.read(side) if side in names and n.lower().endswith(".csv") else None
+            side = str(PurePosixPath(n).with_suffix(".json"))
+            data = zf.read(members[n])
+            csv = n.lower().endswith(".csv")
+            sidecar = zf.read(members[side]) if csv and side in members else None
             tasks.append(RecordingTask(f"{path}/{n}", None, data, sidecar, mtime, **hints))
+        for n in unsafe:
+            if n.lower().endswith(RECORDING_SUFFIXES):
+                why = "repeats another member's name" if _member_name(n) else "leaves the archive"
+                tasks.append(RecordingTask(f"{path}/{n}", mtime=mtime, **hints,
+                                           error=f"{path}: member {n!r} {why}; not read"))
     return tasks
 
 
@@ -440,7 +501,10 @@ def _member_bytes(name: str) -> bytes:
         arch = Path(*parts[:j])
         if arch.is_file() and zipfile.is_zipfile(arch):
             with zipfile.ZipFile(arch) as zf:
-                return zf.read("/".join(parts[j:]))
+                members, _ = _zip_members(zf)
+                info = members.get("/".join(parts[j:]))
+                if info is not None:
+                    return zf.read(info)
     raise InputError(f"{name}: cannot find its bytes")
 
 

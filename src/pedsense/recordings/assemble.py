@@ -17,6 +17,7 @@ import numpy as np
 
 from pedsense.errors import RecordingError
 from pedsense.recordings import vertical as vert
+from pedsense.recordings.plausibility import check_acceleration_scale
 from pedsense.recordings.recording import Recording
 from pedsense.recordings.timing import regularise
 
@@ -69,6 +70,35 @@ def file_digest(path: Path) -> str:
         for block in iter(lambda: fh.read(1 << 20), b""):
             h.update(block)
     return h.hexdigest()
+
+
+def _checked_gravity(g: np.ndarray, src: str) -> np.ndarray:
+    """The gravity stream in m/s^2; refused when it cannot be the direction of gravity."""
+    if vert.looks_like_g_units(g):
+        g = g * vert.STANDARD_GRAVITY_MPS2
+    med = vert.median_norm(g)
+    if not 0.5 * vert.STANDARD_GRAVITY_MPS2 < med < 1.5 * vert.STANDARD_GRAVITY_MPS2:
+        raise RecordingError(
+            f"{src}: the gravity stream has a median magnitude of {med:.3g} m/s^2, not about "
+            "9.81 (all zeros or wrong units): it cannot give the vertical"
+        )
+    n_zero = int(np.sum(np.linalg.norm(g, axis=1) < 0.1 * vert.STANDARD_GRAVITY_MPS2))
+    if n_zero:
+        raise RecordingError(
+            f"{src}: the gravity stream has {n_zero} zero (or near-zero) vector(s): "
+            "it cannot give the vertical there"
+        )
+    return g
+
+
+def _check_quaternions(q: np.ndarray, src: str) -> None:
+    """Refuse zero (or near-zero) orientation quaternions: they describe no rotation."""
+    n_zero = int(np.sum(np.linalg.norm(q, axis=1) < 0.5))
+    if n_zero:
+        raise RecordingError(
+            f"{src}: the orientation stream has {n_zero} zero (or near-zero) quaternion(s); "
+            "a rotation quaternion has length 1"
+        )
 
 
 def _segments(t: np.ndarray, fs: float) -> list[slice]:
@@ -145,10 +175,13 @@ def build_recording(
             med = float(np.median(np.abs(a)))
             units = "g" if 0.6 < med < 1.5 else "mps2"
         meta["units_detected"] = "g" if units == "g" else "m/s^2"
+    check_acceleration_scale(a, src, vert.STANDARD_GRAVITY_MPS2 if units == "g" else 1.0)
     if units == "g":
         a = a * vert.STANDARD_GRAVITY_MPS2
-    if g is not None and vert.looks_like_g_units(g):
-        g = g * vert.STANDARD_GRAVITY_MPS2
+    if g is not None:
+        g = _checked_gravity(g, src)
+    if q is not None:
+        _check_quaternions(q, src)
     if kind == "linear" and n_acc == 3 and vert.includes_gravity(a):
         kind = "total"
     if kind == "total" and n_acc == 3 and not vert.includes_gravity(a):

@@ -21,7 +21,7 @@ import numpy as np
 from pedsense.errors import RecordingError
 from pedsense.recordings.assemble import build_recording
 from pedsense.recordings.recording import Recording
-from pedsense.recordings.tabular import Dialect, read_table
+from pedsense.recordings.tabular import Dialect, numeric_column, read_table, text_cells
 
 _UNIT_IN_NAME = re.compile(r"[\(\[]\s*([^\)\]]*)\s*[\)\]]")
 _TIME_NAME = re.compile(
@@ -66,6 +66,39 @@ def accel_units(names: list[str]) -> str | None:
         if u.startswith("m/s") or u in ("mps2", "ms2", "ms^-2", "m·s⁻²", "ms-2"):
             return "mps2"
     return None
+
+
+def _guess_time_unit(rel: np.ndarray, steps: np.ndarray, source: str) -> str:
+    """The time unit of a column that does not say: the one giving a phone rate.
+
+    A guess is only accepted when it also gives a record long enough to analyse
+    (:data:`~pedsense.recordings.plausibility.MIN_DURATION_S`): 600 rows one
+    unit apart would otherwise be read as 0.6 s at 1000 Hz (ms) although they
+    may well be 10 minutes at 1 Hz (s).
+    """
+    from pedsense.recordings.plausibility import MIN_DURATION_S
+
+    ask = "write the unit in the time column's name, e.g. 'time (s)' or 'time (ms)'"
+    if steps.size == 0:
+        raise RecordingError(f"{source}: time column does not advance")
+    step = float(np.median(steps))
+    unit = next(
+        (u for u, sc in _TIME_SCALES.items() if _STEP_RANGE_S[0] <= step * sc <= _STEP_RANGE_S[1]),
+        None,
+    )
+    if unit is None:
+        raise RecordingError(
+            f"{source}: cannot tell the time unit (median step {step:.4g} in file units "
+            f"is no phone rate in s, ms, us or ns); {ask}"
+        )
+    span = float(np.nanmax(rel) - np.nanmin(rel)) * _TIME_SCALES[unit]
+    if span < MIN_DURATION_S:
+        raise RecordingError(
+            f"{source}: time unit not given; the median step {step:.4g} would mean {unit} "
+            f"({1.0 / (step * _TIME_SCALES[unit]):.4g} Hz), but then the record lasts only "
+            f"{span:.3g} s, too short to analyse; {ask}"
+        )
+    return unit
 
 
 def time_to_seconds(
@@ -116,19 +149,10 @@ def time_to_seconds(
         rel = c - first
     d = np.diff(rel)
     d = d[np.isfinite(d) & (d > 0)]
+    info["time_unit_from"] = "column name"
     if unit is None:
-        if d.size == 0:
-            raise RecordingError(f"{source}: time column does not advance")
-        step = float(np.median(d))
-        for u, scale in _TIME_SCALES.items():
-            if _STEP_RANGE_S[0] <= step * scale <= _STEP_RANGE_S[1]:
-                unit = u
-                break
-        if unit is None:
-            raise RecordingError(
-                f"{source}: cannot tell the time unit (median step {step:.4g} in file units "
-                "is no phone rate in s, ms, us or ns)"
-            )
+        unit = _guess_time_unit(rel, d, source)
+        info["time_unit_from"] = "median step"
     scale = _TIME_SCALES[unit]
     info["time_unit"] = unit
     first_raw = float(col[0]) if np.size(col) else 0.0
@@ -150,6 +174,15 @@ def _is_integer_column(c: np.ndarray) -> bool:
         return True
     f = c[np.isfinite(c)]
     return f.size > 0 and bool(np.all(f == np.round(f)))
+
+
+def _is_counter(c: np.ndarray) -> bool:
+    """Whole numbers that never decrease and do change: a step count or sample index."""
+    if not _is_integer_column(c):
+        return False
+    f = np.asarray(c, float)
+    f = f[np.isfinite(f)]
+    return f.size > 1 and f[-1] > f[0] and bool(np.all(np.diff(f) >= 0))
 
 
 def _resolve(spec: str, names: list[str] | None, n_cols: int, source: str) -> int:
@@ -175,17 +208,35 @@ def choose_columns(
         )
     t_idx = 0
     if names is not None:
-        for i, nm in enumerate(names):
-            if _TIME_NAME.search(nm.lower()):
-                t_idx = i
-                break
+        t_idx = next((i for i, nm in enumerate(names) if _TIME_NAME.search(nm.lower())), -1)
+        if t_idx < 0:
+            first = _norm(names[0])
+            if _AXIS_NAME.match(first) or _VERTICAL_NAME.search(first):
+                raise RecordingError(
+                    f"{source}: no time column found (columns: {', '.join(names)[:80]}); "
+                    "the table needs one, e.g. 'time (s)'"
+                )
+            t_idx = 0  # an unnamed or oddly named first column is the clock
     if column is not None:
         parts = [p for p in column.split(",") if p.strip()]
         if len(parts) not in (1, 3):
             raise RecordingError(
                 f"{source}: --column takes one vertical column or three axes, got {column!r}"
             )
-        return t_idx, [_resolve(p, names, n, source) for p in parts]
+        chosen = [_resolve(p, names, n, source) for p in parts]
+        for i in chosen:
+            label = f"column {i + 1}" + (f" ({names[i]})" if names else "")
+            if i == t_idx:
+                raise RecordingError(
+                    f"{source}: {label} is the time column, not an acceleration; columns are "
+                    "numbered from 1 counting the time column"
+                )
+            if _is_counter(cols[i]):
+                raise RecordingError(
+                    f"{source}: {label} is a count (whole numbers that only go up, e.g. steps), "
+                    "not an acceleration"
+                )
+        return t_idx, chosen
     others = [i for i in range(n) if i != t_idx]
     numeric = [i for i in others if cols[i].dtype != object]
     if names is not None:
@@ -215,6 +266,20 @@ def choose_columns(
     )
 
 
+def _refuse_stray_text(cols: list[np.ndarray], names: list[str] | None, source: str) -> None:
+    """A column of numbers with a few text cells (at most 10 %) is damaged: name the first one.
+
+    Columns that are mostly text (labels, ISO timestamps) are left alone.
+    """
+    for j, c in enumerate(cols):
+        if c.dtype != object:
+            continue
+        bad = text_cells(c)
+        filled = sum(1 for v in c if str(v).strip())
+        if 0 < bad.sum() <= 0.1 * filled:
+            numeric_column(c, source, names[j] if names else str(j + 1))
+
+
 def read_generic_table(
     cols: list[np.ndarray],
     names: list[str] | None,
@@ -224,6 +289,7 @@ def read_generic_table(
     reader: str = "csv",
 ) -> Recording:
     """Turn parsed columns of a generic table into a :class:`Recording`."""
+    _refuse_stray_text(cols, names, source)
     t_idx, acc_idx = choose_columns(cols, names, column, source)
     for i in acc_idx:
         if cols[i].dtype == object:

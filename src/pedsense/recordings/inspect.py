@@ -10,8 +10,11 @@ from pedsense.recordings.recording import Recording
 
 
 def _num(x: Any) -> Any:
+    """Plain JSON values; a non-finite number becomes ``None`` (strict JSON has no NaN)."""
     if isinstance(x, (np.floating, np.integer)):
-        return x.item()
+        x = x.item()
+    if isinstance(x, float) and not np.isfinite(x):
+        return None
     if isinstance(x, dict):
         return {k: _num(v) for k, v in x.items()}
     if isinstance(x, (list, tuple)):
@@ -37,6 +40,8 @@ def inspect_recording(recording: Recording) -> dict[str, Any]:
     gaps = [{"start_s": float(recording.time_s[i]), "duration_s": float(d[i])} for i in cut]
     raw = float(meta.get("raw_sample_rate_hz", fs))
     a = recording.acceleration_mps2
+    with np.errstate(over="ignore", invalid="ignore"):  # huge values: rms inf, reported as None
+        rms = float(np.sqrt(np.mean((a - a.mean()) ** 2)))
     report: dict[str, Any] = {
         "source": str(recording.provenance.get("source", "")),
         "format": str(meta.get("format", "unknown")),
@@ -55,7 +60,7 @@ def inspect_recording(recording: Recording) -> dict[str, Any]:
         "vertical_method": str(meta.get("vertical_method", "unknown")),
         "vertical_approximate": bool(meta.get("vertical_approximate", False)),
         "units_detected": meta.get("units_detected"),
-        "rms_acceleration_mps2": float(np.sqrt(np.mean((a - a.mean()) ** 2))),
+        "rms_acceleration_mps2": rms,
         "sha256": recording.provenance.get("sha256"),
         "timing": {k: v for k, v in timing.items() if k != "gaps"},
     }
@@ -91,7 +96,8 @@ def format_report(report: dict[str, Any]) -> str:
             else ""
         ),
         f"vertical:  {report['vertical_method']}",
-        f"rms:       {report['rms_acceleration_mps2']:.4g} m/s^2",
+        "rms:       " + (f"{rms:.4g} m/s^2" if (rms := report["rms_acceleration_mps2"]) is not None
+                             else "not finite"),
     ]
     t = report.get("timing", {})
     dropped = {

@@ -33,6 +33,7 @@ from pathlib import Path
 from pedsense.errors import RecordingError
 from pedsense.recordings.bundle import Bundle
 from pedsense.recordings.pedsense_csv import looks_like_pedsense_csv, read_pedsense_csv
+from pedsense.recordings.plausibility import check_analysable
 from pedsense.recordings.recording import Recording
 from pedsense.recordings.tabular import HEAD_BYTES, decode_head, sniff
 
@@ -140,7 +141,7 @@ def read_recordings(path: str | os.PathLike, format: str = "auto") -> list[Recor
     path = Path(path)
     fmt = _check(path, format)
     if fmt == "pedsense-csv":
-        return _guard(path, lambda: read_pedsense_csv(path))
+        return [check_analysable(r) for r in _guard(path, lambda: read_pedsense_csv(path))]
     return [read_recording(path, format=fmt)]
 
 
@@ -153,6 +154,10 @@ def _check(path: Path, format: str) -> str:
         raise RecordingError(f"{path}: no such file or folder")
     if path.is_file() and path.stat().st_size == 0:
         raise RecordingError(f"{path}: file is empty")
+    if path.is_file() and _head(path)[:4] == b"PK\x03\x04" and not zipfile.is_zipfile(path):
+        raise RecordingError(
+            f"{path}: corrupt or truncated zip archive (its end is missing); copy or export it again"
+        )
     if format == "auto":
         return _guard(path, lambda: detect_format(path))
     return format
@@ -191,15 +196,22 @@ def read_recording(
         One of :data:`FORMATS`; ``"auto"`` detects it from the content.
     column
         For a multi-column pedsense CSV, the pedestrian column (name or 1-based
-        index). For a generic CSV, the vertical column (name or 1-based index)
-        or three comma-separated axis columns.
+        index among the pedestrian columns). For a generic CSV, the vertical
+        column or three comma-separated axis columns, by name or by 1-based
+        position in the file, counting the time column (so in ``time,ax,ay,az``
+        ``az`` is column 4); the time column itself cannot be chosen.
 
     Raises
     ------
     RecordingError
-        The file is missing, malformed, unsupported or its clock cannot be trusted.
+        The file is missing, malformed, unsupported, its clock cannot be trusted,
+        or its values are not a phone accelerometer's or too short to analyse
+        (:mod:`pedsense.recordings.plausibility`).
     """
-    path = Path(path)
+    return check_analysable(_read_one(Path(path), format, column))
+
+
+def _read_one(path: Path, format: str, column: str | None) -> Recording:
     fmt = _check(path, format)
     if fmt == "pedsense-csv":
         return _pick_column(_guard(path, lambda: read_pedsense_csv(path)), path, column)

@@ -7,10 +7,13 @@ scenario and the truth. Reading returns one :class:`Recording` per column.
 from __future__ import annotations
 
 import json
+import math
 import os
 import re
 import tempfile
+import warnings
 from collections.abc import Sequence
+from datetime import datetime
 from pathlib import Path
 from typing import Any
 
@@ -76,6 +79,73 @@ def looks_like_pedsense_csv(first_line: str) -> bool:
     )
 
 
+#: Sidecar entries (per pedestrian, or under ``bridge``) that must be positive numbers.
+_POSITIVE_KEYS = ("pedestrian_mass_kg", "mass_kg", "speed_mps", "span_m",
+                  "bridge_mass_per_length_kgm", "pacing_hz", "length_m", "mass_per_length_kgm")
+#: ... finite numbers.
+_NUMBER_KEYS = ("position_m", "start_time_s")
+_ACTIVITIES = ("standing", "jumping", "walking")
+
+
+def _check_value(sp: Path, where: str, key: str, value: Any) -> None:
+    def bad(expected: str) -> RecordingError:
+        return RecordingError(f"{sp}: sidecar {where}{key} must be {expected}, got {value!r}")
+
+    if value is None:
+        return
+    if key in _POSITIVE_KEYS or key in _NUMBER_KEYS:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise bad("a number")
+        if not math.isfinite(value) or (key in _POSITIVE_KEYS and value <= 0):
+            raise bad("a positive number" if key in _POSITIVE_KEYS else "a finite number")
+    elif key == "activity":
+        if not isinstance(value, str) or value.lower() not in _ACTIVITIES:
+            raise bad(f"one of {', '.join(_ACTIVITIES)}")
+    elif key == "start_time_utc":
+        try:
+            datetime.fromisoformat(value)
+        except (TypeError, ValueError):
+            raise bad("an ISO 8601 time") from None
+
+
+def read_sidecar(sp: Path) -> dict[str, Any]:
+    """The JSON sidecar of a pedsense CSV (``{}`` when there is none), checked.
+
+    The keys the readers use must have the right shape: an object at the top,
+    ``pedestrians`` a list of objects, ``bridge`` an object, and masses, speeds,
+    spans, positions, activities and start times valid values. Anything else
+    raises a one-line :class:`RecordingError` naming the sidecar.
+    """
+    if not sp.exists():
+        return {}
+    try:
+        side = json.loads(sp.read_text(encoding="utf-8"))
+    except UnicodeDecodeError as exc:
+        raise RecordingError(f"{sp}: sidecar is not UTF-8 text") from exc
+    except json.JSONDecodeError as exc:
+        raise RecordingError(f"{sp}: sidecar is not valid JSON ({exc.msg})") from exc
+    except RecursionError as exc:
+        raise RecordingError(f"{sp}: sidecar JSON is nested too deeply") from exc
+    if not isinstance(side, dict):
+        raise RecordingError(f"{sp}: sidecar must be a JSON object, got a {type(side).__name__}")
+    peds = side.get("pedestrians", [])
+    if not isinstance(peds, list):
+        raise RecordingError(f"{sp}: sidecar 'pedestrians' must be a list, got {peds!r:.40}")
+    for i, ped in enumerate(peds):
+        if not isinstance(ped, dict):
+            raise RecordingError(
+                f"{sp}: sidecar pedestrians[{i}] must be an object, got {ped!r:.40}"
+            )
+        for key, value in ped.items():
+            _check_value(sp, f"pedestrians[{i}].", key, value)
+    bridge = side.get("bridge", {})
+    if not isinstance(bridge, dict):
+        raise RecordingError(f"{sp}: sidecar 'bridge' must be an object, got {bridge!r:.40}")
+    for key in ("length_m", "mass_per_length_kgm"):
+        _check_value(sp, "bridge.", key, bridge.get(key))
+    return side
+
+
 def read_pedsense_csv(path: str | os.PathLike) -> list[Recording]:
     """Read every pedestrian column of a ``pedsense simulate`` CSV as a :class:`Recording`.
 
@@ -91,7 +161,9 @@ def read_pedsense_csv(path: str | os.PathLike) -> list[Recording]:
         raise RecordingError(f"{path}: not a pedsense simulation CSV (header {header.strip()[:60]!r})")
     names = [c.strip().strip('"') for c in header.strip().split(",")]
     try:
-        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # "input contained no data": said below
+            data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
     except ValueError as exc:
         raise RecordingError(f"{path}: malformed numbers ({exc})") from exc
     if data.shape[0] < 2:
@@ -103,25 +175,20 @@ def read_pedsense_csv(path: str | os.PathLike) -> list[Recording]:
     if np.any(~np.isfinite(t)) or np.any(dt <= 0):
         raise RecordingError(f"{path}: time_s is not strictly increasing")
     fs = 1.0 / float(np.median(dt))
-    side: dict[str, Any] = {}
-    sp = sidecar_path(path)
-    if sp.exists():
-        try:
-            side = json.loads(sp.read_text())
-        except json.JSONDecodeError as exc:
-            raise RecordingError(f"{sp}: sidecar is not valid JSON ({exc.msg})") from exc
+    side = read_sidecar(sidecar_path(path))
     peds = side.get("pedestrians", [])
+    bridge = side.get("bridge", {})
     recs = []
     for j, name in enumerate(names[1:]):
-        meta: dict[str, Any] = {"format": "pedsense-csv", "column": name,
-                                "vertical_method": "simulated (exact vertical)"}
         idx = int(COLUMN_PATTERN.match(name).group(1)) - 1
-        if idx < len(peds):
-            meta.update(peds[idx])
-        if "bridge" in side:
-            meta.setdefault("span_m", side["bridge"].get("length_m"))
-            if side["bridge"].get("mass_per_length_kgm") is not None:
-                meta.setdefault("bridge_mass_per_length_kgm", side["bridge"]["mass_per_length_kgm"])
+        meta: dict[str, Any] = dict(peds[idx]) if idx < len(peds) else {}
+        if bridge.get("length_m") is not None:
+            meta.setdefault("span_m", bridge["length_m"])
+        if bridge.get("mass_per_length_kgm") is not None:
+            meta.setdefault("bridge_mass_per_length_kgm", bridge["mass_per_length_kgm"])
+        # what the reader knows wins over the sidecar
+        meta.update({"format": "pedsense-csv", "column": name,
+                     "vertical_method": "simulated (exact vertical)"})
         recs.append(
             Recording(
                 time_s=t,

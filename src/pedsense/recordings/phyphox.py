@@ -25,7 +25,14 @@ from pedsense.errors import RecordingError
 from pedsense.recordings.assemble import build_recording, interpolate_stream
 from pedsense.recordings.bundle import Bundle
 from pedsense.recordings.recording import Recording
-from pedsense.recordings.tabular import HEAD_BYTES, Dialect, decode_head, read_table, sniff
+from pedsense.recordings.tabular import (
+    HEAD_BYTES,
+    Dialect,
+    decode_head,
+    numeric_column,
+    read_table,
+    sniff,
+)
 
 _TIME = re.compile(r"^\s*(experiment\s+)?time\s*\((s|ms)\)", re.I)
 _AXIS = re.compile(
@@ -202,10 +209,11 @@ def _from_columns(
     else:
         raise RecordingError(f"{label}: only gravity columns, no acceleration")
     idx = groups[key]
-    acc = np.column_stack([np.asarray(cols[idx[a]], float) for a in "xyz"])
+    acc = np.column_stack([numeric_column(cols[idx[a]], label, names[idx[a]]) for a in "xyz"])
     gravity = None
     if "gravity" in groups:
-        gravity = np.column_stack([np.asarray(cols[groups["gravity"][a]], float) for a in "xyz"])
+        gi = groups["gravity"]
+        gravity = np.column_stack([numeric_column(cols[gi[a]], label, names[gi[a]]) for a in "xyz"])
     elif extra_gravity is not None:
         gravity = interpolate_stream(tcol, extra_gravity[0], extra_gravity[1])
     meta: dict[str, Any] = {"format": "phyphox", "device": _device_name(device)}

@@ -23,7 +23,7 @@ from pedsense.errors import RecordingError
 from pedsense.recordings.assemble import align_quaternions, build_recording, interpolate_stream
 from pedsense.recordings.bundle import Bundle
 from pedsense.recordings.recording import Recording
-from pedsense.recordings.tabular import HEAD_BYTES, decode_head, read_table, sniff
+from pedsense.recordings.tabular import HEAD_BYTES, decode_head, numeric_column, read_table, sniff
 
 STREAMS = {
     "total": ("TotalAcceleration.csv", "AccelerometerTotal.csv"),
@@ -110,10 +110,7 @@ def _xyz(stream: Stream, label: str, keys: tuple[str, ...] = ("x", "y", "z")) ->
     missing = [k for k in keys if k not in stream]
     if missing:
         raise RecordingError(f"{label}: missing column(s) {', '.join(missing)}")
-    for k in keys:
-        if stream[k].dtype == object:
-            raise RecordingError(f"{label}: column {k} is not numeric")
-    return np.column_stack([np.asarray(stream[k], float) for k in keys])
+    return np.column_stack([numeric_column(stream[k], label, k) for k in keys])
 
 
 def _json_streams(raw: bytes, label: str) -> tuple[dict[str, Stream], dict[str, str]]:

@@ -217,3 +217,37 @@ def read_table(
                     )
                 )
     return cols
+
+
+def _parse_cells(col: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Floats of a text column (decimal comma accepted) and a mask of its blank cells."""
+    import pandas as pd
+
+    text = pd.Series(col, dtype=object).astype(str).str.strip()
+    blank = (text == "").to_numpy()
+    num = pd.to_numeric(text.str.replace(",", ".", regex=False), errors="coerce")
+    return num.to_numpy(dtype=float), blank
+
+
+def text_cells(col: np.ndarray) -> np.ndarray:
+    """Mask of a column's cells that are neither blank nor numbers (``NaN`` counts as a number)."""
+    if col.dtype != object:
+        return np.zeros(len(col), bool)
+    num, blank = _parse_cells(col)
+    is_nan_text = np.array([str(v).strip().lower() == "nan" for v in col], bool)
+    return np.isnan(num) & ~blank & ~is_nan_text
+
+
+def numeric_column(col: np.ndarray, source: str, label: str) -> np.ndarray:
+    """A column as floats, or a :class:`RecordingError` naming its first non-numeric cell."""
+    if col.dtype != object:
+        return np.asarray(col, float)
+    bad = np.flatnonzero(text_cells(col))
+    if bad.size:
+        raise RecordingError(
+            f"{source}: non-numeric value {str(col[bad[0]]).strip()[:40]!r} at data row "
+            f"{bad[0] + 1} of column {label}"
+        )
+    num, blank = _parse_cells(col)
+    num[blank] = np.nan
+    return num

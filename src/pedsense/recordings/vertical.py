@@ -183,7 +183,12 @@ def median_norm(vectors: np.ndarray, max_samples: int = 50_000) -> float:
     """Median length of the row vectors (on an evenly spaced subsample of long records)."""
     v = np.asarray(vectors, float)
     v = v[:: max(1, v.shape[0] // max_samples)]
-    return float(np.median(np.sqrt(np.einsum("ij,ij->i", v, v))))
+    # scaled by the largest component, so that huge (corrupt) values do not overflow
+    scale = float(np.max(np.abs(v))) if v.size else 0.0
+    if not 0.0 < scale < np.inf:
+        return scale
+    u = v / scale
+    return scale * float(np.median(np.sqrt(np.einsum("ij,ij->i", u, u))))
 
 
 def looks_like_g_units(vectors: np.ndarray) -> bool:
