@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 
@@ -162,17 +160,14 @@ def fast_synthetic(n_rec: int, seed: int = 1) -> CrowdPeaks:
                       np.concatenate(unc)[o], np.concatenate(lab)[o], np.arange(n_rec))
 
 
-def test_100k_recordings_vote_in_seconds():
+def test_100k_recordings_vote_the_right_modes():
+    """Scale, not speed (the time is measured by benchmarks/bench_crowd.py)."""
     pk = fast_synthetic(100_000)
     assert len(pk) > 1_300_000
-    t = time.perf_counter()
     c = consensus(pk)
-    dt = time.perf_counter() - t
     assert c.nearest(3.59, 0.005) is not None and c.nearest(14.37, 0.005) is not None
     assert c.nearest(3.59).support > 70_000
     assert len(c.modes) == 2, c.frequencies_hz
-    # ~1 s on a quiet 2-core machine (benchmarks/bench_crowd.py); generous for shared CI
-    assert dt < 10.0, dt
 
 
 def _loaded_crowd(seed=0, n_walk=12, n_fixed=8, f1=4.0, f2=16.0, shift=-0.015):

@@ -74,8 +74,8 @@ def test_a_pair_that_disagrees_with_the_lower_modes_is_unpaired():
     """A pair's order n says it is mode n, near n^2 f_1 on a simply supported span: a pair at
     25 Hz of "order 3" beside a single-peak mode 1 at 3.59 Hz would need f_1 near 2.8 Hz
     (measured before: two sub-threshold noise peaks paired into a "mode" at 43.6 Hz)."""
-    from pedsense.signal.identify import _pair_order_consistent
     from pedsense.signal.humps import HumpPair
+    from pedsense.signal.identify import _pair_order_consistent
     from pedsense.signal.types import Peak
 
     def pair(mid, n):

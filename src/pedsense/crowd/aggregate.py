@@ -35,7 +35,7 @@ Method (docs/crowdsensing.md):
 
 Everything is vectorised (sorting, ``searchsorted``, ``bincount``, ``reduceat``);
 the only Python loops run over clusters, never over peaks: 100 000 recordings
-(1.4 million peaks) vote in about a second.
+(1.4 million peaks) vote in about 1.2 s.
 """
 
 from __future__ import annotations
