@@ -43,6 +43,10 @@ def test_bridges(store: Store) -> None:
             store.add_bridge("Other", bad)  # type: ignore[arg-type]
     with pytest.raises(InputError, match="name"):
         store.add_bridge("  ", 10.0)
+    with pytest.raises(DuplicateBridgeError, match="already exists as 'Millbrook'"):
+        store.add_bridge("millbrook ", 10.0)
+    with pytest.raises(InputError, match="control character"):
+        store.add_bridge("Mill\nbrook", 10.0)
 
 
 def test_ingest_roundtrip_and_duplicate_is_noop(store: Store, tmp_path: Path) -> None:

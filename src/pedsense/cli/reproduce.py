@@ -76,7 +76,7 @@ def reproduce_cmd(
         raise InputError(f"{out} exists and is not a directory")
     # every study writes into a temporary folder; its files are moved into --out only when
     # it has finished, so a failure leaves nothing new (see write_staged)
-    from pedsense.cli.simulate import write_staged
+    from pedsense.cli._files import write_staged
 
     if what == "all":
         from pedsense.studies.report import REPORT_FILES, reproduce_all

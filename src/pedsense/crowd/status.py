@@ -125,6 +125,11 @@ def plot_history(tracking: Tracking, path: str | os.PathLike[str], title: str = 
         ax.set_ylabel(f"mode {j + 1} (Hz)")
         ax.legend(loc="best", fontsize=7)
     axes[-1][0].set_xlabel("window (UTC)")
+    if tracking.windows:
+        # the windows' own time span (a single point would otherwise get years of margin)
+        start = min(w.window.start for w in tracking.windows)
+        end = max(w.window.end for w in tracking.windows)
+        axes[-1][0].set_xlim(start, end)
     if title:
         axes[0][0].set_title(title)
     fig.autofmt_xdate()

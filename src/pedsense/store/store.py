@@ -295,6 +295,8 @@ class Store:
         name = name.strip()
         if len(name) > NAME_MAX:
             raise InputError(f"bridge name is {len(name)} characters long; at most {NAME_MAX}")
+        if any(not ch.isprintable() for ch in name):
+            raise InputError(f"bridge name {name!r} contains a control character (a line break?)")
         try:
             span = float(span_m)
         except (TypeError, ValueError):
@@ -308,6 +310,11 @@ class Store:
         def tx(conn: sa.Connection) -> Bridge:
             if conn.execute(sa.select(b.c.id).where(b.c.name == name)).first() is not None:
                 raise DuplicateBridgeError(f"bridge {name!r} already exists")
+            # names differing only in case are one bridge to a person typing them
+            same = conn.execute(sa.select(b.c.name).where(
+                sa.func.lower(b.c.name) == name.lower())).first()
+            if same is not None:
+                raise DuplicateBridgeError(f"bridge {name!r} already exists as {same[0]!r}")
             row = conn.execute(
                 sa.insert(b)
                 .values(name=name, span_m=span, notes=notes, created_at=utcnow())

@@ -1,0 +1,65 @@
+"""Output files of the CLI: everything written into place only once every writer succeeded."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+
+from pedsense.errors import InputError
+
+#: A staged write: (what asked for it, the folder its files go to, writer). The writer is
+#: given a temporary folder inside that folder and returns the files it wrote there.
+StagedWrite = tuple[str, Path, Callable[[Path], list[Path]]]
+
+
+def write_staged(jobs: list[StagedWrite]) -> list[Path]:
+    """Run every writer into a hidden temporary folder beside its targets, then move the files
+    into place, in the order the writers return them.
+
+    Nothing is moved until every writer has succeeded and no target is a folder or is written
+    twice, so a failure leaves nothing new behind (folders made for the targets are removed
+    again). Returns the final paths.
+    """
+    made: list[Path] = []
+    stages: list[Path] = []
+    moves: dict[Path, tuple[Path, Path, str]] = {}  # resolved final -> (final, staged, who)
+    done = False
+    try:
+        for who, folder, write in jobs:
+            try:
+                _make_folder(folder, made)
+            except OSError as exc:
+                raise InputError(f"{who}: cannot create the folder {folder} ({exc.strerror})") from None
+            stage = Path(tempfile.mkdtemp(dir=folder, prefix=".pedsense-", suffix=".tmp"))
+            stages.append(stage)
+            for staged in write(stage):
+                final = folder / staged.relative_to(stage)
+                key = final.resolve()
+                if key in moves:
+                    raise InputError(f"{final} would be written by both {moves[key][2]} and {who}; "
+                                     "choose distinct output paths")
+                if final.is_dir():
+                    raise InputError(f"{final} is a folder, where {who} writes a file")
+                moves[key] = (final, staged, who)
+        for final, staged, _ in moves.values():
+            os.replace(staged, final)
+        done = True
+    finally:
+        for stage in stages:
+            shutil.rmtree(stage, ignore_errors=True)
+        if not done:
+            for d in reversed(made):  # deepest first; only if still empty
+                with contextlib.suppress(OSError):
+                    d.rmdir()
+    return [final for final, _, _ in moves.values()]
+
+
+def _make_folder(folder: Path, made: list[Path]) -> None:
+    """Create ``folder`` and any missing parents, recording those created in ``made``."""
+    for d in reversed([d for d in (folder, *folder.parents) if not d.exists()]):
+        d.mkdir()
+        made.append(d)
