@@ -239,3 +239,11 @@ def test_good_outputs_still_land_where_asked(tmp_path, run_cli):
     assert files(tmp_path) == {"new", "new/r.csv", "new/r.json", "d.csv"}
     assert res.out.split() == ["wrote", str(tmp_path / "new" / "r.csv"), "wrote",
                                str(tmp_path / "new" / "r.json"), "wrote", str(tmp_path / "d.csv")]
+
+
+def test_options_that_would_be_ignored_are_refused(tmp_path, run_cli):
+    out = tmp_path / "walk.csv"
+    one_line_error(run_cli("simulate", WALK, "--out", out, "--tilt-deg", "10"), "--format phyphox")
+    one_line_error(run_cli("simulate", WALK, "--out", out, "--baseline-offset-s", "5"),
+                   "--gait-baseline")
+    assert files(tmp_path) == set()

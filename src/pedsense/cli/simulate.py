@@ -90,6 +90,11 @@ def simulate_cmd(
         raise fail(f"--tilt-deg must be a finite angle in degrees, got {tilt_deg}")
     if not math.isfinite(baseline_offset_s):
         raise fail(f"--baseline-offset-s must be a finite time in seconds, got {baseline_offset_s}")
+    # options that would otherwise be silently ignored
+    if tilt_deg != 0.0 and fmt != "phyphox":
+        raise fail("--tilt-deg applies to --format phyphox (a pedsense CSV holds the vertical)")
+    if baseline_offset_s != 0.0 and gait_baseline is None:
+        raise fail("--baseline-offset-s applies to --gait-baseline: give the baseline recording")
     _check_outputs(out, details)
     sc = Scenario.from_toml(scenario)
     if out is not None and not sc.pedestrians:
