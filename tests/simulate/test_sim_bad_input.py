@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from clihelpers import files, one_line_error
 from pedsense.errors import InputError
 from pedsense.simulate import Scenario
 
@@ -33,19 +34,6 @@ def scenario_file(tmp_path: Path, simulation: str = "", walker: str = 'gait = "n
         simulation=simulation, walker=walker)
     p.write_text(text, encoding="utf-8")
     return p
-
-
-def files(folder: Path) -> set[str]:
-    """Everything under ``folder``, hidden files and folders included."""
-    return {str(p.relative_to(folder)) for p in folder.rglob("*")}
-
-
-def one_line_error(res, *fragments: str) -> None:
-    assert res.code == 2, (res.out, res.err)
-    assert res.err.startswith("error: ") and len(res.err.strip().splitlines()) == 1, res.err
-    assert "Traceback" not in res.err
-    for f in fragments:
-        assert f in res.err, res.err
 
 
 # ------------------------------------------------------------------ 1: bridge physics

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from clihelpers import files, one_line_error
 from pedsense.errors import InputError
 from pedsense.studies.sweep import parse_sweep
 
@@ -25,17 +26,6 @@ def sweep(table: dict) -> dict:
     d = tomllib.loads(BASE)
     d["sweep"] = table
     return d
-
-
-def files(folder: Path) -> set[str]:
-    return {str(p.relative_to(folder)) for p in folder.rglob("*")}
-
-
-def one_line_error(res, *fragments: str) -> None:
-    assert res.code == 2, (res.out, res.err)
-    assert res.err.startswith("error: ") and len(res.err.strip().splitlines()) == 1, res.err
-    for f in fragments:
-        assert f in res.err, res.err
 
 
 # ------------------------------------------------------------------ sweep draws
