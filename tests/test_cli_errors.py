@@ -38,3 +38,8 @@ def test_version(run_cli):
 
     r = run_cli("--version")
     assert r.code == 0 and r.out.strip() == f"pedsense {__version__}"
+
+
+def test_no_arguments_shows_the_help_without_an_error_line(run_cli):
+    r = run_cli()
+    assert "Usage" in r.out + r.err and "error:" not in r.err

@@ -330,3 +330,20 @@ def test_unclassified_peaks_alone_do_not_make_a_mode():
     lab[:3] = "mode"
     some = CrowdPeaks(np.arange(n), f, np.full(n, 3.0), 0.004 * f, lab, np.arange(n))
     assert consensus(some).nearest(40.0, 0.02).support == n
+
+
+def test_the_profile_interval_holds_on_both_sides_in_a_large_crowd():
+    """The interval edges are searched on their own side of the maximum (a 1000-recording
+    crowd once got a lower edge equal to the estimate), and a lone fixed estimate's upper
+    edge reaches over its shift scale (1 % at low frequency), not just its own sigma."""
+    from pedsense.crowd.onesided import one_sided_ml
+
+    rng = np.random.default_rng(1)
+    f = np.r_[5.0 * (1 + 0.002 * rng.standard_normal(200)), 5.05, 4.9]
+    mu, lo, hi = one_sided_ml(f, np.full(f.size, 0.002), np.ones(f.size, bool))
+    assert lo < mu - 0.0005 and hi > mu + 0.0005
+    assert hi - mu == pytest.approx(mu - lo, rel=0.3)  # walkers only: nearly symmetric
+    mu, lo, hi = one_sided_ml(np.array([2.0]), np.array([0.002]), np.array([False]))
+    assert lo < 2.0 < mu < hi and hi > 2.03
+    with pytest.raises(InputError):
+        one_sided_ml(np.array([2.0]), np.array([np.nan]), np.array([False]))

@@ -142,3 +142,18 @@ def test_a_wandering_cadence_widens_the_blank_with_the_order():
 
     comb = PacingEstimate(fp0, tuple((k, k * fp0, 30.0) for k in (1, 2, 3)), 0.0)
     assert cadence_wander_hz(sp, noise_floor(sp), comb) == (0.0, fp0, 0.0)
+
+
+def test_a_wandering_comb_does_not_take_a_bridge_mode_beside_a_stride_multiple():
+    """The stride-line window widens with the cadence's wander but stops at 1.5 % of the
+    line: a 30 dB mode 1.6 % off 3.5 f_p stays a bridge candidate."""
+    from pedsense.signal.pacing import PacingEstimate, with_stride_lines
+    from pedsense.signal.types import Peak
+
+    comb = PacingEstimate(pacing_hz=2.0, harmonics=((1, 2.0, 40.0), (2, 4.0, 30.0)),
+                          score_db=60.0, wander_hz=0.035, wander_centre_hz=2.0)
+    db = lambda x: 10 ** (x / 20)  # noqa: E731
+    peaks = [Peak(3.0, 1.0, db(20)), Peak(5.0, 1.0, db(13)), Peak(6.89, 1.0, db(30)),
+             Peak(9.0, 1.0, db(13))]
+    lines = with_stride_lines(comb, peaks, 0.01, band_hz=(1.0, 40.0)).stride_lines_hz
+    assert 3.0 in lines and 6.89 not in lines

@@ -113,3 +113,26 @@ def test_an_unparsable_url_hides_its_password() -> None:
     with pytest.raises(StoreConnectionError) as err:
         parse_url("postgresql://u:secretpw@127.0.0.1:notaport/x")
     assert "secretpw" not in str(err.value)
+
+
+def test_an_extension_table_does_not_make_it_another_applications(db_url: str,
+                                                                 tmp_path: Path) -> None:
+    """PostGIS puts spatial_ref_sys into every new database."""
+    engine = make_engine(parse_url(db_url))
+    with engine.begin() as conn:
+        conn.exec_driver_sql("CREATE TABLE spatial_ref_sys (srid INTEGER PRIMARY KEY)")
+    engine.dispose()
+    with Store(db_url, raw_dir=tmp_path / "raw") as store:
+        assert store.list_bridges() == []
+
+
+@pytest.mark.parametrize("url, secret", [
+    ("postgresql://bob:s3cr@t@dbhost:54x2/db", "s3cr"),
+    ("bob:topsecret@dbhost/db", "topsecret"),
+])
+def test_passwords_with_at_signs_or_without_a_scheme_are_hidden(url: str, secret: str) -> None:
+    from pedsense.store import StoreConnectionError
+
+    with pytest.raises(StoreConnectionError) as err:
+        parse_url(url)
+    assert secret not in str(err.value)

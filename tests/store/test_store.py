@@ -47,6 +47,11 @@ def test_bridges(store: Store) -> None:
         store.add_bridge("millbrook ", 10.0)
     with pytest.raises(InputError, match="control character"):
         store.add_bridge("Mill\nbrook", 10.0)
+    assert store.get_bridge("millbrook").name == "Millbrook"
+    store.add_bridge("Ölbrücke", 12.0)
+    with pytest.raises(DuplicateBridgeError, match="as 'Ölbrücke'"):
+        store.add_bridge("ölbrücke", 12.0)
+    store.add_bridge("پل‌عابر", 12.0)  # a zero-width non-joiner is part of the name
 
 
 def test_ingest_roundtrip_and_duplicate_is_noop(store: Store, tmp_path: Path) -> None:

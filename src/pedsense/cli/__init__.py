@@ -93,7 +93,7 @@ def run(argv: list[str] | None = None) -> int:
         # click's (or typer's vendored click's) usage errors, Exit and Abort, matched by
         # behaviour so that either packaging of click works
         if hasattr(exc, "exit_code"):
-            if hasattr(exc, "format_message"):
+            if hasattr(exc, "format_message") and exc.format_message():
                 # a usage error: one line naming the problem (and the command's --help)
                 ctx = getattr(exc, "ctx", None)
                 where = f" (see 'pedsense {ctx.command_path.split(' ', 1)[1]} --help')" if (

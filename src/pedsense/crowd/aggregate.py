@@ -502,6 +502,12 @@ def consensus(
         raise InputError(f"min_fraction must be in [0, 1], got {min_fraction}")
     if min_support < 1:
         raise InputError(f"min_support must be at least 1, got {min_support}")
+    if not 0.0 <= min_mode_fraction <= 1.0:
+        raise InputError(f"min_mode_fraction must be in [0, 1], got {min_mode_fraction}")
+    if not (0.0 <= outlier_fraction < 1.0 and walker_t_dof > 0 and fixed_shift_scale_rel > 0
+            and unclassified_uncertainty_rel >= 0):
+        raise InputError("outlier_fraction must be in [0, 1), walker_t_dof and "
+                         "fixed_shift_scale_rel positive, unclassified_uncertainty_rel >= 0")
     n_rec = peaks.n_recordings
     params = {"estimator": estimator, "top_k": top_k, "min_fraction": min_fraction, "min_support": min_support,
               "band_hz": None if band_hz is None else [float(b) for b in band_hz],

@@ -30,6 +30,7 @@ import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 from scipy.special import log_ndtr
 
+from pedsense.errors import InputError
 from pedsense.signal.added_mass import dynamic_mass_kg, standing_pedestrian
 
 #: Mean relative shift of a fixed pedestrian's estimate at low frequency (exponential scale).
@@ -112,6 +113,14 @@ def one_sided_ml(
     f = np.asarray(frequency_hz, float)
     w = np.asarray(walker, bool)
     s = np.asarray(sigma_rel, float)
+    if f.ndim != 1 or f.size == 0 or s.shape != f.shape or w.shape != f.shape:
+        raise InputError("one_sided_ml needs equal-length 1-D frequencies, sigmas and walker flags")
+    if not (np.all(np.isfinite(f)) and np.all(f > 0) and np.all(np.isfinite(s)) and np.all(s > 0)):
+        raise InputError("one_sided_ml needs finite positive frequencies and uncertainties")
+    if not (0.0 <= outlier_fraction < 1.0 and t_dof > 0 and shift_scale_rel > 0
+            and outlier_width_rel > 0):
+        raise InputError("one_sided_ml: outlier_fraction must be in [0, 1), t_dof, "
+                         "shift_scale_rel and outlier_width_rel positive")
     # walkers' scatter calibrates walkers' uncertainties; without enough walkers, everyone's
     # scatter calibrates everyone's (the fixed pedestrians' own calibration is confounded
     # with their added-mass shifts)
@@ -126,10 +135,10 @@ def one_sided_ml(
         return _negative_log_likelihood(np.atleast_1d(mu), f, s, w, lam, t_dof, log_eps, log_keep)
 
     # the maximum lies between the lowest member and a little above the highest (a fixed
-    # pedestrian's estimate is a lower bound); the interval may reach further out
-    reach = 4.0 * float(np.max(s))
-    lo, hi = float(f.min()) * (1.0 - reach), float(f.max()) * (1.0 + reach)
-    grid = np.linspace(lo, hi, _GRID)
+    # pedestrian's estimate is a lower bound, up to several shift scales above it)
+    below = min(4.0 * float(np.max(s)), 0.5)
+    above = 4.0 * float(np.max(s)) + 6.0 * lam
+    grid = np.linspace(float(f.min()) * (1.0 - below), float(f.max()) * (1.0 + above), _GRID)
     v = nll(grid)
     i = int(np.argmin(v))
     a_, b_ = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
@@ -140,13 +149,30 @@ def one_sided_ml(
     def drop(x: float) -> float:
         return float(nll(np.array([x]))[0]) - vmin - _HALF_CHI2_95
 
+    step = float(grid[1] - grid[0])
+
     def edge(side: int) -> float:
-        # the nearest grid point beyond the 1.92 drop, then the exact crossing
-        idx = np.arange(i, -1, -1) if side < 0 else np.arange(i, grid.size)
-        over = idx[v[idx] - vmin > _HALF_CHI2_95]
-        if over.size == 0:
-            return float(grid[0] if side < 0 else grid[-1])
-        g = float(grid[over[0]])
+        # the first grid point on this side of mu past the 1.92 drop (drop(mu) < 0, so
+        # [mu, g] brackets a crossing); beyond the grid, step outward geometrically
+        beyond = grid < mu if side < 0 else grid > mu
+        pts, vals = grid[beyond], v[beyond]
+        if side < 0:
+            pts, vals = pts[::-1], vals[::-1]
+        over = np.flatnonzero(vals - vmin > _HALF_CHI2_95)
+        if over.size:
+            g = float(pts[over[0]])
+        else:
+            g = float(pts[-1]) if pts.size else mu
+            cap = 4.0 * float(f.max())  # an interval wider than that says nothing anyway
+            for k in range(40):
+                nxt = g + side * step * 2.0**k
+                if nxt <= 0.0 or nxt >= cap:
+                    return g if nxt <= 0.0 else cap
+                g = nxt
+                if drop(g) > 0.0:
+                    break
+            else:
+                return g
         return float(brentq(drop, g, mu) if side < 0 else brentq(drop, mu, g))
 
     return mu, min(edge(-1), mu), max(edge(+1), mu)

@@ -481,7 +481,7 @@ def identify(
                          f"{wander:.3f} Hz (sigma) and is blanked over "
                          f"{WANDER_SIGMAS:g} or more sigmas (pacing.wander_half_width_hz)")
         # after the wander: a wandering cadence spreads the stride lines too
-        if activity != "jumping" and not pacing.stride_lines_hz:
+        if activity not in ("jumping", "standing") and not pacing.stride_lines_hz:
             pacing = with_stride_lines(pacing, peaks, res, band_hz=band)
             if pacing.stride_lines_hz:
                 notes.append(f"{len(pacing.stride_lines_hz)} stride line(s) (odd multiples of "

@@ -392,7 +392,8 @@ def with_stride_lines(
     multiples 2.5 ... ``max_multiple - 0.5`` f_p at ``min_snr_db``, each within
     1.5 bins, or within m sigmas of a wandering cadence (``pacing.wander_hz``:
     line m spreads m times as far as the step rate; measured on the Samsung
-    front-pocket walk, 3.5 f_p lay 0.017 Hz = 3 bins off the ideal comb). A
+    front-pocket walk, 3.5 f_p lay 0.017 Hz = 3 bins off the ideal comb), at most
+    1.5 % of the line's frequency; the nearest candidate is taken. A
     bridge mode on three odd half-multiples at once is implausible; the
     simulator's walkers show none. All odd multiples found are returned.
     """
@@ -405,10 +406,12 @@ def with_stride_lines(
         f = m * fp
         if not band_hz[0] <= f <= band_hz[1]:
             return None
-        # a wandering cadence (pacing.wander_hz) spreads line m over m sigmas
-        tol = max(1.5 * resolution_hz, m * w)
+        # a wandering cadence (pacing.wander_hz) spreads line m over m sigmas, but never
+        # beyond the comb's own 1.5 % (a bridge mode 1.6 % off 3.5 f_p is no stride line);
+        # of several candidates the nearest is the line
+        tol = max(1.5 * resolution_hz, min(m * w, 0.015 * f))
         near = [p for p in peaks if abs(p.frequency_hz - f) <= tol and p.snr_db >= snr_db]
-        return max(near, key=lambda p: p.snr).frequency_hz if near else None
+        return min(near, key=lambda p: abs(p.frequency_hz - f)).frequency_hz if near else None
 
     first = line(1.5, min_first_snr_db)
     if first is None:

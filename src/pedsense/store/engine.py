@@ -61,10 +61,22 @@ def safe_url(url: URL) -> str:
 
 
 def _mask_password(text: str) -> str:
-    """``scheme://user:secret@host...`` with the secret hidden (for a URL that does not parse)."""
-    import re
+    """``scheme://user:secret@host...`` with the secret hidden (for a URL that does not parse).
 
-    return re.sub(r"(://[^:/@]*:)[^@]*@", r"\1***@", text)
+    The user information ends at the *last* ``@`` before the path (a password may hold
+    ``@``), and a text without ``scheme://`` is treated the same way.
+    """
+    start = text.find("://")
+    start = 0 if start < 0 else start + 3
+    slash = text.find("/", start)
+    end = len(text) if slash < 0 else slash
+    at = text.rfind("@", start, end)
+    if at < 0:
+        return text
+    colon = text.find(":", start, at)
+    if colon < 0:
+        return text
+    return text[: colon + 1] + "***" + text[at:]
 
 
 def parse_url(url: str | URL | None) -> URL:

@@ -71,6 +71,10 @@ def current_revision(conn: sa.Connection) -> str | None:
     return MigrationContext.configure(conn).get_current_revision()
 
 
+#: Tables an extension puts into a new database, which do not make it another application's.
+EXTENSION_TABLES = frozenset({"spatial_ref_sys"})
+
+
 def ensure_schema(engine: Engine) -> str:
     """Upgrade the database behind ``engine`` to head if needed; return the head revision.
 
@@ -103,7 +107,8 @@ def ensure_schema(engine: Engine) -> str:
                         f"database {url} has tables {sorted(present)} but no pedsense schema "
                         "version: it was not created by pedsense; use another database"
                     )
-                other = sorted(tables - {"alembic_version"})
+                # tables that database extensions create in a fresh database (PostGIS)
+                other = sorted(tables - {"alembic_version"} - EXTENSION_TABLES)
                 if other:
                     # never add pedsense's tables to another application's database
                     shown = ", ".join(other[:5]) + (", ..." if len(other) > 5 else "")

@@ -19,6 +19,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import unicodedata
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from datetime import UTC, datetime
@@ -295,7 +296,7 @@ class Store:
         name = name.strip()
         if len(name) > NAME_MAX:
             raise InputError(f"bridge name is {len(name)} characters long; at most {NAME_MAX}")
-        if any(not ch.isprintable() for ch in name):
+        if any(unicodedata.category(ch) == "Cc" for ch in name):
             raise InputError(f"bridge name {name!r} contains a control character (a line break?)")
         try:
             span = float(span_m)
@@ -310,11 +311,12 @@ class Store:
         def tx(conn: sa.Connection) -> Bridge:
             if conn.execute(sa.select(b.c.id).where(b.c.name == name)).first() is not None:
                 raise DuplicateBridgeError(f"bridge {name!r} already exists")
-            # names differing only in case are one bridge to a person typing them
-            same = conn.execute(sa.select(b.c.name).where(
-                sa.func.lower(b.c.name) == name.lower())).first()
-            if same is not None:
-                raise DuplicateBridgeError(f"bridge {name!r} already exists as {same[0]!r}")
+            # names differing only in case are one bridge to a person typing them (compared
+            # in Python: SQLite's lower() folds ASCII only)
+            folded = name.casefold()
+            for (other,) in conn.execute(sa.select(b.c.name)):
+                if other.casefold() == folded:
+                    raise DuplicateBridgeError(f"bridge {name!r} already exists as {other!r}")
             row = conn.execute(
                 sa.insert(b)
                 .values(name=name, span_m=span, notes=notes, created_at=utcnow())
@@ -342,6 +344,13 @@ class Store:
         name = _bridge_name(bridge)
         b = S.bridges
         row = conn.execute(sa.select(b).where(b.c.name == name)).first()
+        if row is None and isinstance(name, str):
+            # names are unique regardless of case (add_bridge): "footbridge" finds "Footbridge"
+            folded = name.strip().casefold()
+            for r in conn.execute(sa.select(b)):
+                if r.name.casefold() == folded:
+                    row = r
+                    break
         if row is None:
             known = [r[0] for r in conn.execute(sa.select(b.c.name).order_by(b.c.name).limit(11))]
             hint = (
