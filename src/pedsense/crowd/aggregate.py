@@ -651,6 +651,9 @@ def consensus(
     if estimator == "median":
         centre = fmed
         ci_lo, ci_hi = _order_stat_ci(fv, st, used)
+    elif one_sided:
+        # filled per kept cluster below
+        centre, ci_lo, ci_hi = fmed.copy(), fmed.copy(), fmed.copy()
     else:
         sig_rep = np.repeat(np.maximum(sigma, np.median(floor)), cnt)
         inl = (dev <= trim_sigmas * sig_rep) & used
