@@ -28,7 +28,8 @@ def test_bridge_status_checks_and_leaves_no_saved_windows(tmp_path, run_cli, mon
     db = f"sqlite:///{tmp_path / 'm.db'}"
     assert run_cli("bridge", "add", "Foot A", "--span", "33", "--db", db).code == 0
     for args in (("--window", "1e-9"), ("--window", "1e12"), ("--k-sigma", "nan"),
-                 ("--threshold-pct", "nan"), ("--plot", tmp_path / "h.txt")):
+                 ("--threshold-pct", "nan"), ("--plot", tmp_path / "h.txt"),
+                 ("--estimator", "mean")):
         r = run_cli("bridge", "status", "Foot A", "--db", db, *args)
         assert r.code == 2 and len(r.err.strip().splitlines()) == 1, (args, r.err)
 

@@ -53,6 +53,11 @@ def test_bridge_ingest_status_roundtrip(tmp_path, run_cli, base_crowd, monkeypat
 
     r = run_cli("bridge", "status", "Millbrook", "--db", db)
     assert r.code == 0 and "mode 1:" in r.out
+    # sensors that add no mass: the symmetric estimator, same votes, other refinement
+    r = run_cli("bridge", "status", "Millbrook", "--db", db, "--json", "--estimator", "trimmed-mean")
+    assert r.code == 0, r.err
+    sym = json.loads(r.out)
+    assert [m["support"] for m in sym["modes"]] == [m["support"] for m in st["modes"]]
 
 
 def test_cli_errors_are_one_line_and_exit_2(tmp_path, run_cli, base_crowd, monkeypatch):

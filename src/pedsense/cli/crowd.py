@@ -73,19 +73,29 @@ def bridge_status_command(
     k_sigma: Annotated[float, typer.Option("--k-sigma", help="Flag when a shift exceeds k sigma ...")] = 3.0,
     threshold: Annotated[float, typer.Option("--threshold-pct", help="... and this many percent.")] = 0.5,
     save: Annotated[bool, typer.Option("--save", help="Store the per-window consensus in the history tables.")] = False,
+    estimator: Annotated[str, typer.Option(
+        "--estimator",
+        help="one-sided (default: records without a gait comb are people standing or jumping, "
+             "whose mass lowers the bridge) or trimmed-mean (sensors that add no mass, e.g. a "
+             "phone lying on the deck).")] = "one-sided",
 ) -> None:
     """Consensus modes of a bridge, their history per window and change flags."""
     from pedsense.crowd.status import bridge_status, plot_history, save_tracking
     from pedsense.crowd.tracking import parse_scheme
 
     parse_scheme(window)
+    from pedsense.crowd.aggregate import ESTIMATORS
+
+    if estimator not in ESTIMATORS:
+        raise InputError(f"--estimator must be one of {', '.join(ESTIMATORS)}, got {estimator!r}")
     if plot is not None:
         check_plot_path(plot)
     if baseline_windows is not None and baseline_windows < 1:
         raise InputError("--baseline-windows must be at least 1")
     with _open(db) as store:
         status, tracking = bridge_status(store, name, scheme=window, baseline=baseline_windows,
-                                         k_sigma=k_sigma, threshold_pct=threshold)
+                                         k_sigma=k_sigma, threshold_pct=threshold,
+                                         estimator=estimator)
         # the plot first: a plot that cannot be written must not leave saved windows behind
         if plot is not None:
             if tracking is None:
