@@ -21,8 +21,8 @@ the consensus is compared with the *empty-bridge* FE frequencies:
 * f_b2 is counted where it lies below 80 % of Nyquist and hit likewise.
 
 With ``hinted=True`` every record's modes are first moved to its empty-bridge
-estimate, and the consensus then uses every record (no walker preference, no
-one-sided bound: there is no added mass left to work around).
+estimate, and the consensus then uses every record symmetrically (the trimmed mean, no
+walker preference: there is no added mass left to work around).
 
 The trial seeds are ``[seed, trial]`` so results do not depend on scheduling.
 """
@@ -254,9 +254,9 @@ def run_trial(
 
     bridge, scen = draw_trial(seed, trial, crossings)
     idents, truth, coupled = _simulate_and_identify(scen, hinted, identify_options)
-    # hinted modes are already moved to the empty bridge: the mass-aware refinement (walkers
-    # only) and the one-sided mass bound have nothing left to correct, and every corrected
-    # record, the precise jumps included, is worth its weight
+    # hinted modes are already moved to the empty bridge: the one-sided likelihood has no
+    # added mass left to correct, so every corrected record, the precise jumps included,
+    # counts symmetrically (trimmed mean, no walker preference)
     ckw = {"estimator": "trimmed-mean" if hinted else "one-sided", "prefer_walkers": not hinted,
            **(consensus_kwargs or {})}
     cons = consensus_from_identifications(idents, **ckw)
