@@ -451,17 +451,15 @@ def identify(
     labels: dict[int, tuple[str, int | None]] = {}
 
     # --- pacing comb ----------------------------------------------------------------
-    pacing: PacingEstimate | None = None
+    pacing: PacingEstimate | None = find_pacing(spec, peaks, floor, band_hz=band)
     if activity == "standing":
         # a person standing still has no gait, but someone else walking on the span puts
         # their comb into the record through the bridge: the strict test (f_p, 2 f_p and
-        # 3 f_p all seen) keeps those lines out of the bridge list
-        pacing = find_pacing(spec, peaks, floor, band_hz=band)
+        # 3 f_p all seen) keeps those lines out of the bridge list; no fallbacks
         if pacing is not None:
             notes.append(f"a gait comb at {pacing.pacing_hz:.3f} Hz in a standing person's "
                          "record: someone else walking on the span; its lines are labelled pacing")
     else:
-        pacing = find_pacing(spec, peaks, floor, band_hz=band)
         if pacing is None and activity == "walking":
             # the user says it is a walk: f_p and 2 f_p suffice
             pacing = find_pacing(spec, peaks, floor, band_hz=band, min_harmonic_snr_db=6.0,
