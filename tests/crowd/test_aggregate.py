@@ -293,6 +293,54 @@ def test_a_crowd_without_walkers_is_read_as_lowered():
     assert abs(one) < 0.004 < abs(sym)
 
 
+def _standing_beside_walkers(n=30, f0=4.0, seed=5):
+    """Everyone stands (lowered by their mass, exponential 1 % at 4 Hz) while somebody else
+    walks past, so every recording also holds that walker's gait comb."""
+    rng = np.random.default_rng(seed)
+    f = f0 * (1 - rng.exponential(0.01, n)) * (1 + 0.002 * rng.standard_normal(n))
+    rid = np.r_[np.arange(n), np.arange(n)]
+    freq = np.r_[f, rng.uniform(1.7, 2.2, n)]
+    lab = np.r_[np.full(n, "mode"), np.full(n, "pacing")]
+    return rid, freq, lab
+
+
+def test_a_declared_activity_overrides_the_gait_comb():
+    rid, f, lab = _standing_beside_walkers()
+    n = 30
+    args = (rid, f, np.full(rid.size, 20.0), 0.002 * f, lab, np.arange(n))
+    comb = CrowdPeaks(*args)
+    declared = CrowdPeaks(*args, recording_activity=np.full(n, "Standing"))
+    assert comb.walker_recordings().size == n and declared.walker_recordings().size == 0
+    # read as walkers (unbiased), the standing crowd's mode is their mean, ~1 % low; declared
+    # standing, their values are soft lower bounds and the mode comes back up
+    assert _rel(comb) < -0.006
+    assert abs(_rel(declared)) < 0.004
+    # a declared walker without a detected comb is still a walker; unknown leaves the comb
+    act = np.array(["walking", "unknown", "jumping"] + ["standing"] * (n - 3))
+    mixed = CrowdPeaks(*args, recording_activity=act)
+    assert mixed.walker_recordings().tolist() == [0, 1]
+    sub = mixed.restrict(np.array([2, 1, 99]))  # ids 1, 2, 99 (not in the set: unknown)
+    assert sub.recording_activity.tolist() == ["unknown", "jumping", "unknown"]
+    with pytest.raises(InputError, match="one entry per recording"):
+        CrowdPeaks(*args, recording_activity=np.full(n - 1, "walking"))
+
+
+def test_from_identifications_takes_declared_activities():
+    def ident(f):
+        return Identification(bridge_frequencies_hz=(f,), pacing_hz=1.9, resolution_hz=0.04,
+                              peaks=(Peak(f, 1.0, 20.0, "bridge", 0.01),
+                                     Peak(1.9, 2.0, 30.0, "pacing", 0.01)))
+
+    ids = {10: ident(4.0), 11: ident(3.96), 12: ident(3.97)}
+    pk = CrowdPeaks.from_identifications(ids, {10: "walking", 12: "standing"})
+    assert pk.recording_activity.tolist() == ["walking", "unknown", "standing"]
+    assert pk.walker_recordings().tolist() == [10, 11]
+    with pytest.raises(InputError, match="2 activities for 3"):
+        CrowdPeaks.from_identifications(list(ids.values()), ["walking", None])
+    c = consensus_from_identifications(list(ids.values()), ["standing"] * 3)
+    assert c.nearest(4.0, rel_tol=0.03).support == 3
+
+
 def test_the_profile_interval_narrows_with_more_walkers():
     def width(n):
         m = consensus(_bound_crowd(0.0, [], n_walk=n)).nearest(4.0, rel_tol=0.03)

@@ -168,6 +168,17 @@ def test_peaks_frame(store: Store) -> None:
         )
     assert f.start_time.dtype == np.dtype("datetime64[us]")
     assert f.frequency_hz.dtype == np.float64 and f.recording_id.dtype == np.int64
+    # the declared activity of every recording, aligned with f.recordings
+    act_of = {r.recording_id: it.info.activity for r, it in zip(res, items, strict=True)}
+    assert f.recording_activity.tolist() == [act_of[int(i)] for i in f.recordings]
+    assert "unknown" in f.recording_activity.tolist()  # the item ingested without one
+    # ... which the consensus reads: declared walkers are walkers, declared standing or
+    # jumping ones are not even with a gait comb (items 1, 4, 7, 10 have a pacing peak)
+    from pedsense.crowd import CrowdPeaks
+
+    walkers = {r.recording_id for r, it in zip(res, items, strict=True)
+               if it.info.activity == "walking"}
+    assert set(CrowdPeaks.from_frame(f).walker_recordings().tolist()) == walkers
 
     # time window [since, until): recordings 2..5 (minutes 2, 3, 4, 5) and the 5.5 one
     g = store.peaks_frame("B", since=T0 + timedelta(minutes=2), until=T0 + timedelta(minutes=6))

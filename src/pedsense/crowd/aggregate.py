@@ -22,8 +22,8 @@ Method (docs/crowdsensing.md):
    pile up; bridge modes do.
 3. **Refine.** The mode frequency is the maximum-likelihood value of a model
    that knows what added mass does (``estimator="one-sided"``, the default;
-   :mod:`pedsense.crowd.onesided`): walkers' recordings (with a ``pacing``
-   peak) read the mode unbiased, recordings without a gait comb (people
+   :mod:`pedsense.crowd.onesided`): walkers' recordings (declared ``walking``,
+   else with a ``pacing`` peak) read the mode unbiased, the others (people
    standing or jumping at one spot) read it lowered by an unknown positive
    shift, so theirs are soft lower bounds. Its CI is the profile-likelihood
    interval. ``"trimmed-mean"`` (the weighted mean of the members within 2.5
@@ -91,6 +91,14 @@ class CrowdPeaks:
     have one entry per peak; ``recordings`` lists every recording in the set
     (also those without any usable peak), so support fractions use the right
     total. ``start_time`` (datetime64, optional) is per peak.
+
+    ``recording_activity`` (optional, one entry per entry of ``recordings``, in
+    the same order): what the pedestrian declared they did, ``"walking"``,
+    ``"standing"``, ``"jumping"`` or ``"unknown"``. A declared activity decides
+    whether the one-sided estimator reads a recording as a walker's (unbiased)
+    or a fixed pedestrian's (lowered by their mass); where it is unknown, a gait
+    comb (a ``pacing`` peak) decides. A person standing while someone else
+    walks past records that walker's comb but still adds their own mass.
     """
 
     recording_id: np.ndarray
@@ -100,6 +108,7 @@ class CrowdPeaks:
     label: np.ndarray
     recordings: np.ndarray
     start_time: np.ndarray | None = None
+    recording_activity: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         rid = np.asarray(self.recording_id, dtype=np.int64)
@@ -113,7 +122,8 @@ class CrowdPeaks:
         for name, arr in (("frequency_hz", f), *cols.items()):
             if arr.shape != (n,):
                 raise InputError(f"CrowdPeaks.{name} has shape {arr.shape}, expected ({n},)")
-        recs = np.unique(np.asarray(self.recordings, dtype=np.int64))
+        recs_in = np.asarray(self.recordings, dtype=np.int64).ravel()
+        recs, first = np.unique(recs_in, return_index=True)
         if n and not np.all(np.isin(rid, recs)):
             raise InputError("CrowdPeaks: some peaks belong to recordings not in `recordings`")
         set_ = object.__setattr__
@@ -127,6 +137,12 @@ class CrowdPeaks:
             if st.shape != (n,):
                 raise InputError("CrowdPeaks.start_time must have one entry per peak")
             set_(self, "start_time", st)
+        if self.recording_activity is not None:
+            act = np.char.lower(np.asarray(self.recording_activity).astype(np.str_))
+            if act.shape != recs_in.shape:
+                raise InputError("CrowdPeaks.recording_activity must have one entry per "
+                                 f"recording ({recs_in.size}), got shape {act.shape}")
+            set_(self, "recording_activity", act[first])
 
     def __len__(self) -> int:
         return int(self.frequency_hz.shape[0])
@@ -134,6 +150,21 @@ class CrowdPeaks:
     @property
     def n_recordings(self) -> int:
         return int(self.recordings.shape[0])
+
+    def walker_recordings(self) -> np.ndarray:
+        """Ids of the recordings the one-sided estimator reads as walkers' (ascending).
+
+        A declared ``walking`` is a walker and a declared ``standing`` or ``jumping``
+        is not, whatever the spectrum shows; otherwise a recording with a ``pacing``
+        peak (a gait comb) is a walker's.
+        """
+        comb = np.unique(self.recording_id[_label_in(self.label, ("pacing",))])
+        if self.recording_activity is None:
+            return comb
+        act = self.recording_activity
+        declared_walk = self.recordings[act == "walking"]
+        fixed = self.recordings[_label_in(act, ("standing", "jumping"))]
+        return np.union1d(np.setdiff1d(comb, fixed), declared_walk)
 
     @classmethod
     def from_frame(cls, frame: Any) -> CrowdPeaks:
@@ -146,23 +177,36 @@ class CrowdPeaks:
             label=frame.label,
             recordings=frame.recordings,
             start_time=getattr(frame, "start_time", None),
+            recording_activity=getattr(frame, "recording_activity", None),
         )
 
     @classmethod
     def from_identifications(
         cls,
         identifications: Mapping[int, IdentificationLike] | Sequence[IdentificationLike],
+        activities: Mapping[int, str | None] | Sequence[str | None] | None = None,
     ) -> CrowdPeaks:
         """From in-memory identifications (``{recording_id: Identification}`` or a list).
 
         Bridge modes (``Identification.modes``, incl. camel-hump midpoints) are
         added as ``mode`` peaks; ``bridge``-labelled peaks are replaced by them.
+        ``activities``: each recording's declared activity, keyed (or ordered)
+        like ``identifications``; ``None`` entries are ``"unknown"``.
         """
         items = (
             list(identifications.items())
             if isinstance(identifications, Mapping)
             else list(enumerate(identifications))
         )
+        act: np.ndarray | None = None
+        if activities is not None:
+            if isinstance(activities, Mapping):
+                act_l = [activities.get(k) for k, _ in items]
+            else:
+                act_l = list(activities)
+                if len(act_l) != len(items):
+                    raise InputError(f"{len(act_l)} activities for {len(items)} identifications")
+            act = np.array([str(a) if a is not None else "unknown" for a in act_l], dtype=np.str_)
         rid: list[int] = []
         f: list[float] = []
         snr: list[float] = []
@@ -182,6 +226,7 @@ class CrowdPeaks:
             np.asarray(unc, dtype=float),
             np.asarray(lab, dtype=np.str_) if lab else np.empty(0, dtype="<U1"),
             np.asarray([int(k) for k, _ in items], dtype=np.int64),
+            recording_activity=act,
         )
 
     def select(self, mask: np.ndarray) -> CrowdPeaks:
@@ -194,6 +239,7 @@ class CrowdPeaks:
             self.label[mask],
             self.recordings,
             None if self.start_time is None else self.start_time[mask],
+            self.recording_activity,
         )
 
     def restrict(self, recordings: np.ndarray) -> CrowdPeaks:
@@ -208,7 +254,17 @@ class CrowdPeaks:
             self.label[m],
             recs,
             None if self.start_time is None else self.start_time[m],
+            self._activity_of(recs),
         )
+
+    def _activity_of(self, recordings: np.ndarray) -> np.ndarray | None:
+        """The declared activity of each of ``recordings`` (``"unknown"`` for ids not here)."""
+        if self.recording_activity is None:
+            return None
+        if self.recordings.size == 0:
+            return np.full(recordings.shape, "unknown")
+        j = np.clip(np.searchsorted(self.recordings, recordings), 0, self.recordings.size - 1)
+        return np.where(self.recordings[j] == recordings, self.recording_activity[j], "unknown")
 
 
 def peak_records(
@@ -462,10 +518,11 @@ def consensus(
     estimator
         ``"one-sided"`` (default): the maximum-likelihood frequency of a model
         that knows what a pedestrian's added mass does
-        (:mod:`pedsense.crowd.onesided`): a walker's recording (one with a
-        ``pacing`` peak: identification found a gait comb) reads the mode
-        unbiased, with a Student-t error of its stated uncertainty; a recording
-        without a gait comb (a person standing or jumping at one spot) reads it
+        (:mod:`pedsense.crowd.onesided`): a walker's recording (see
+        :meth:`CrowdPeaks.walker_recordings`: declared ``walking``, else one with a
+        ``pacing`` peak, a gait comb) reads the mode
+        unbiased, with a Student-t error of its stated uncertainty; any other
+        recording (a person standing or jumping at one spot) reads it
         lowered by an exponentially distributed shift whose mean follows the
         standing body's dynamic mass (``fixed_shift_scale_rel`` below 6 Hz, half
         that at 9 Hz, a sixth at 15 Hz), so its estimate is a soft lower bound;
@@ -632,8 +689,7 @@ def consensus(
     walker = np.zeros(fv.size, dtype=bool)
     one_sided = estimator == "one-sided"
     if prefer_walkers or one_sided:
-        walker_ids = np.unique(peaks.recording_id[_label_in(peaks.label, ("pacing",))])
-        walker = np.isin(rid[mm], walker_ids)
+        walker = np.isin(rid[mm], peaks.walker_recordings())
     if prefer_walkers and not one_sided:
         n_walk = np.add.reduceat(walker.astype(np.int64), st)
         low = np.add.reduceat(fv, st) / cnt < walker_preference_below_hz
@@ -758,9 +814,11 @@ def _assign(
 
 def consensus_from_identifications(
     identifications: Mapping[int, IdentificationLike] | Iterable[IdentificationLike],
+    activities: Mapping[int, str | None] | Sequence[str | None] | None = None,
     **kwargs: Any,
 ) -> Consensus:
-    """Shortcut: :func:`consensus` of in-memory identifications."""
+    """Shortcut: :func:`consensus` of in-memory identifications (``activities``:
+    each recording's declared activity, see :class:`CrowdPeaks`)."""
     if not isinstance(identifications, Mapping):
         identifications = list(identifications)
-    return consensus(CrowdPeaks.from_identifications(identifications), **kwargs)
+    return consensus(CrowdPeaks.from_identifications(identifications, activities), **kwargs)

@@ -629,6 +629,7 @@ class Store:
                     p.c.snr,
                     p.c.uncertainty_hz,
                     p.c.labels,
+                    r.c.activity,
                 )
                 .select_from(r.outerjoin(p, p.c.recording_id == r.c.id))
                 .where(*cond)
@@ -863,11 +864,11 @@ def _to_datetime64(values: list[Any], dialect: str) -> np.ndarray:
 
 
 def _frame_from_rows(rows: Sequence[Any], dialect: str, labels: set[str] | None) -> PeaksFrame:
-    """Assemble a PeaksFrame from (id, start, n, f, a, snr, u, labels) rows."""
+    """Assemble a PeaksFrame from (id, start, n, f, a, snr, u, labels, activity) rows."""
     if rows:
-        ids_l, start_l, n_l, f_l, a_l, s_l, u_l, lab_l = zip(*rows, strict=True)
+        ids_l, start_l, n_l, f_l, a_l, s_l, u_l, lab_l, act_l = zip(*rows, strict=True)
     else:
-        ids_l = start_l = n_l = f_l = a_l = s_l = u_l = lab_l = ()
+        ids_l = start_l = n_l = f_l = a_l = s_l = u_l = lab_l = act_l = ()
     rec_ids = np.asarray(ids_l, dtype=np.int64)
     rec_start = _to_datetime64(list(start_l), dialect)
     n = np.asarray(n_l, dtype=np.int64)
@@ -903,4 +904,5 @@ def _frame_from_rows(rows: Sequence[Any], dialect: str, labels: set[str] | None)
         label=label,
         recordings=rec_ids,
         recording_start_time=rec_start,
+        recording_activity=np.array(act_l, dtype=np.str_) if act_l else np.empty(0, dtype="<U1"),
     )

@@ -384,8 +384,9 @@ class PeaksFrame:
     recording's start), ``frequency_hz``, ``amplitude``, ``snr``,
     ``uncertainty_hz`` (float64; NaN where unknown), ``label`` (str).
 
-    Per-recording arrays: ``recordings`` (int64 ids, ascending) and
-    ``recording_start_time`` (datetime64[us]) cover every recording of the
+    Per-recording arrays: ``recordings`` (int64 ids, ascending),
+    ``recording_start_time`` (datetime64[us]) and ``recording_activity`` (str:
+    the declared activity, ``"unknown"`` if none was given) cover every recording of the
     bridge in the requested time range *including those without any peak
     (after the label filter)*, so support can be counted against the right total.
 
@@ -403,6 +404,7 @@ class PeaksFrame:
     label: np.ndarray
     recordings: np.ndarray
     recording_start_time: np.ndarray
+    recording_activity: np.ndarray | None = None
 
     COLUMNS = (
         "recording_id",
