@@ -178,3 +178,21 @@ def test_short_and_constant_records_are_not_stored(tmp_path, run_cli, db, base_c
     assert "flat.csv" in skipped[0] and "constant" in skipped[0]
     assert "short.csv" in skipped[1] and "too short" in skipped[1]
     assert _stored(run_cli, db) == 2
+
+
+def test_only_bridge_add_creates_a_database(tmp_path, run_cli):
+    """A mistyped --db path for a reading command (or ingest) is an error, not a new empty
+    database; `bridge add` creates the file."""
+    from clihelpers import one_line_error
+
+    url = f"sqlite:///{tmp_path / 'typo' / 'mon.db'}"
+    for args in (("bridge", "list"), ("bridge", "status", "B"),
+                 ("ingest", str(tmp_path), "--bridge", "B")):
+        one_line_error(run_cli(*args, "--db", url), "no pedsense database at", "bridge add")
+    assert not (tmp_path / "typo").exists()
+    from pedsense.store import StoreNotFoundError
+
+    with pytest.raises(StoreNotFoundError, match="no pedsense database"):
+        Store(url, create=False)
+    assert run_cli("bridge", "add", "B", "--span", "33", "--db", url).code == 0
+    assert json.loads(run_cli("bridge", "list", "--db", url, "--json").out)[0]["name"] == "B"

@@ -23,10 +23,12 @@ DbOption = Annotated[
 ]
 
 
-def _open(db: str | None):  # noqa: ANN202 - returns a pedsense.store.Store
+def _open(db: str | None, *, create: bool = False):  # noqa: ANN202 - returns a pedsense.store.Store
+    """The store at ``db``; only ``bridge add`` creates a SQLite file (a mistyped path for any
+    other command is an error, not a new empty database)."""
     from pedsense.store import Store
 
-    return Store(db)
+    return Store(db, create=create)
 
 
 @bridge.command("add")
@@ -36,8 +38,8 @@ def bridge_add(
     db: DbOption = None,
     notes: Annotated[str, typer.Option("--notes", help="Free text.")] = "",
 ) -> None:
-    """Add a bridge to the monitoring database."""
-    with _open(db) as store:
+    """Add a bridge to the monitoring database (creating a SQLite database file if needed)."""
+    with _open(db, create=True) as store:
         b = store.add_bridge(name, span_m=span, notes=notes)
     typer.echo(f"added bridge {b.name!r} (span {b.span_m:g} m)")
 

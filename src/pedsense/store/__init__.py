@@ -26,6 +26,7 @@ from pedsense.store.errors import (
     SchemaVersionError,
     StoreConnectionError,
     StoreError,
+    StoreNotFoundError,
     UnknownBridgeError,
 )
 from pedsense.store.migrate import alembic_config, head_revision
@@ -60,6 +61,7 @@ __all__ = [
     "Store",
     "StoreConnectionError",
     "StoreError",
+    "StoreNotFoundError",
     "StoredRecording",
     "TimeWindow",
     "UnknownBridgeError",

@@ -21,6 +21,10 @@ class DuplicateBridgeError(StoreError):
     """A bridge with that name already exists."""
 
 
+class StoreNotFoundError(StoreError):
+    """A reading command named a SQLite database file that does not exist."""
+
+
 class StoreConnectionError(StoreError):
     """The database URL is malformed, its driver is missing, or the server is unreachable."""
 

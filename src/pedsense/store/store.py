@@ -45,6 +45,7 @@ from pedsense.store.engine import (
 from pedsense.store.errors import (
     DuplicateBridgeError,
     StoreError,
+    StoreNotFoundError,
     UnknownBridgeError,
 )
 from pedsense.store.migrate import ensure_schema
@@ -199,9 +200,16 @@ class Store:
     durable
         fsync raw files before the database commit (default True). Turn off only
         for throw-away stores (tests, benchmarks).
+    create
+        Create a SQLite database file that does not exist yet (default True).
+        With False a missing file raises :class:`StoreNotFoundError` and nothing
+        is created: reading commands use it, so a mistyped path is an error, not
+        a new empty database.
 
     Raises
     ------
+    StoreNotFoundError
+        ``create=False`` and the SQLite file does not exist.
     StoreConnectionError
         Malformed URL, missing driver, or unreachable server.
     SchemaVersionError
@@ -214,8 +222,15 @@ class Store:
         raw_dir: str | os.PathLike[str] | None = None,
         *,
         durable: bool = True,
+        create: bool = True,
     ) -> None:
         self.url: URL = parse_url(url)
+        path = sqlite_path(self.url)
+        if not create and path is not None and not path.is_file():
+            raise StoreNotFoundError(
+                f"no pedsense database at {path}"
+                + (" (it is a folder)" if path.is_dir() else "")
+                + "; `pedsense bridge add NAME --span M` creates one")
         self.engine = make_engine(self.url)
         try:
             with self.engine.connect() as conn:
