@@ -132,6 +132,9 @@ def test_a_wandering_cadence_widens_the_blank_with_the_order():
     assert ident.pacing_hz == pytest.approx(fp0, rel=0.03)
     assert any("cadence wanders" in n for n in ident.notes)
     assert ident.bridge_frequencies_hz == ()
+    # ... and it says why: nothing rises far enough above the floor outside the comb
+    why = [n for n in ident.notes if n.startswith("no bridge mode")]
+    assert len(why) == 1 and "a bridge mode needs" in why[0] and "walker's phone" in why[0]
     steady = recording(walker(t, fp0, amps) + 2e-3 * rng.standard_normal(t.size))
     s = identify(steady)
     assert not any("cadence wanders" in n for n in s.notes)
@@ -157,3 +160,18 @@ def test_a_wandering_comb_does_not_take_a_bridge_mode_beside_a_stride_multiple()
              Peak(9.0, 1.0, db(13))]
     lines = with_stride_lines(comb, peaks, 0.01, band_hz=(1.0, 40.0)).stride_lines_hz
     assert 3.0 in lines and 6.89 not in lines
+
+
+def test_a_record_with_a_mode_has_no_why_not_note():
+    """The "no bridge mode" note is for empty results only; white noise alone gets it without
+    the walker's advice (no gait comb)."""
+    rng = np.random.default_rng(4)
+    t = time_axis(30.0)
+    ident = identify(recording(np.sin(2 * np.pi * 3.6 * t) * np.exp(-0.02 * t)
+                               + 1e-3 * rng.standard_normal(t.size)))
+    assert ident.bridge_frequencies_hz and not any(n.startswith("no bridge mode")
+                                                   for n in ident.notes)
+    noise = identify(recording(rng.standard_normal(t.size)))
+    why = [n for n in noise.notes if n.startswith("no bridge mode")]
+    assert noise.bridge_frequencies_hz == () and len(why) == 1
+    assert "walker" not in why[0]

@@ -272,6 +272,29 @@ def _pair_order_consistent(pair: Any, single_modes_hz: list[float]) -> bool:
                for f in below for m in range(1, n))
 
 
+def _why_no_mode(peaks: list[Peak], labels: dict[int, tuple[str, int | None]],
+                 bridge_snr_db: float, comb: bool) -> str:
+    """One line saying why no bridge mode was reported (for the notes)."""
+    free = [p for i, p in enumerate(peaks) if i not in labels]
+    if not free:
+        why = "no bridge mode: no peak in the band besides the labelled ones"
+    else:
+        best = max(free, key=lambda p: p.snr_db)
+        if best.snr_db < bridge_snr_db:
+            why = (f"no bridge mode: the strongest unlabelled peak ({best.frequency_hz:.3f} Hz) "
+                   f"rises {best.snr_db:.1f} dB above the noise floor, a bridge mode needs "
+                   f"{bridge_snr_db:.1f} dB")
+        else:
+            why = ("no bridge mode: the peaks strong enough are skirt ripples of stronger ones "
+                   "or lie too far below the strongest peak")
+    if comb:
+        why += ("; a walker's phone feels mostly the forced response at the pacing harmonics, "
+                "where the bridge's own vibration can stay under the noise: a record made "
+                "standing or jumping on the span, or many crossings combined (pedsense ingest, "
+                "bridge status), can show it")
+    return why
+
+
 def _bridge_peaks(
     spec, fit_spec, peaks: list[Peak], labels: dict[int, tuple[str, int | None]], *,
     min_bridge_snr_db: float, max_dynamic_range_db: float, weak_level_db: float,
@@ -678,6 +701,9 @@ def identify(
         missing = [n for n, v in (("position_m", position), ("span_m", span),
                                   ("bridge_mass_per_length_kgm", mb)) if v is None]
         notes.append("no empty-bridge estimate: missing " + ", ".join(missing))
+
+    if not modes:
+        notes.append(_why_no_mode(peaks, labels, bridge_snr_db, pacing is not None))
 
     return Identification(
         bridge_frequencies_hz=tuple(m_.frequency_hz for m_ in modes),
