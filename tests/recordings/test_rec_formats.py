@@ -405,3 +405,20 @@ def test_column_is_refused_for_app_exports(tmp_path):
     d = write_folder(tmp_path / "e", sensor_logger_files(w))
     with pytest.raises(RecordingError, match="--column applies"):
         read_recording(d, column="x")
+
+
+def test_written_files_follow_the_umask_and_leave_no_temporary_behind(tmp_path):
+    import os
+    import stat
+
+    old = os.umask(0o022)
+    try:
+        t = np.arange(0, 5, 0.01)
+        p = tmp_path / "sim.csv"
+        write_pedsense_csv(p, t, [np.sin(t)], {"format": "pedsense-csv"})
+        write_pedsense_csv(p, t, [np.cos(t)], {"format": "pedsense-csv"})  # overwrite in place
+    finally:
+        os.umask(old)
+    for f in (p, p.with_suffix(".json")):
+        assert stat.S_IMODE(f.stat().st_mode) == 0o644, (f, oct(f.stat().st_mode))
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["sim.csv", "sim.json"]

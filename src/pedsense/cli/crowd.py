@@ -71,15 +71,15 @@ def bridge_status_command(
     as_json: Annotated[bool, typer.Option("--json", help="JSON output.")] = False,
     plot: Annotated[Path | None, typer.Option("--plot", help="Write the frequency history as a PNG.")] = None,
     window: Annotated[str, typer.Option("--window", help="Tracking window: day, week or a number of days.")] = "week",
-    baseline_windows: Annotated[int | None, typer.Option("--baseline-windows", help="Leading windows forming the baseline (default 4).")] = None,
+    baseline_windows: Annotated[int | None, typer.Option("--baseline-windows", help="Leading windows forming the baseline (default 4, or all but the last when fewer windows have data).")] = None,
     k_sigma: Annotated[float, typer.Option("--k-sigma", help="Flag when a shift exceeds k sigma ...")] = 3.0,
     threshold: Annotated[float, typer.Option("--threshold-pct", help="... and this many percent.")] = 0.5,
     save: Annotated[bool, typer.Option("--save", help="Store the per-window consensus in the history tables.")] = False,
     estimator: Annotated[str, typer.Option(
         "--estimator",
-        help="one-sided (default: records without a gait comb are people standing or jumping, "
-             "whose mass lowers the bridge) or trimmed-mean (sensors that add no mass, e.g. a "
-             "phone lying on the deck).")] = "one-sided",
+        help="one-sided (default: records declared standing/jumping, or without a declared "
+             "activity and a gait comb, are people whose mass lowers the bridge), trimmed-mean "
+             "or median (sensors that add no mass, e.g. a phone lying on the deck).")] = "one-sided",
 ) -> None:
     """Consensus modes of a bridge, their history per window and change flags."""
     from pedsense.crowd.status import bridge_status, plot_history, save_tracking

@@ -10,7 +10,7 @@ import json
 import math
 import os
 import re
-import tempfile
+import secrets
 import warnings
 from collections.abc import Sequence
 from datetime import datetime
@@ -38,7 +38,10 @@ def sidecar_path(csv_path: str | os.PathLike) -> Path:
 def _atomic_write_text(path: Path, text: str) -> None:
     """Write via a temporary file in the same folder, then rename: never a half-written file."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    # a unique name, created with the user's umask (mkstemp would make the result private,
+    # 0600, unlike every other file pedsense writes)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
+    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
     try:
         with os.fdopen(fd, "w", newline="") as fh:
             fh.write(text)
