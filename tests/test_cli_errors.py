@@ -44,3 +44,14 @@ def test_version(run_cli):
 def test_no_arguments_shows_the_help_without_an_error_line(run_cli):
     r = run_cli()
     assert "Usage" in r.out + r.err and "error:" not in r.err
+
+
+def test_identify_band_above_a_slow_sensors_nyquist_names_the_file(tmp_path, run_cli):
+    import numpy as np
+    from clihelpers import one_line_error
+
+    t = np.arange(0, 20, 0.02)  # 50 Hz
+    p = tmp_path / "fifty.csv"
+    p.write_text("time,acc\n" + "\n".join(f"{x:.2f},{np.sin(2 * np.pi * 3.6 * x):.6f}" for x in t))
+    one_line_error(run_cli("identify", p, "--band", "1", "40"), "fifty.csv", "25 Hz (Nyquist)")
+    assert run_cli("identify", p, "--band", "1", "20").code == 0
