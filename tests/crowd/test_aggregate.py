@@ -395,3 +395,25 @@ def test_the_profile_interval_holds_on_both_sides_in_a_large_crowd():
     assert lo < 2.0 < mu < hi and hi > 2.03
     with pytest.raises(InputError):
         one_sided_ml(np.array([2.0]), np.array([np.nan]), np.array([False]))
+
+
+def test_walkers_are_read_lowered_by_the_walking_bodys_expected_shift():
+    """The walking body (paper Eq. 3, 75 kg at 1.8 Hz) resonates near 2.6 Hz, so a walker's
+    added mass matters below ~4 Hz and fades above: walkers who all read f0 (1 - beta(f0))
+    give back f0; with the shift switched off, their mean."""
+    from pedsense.crowd.onesided import walker_shift_rel
+
+    from pedsense.signal.added_mass import dynamic_mass_kg, walking_pedestrian
+
+    m, c, k = walking_pedestrian(75.0, 1.8)  # m = 50.1 kg: the model's moving mass
+    assert dynamic_mass_kg(2.5, m, c, k).real / m == pytest.approx(1.08, abs=0.01)
+    assert walker_shift_rel(2.5) == pytest.approx(0.003 * 1.08 / 1.1, rel=0.02)
+    assert walker_shift_rel(4.0) < 0.001 and walker_shift_rel(15.0) < 0.0001
+    assert walker_shift_rel(2.5, 0.0) == 0.0
+    for f0 in (2.5, 6.0):
+        beta = walker_shift_rel(f0)
+        pk = _bound_crowd(-beta, [], f0=f0, n_walk=40, scatter=0.0005)
+        assert _rel(pk, f0=f0) == pytest.approx(0.0, abs=0.0003)
+        assert _rel(pk, f0=f0, walker_shift_scale_rel=0.0) == pytest.approx(-beta, abs=0.0003)
+    with pytest.raises(InputError, match="walker_shift_scale_rel"):
+        consensus(_bound_crowd(0.0, []), walker_shift_scale_rel=-0.01)

@@ -49,6 +49,7 @@ import numpy as np
 from pedsense.crowd.onesided import (
     FIXED_SHIFT_SCALE_REL,
     OUTLIER_FRACTION,
+    WALKER_SHIFT_SCALE_REL,
     WALKER_T_DOF,
     one_sided_ml,
 )
@@ -481,6 +482,7 @@ def consensus(
     min_walker_support: int = 3,
     walker_preference_below_hz: float = 9.0,
     fixed_shift_scale_rel: float = FIXED_SHIFT_SCALE_REL,
+    walker_shift_scale_rel: float = WALKER_SHIFT_SCALE_REL,
     walker_t_dof: float = WALKER_T_DOF,
     outlier_fraction: float = OUTLIER_FRACTION,
     unclassified_uncertainty_rel: float = 0.01,
@@ -547,8 +549,10 @@ def consensus(
         standing or jumping at one spot shifts f_b1 by more than 1 % in ~10 % of
         cases; above 9 Hz the standing body (paper Eq. 1) weighs in at less than
         half its mass (Re m_dyn / M = 0.49 at 9 Hz, 0.16 at 15 Hz).
-    fixed_shift_scale_rel, walker_t_dof, outlier_fraction, unclassified_uncertainty_rel
-        The one-sided likelihood's settings (see ``estimator``).
+    fixed_shift_scale_rel, walker_shift_scale_rel, walker_t_dof, outlier_fraction, unclassified_uncertainty_rel
+        The one-sided likelihood's settings (see ``estimator``;
+        ``walker_shift_scale_rel``: a walker's expected shift, in units of the walking
+        body's Re m_dyn / (1.1 m), :func:`pedsense.crowd.onesided.walker_shift_rel`).
     """
     if estimator not in ESTIMATORS:
         raise InputError(f"estimator must be one of {', '.join(map(repr, ESTIMATORS))}, "
@@ -562,15 +566,17 @@ def consensus(
     if not 0.0 <= min_mode_fraction <= 1.0:
         raise InputError(f"min_mode_fraction must be in [0, 1], got {min_mode_fraction}")
     if not (0.0 <= outlier_fraction < 1.0 and walker_t_dof > 0 and fixed_shift_scale_rel > 0
-            and unclassified_uncertainty_rel >= 0):
+            and unclassified_uncertainty_rel >= 0 and 0.0 <= walker_shift_scale_rel < 0.1):
         raise InputError("outlier_fraction must be in [0, 1), walker_t_dof and "
-                         "fixed_shift_scale_rel positive, unclassified_uncertainty_rel >= 0")
+                         "fixed_shift_scale_rel positive, unclassified_uncertainty_rel >= 0, "
+                         "walker_shift_scale_rel in [0, 0.1)")
     n_rec = peaks.n_recordings
     params = {"estimator": estimator, "top_k": top_k, "min_fraction": min_fraction, "min_support": min_support,
               "band_hz": None if band_hz is None else [float(b) for b in band_hz],
               "prefer_walkers": bool(prefer_walkers), "min_walker_support": int(min_walker_support),
               "walker_preference_below_hz": float(walker_preference_below_hz),
               "fixed_shift_scale_rel": float(fixed_shift_scale_rel),
+              "walker_shift_scale_rel": float(walker_shift_scale_rel),
               "walker_t_dof": float(walker_t_dof), "outlier_fraction": float(outlier_fraction),
               "unclassified_uncertainty_rel": float(unclassified_uncertainty_rel),
               "min_mode_fraction": float(min_mode_fraction)}
@@ -735,6 +741,7 @@ def consensus(
             sl = slice(s0, s0 + cnt[k])
             centre[k], ci_lo[k], ci_hi[k] = one_sided_ml(
                 fv[sl], s_rel[sl], walker[sl], shift_scale_rel=fixed_shift_scale_rel,
+                walker_shift_scale_rel=walker_shift_scale_rel,
                 t_dof=walker_t_dof, outlier_fraction=outlier_fraction)
     fmed = centre
     ids_all = rid[mm]

@@ -2,10 +2,17 @@
 
 Every pedestrian's added mass lowers the frequency their phone feels. A walker's
 shift is small (they move through the mode shape and the walking body model,
-paper Eq. 3, is light: median -0.1 % on the validation's random bridges), so a
-walker's estimate is modelled as symmetric about the empty-bridge value mu, with
-a Student-t error (``t_dof`` degrees of freedom: interpolated peaks have heavier
-tails than a Gaussian) of the peak's stated relative uncertainty s. A person
+paper Eq. 3, is light: median -0.1 % on the validation's random bridges, but
+-0.2 to -0.35 % below 4 Hz, near the walking body's own resonance at ~2.6 Hz), so a
+walker's estimate is modelled as symmetric about mu (1 - beta(f)), with a
+Student-t error (``t_dof`` degrees of freedom: interpolated peaks have heavier
+tails than a Gaussian) of the peak's stated relative uncertainty s. The expected
+shift beta(f) = ``walker_shift_scale_rel`` x Re m_dyn,w(f) / (1.1 m) follows the
+walking body's dynamic mass (75 kg at 1.8 Hz pacing): 0.29 % at 2.5 Hz, 0.09 % at
+4 Hz, 0.025 % at 6 Hz with the default 0.3 %. That is 60-90 % of the walkers'
+measured median coupled shift (-0.34, -0.23, -0.09 % in the 1.5-2.5, 3-4 and 4-5 Hz
+bands); the full size (0.5-0.7 %) over-corrected the consensus of cached blind trials
+(median f_b1 error +0.05 to +0.08 %, CI coverage 91.5 and 87.5 % against 94 %). A person
 standing or jumping at one spot adds phi(x)^2 Re m_dyn, which is positive for
 the standing body (paper Eq. 1) at every frequency, so their estimate is
 
@@ -31,10 +38,15 @@ from scipy.optimize import brentq, minimize_scalar
 from scipy.special import log_ndtr
 
 from pedsense.errors import InputError
-from pedsense.signal.added_mass import dynamic_mass_kg, standing_pedestrian
+from pedsense.signal.added_mass import dynamic_mass_kg, standing_pedestrian, walking_pedestrian
 
 #: Mean relative shift of a fixed pedestrian's estimate at low frequency (exponential scale).
 FIXED_SHIFT_SCALE_REL = 0.01
+#: Expected relative shift of a walker's estimate, in units of the walking body's
+#: Re m_dyn / (1.1 m) (see :func:`walker_shift_rel`).
+WALKER_SHIFT_SCALE_REL = 0.003
+#: The walker whose body model sets the shift's frequency dependence.
+_TYPICAL_WALKER = (75.0, 1.8)  # body mass kg, pacing Hz
 #: Degrees of freedom of a walker's Student-t error.
 WALKER_T_DOF = 4.0
 #: Share of fixed pedestrians' estimates taken as outliers (uniform over the window).
@@ -58,20 +70,35 @@ def fixed_shift_scale_rel(frequency_hz: float, scale_rel: float = FIXED_SHIFT_SC
     return float(scale_rel * max(ratio, 0.02))
 
 
+def walker_shift_rel(frequency_hz: float, scale_rel: float = WALKER_SHIFT_SCALE_REL) -> float:
+    """Expected relative added-mass shift of a walker's estimate at ``frequency_hz``.
+
+    ``scale_rel`` x Re m_dyn(f) / (1.1 m) of the paper's walking body (Eq. 3) of a
+    75 kg walker at 1.8 Hz pacing (its own resonance ~2.6 Hz, heavily damped); zero
+    where the real part turns negative.
+    """
+    m, c, k = walking_pedestrian(*_TYPICAL_WALKER)
+    ratio = dynamic_mass_kg(float(frequency_hz), m, c, k).real / m / _LOW_FREQUENCY_DYNAMIC_MASS
+    return float(scale_rel * max(ratio, 0.0))
+
+
 def _negative_log_likelihood(mu: np.ndarray, f: np.ndarray, s: np.ndarray, walker: np.ndarray,
-                             lam: float, t_dof: float, log_eps: float, log_keep: float) -> np.ndarray:
+                             lam: float, t_dof: float, log_eps: float, log_keep: float,
+                             beta: float = 0.0) -> np.ndarray:
     """Negative log-likelihood at each candidate ``mu`` (constants in mu dropped)."""
     out = np.zeros(mu.size)
     a = 1.0 / lam
     for lo in range(0, f.size, _CHUNK):
         sl = slice(lo, lo + _CHUNK)
         y = f[None, sl] / mu[:, None] - 1.0
-        z = y / s[None, sl]
         w = walker[sl]
         if np.any(w):
-            out += 0.5 * (t_dof + 1.0) * np.log1p(z[:, w] ** 2 / t_dof).sum(axis=1)
+            # a walker reads mu lowered by the walking body's expected shift beta
+            zw = (y[:, w] + beta) / s[None, sl][:, w]
+            out += 0.5 * (t_dof + 1.0) * np.log1p(zw**2 / t_dof).sum(axis=1)
         if not np.all(w):
-            yf, zf, sf = y[:, ~w], z[:, ~w], s[None, sl][:, ~w]
+            yf, sf = y[:, ~w], s[None, sl][:, ~w]
+            zf = yf / sf
             emg = np.log(a) + a * yf + 0.5 * (a * sf) ** 2 + log_ndtr(-zf - a * sf)
             out -= np.logaddexp(log_keep + emg, log_eps).sum(axis=1)
     return out
@@ -101,6 +128,7 @@ def one_sided_ml(
     walker: np.ndarray,
     *,
     shift_scale_rel: float = FIXED_SHIFT_SCALE_REL,
+    walker_shift_scale_rel: float = WALKER_SHIFT_SCALE_REL,
     t_dof: float = WALKER_T_DOF,
     outlier_fraction: float = OUTLIER_FRACTION,
     outlier_width_rel: float = OUTLIER_WIDTH_REL,
@@ -118,9 +146,10 @@ def one_sided_ml(
     if not (np.all(np.isfinite(f)) and np.all(f > 0) and np.all(np.isfinite(s)) and np.all(s > 0)):
         raise InputError("one_sided_ml needs finite positive frequencies and uncertainties")
     if not (0.0 <= outlier_fraction < 1.0 and t_dof > 0 and shift_scale_rel > 0
-            and outlier_width_rel > 0):
+            and outlier_width_rel > 0 and 0.0 <= walker_shift_scale_rel < 0.1):
         raise InputError("one_sided_ml: outlier_fraction must be in [0, 1), t_dof, "
-                         "shift_scale_rel and outlier_width_rel positive")
+                         "shift_scale_rel and outlier_width_rel positive, "
+                         "walker_shift_scale_rel in [0, 0.1)")
     # walkers' scatter calibrates walkers' uncertainties; without enough walkers, everyone's
     # scatter calibrates everyone's (the fixed pedestrians' own calibration is confounded
     # with their added-mass shifts)
@@ -128,11 +157,13 @@ def one_sided_ml(
     kappa = uncertainty_scale(f, s, w)
     s = np.where(w | (not enough), kappa * s, s)
     lam = fixed_shift_scale_rel(float(np.median(f)), shift_scale_rel)
+    beta = walker_shift_rel(float(np.median(f)), walker_shift_scale_rel)
     log_eps = float(np.log(outlier_fraction / outlier_width_rel)) if outlier_fraction > 0 else -np.inf
     log_keep = float(np.log1p(-outlier_fraction))
 
     def nll(mu: np.ndarray) -> np.ndarray:
-        return _negative_log_likelihood(np.atleast_1d(mu), f, s, w, lam, t_dof, log_eps, log_keep)
+        return _negative_log_likelihood(np.atleast_1d(mu), f, s, w, lam, t_dof, log_eps, log_keep,
+                                        beta)
 
     # the maximum lies between the lowest member and a little above the highest (a fixed
     # pedestrian's estimate is a lower bound, up to several shift scales above it)
