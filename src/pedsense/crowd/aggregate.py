@@ -23,7 +23,8 @@ Method (docs/crowdsensing.md):
 3. **Refine.** The mode frequency is the maximum-likelihood value of a model
    that knows what added mass does (``estimator="one-sided"``, the default;
    :mod:`pedsense.crowd.onesided`): walkers' recordings (declared ``walking``,
-   else with a ``pacing`` peak) read the mode unbiased, the others (people
+   else with a ``pacing`` peak) read the mode lowered only by the walking body's
+   small expected shift, the others (people
    standing or jumping at one spot) read it lowered by an unknown positive
    shift, so theirs are soft lower bounds. Its CI is the profile-likelihood
    interval. ``"trimmed-mean"`` (the weighted mean of the members within 2.5
@@ -96,7 +97,7 @@ class CrowdPeaks:
     ``recording_activity`` (optional, one entry per entry of ``recordings``, in
     the same order): what the pedestrian declared they did, ``"walking"``,
     ``"standing"``, ``"jumping"`` or ``"unknown"``. A declared activity decides
-    whether the one-sided estimator reads a recording as a walker's (unbiased)
+    whether the one-sided estimator reads a recording as a walker's (nearly unbiased)
     or a fixed pedestrian's (lowered by their mass); where it is unknown, a gait
     comb (a ``pacing`` peak) decides. A person standing while someone else
     walks past records that walker's comb but still adds their own mass.
@@ -523,7 +524,8 @@ def consensus(
         (:mod:`pedsense.crowd.onesided`): a walker's recording (see
         :meth:`CrowdPeaks.walker_recordings`: declared ``walking``, else one with a
         ``pacing`` peak, a gait comb) reads the mode
-        unbiased, with a Student-t error of its stated uncertainty; any other
+        lowered by the walking body's small expected shift
+        (``walker_shift_scale_rel``), with a Student-t error of its stated uncertainty; any other
         recording (a person standing or jumping at one spot) reads it
         lowered by an exponentially distributed shift whose mean follows the
         standing body's dynamic mass (``fixed_shift_scale_rel`` below 6 Hz, half

@@ -1,4 +1,4 @@
-"""One-sided likelihood of a crowd mode: walkers read it unbiased, fixed pedestrians read it low.
+"""One-sided likelihood of a crowd mode: walkers read it nearly unbiased, fixed pedestrians low.
 
 Every pedestrian's added mass lowers the frequency their phone feels. A walker's
 shift is small (they move through the mode shape and the walking body model,
