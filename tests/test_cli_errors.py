@@ -55,3 +55,9 @@ def test_identify_band_above_a_slow_sensors_nyquist_names_the_file(tmp_path, run
     p.write_text("time,acc\n" + "\n".join(f"{x:.2f},{np.sin(2 * np.pi * 3.6 * x):.6f}" for x in t))
     one_line_error(run_cli("identify", p, "--band", "1", "40"), "fifty.csv", "25 Hz (Nyquist)")
     assert run_cli("identify", p, "--band", "1", "20").code == 0
+    # a slower rigid-ground baseline is fine: identify uses it up to its own band
+    t2 = np.arange(0, 20, 0.01)  # 100 Hz
+    main = tmp_path / "main100.csv"
+    main.write_text("time,acc\n" + "\n".join(f"{x:.2f},{np.sin(2 * np.pi * 3.6 * x):.6f}"
+                                              for x in t2))
+    assert run_cli("identify", main, "--baseline", p, "--band", "1", "40").code == 0

@@ -323,6 +323,9 @@ def test_a_declared_activity_overrides_the_gait_comb():
     assert sub.recording_activity.tolist() == ["unknown", "jumping", "unknown"]
     with pytest.raises(InputError, match="one entry per recording"):
         CrowdPeaks(*args, recording_activity=np.full(n - 1, "walking"))
+    assert mixed.restrict(np.int64(1)).recording_activity.tolist() == ["unknown"]
+    padded = CrowdPeaks(*args, recording_activity=np.array([" Walking "] + ["standing"] * (n - 1)))
+    assert padded.walker_recordings().tolist() == [0]
 
 
 def test_from_identifications_takes_declared_activities():
@@ -417,3 +420,10 @@ def test_walkers_are_read_lowered_by_the_walking_bodys_expected_shift():
         assert _rel(pk, f0=f0, walker_shift_scale_rel=0.0) == pytest.approx(-beta, abs=0.0003)
     with pytest.raises(InputError, match="walker_shift_scale_rel"):
         consensus(_bound_crowd(0.0, []), walker_shift_scale_rel=-0.01)
+    # a large (non-default) shift still lies inside the search: walkers all at f0 (1 - beta)
+    big = walker_shift_rel(2.0, 0.0999)
+    assert big > 0.1
+    pk = _bound_crowd(-big, [], f0=2.0, n_walk=6, scatter=0.0005)
+    m = consensus(pk, walker_shift_scale_rel=0.0999).nearest(2.0, rel_tol=0.03)
+    assert m.frequency_hz == pytest.approx(2.0, rel=0.002)
+    assert m.ci_hz[0] < 2.0 < m.ci_hz[1]

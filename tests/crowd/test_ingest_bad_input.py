@@ -194,5 +194,23 @@ def test_only_bridge_add_creates_a_database(tmp_path, run_cli):
 
     with pytest.raises(StoreNotFoundError, match="no pedsense database"):
         Store(url, create=False)
+    one_line_error(run_cli("bridge", "list", "--db", url), f"--db {url}` creates it")
+    # bad arguments to `bridge add` are refused before the database is created
+    one_line_error(run_cli("bridge", "add", "B", "--span", "-3", "--db", url), "span")
+    assert not (tmp_path / "typo").exists()
     assert run_cli("bridge", "add", "B", "--span", "33", "--db", url).code == 0
     assert json.loads(run_cli("bridge", "list", "--db", url, "--json").out)[0]["name"] == "B"
+
+
+def test_bridge_list_on_a_fresh_machine_says_no_bridges(tmp_path, run_cli, monkeypatch):
+    """No --db, no $PEDSENSE_DB_URL and nothing stored yet: an empty list, not an error, and
+    still no database file (the default location's folder is not created either)."""
+    monkeypatch.delenv("PEDSENSE_DB_URL", raising=False)
+    monkeypatch.setenv("PEDSENSE_DATA_DIR", str(tmp_path / "data"))
+    r = run_cli("bridge", "list")
+    assert r.code == 0 and "no bridges yet" in r.out
+    assert json.loads(run_cli("bridge", "list", "--json").out) == []
+    assert not (tmp_path / "data").exists()
+    from clihelpers import one_line_error
+
+    one_line_error(run_cli("bridge", "status", "B"), "no pedsense database at")

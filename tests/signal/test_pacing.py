@@ -135,6 +135,9 @@ def test_a_wandering_cadence_widens_the_blank_with_the_order():
     # ... and it says why: nothing rises far enough above the floor outside the comb
     why = [n for n in ident.notes if n.startswith("no bridge mode")]
     assert len(why) == 1 and "a bridge mode needs" in why[0] and "walker's phone" in why[0]
+    # a person declared standing while someone walks past gets no walker's advice
+    still = [n for n in identify(rec, activity="standing").notes if n.startswith("no bridge")]
+    assert len(still) == 1 and "walker" not in still[0]
     steady = recording(walker(t, fp0, amps) + 2e-3 * rng.standard_normal(t.size))
     s = identify(steady)
     assert not any("cadence wanders" in n for n in s.notes)

@@ -173,7 +173,8 @@ def test_peaks_frame(store: Store) -> None:
     assert f.recording_activity.tolist() == [act_of[int(i)] for i in f.recordings]
     assert "unknown" in f.recording_activity.tolist()  # the item ingested without one
     # ... which the consensus reads: declared walkers are walkers, declared standing or
-    # jumping ones are not even with a gait comb (items 1, 4, 7, 10 have a pacing peak)
+    # jumping ones are not even with a gait comb (every item with i % 4 >= 1 has a pacing
+    # peak); a recording without a declared activity is a walker by its comb
     from pedsense.crowd import CrowdPeaks
 
     walkers = {r.recording_id for r, it in zip(res, items, strict=True)
@@ -193,6 +194,14 @@ def test_peaks_frame(store: Store) -> None:
     empty = store.peaks_frame("B", since=T0 + timedelta(days=10))
     assert len(empty) == 0 and empty.n_recordings == 0
     assert empty.frequency_hz.dtype == np.float64
+
+    # a recording stored without a declared activity is a walker by its gait comb
+    undeclared = make_item(50, n_peaks=2)  # a "mode" and a "pacing" peak
+    info = undeclared.info
+    undeclared = IngestItem(undeclared.raw, RecordingInfo(info.start_time, info.duration_s,
+                                                          info.sample_rate_hz), undeclared.peaks)
+    rid = store.ingest_many("B", [undeclared])[0].recording_id
+    assert rid in CrowdPeaks.from_frame(store.peaks_frame("B")).walker_recordings().tolist()
 
 
 def test_validation_happens_before_anything_is_written(store: Store) -> None:

@@ -26,9 +26,14 @@ DbOption = Annotated[
 def _open(db: str | None, *, create: bool = False):  # noqa: ANN202 - returns a pedsense.store.Store
     """The store at ``db``; only ``bridge add`` creates a SQLite file (a mistyped path for any
     other command is an error, not a new empty database)."""
-    from pedsense.store import Store
+    from pedsense.store import Store, StoreNotFoundError
 
-    return Store(db, create=create)
+    try:
+        return Store(db, create=create)
+    except StoreNotFoundError as exc:
+        where = f" --db {db}" if db is not None else ""
+        raise StoreNotFoundError(f"{exc}; `pedsense bridge add NAME --span M{where}` creates it",
+                                 default_location=exc.default_location) from None
 
 
 @bridge.command("add")
@@ -39,6 +44,9 @@ def bridge_add(
     notes: Annotated[str, typer.Option("--notes", help="Free text.")] = "",
 ) -> None:
     """Add a bridge to the monitoring database (creating a SQLite database file if needed)."""
+    from pedsense.store.store import check_bridge_fields
+
+    check_bridge_fields(name, span, notes)  # bad arguments must not leave a new database behind
     with _open(db, create=True) as store:
         b = store.add_bridge(name, span_m=span, notes=notes)
     typer.echo(f"added bridge {b.name!r} (span {b.span_m:g} m)")
@@ -50,8 +58,15 @@ def bridge_list(
     as_json: Annotated[bool, typer.Option("--json", help="JSON output.")] = False,
 ) -> None:
     """List the bridges and how many recordings each has."""
-    with _open(db) as store:
-        rows = [(b, store.recording_count(b.name)) for b in store.list_bridges()]
+    from pedsense.store import StoreNotFoundError
+
+    try:
+        with _open(db) as store:
+            rows = [(b, store.recording_count(b.name)) for b in store.list_bridges()]
+    except StoreNotFoundError as exc:
+        if not exc.default_location:
+            raise  # a --db (or $PEDSENSE_DB_URL) naming no database: likely a typo
+        rows = []  # nothing stored on this machine yet
     if as_json:
         typer.echo(json.dumps([{"name": b.name, "span_m": b.span_m, "notes": b.notes,
                                 "recordings": n, "created_at": b.created_at.isoformat()}
@@ -69,7 +84,7 @@ def bridge_status_command(
     name: Annotated[str, typer.Argument(help="Bridge name.")],
     db: DbOption = None,
     as_json: Annotated[bool, typer.Option("--json", help="JSON output.")] = False,
-    plot: Annotated[Path | None, typer.Option("--plot", help="Write the frequency history as a PNG.")] = None,
+    plot: Annotated[Path | None, typer.Option("--plot", help="Write the frequency history as an image (.png, .pdf, .svg, .jpg or .jpeg).")] = None,
     window: Annotated[str, typer.Option("--window", help="Tracking window: day, week or a number of days.")] = "week",
     baseline_windows: Annotated[int | None, typer.Option("--baseline-windows", help="Leading windows forming the baseline (default 4, or all but the last when fewer windows have data).")] = None,
     k_sigma: Annotated[float, typer.Option("--k-sigma", help="Flag when a shift exceeds k sigma ...")] = 3.0,

@@ -118,7 +118,7 @@ def identify_command(
     baseline: Annotated[Path | None, typer.Option("--baseline", help="Rigid-ground recording of the same pedestrian.")] = None,
     band: Annotated[tuple[float, float] | None, typer.Option("--band", help="Analysis band LO HI in Hz.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
-    plot: Annotated[Path | None, typer.Option("--plot", help="Write the spectrum with the peaks to this image (.png, .pdf, .svg or .jpg).")] = None,
+    plot: Annotated[Path | None, typer.Option("--plot", help="Write the spectrum with the peaks to this image (.png, .pdf, .svg, .jpg or .jpeg).")] = None,
     no_metadata: Annotated[bool, typer.Option(
         "--no-metadata",
         help="Ignore the hints stored with the recording (a pedsense CSV's JSON sidecar holds "
@@ -143,9 +143,9 @@ def identify_command(
     if band is not None:
         from pedsense.recordings import require_bandwidth
 
-        for r in (rec, base):
-            if r is not None:
-                require_bandwidth(r, band[1])  # names the file whose sensor is too slow
+        # names the file whose sensor is too slow; a slower --baseline is only used up to
+        # its own band (identify clips it)
+        require_bandwidth(rec, band[1])
     # library errors (InputError) propagate: pedsense.cli.run prints one line, exit 2
     ident = identify(
         rec, activity=activity, speed_mps=speed, span_m=span,

@@ -140,7 +140,7 @@ class CrowdPeaks:
                 raise InputError("CrowdPeaks.start_time must have one entry per peak")
             set_(self, "start_time", st)
         if self.recording_activity is not None:
-            act = np.char.lower(np.asarray(self.recording_activity).astype(np.str_))
+            act = np.char.lower(np.char.strip(np.asarray(self.recording_activity).astype(np.str_)))
             if act.shape != recs_in.shape:
                 raise InputError("CrowdPeaks.recording_activity must have one entry per "
                                  f"recording ({recs_in.size}), got shape {act.shape}")
@@ -246,7 +246,7 @@ class CrowdPeaks:
 
     def restrict(self, recordings: np.ndarray) -> CrowdPeaks:
         """Only the peaks (and recordings) whose recording id is in ``recordings``."""
-        recs = np.asarray(recordings, dtype=np.int64)
+        recs = np.asarray(recordings, dtype=np.int64).ravel()
         m = np.isin(self.recording_id, recs)
         return CrowdPeaks(
             self.recording_id[m],
@@ -534,9 +534,9 @@ def consensus(
         95 % profile-likelihood interval. Unclassified peaks that vote count with
         at least ``unclassified_uncertainty_rel``. Measured on 200 cached blind
         crowd trials per N (seeds 0, 4242): f_b1 within 0.5 % of the empty
-        bridge in 95.5 % (N = 20) and 81.5 % (N = 5) of trials, against 88 % and
-        71.5 % with the trimmed mean and the walker preference
-        (docs/crowdsensing.md). ``"trimmed-mean"``: the weighted mean of the
+        bridge in 96 % (N = 20) and 82.5 % (N = 5) of trials (95.5 and 81.5 %
+        without the walkers' expected shift), against 88 % and 71.5 % with the
+        trimmed mean and the walker preference (docs/crowdsensing.md). ``"trimmed-mean"``: the weighted mean of the
         members within ``trim_sigmas`` robust sigmas (1.4826 MAD) of the
         weighted median, CI mean +- 1.96 sigma/sqrt(n): the estimator for
         recordings without added mass (a fixed sensor) or already corrected for

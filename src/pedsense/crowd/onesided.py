@@ -168,7 +168,7 @@ def one_sided_ml(
     # the maximum lies between the lowest member and a little above the highest (a fixed
     # pedestrian's estimate is a lower bound, up to several shift scales above it)
     below = min(4.0 * float(np.max(s)), 0.5)
-    above = 4.0 * float(np.max(s)) + 6.0 * lam
+    above = 4.0 * float(np.max(s)) + 6.0 * lam + beta / (1.0 - beta)
     grid = np.linspace(float(f.min()) * (1.0 - below), float(f.max()) * (1.0 + above), _GRID)
     v = nll(grid)
     i = int(np.argmin(v))

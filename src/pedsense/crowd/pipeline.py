@@ -181,7 +181,7 @@ def process_recording(task: RecordingTask) -> ProcessedRecording:
         meta = dict(rec.metadata)
         activity = task.activity or meta.get("activity")
         if activity is not None:
-            activity = str(activity).lower()
+            activity = str(activity).strip().lower()
         mass = task.pedestrian_mass_kg
         if mass is None:
             mass = meta.get("pedestrian_mass_kg", meta.get("mass_kg"))

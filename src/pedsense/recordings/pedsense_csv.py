@@ -38,8 +38,8 @@ def sidecar_path(csv_path: str | os.PathLike) -> Path:
 def _atomic_write_text(path: Path, text: str) -> None:
     """Write via a temporary file in the same folder, then rename: never a half-written file."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    # a unique name, created with the user's umask (mkstemp would make the result private,
-    # 0600, unlike every other file pedsense writes)
+    # a unique name, created with the user's umask: mkstemp would make the result private
+    # (0600), unlike the other output files
     tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
     fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
     try:

@@ -275,8 +275,10 @@ def _pair_order_consistent(pair: Any, single_modes_hz: list[float]) -> bool:
 def _why_no_mode(peaks: list[Peak], labels: dict[int, tuple[str, int | None]],
                  bridge_snr_db: float, comb: bool) -> str:
     """One line saying why no bridge mode was reported (for the notes)."""
-    free = [p for i, p in enumerate(peaks) if i not in labels]
-    if not free:
+    free = [p for i, p in enumerate(peaks) if i not in labels and np.isfinite(p.snr_db)]
+    if not peaks:
+        why = "no bridge mode: no peak in the band at all"
+    elif not free:
         why = "no bridge mode: no peak in the band besides the labelled ones"
     else:
         best = max(free, key=lambda p: p.snr_db)
@@ -703,7 +705,8 @@ def identify(
         notes.append("no empty-bridge estimate: missing " + ", ".join(missing))
 
     if not modes:
-        notes.append(_why_no_mode(peaks, labels, bridge_snr_db, pacing is not None))
+        walker_comb = pacing is not None and activity not in ("standing", "jumping")
+        notes.append(_why_no_mode(peaks, labels, bridge_snr_db, walker_comb))
 
     return Identification(
         bridge_frequencies_hz=tuple(m_.frequency_hz for m_ in modes),

@@ -22,7 +22,15 @@ class DuplicateBridgeError(StoreError):
 
 
 class StoreNotFoundError(StoreError):
-    """A reading command named a SQLite database file that does not exist."""
+    """A reading command named a SQLite database file that does not exist.
+
+    ``default_location``: the file is the default database (no URL given and no
+    ``$PEDSENSE_DB_URL``), i.e. nothing has been stored on this machine yet.
+    """
+
+    def __init__(self, message: str, *, default_location: bool = False) -> None:
+        super().__init__(message)
+        self.default_location = default_location
 
 
 class StoreConnectionError(StoreError):

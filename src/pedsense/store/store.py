@@ -185,6 +185,27 @@ def _insert_peaks(conn: sa.Connection, rows: list[dict[str, Any]]) -> None:
         conn.execute(sa.insert(S.peaks), rows)
 
 
+def check_bridge_fields(name: Any, span_m: Any, notes: Any = "") -> tuple[str, float]:
+    """The stripped name and the span of a new bridge, or :class:`InputError` (what
+    :meth:`Store.add_bridge` accepts; callable before any database is opened)."""
+    if not isinstance(name, str) or not name.strip():
+        raise InputError("bridge name must be a non-empty string")
+    name = name.strip()
+    if len(name) > NAME_MAX:
+        raise InputError(f"bridge name is {len(name)} characters long; at most {NAME_MAX}")
+    if any(unicodedata.category(ch) == "Cc" for ch in name):
+        raise InputError(f"bridge name {name!r} contains a control character (a line break?)")
+    try:
+        span = float(span_m)
+    except (TypeError, ValueError):
+        raise InputError(f"bridge span must be a number of metres, got {span_m!r}") from None
+    if not math.isfinite(span) or span <= 0:
+        raise InputError(f"bridge span must be a positive number of metres, got {span_m!r}")
+    if not isinstance(notes, str):
+        raise InputError("bridge notes must be a string")
+    return name, span
+
+
 class Store:
     """Database of bridges, recordings, peaks and consensus results, plus the raw-file folder.
 
@@ -228,9 +249,8 @@ class Store:
         path = sqlite_path(self.url)
         if not create and path is not None and not path.is_file():
             raise StoreNotFoundError(
-                f"no pedsense database at {path}"
-                + (" (it is a folder)" if path.is_dir() else "")
-                + "; `pedsense bridge add NAME --span M` creates one")
+                f"no pedsense database at {path}" + (" (it is a folder)" if path.is_dir() else ""),
+                default_location=url is None and "PEDSENSE_DB_URL" not in os.environ)
         self.engine = make_engine(self.url)
         try:
             with self.engine.connect() as conn:
@@ -306,21 +326,7 @@ class Store:
         InputError
             Empty or too long name, span not a positive finite number.
         """
-        if not isinstance(name, str) or not name.strip():
-            raise InputError("bridge name must be a non-empty string")
-        name = name.strip()
-        if len(name) > NAME_MAX:
-            raise InputError(f"bridge name is {len(name)} characters long; at most {NAME_MAX}")
-        if any(unicodedata.category(ch) == "Cc" for ch in name):
-            raise InputError(f"bridge name {name!r} contains a control character (a line break?)")
-        try:
-            span = float(span_m)
-        except (TypeError, ValueError):
-            raise InputError(f"bridge span must be a number of metres, got {span_m!r}") from None
-        if not math.isfinite(span) or span <= 0:
-            raise InputError(f"bridge span must be a positive number of metres, got {span_m!r}")
-        if not isinstance(notes, str):
-            raise InputError("bridge notes must be a string")
+        name, span = check_bridge_fields(name, span_m, notes)
         b = S.bridges
 
         def tx(conn: sa.Connection) -> Bridge:
