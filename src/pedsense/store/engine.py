@@ -55,6 +55,11 @@ def default_url() -> str:
     return f"sqlite:///{default_data_dir() / 'pedsense.db'}"
 
 
+def is_default_location(url: str | URL | None) -> bool:
+    """True when ``url`` leaves the database to the default (no URL, no ``$PEDSENSE_DB_URL``)."""
+    return url is None and not os.environ.get("PEDSENSE_DB_URL")
+
+
 def safe_url(url: URL) -> str:
     """The URL as text with any password hidden (for messages)."""
     return url.render_as_string(hide_password=True)

@@ -37,6 +37,7 @@ from pedsense.store.engine import (
     WRITE,
     connection_error,
     default_data_dir,
+    is_default_location,
     make_engine,
     parse_url,
     safe_url,
@@ -250,7 +251,7 @@ class Store:
         if not create and path is not None and not path.is_file():
             raise StoreNotFoundError(
                 f"no pedsense database at {path}" + (" (it is a folder)" if path.is_dir() else ""),
-                default_location=url is None and "PEDSENSE_DB_URL" not in os.environ)
+                default_location=is_default_location(url))
         self.engine = make_engine(self.url)
         try:
             with self.engine.connect() as conn:
