@@ -140,7 +140,10 @@ class CrowdPeaks:
                 raise InputError("CrowdPeaks.start_time must have one entry per peak")
             set_(self, "start_time", st)
         if self.recording_activity is not None:
-            act = np.char.lower(np.char.strip(np.asarray(self.recording_activity).astype(np.str_)))
+            raw = np.asarray(self.recording_activity).astype(np.str_)
+            # normalised once per distinct value (a handful), not per recording
+            vals, inv = np.unique(raw, return_inverse=True)
+            act = np.array([v.strip().lower() for v in vals], dtype=np.str_)[inv.reshape(raw.shape)]
             if act.shape != recs_in.shape:
                 raise InputError("CrowdPeaks.recording_activity must have one entry per "
                                  f"recording ({recs_in.size}), got shape {act.shape}")
