@@ -70,3 +70,51 @@ def _info():  # noqa: ANN202
     from pedsense.store import RecordingInfo
 
     return RecordingInfo(datetime(2026, 1, 1, tzinfo=UTC), 22.0, 100.0)
+
+
+@pytest.mark.parametrize(
+    ("database", "expect"),
+    [
+        ("file:{dir}/a.db?uri=true", "{dir}/a.db"),
+        ("file://{dir}/a%20b.db?uri=true", "{dir}/a b.db"),
+        ("file://localhost{dir}/a.db?mode=ro&uri=true", "{dir}/a.db"),
+        ("file::memory:?cache=shared&uri=true", None),
+        ("file:x.db?mode=memory&uri=true", None),
+        ("file:plain.db", "file:plain.db"),  # no uri=true: SQLite reads a plain file name
+    ],
+)
+def test_sqlite_uri_filenames_give_their_path(tmp_path: Path, database: str,
+                                              expect: str | None) -> None:
+    from pedsense.store.engine import sqlite_path
+
+    d = str(tmp_path)
+    url = parse_url("sqlite:///" + database.format(dir=d))
+    got = sqlite_path(url)
+    assert (None if got is None else str(got)) == (None if expect is None else expect.format(dir=d))
+
+
+def test_reading_a_missing_uri_database_creates_nothing(tmp_path: Path) -> None:
+    from pedsense.store import StoreNotFoundError
+
+    target = tmp_path / "mon.db"
+    with pytest.raises(StoreNotFoundError, match="no pedsense database at"):
+        Store(f"sqlite:///file:{target}?uri=true", create=False)
+    assert not target.exists()
+    with Store(f"sqlite:///file:{target}?uri=true", tmp_path / "raw") as s:
+        s.add_bridge("B", span_m=30.0)
+    assert target.is_file()  # the URI's path is the file SQLite wrote
+    with Store(f"sqlite:///file:{target}?uri=true", tmp_path / "raw", create=False) as s:
+        assert [b.name for b in s.list_bridges()] == ["B"]
+
+
+def test_reading_an_empty_file_does_not_turn_it_into_a_database(tmp_path: Path) -> None:
+    from pedsense.store import StoreNotFoundError
+
+    target = tmp_path / "empty.db"
+    target.touch()
+    with pytest.raises(StoreNotFoundError, match=r"\(an empty file\)"):
+        Store(f"sqlite:///{target}", create=False)
+    assert target.stat().st_size == 0
+    with Store(f"sqlite:///{target}", tmp_path / "raw") as s:  # creating is explicit
+        assert s.list_bridges() == []
+    assert target.stat().st_size > 0

@@ -19,6 +19,7 @@ import sqlite3
 import time
 from pathlib import Path
 from typing import Any
+from urllib.parse import unquote
 
 import sqlalchemy as sa
 from sqlalchemy import event
@@ -110,13 +111,35 @@ def parse_url(url: str | URL | None) -> URL:
     return parsed
 
 
+def _truthy(value: Any) -> bool:
+    if isinstance(value, (tuple, list)):
+        value = value[-1] if value else ""
+    return str(value).strip().lower() in ("1", "true", "yes", "on")
+
+
 def sqlite_path(url: URL) -> Path | None:
-    """The database file of a SQLite URL, or None (not SQLite, or in memory)."""
+    """The database file of a SQLite URL, or None (not SQLite, or in memory).
+
+    URI filenames (``sqlite:///file:data.db?uri=true``, ``file:///abs/data.db``,
+    ``file://localhost/...``) give their path; without ``uri=true`` SQLite reads
+    ``file:...`` as a plain file name, and so does this.
+    """
     if url.get_backend_name() != "sqlite":
         return None
     db = url.database
-    if not db or db == ":memory:" or db.startswith("file:") or url.query.get("mode") == "memory":
+    if not db or db == ":memory:" or url.query.get("mode") == "memory":
         return None
+    if db.startswith("file:") and _truthy(url.query.get("uri", "")):
+        rest = db[len("file:"):].split("?", 1)[0].split("#", 1)[0]
+        if rest.startswith("//"):
+            authority, _, rest = rest[2:].partition("/")
+            if authority not in ("", "localhost"):
+                return None  # SQLite refuses other authorities itself
+            rest = "/" + rest
+        path = unquote(rest)
+        if not path or path == ":memory:":
+            return None
+        return Path(path).expanduser()
     return Path(db).expanduser()
 
 

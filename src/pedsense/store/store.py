@@ -224,14 +224,15 @@ class Store:
         for throw-away stores (tests, benchmarks).
     create
         Create a SQLite database file that does not exist yet (default True).
-        With False a missing file raises :class:`StoreNotFoundError` and nothing
-        is created: reading commands use it, so a mistyped path is an error, not
-        a new empty database.
+        With False a missing (or 0-byte) file raises :class:`StoreNotFoundError`
+        and nothing is created: reading commands use it, so a mistyped path is an
+        error, not a new empty database. ``file:`` URIs (``?uri=true``) are
+        checked by their path.
 
     Raises
     ------
     StoreNotFoundError
-        ``create=False`` and the SQLite file does not exist.
+        ``create=False`` and the SQLite file does not exist (or is empty).
     StoreConnectionError
         Malformed URL, missing driver, or unreachable server.
     SchemaVersionError
@@ -248,10 +249,15 @@ class Store:
     ) -> None:
         self.url: URL = parse_url(url)
         path = sqlite_path(self.url)
-        if not create and path is not None and not path.is_file():
-            raise StoreNotFoundError(
-                f"no pedsense database at {path}" + (" (it is a folder)" if path.is_dir() else ""),
-                default_location=is_default_location(url))
+        if not create and path is not None:
+            why = None
+            if not path.is_file():
+                why = " (it is a folder)" if path.is_dir() else ""
+            elif path.stat().st_size == 0:
+                why = " (an empty file)"  # SQLite would turn it into a new database
+            if why is not None:
+                raise StoreNotFoundError(f"no pedsense database at {path}{why}",
+                                         default_location=is_default_location(url))
         self.engine = make_engine(self.url)
         try:
             with self.engine.connect() as conn:
