@@ -87,3 +87,32 @@ def test_a_fixed_pedestrian_lowers_f_b1_and_a_walker_barely_does():
     assert shifts["walking"] and shifts["fixed"]
     assert all(s < 0 for s in shifts["fixed"])
     assert max(abs(s) for s in shifts["walking"]) < min(abs(s) for s in shifts["fixed"])
+
+
+def test_the_oracle_removes_each_records_own_shift_and_averages_by_uncertainty():
+    """The oracle keeps each record's error against its own coupled f_b1 (picking, of its
+    modes near f_b1, the one nearest that coupled value) and weights by 1/(u^2 + 0.2 %^2)."""
+    from pedsense.crowd.validate import oracle_f1_error_pct
+    from pedsense.signal import Identification
+    from pedsense.signal.types import BridgeMode
+
+    def ident(*modes):
+        return Identification(bridge_frequencies_hz=tuple(f for f, _ in modes), pacing_hz=None,
+                              resolution_hz=0.04, peaks=(),
+                              modes=tuple(BridgeMode(f, u, 10.0, "peak") for f, u in modes))
+
+    f1 = 4.0
+    # record A: coupled 3.96 (1 % low), read 3.964 (+0.1 % against it), u 0.2 %;
+    # record B: coupled 4.0, read 3.98 (-0.5 %), u 0 (floor only); a wrong peak 4.08 is skipped;
+    # record C: nothing near f_b1
+    idents = [ident((3.964, 0.002 * 3.964)), ident((3.98, 0.0), (4.08, 0.001)), ident((8.0, 0.01))]
+    got = oracle_f1_error_pct(idents, [3.96, 4.0, 3.99], f1)
+    wa, wb = 1 / (0.002**2 + 0.002**2), 1 / 0.002**2
+    want = 100 * (wa * (3.964 / 3.96 - 1) + wb * (3.98 / 4.0 - 1)) / (wa + wb)
+    assert got == pytest.approx(want, rel=1e-9)
+    assert oracle_f1_error_pct(idents[2:], [3.99], f1) is None
+    # blind trials carry it, and the summary's rate counts it; hinted ones do not
+    r = crowd_validation(5, 2, seed=1, workers=1, identify_options=FAST)
+    hits = [t["oracle_f1_error_pct"] is not None and abs(t["oracle_f1_error_pct"]) <= 0.5
+            for t in r["results"]]
+    assert r["summary"]["f1_oracle_success"] == sum(hits) / 2

@@ -119,14 +119,18 @@ def _crowd(trials: int, seed: int, workers: int | None, as_json: bool, crossings
 
     t = Table(title=f"pedsense validate --crowd: {trials} bridges x {crossings} crossings, "
               f"seed {seed}{' (hinted)' if hinted else ' (blind)'}")
-    for col in ("f_b1 within 0.5 %", "f_b1 found", "reachable", "median |err| f_b1",
-                "p95 |err| f_b1", "f_b2 within 0.5 % (n)"):
+    for col in ("f_b1 within 0.5 %", "f_b1 found", "reachable", "oracle",
+                "median |err| f_b1", "p95 |err| f_b1", "f_b2 within 0.5 % (n)"):
         t.add_column(col, justify="right")
     t.add_row(pct(s["f1_success"]), pct(s["f1_found"]), pct(s["f1_reachable"]),
+              pct(s.get("f1_oracle_success")),
               err(s["f1_median_abs_error_pct"]), err(s["f1_p95_abs_error_pct"]),
               f"{pct(s['f2_success'])} ({s['f2_considered']})")
     console.print(t)
     console.print("found: a consensus mode within 3 % of f_b1; reachable: trials in which some "
                   "pedestrian's coupled f_b1 (what their noise-free record holds, added mass "
                   "included) is within 0.5 % of the empty bridge, a reference for the blind "
-                  "metric: without it, a consensus within its records' range cannot hit.")
+                  "metric: without it, a consensus within its records' range cannot hit; "
+                  "oracle (blind runs): the same records averaged by a consensus that knew each "
+                  "pedestrian's added mass exactly and which peak is f_b1, a bound on what "
+                  "correcting the mass can reach with these per-record estimates.")

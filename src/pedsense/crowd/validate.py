@@ -178,6 +178,37 @@ def coupled_f1_hz(sim: Any) -> float:
     return float(crossing_frequencies_hz(sim.scenario.bridge.build(), sim.pedestrian_models[0], 1)[0])
 
 
+#: Relative floor (in quadrature) of a record's uncertainty in the oracle's weights, as in
+#: :func:`pedsense.crowd.consensus` (``uncertainty_floor_rel``).
+ORACLE_FLOOR_REL = 0.002
+
+
+def oracle_f1_error_pct(idents: list[Any], coupled_f1_hz: list[float], f1_hz: float,
+                        window_rel: float = 0.03) -> float | None:
+    """Error (%) of a consensus that knew every pedestrian's added mass and their f_b1 peak.
+
+    Each record's mode within ``window_rel`` of the true f_b1 that lies nearest the
+    frequency its noise-free record holds (``coupled_f1_hz``, the coupled f_b1) is
+    taken, its own error against that coupled value kept (the mass shift removed
+    exactly), and the errors are averaged with weights 1 / (u_rel^2 + 0.2 %^2). No
+    real consensus has that knowledge, so its success rate bounds what correcting
+    the added mass (hinted, or any better blind model) can reach with these
+    per-record estimates. None when no record has a mode in the window.
+    """
+    errs, wts = [], []
+    for ident, fc in zip(idents, coupled_f1_hz, strict=True):
+        near = [m for m in ident.modes if abs(m.frequency_hz / f1_hz - 1.0) <= window_rel]
+        if not near:
+            continue
+        m = min(near, key=lambda m: abs(m.frequency_hz / fc - 1.0))
+        u = m.uncertainty_hz / m.frequency_hz if np.isfinite(m.uncertainty_hz) else 0.0
+        errs.append(m.frequency_hz / fc - 1.0)
+        wts.append(1.0 / (u**2 + ORACLE_FLOOR_REL**2))
+    if not errs:
+        return None
+    return 100.0 * float(np.average(errs, weights=wts))
+
+
 @dataclass(frozen=True)
 class TrialResult:
     """Outcome of one crowd trial."""
@@ -194,6 +225,8 @@ class TrialResult:
     activities: dict[str, int]
     #: each pedestrian's coupled f_b1 (:func:`coupled_f1_hz`), in crowd order
     coupled_f1_hz: tuple[float, ...] = ()
+    #: :func:`oracle_f1_error_pct` of the blind records (None: hinted, or no f_b1 mode)
+    oracle_f1_error_pct: float | None = None
 
     @property
     def f1_error_pct(self) -> float | None:
@@ -222,6 +255,11 @@ class TrialResult:
                     <= self.tolerance_pct)
 
     @property
+    def f1_oracle_hit(self) -> bool:
+        e = self.oracle_f1_error_pct
+        return e is not None and abs(e) <= self.tolerance_pct
+
+    @property
     def f1_hit(self) -> bool:
         e = self.f1_error_pct
         return e is not None and abs(e) <= self.tolerance_pct
@@ -241,6 +279,7 @@ class TrialResult:
             "activities": dict(self.activities),
             "coupled_f1_shift_pct": [100.0 * (fc / self.f1_hz - 1.0) for fc in self.coupled_f1_hz],
             "f1_reachable": self.f1_reachable,
+            "oracle_f1_error_pct": self.oracle_f1_error_pct,
         }
 
 
@@ -275,6 +314,8 @@ def run_trial(
         f1_support=0 if m1 is None else m1.support,
         f2_considered=bool(f2 < 0.8 * nyq), tolerance_pct=tolerance_pct, activities=acts,
         coupled_f1_hz=tuple(coupled),
+        # hinted modes are already corrected: the oracle is defined on the blind records
+        oracle_f1_error_pct=None if hinted else oracle_f1_error_pct(idents, coupled, f1),
     )
 
 
@@ -299,6 +340,10 @@ def summarize(results: list[TrialResult]) -> dict[str, Any]:
         "f1_found": float(np.mean([r.f1_estimate_hz is not None for r in results])) if n else None,
         # noise-free reference: some pedestrian's coupled f_b1 within the tolerance
         "f1_reachable": float(np.mean(reach)) if reach else None,
+        # the same records combined by a consensus that knew each added mass and f_b1 peak
+        "f1_oracle_success": (float(np.mean([r.f1_oracle_hit for r in results]))
+                              if n and any(r.oracle_f1_error_pct is not None for r in results)
+                              else None),
         "f1_median_abs_error_pct": pct(e1, 50),
         "f1_p95_abs_error_pct": pct(e1, 95),
         "f2_considered": len(f2c),
