@@ -427,3 +427,40 @@ def test_walkers_are_read_lowered_by_the_walking_bodys_expected_shift():
     m = consensus(pk, walker_shift_scale_rel=0.0999).nearest(2.0, rel_tol=0.03)
     assert m.frequency_hz == pytest.approx(2.0, rel=0.002)
     assert m.ci_hz[0] < 2.0 < m.ci_hz[1]
+
+
+def test_deck_sensors_are_read_unbiased():
+    """A sensor lying on the deck carries no body: the one-sided likelihood reads it with no
+    shift at all (walkers: mu (1 - beta); fixed pedestrians: a soft lower bound). The same
+    estimates declared walking come out higher by the walker's beta, declared standing higher
+    still; a deck record that holds a passer-by's gait comb is not a walker."""
+    from pedsense.crowd.onesided import one_sided_ml, walker_shift_rel
+
+    f0 = 2.5
+    beta = walker_shift_rel(f0)
+    rid, f, lab = _standing_beside_walkers(n=30, f0=f0)
+    n = 30
+    f[:n] = f0 * (1 + 0.001 * np.random.default_rng(8).standard_normal(n))
+    args = (rid, f, np.full(rid.size, 20.0), 0.002 * f, lab, np.arange(n))
+    rel = {act: _rel(CrowdPeaks(*args, recording_activity=np.full(n, act)), f0=f0)
+           for act in ("deck", "walking", "standing")}
+    mean = float(np.mean(f[:n])) / f0 - 1.0
+    assert rel["deck"] == pytest.approx(mean, abs=0.0003)
+    assert rel["walking"] - rel["deck"] == pytest.approx(beta / (1 - beta), abs=0.0003)
+    assert rel["standing"] > rel["walking"] + 0.0005  # soft lower bounds: mu above them all
+    deck = CrowdPeaks(*args, recording_activity=np.array(["deck", "walking"] + ["unknown"] * (n - 2)))
+    assert deck.unloaded_recordings().tolist() == [0]
+    assert 0 not in deck.walker_recordings() and 1 in deck.walker_recordings()
+    assert CrowdPeaks(*args).unloaded_recordings().size == 0
+    # the trimmed mean's walker preference counts deck sensors with the walkers
+    fv = np.r_[f0 * np.ones(4), f0 * (1 - 0.004) * np.ones(6)]
+    pk = CrowdPeaks(np.arange(10), fv, np.full(10, 20.0), 0.002 * fv, np.full(10, "mode"),
+                    np.arange(10), recording_activity=np.array(["deck"] * 4 + ["standing"] * 6))
+    assert _rel(pk, f0=f0, estimator="trimmed-mean") == pytest.approx(0.0, abs=1e-9)
+    assert _rel(pk, f0=f0, estimator="trimmed-mean", prefer_walkers=False) < -0.001
+    # one_sided_ml directly: unloaded wins over a walker flag
+    mu, lo, hi = one_sided_ml(np.full(5, f0), np.full(5, 0.002), np.ones(5, bool),
+                              unloaded=np.ones(5, bool))
+    assert mu == pytest.approx(f0, rel=1e-6) and lo < f0 < hi
+    with pytest.raises(InputError, match="unloaded"):
+        one_sided_ml(np.full(5, f0), np.full(5, 0.002), np.ones(5, bool), unloaded=np.ones(4, bool))

@@ -86,3 +86,52 @@ def test_cli_errors_are_one_line_and_exit_2(tmp_path, run_cli, base_crowd, monke
     r = run_cli("ingest", tmp_path / "recs", "--bridge", "B", "--db", db)
     assert r.code == 2 and "nothing stored" in r.err
     assert json.loads(run_cli("bridge", "list", "--db", db, "--json").out)[0]["recordings"] == 0
+
+
+def test_deck_sensors_end_to_end(tmp_path, run_cli, monkeypatch):
+    """A phone lying on the deck: `simulate --details` writes the deck's response at a
+    station, `identify --activity deck` reads it (its empty-bridge estimate is the identified
+    value), and `ingest --activity deck` stores it as such; `bridge status` reads those
+    records unbiased."""
+    monkeypatch.setenv("PEDSENSE_RAW_DIR", str(tmp_path / "raw"))
+    import numpy as np
+
+    from pedsense.recordings.io import read_recording
+    from pedsense.recordings.pedsense_csv import write_pedsense_csv
+
+    scen = tmp_path / "deck.toml"
+    scen.write_text(
+        "[bridge]\nlength_m = 33.0\nflexural_rigidity_Nm2 = 1.389e9\nmass_per_length_kgm = 224.0\n"
+        "damping_ratio = 0.005\n[ambient]\nforce_std_N = 1.0\nseed = 4\n"
+        "[simulation]\nduration_s = 30.0\nsample_rate_hz = 100.0\nstations_m = [9.9]\n")
+    details = tmp_path / "details.csv"
+    assert run_cli("simulate", scen, "--details", details).code == 0
+    col = "bridge_9.9m_acceleration_mps2"
+    r = run_cli("identify", details, "--column", col, "--activity", "deck", "--json")
+    assert r.code == 0, r.err
+    d = json.loads(r.out)
+    f1 = 3.568  # the paper bridge's FE f_b1 (GUIDE.md section 4)
+    assert abs(d["bridge_frequencies_hz"][0] / f1 - 1) < 0.01
+    assert d["empty_bridge_frequencies_hz"] == d["bridge_frequencies_hz"]
+    r = run_cli("identify", details, "--column", col, "--activity", "sitting")
+    assert r.code == 2 and "deck" in r.err and len(r.err.strip().splitlines()) == 1
+    # three deck records as pedsense CSVs, ingested as deck sensors
+    rec = read_recording(details, column=col)
+    recs = tmp_path / "recs"
+    recs.mkdir()
+    rng = np.random.default_rng(0)
+    for i in range(3):
+        a = rec.acceleration_mps2 + 0.02 * rec.acceleration_mps2.std() * rng.standard_normal(rec.n_samples)
+        write_pedsense_csv(recs / f"deck-{i}.csv", rec.time_s, [a])
+    db = f"sqlite:///{tmp_path / 'mon.db'}"
+    assert run_cli("bridge", "add", "B", "--span", "33", "--db", db).code == 0
+    r = run_cli("ingest", recs, "--bridge", "B", "--db", db, "--activity", "deck", "-q")
+    assert r.code == 0, r.err
+    from pedsense.store import Store
+
+    with Store(db, create=False) as s:
+        assert s.peaks_frame("B").recording_activity.tolist() == ["deck"] * 3
+    r = run_cli("bridge", "status", "B", "--db", db, "--json")
+    assert r.code == 0, r.err
+    m1 = json.loads(r.out)["modes"][0]
+    assert m1["support"] == 3 and abs(m1["frequency_hz"] / f1 - 1) < 0.01

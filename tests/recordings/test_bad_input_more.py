@@ -320,3 +320,9 @@ def test_truncated_zip_is_called_so(tmp_path, run_cli):
     cut.write_bytes(z.read_bytes()[:300])
     assert not zipfile.is_zipfile(cut)
     _one_error_line(run_cli("inspect", cut), str(cut), "corrupt or truncated zip")
+
+
+def test_a_sidecar_may_declare_a_deck_sensor(tmp_path):
+    """``deck`` (a sensor lying on the bridge) is one of the activities a sidecar may state."""
+    p = _pedsense_csv(tmp_path / "deck.csv", sidecar={"pedestrians": [{"activity": "Deck"}]})
+    assert read_recording(p).metadata["activity"].lower() == "deck"

@@ -116,3 +116,31 @@ def test_a_standing_record_with_someone_else_walking_keeps_their_comb_out():
         k = round(f / fp)
         assert abs(f - k * fp) > 0.1, ident.bridge_frequencies_hz
     assert any("someone else walking" in n for n in ident.notes)
+
+
+def test_a_sensor_on_the_deck_reads_the_empty_bridge():
+    """No body on the sensor (``activity="deck"``): a point of the deck under ambient
+    excitation alone holds the FE frequencies themselves, and the empty-bridge estimate is
+    the identified value (nothing to correct)."""
+    from pedsense.recordings.recording import Recording
+
+    errs = []
+    for seed in range(1, 11):
+        d = _scenario("standing", seed).scenario.to_dict()
+        d["pedestrians"] = []
+        d["simulation"]["stations_m"] = [9.9]
+        sim = simulate_mod.simulate(simulate_mod.Scenario.from_dict(d))
+        acc = sim.bridge_acceleration_mps2[0]
+        rng = np.random.default_rng(seed)
+        acc = acc + 0.02 * acc.std() * rng.standard_normal(acc.size)
+        ident = identify(Recording(sim.time_s, acc, sim.sample_rate_hz), activity="deck")
+        f1 = sim.truth["bridge_frequencies_hz"][0]
+        errs.append(ident.bridge_frequencies_hz[0] / f1 - 1.0)
+        assert ident.empty_bridge_frequencies_hz == ident.bridge_frequencies_hz
+        assert not any(p.label in ("pedestrian", "hump") for p in ident.peaks)
+        assert any("adds no body mass" in n for n in ident.notes)
+    # a random response over 22 s scatters by a few tenths of a percent (one bin is 1.6 %),
+    # without bias (measured: median +0.02 %, median |error| 0.29 %; a 60 kg person standing
+    # at the same point reads -0.69 %)
+    assert abs(np.median(errs)) < 0.002, errs
+    assert np.median(np.abs(errs)) < 0.005 and max(abs(e) for e in errs) < 0.01, errs

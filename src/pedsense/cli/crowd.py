@@ -94,7 +94,8 @@ def bridge_status_command(
         "--estimator",
         help="one-sided (default: records declared standing/jumping, or without a declared "
              "activity and a gait comb, are people whose mass lowers the bridge), trimmed-mean "
-             "or median (sensors that add no mass, e.g. a phone lying on the deck).")] = "one-sided",
+             "or median (every recording free of added mass, or already corrected). Records "
+             "ingested with --activity deck are read unbiased by all three.")] = "one-sided",
 ) -> None:
     """Consensus modes of a bridge, their history per window and change flags."""
     from pedsense.crowd.status import bridge_status, plot_history, save_tracking
@@ -147,7 +148,7 @@ def ingest_command(
     paths: Annotated[list[Path], typer.Argument(help="Recording files, folders or zips.")],
     bridge_name: Annotated[str, typer.Option("--bridge", help="Bridge the recordings were made on.")],
     db: DbOption = None,
-    activity: Annotated[str | None, typer.Option("--activity", help="standing, jumping or walking (default: from the file, else blind).")] = None,
+    activity: Annotated[str | None, typer.Option("--activity", help="standing, jumping, walking or deck (a sensor on the bridge: no added mass); default: from the file, else blind.")] = None,
     mass: Annotated[float | None, typer.Option("--pedestrian-mass", help="Pedestrian mass in kg.")] = None,
     workers: Annotated[int | None, typer.Option("--workers", help="Local worker processes.")] = None,
     scheduler: Annotated[str | None, typer.Option("--scheduler", help="Dask scheduler address (tcp://host:8786).")] = None,
@@ -160,9 +161,11 @@ def ingest_command(
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     from pedsense.crowd.pipeline import ingest_paths
+    from pedsense.recordings.recording import ACTIVITIES
 
-    if activity is not None and activity.lower() not in ("standing", "jumping", "walking"):
-        raise InputError(f"--activity must be standing, jumping or walking, got {activity!r}")
+    if activity is not None and activity.lower() not in ACTIVITIES:
+        raise InputError(f"--activity must be {', '.join(ACTIVITIES[:-1])} or {ACTIVITIES[-1]}, "
+                         f"got {activity!r}")
     if mass is not None and not mass > 0:
         raise InputError(f"--pedestrian-mass must be positive, got {mass}")
     if workers is not None and scheduler is not None:

@@ -109,7 +109,7 @@ def identify_command(
     file: Annotated[Path, typer.Argument(help="Recording file (pedsense CSV, phone export, ...).")],
     format: Annotated[str, typer.Option("--format", help="Input format (default: auto).")] = "auto",
     column: Annotated[str | None, typer.Option("--column", help="Column to read: a pedsense CSV's pedestrian (name or number), or a generic CSV's vertical (or x,y,z), counted from 1 including the time column (time,ax,ay,az: az is 4); the time column cannot be chosen.")] = None,
-    activity: Annotated[str | None, typer.Option("--activity", help="standing | jumping | walking (optional hint).")] = None,
+    activity: Annotated[str | None, typer.Option("--activity", help="standing | jumping | walking, or deck for a sensor lying on the deck or fixed to the bridge (optional hint).")] = None,
     speed: Annotated[float | None, typer.Option("--speed", help="Walking speed in m/s (hint).")] = None,
     span: Annotated[float | None, typer.Option("--span", help="Bridge span in m (hint).")] = None,
     pedestrian_mass: Annotated[float | None, typer.Option("--pedestrian-mass", help="Body mass in kg (hint).")] = None,
@@ -126,14 +126,17 @@ def identify_command(
     body_filter: Annotated[bool, typer.Option(
         "--body-filter/--no-body-filter",
         help="Fit a walker's modes through the walking body's transmissibility (paper Eq. 3); "
-             "--no-body-filter for a sensor fixed to the bridge.")] = True,
+             "--no-body-filter for a phone held or pocketed differently (--activity deck needs "
+             "no filter anyway).")] = True,
 ) -> None:
     """Identify the footbridge's natural frequencies from a pedestrian's vertical acceleration."""
     from pedsense.recordings.io import read_recording
+    from pedsense.recordings.recording import ACTIVITIES
     from pedsense.signal import identify
 
-    if activity is not None and activity.lower() not in ("standing", "jumping", "walking"):
-        raise InputError(f"--activity must be standing, jumping or walking, got {activity!r}")
+    if activity is not None and activity.lower() not in ACTIVITIES:
+        raise InputError(f"--activity must be {', '.join(ACTIVITIES[:-1])} or {ACTIVITIES[-1]}, "
+                         f"got {activity!r}")
     if band is not None and not band[0] < band[1]:
         raise InputError(f"--band needs LO < HI, got {band[0]:g} {band[1]:g}")
     if plot is not None:

@@ -96,8 +96,9 @@ class CrowdPeaks:
 
     ``recording_activity`` (optional, one entry per entry of ``recordings``, in
     the same order): what the pedestrian declared they did, ``"walking"``,
-    ``"standing"``, ``"jumping"`` or ``"unknown"``. A declared activity decides
-    whether the one-sided estimator reads a recording as a walker's (nearly unbiased)
+    ``"standing"``, ``"jumping"``, ``"deck"`` (a sensor lying on the deck, no body)
+    or ``"unknown"``. A declared activity decides whether the one-sided estimator
+    reads a recording as a walker's (nearly unbiased), a deck sensor's (unbiased)
     or a fixed pedestrian's (lowered by their mass); where it is unknown, a gait
     comb (a ``pacing`` peak) decides. A person standing while someone else
     walks past records that walker's comb but still adds their own mass.
@@ -159,17 +160,27 @@ class CrowdPeaks:
     def walker_recordings(self) -> np.ndarray:
         """Ids of the recordings the one-sided estimator reads as walkers' (ascending).
 
-        A declared ``walking`` is a walker and a declared ``standing`` or ``jumping``
-        is not, whatever the spectrum shows; otherwise a recording with a ``pacing``
-        peak (a gait comb) is a walker's.
+        A declared ``walking`` is a walker and a declared ``standing``, ``jumping``
+        or ``deck`` is not, whatever the spectrum shows; otherwise a recording with a
+        ``pacing`` peak (a gait comb) is a walker's.
         """
         comb = np.unique(self.recording_id[_label_in(self.label, ("pacing",))])
         if self.recording_activity is None:
             return comb
         act = self.recording_activity
         declared_walk = self.recordings[act == "walking"]
-        fixed = self.recordings[_label_in(act, ("standing", "jumping"))]
+        fixed = self.recordings[_label_in(act, ("standing", "jumping", "deck"))]
         return np.union1d(np.setdiff1d(comb, fixed), declared_walk)
+
+    def unloaded_recordings(self) -> np.ndarray:
+        """Ids of the recordings declared ``deck``: a sensor without a body (ascending).
+
+        They add no mass, so every estimator reads them unbiased (the one-sided
+        likelihood without a shift; ``prefer_walkers`` counts them with the walkers).
+        """
+        if self.recording_activity is None:
+            return np.zeros(0, dtype=np.int64)
+        return self.recordings[self.recording_activity == "deck"]
 
     @classmethod
     def from_frame(cls, frame: Any) -> CrowdPeaks:
@@ -528,7 +539,9 @@ def consensus(
         :meth:`CrowdPeaks.walker_recordings`: declared ``walking``, else one with a
         ``pacing`` peak, a gait comb) reads the mode
         lowered by the walking body's small expected shift
-        (``walker_shift_scale_rel``), with a Student-t error of its stated uncertainty; any other
+        (``walker_shift_scale_rel``), with a Student-t error of its stated uncertainty; a
+        recording declared ``deck`` (:meth:`CrowdPeaks.unloaded_recordings`: a sensor
+        without a body) reads it with the same error and no shift; any other
         recording (a person standing or jumping at one spot) reads it
         lowered by an exponentially distributed shift whose mean follows the
         standing body's dynamic mass (``fixed_shift_scale_rel`` below 6 Hz, half
@@ -546,9 +559,9 @@ def consensus(
         it. ``"median"``: the weighted median, with the order-statistic CI.
     prefer_walkers, min_walker_support, walker_preference_below_hz
         With ``"trimmed-mean"`` or ``"median"``: where at least
-        ``min_walker_support`` walkers' recordings support a mode below
-        ``walker_preference_below_hz``, its frequency, spread and CI come from
-        them alone (support still counts everyone). A walker moves through the
+        ``min_walker_support`` walkers' recordings (deck sensors' count with them)
+        support a mode below ``walker_preference_below_hz``, its frequency, spread
+        and CI come from them alone (support still counts everyone). A walker moves through the
         mode shape and the walking body model (paper Eq. 3) is light, so its
         shift is small (median -0.1 % on random bridges), while a person
         standing or jumping at one spot shifts f_b1 by more than 1 % in ~10 % of
@@ -699,12 +712,15 @@ def consensus(
     used = np.ones(fv.size, dtype=bool)
     walker = np.zeros(fv.size, dtype=bool)
     one_sided = estimator == "one-sided"
+    unloaded = np.isin(rid[mm], peaks.unloaded_recordings())
     if prefer_walkers or one_sided:
         walker = np.isin(rid[mm], peaks.walker_recordings())
     if prefer_walkers and not one_sided:
-        n_walk = np.add.reduceat(walker.astype(np.int64), st)
+        # walkers and body-free sensors: the members with little or no added mass
+        light = walker | unloaded
+        n_walk = np.add.reduceat(light.astype(np.int64), st)
         low = np.add.reduceat(fv, st) / cnt < walker_preference_below_hz
-        used = np.where(np.repeat((n_walk >= min_walker_support) & low, cnt), walker, True)
+        used = np.where(np.repeat((n_walk >= min_walker_support) & low, cnt), light, True)
     n_used = np.add.reduceat(used.astype(np.int64), st)
     wts = np.where(used, wts, 0.0)
     fmed = _weighted_median_sorted(fv, wts, st)
@@ -747,7 +763,7 @@ def consensus(
             centre[k], ci_lo[k], ci_hi[k] = one_sided_ml(
                 fv[sl], s_rel[sl], walker[sl], shift_scale_rel=fixed_shift_scale_rel,
                 walker_shift_scale_rel=walker_shift_scale_rel,
-                t_dof=walker_t_dof, outlier_fraction=outlier_fraction)
+                t_dof=walker_t_dof, outlier_fraction=outlier_fraction, unloaded=unloaded[sl])
     fmed = centre
     ids_all = rid[mm]
     for k, s0 in enumerate(st):

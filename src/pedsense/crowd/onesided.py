@@ -23,7 +23,9 @@ shift's scale follows the standing body's dynamic mass, lambda(f) =
 ``shift_scale_rel`` x Re m_dyn(f) / (1.1 M) (1.1-1.25 M below 6 Hz, 0.49 M at
 9 Hz, 0.16 M at 15 Hz), floored at 2 % of the low-frequency scale. A fixed
 pedestrian's estimate is an outlier (a wrong peak) with probability
-``outlier_fraction``, uniform over ``outlier_width_rel``.
+``outlier_fraction``, uniform over ``outlier_width_rel``. A sensor that carries no
+body (``unloaded``: a phone lying on the deck) reads mu itself, with the walkers'
+Student-t error and no shift.
 
 The mode's frequency is the maximum-likelihood mu; its 95 % interval the
 profile-likelihood interval (negative log-likelihood within 1.92 of its minimum).
@@ -84,17 +86,22 @@ def walker_shift_rel(frequency_hz: float, scale_rel: float = WALKER_SHIFT_SCALE_
 
 def _negative_log_likelihood(mu: np.ndarray, f: np.ndarray, s: np.ndarray, walker: np.ndarray,
                              lam: float, t_dof: float, log_eps: float, log_keep: float,
-                             beta: float = 0.0) -> np.ndarray:
-    """Negative log-likelihood at each candidate ``mu`` (constants in mu dropped)."""
+                             beta: float | np.ndarray = 0.0) -> np.ndarray:
+    """Negative log-likelihood at each candidate ``mu`` (constants in mu dropped).
+
+    ``walker``: the members with a symmetric (Student-t) error; ``beta``: their
+    expected relative shift (one value, or one per member).
+    """
     out = np.zeros(mu.size)
     a = 1.0 / lam
+    b_all = np.broadcast_to(np.asarray(beta, float), f.shape)
     for lo in range(0, f.size, _CHUNK):
         sl = slice(lo, lo + _CHUNK)
         y = f[None, sl] / mu[:, None] - 1.0
         w = walker[sl]
         if np.any(w):
             # a walker reads mu lowered by the walking body's expected shift beta
-            zw = (y[:, w] + beta) / s[None, sl][:, w]
+            zw = (y[:, w] + b_all[sl][w]) / s[None, sl][:, w]
             out += 0.5 * (t_dof + 1.0) * np.log1p(zw**2 / t_dof).sum(axis=1)
         if not np.all(w):
             yf, sf = y[:, ~w], s[None, sl][:, ~w]
@@ -132,17 +139,25 @@ def one_sided_ml(
     t_dof: float = WALKER_T_DOF,
     outlier_fraction: float = OUTLIER_FRACTION,
     outlier_width_rel: float = OUTLIER_WIDTH_REL,
+    unloaded: np.ndarray | None = None,
 ) -> tuple[float, float, float]:
     """``(mu, ci_low, ci_high)`` of one mode from its members (see the module docstring).
 
     ``frequency_hz``: the members' estimates; ``sigma_rel``: their relative
-    uncertainties (> 0); ``walker``: True for a walker's recording (a gait comb).
+    uncertainties (> 0); ``walker``: True for a walker's recording (a gait comb);
+    ``unloaded``: True for a sensor without a body (read unbiased; it wins over
+    ``walker``).
     """
     f = np.asarray(frequency_hz, float)
-    w = np.asarray(walker, bool)
     s = np.asarray(sigma_rel, float)
-    if f.ndim != 1 or f.size == 0 or s.shape != f.shape or w.shape != f.shape:
-        raise InputError("one_sided_ml needs equal-length 1-D frequencies, sigmas and walker flags")
+    walker_in = np.asarray(walker, bool)
+    u = np.zeros(f.shape, bool) if unloaded is None else np.asarray(unloaded, bool)
+    if (f.ndim != 1 or f.size == 0 or s.shape != f.shape or walker_in.shape != f.shape
+            or u.shape != f.shape):
+        raise InputError("one_sided_ml needs equal-length 1-D frequencies, sigmas and walker "
+                         "(and unloaded) flags")
+    # the symmetric members: walkers (shifted by beta) and body-free sensors (not shifted)
+    w = walker_in | u
     if not (np.all(np.isfinite(f)) and np.all(f > 0) and np.all(np.isfinite(s)) and np.all(s > 0)):
         raise InputError("one_sided_ml needs finite positive frequencies and uncertainties")
     if not (0.0 <= outlier_fraction < 1.0 and t_dof > 0 and shift_scale_rel > 0
@@ -157,7 +172,7 @@ def one_sided_ml(
     kappa = uncertainty_scale(f, s, w)
     s = np.where(w | (not enough), kappa * s, s)
     lam = fixed_shift_scale_rel(float(np.median(f)), shift_scale_rel)
-    beta = walker_shift_rel(float(np.median(f)), walker_shift_scale_rel)
+    beta = np.where(u, 0.0, walker_shift_rel(float(np.median(f)), walker_shift_scale_rel))
     log_eps = float(np.log(outlier_fraction / outlier_width_rel)) if outlier_fraction > 0 else -np.inf
     log_keep = float(np.log1p(-outlier_fraction))
 
@@ -168,7 +183,8 @@ def one_sided_ml(
     # the maximum lies between the lowest member and a little above the highest (a fixed
     # pedestrian's estimate is a lower bound, up to several shift scales above it)
     below = min(4.0 * float(np.max(s)), 0.5)
-    above = 4.0 * float(np.max(s)) + 6.0 * lam + beta / (1.0 - beta)
+    b_max = float(np.max(beta))
+    above = 4.0 * float(np.max(s)) + 6.0 * lam + b_max / (1.0 - b_max)
     grid = np.linspace(float(f.min()) * (1.0 - below), float(f.max()) * (1.0 + above), _GRID)
     v = nll(grid)
     i = int(np.argmin(v))

@@ -172,6 +172,7 @@ def process_recording(task: RecordingTask) -> ProcessedRecording:
     metadata; ``task.span_m`` (the bridge's span) is passed to identification.
     """
     from pedsense.crowd.aggregate import peak_records
+    from pedsense.recordings.recording import ACTIVITIES
     from pedsense.signal import identify
 
     if task.error is not None:
@@ -187,7 +188,7 @@ def process_recording(task: RecordingTask) -> ProcessedRecording:
             mass = meta.get("pedestrian_mass_kg", meta.get("mass_kg"))
         ident = identify(
             rec,
-            activity=activity if activity in ("standing", "jumping", "walking") else None,
+            activity=activity if activity in ACTIVITIES else None,
             pedestrian_mass_kg=None if mass is None else float(mass),
             span_m=task.span_m,
             **dict(task.identify_options),

@@ -8,10 +8,11 @@ column of a simulation CSV), :func:`detect_format`, :data:`FORMATS`, and
 
 from pedsense.recordings.inspect import inspect_recording
 from pedsense.recordings.io import FORMATS, detect_format, read_recording, read_recordings
-from pedsense.recordings.recording import Recording
+from pedsense.recordings.recording import ACTIVITIES, Recording
 from pedsense.recordings.timing import regularise, require_bandwidth
 
 __all__ = [
+    "ACTIVITIES",
     "FORMATS",
     "Recording",
     "detect_format",

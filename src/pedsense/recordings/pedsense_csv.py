@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from pedsense.errors import RecordingError
-from pedsense.recordings.recording import Recording
+from pedsense.recordings.recording import ACTIVITIES, Recording
 
 TIME_COLUMN = "time_s"
 COLUMN_PATTERN = re.compile(r"^pedestrian_(\d+)_acceleration_mps2$")
@@ -87,7 +87,7 @@ _POSITIVE_KEYS = ("pedestrian_mass_kg", "mass_kg", "speed_mps", "span_m",
                   "bridge_mass_per_length_kgm", "pacing_hz", "length_m", "mass_per_length_kgm")
 #: ... finite numbers.
 _NUMBER_KEYS = ("position_m", "start_time_s")
-_ACTIVITIES = ("standing", "jumping", "walking")
+_ACTIVITIES = ACTIVITIES
 
 
 def _check_value(sp: Path, where: str, key: str, value: Any) -> None:

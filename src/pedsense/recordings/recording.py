@@ -14,6 +14,11 @@ import numpy as np
 
 from pedsense.errors import RecordingError
 
+#: What the sensor rode on, the values of ``metadata["activity"]``: a person standing,
+#: jumping or walking (the paper's three models), or ``"deck"``, a sensor lying on the
+#: deck or fixed to the bridge, which adds no body mass.
+ACTIVITIES = ("standing", "jumping", "walking", "deck")
+
 
 @dataclass(frozen=True, eq=False)
 class Recording:
@@ -31,7 +36,7 @@ class Recording:
         Nominal (uniform) sample rate of the samples in ``time_s``.
     metadata
         What is known about the record: ``format``, ``device``,
-        ``vertical_method``, ``activity``, ``pedestrian_mass_kg``,
+        ``vertical_method``, ``activity`` (one of :data:`ACTIVITIES`), ``pedestrian_mass_kg``,
         ``speed_mps``, ``span_m``, ``raw_sample_rate_hz``, ... (free-form).
     provenance
         Where it came from: ``source`` (file path or ``"simulation"``),

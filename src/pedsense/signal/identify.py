@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 
 from pedsense.errors import InputError
+from pedsense.recordings.recording import ACTIVITIES as RECORDING_ACTIVITIES
 from pedsense.recordings.recording import Recording
 from pedsense.signal.added_mass import (
     CROSSING_PHI_SQUARED,
@@ -62,7 +63,8 @@ from pedsense.signal.peaks import find_peaks, noise_floor, resolve_band, skirt_p
 from pedsense.signal.spectrum import spectrum
 from pedsense.signal.types import BridgeMode, Identification, Peak, Spectrum
 
-ACTIVITIES = ("standing", "jumping", "walking")
+#: standing / jumping / walking (the paper's models) or ``deck`` (no body: a sensor on the bridge)
+ACTIVITIES = RECORDING_ACTIVITIES
 #: A residual peak within this many bins of a regressed-out pacing line, and more than
 #: ``REMNANT_BELOW_DB`` under it, is a remnant of the line, not a mode.
 REMNANT_BINS = 3.5
@@ -387,9 +389,11 @@ def identify(
     recording
         Vertical acceleration (m/s^2). Gaps: the longest continuous segment is used.
     activity
-        ``"standing"``, ``"jumping"`` or ``"walking"``; ``None`` = unknown (blind).
-        Standing/jumping skip the pacing search unless a comb is evident anyway
-        (repeated jumps); walking enables camel-hump pairing.
+        ``"standing"``, ``"jumping"`` or ``"walking"``; ``"deck"`` for a sensor lying
+        on the deck or fixed to the bridge (no body: no body resonance, no added mass,
+        so ``empty_bridge_frequencies_hz`` are the identified ones); ``None`` = unknown
+        (blind). Standing/jumping/deck skip the pacing search unless a comb is evident
+        anyway (repeated jumps, someone walking past); walking enables camel-hump pairing.
     speed_mps, span_m
         Walking speed and span: the hump split unit v/L. Without them a walker is
         assumed to cross during the whole record (split unit 1/T).
@@ -477,12 +481,13 @@ def identify(
 
     # --- pacing comb ----------------------------------------------------------------
     pacing: PacingEstimate | None = find_pacing(spec, peaks, floor, band_hz=band)
-    if activity == "standing":
-        # a person standing still has no gait, but someone else walking on the span puts
-        # their comb into the record through the bridge: the strict test (f_p, 2 f_p and
-        # 3 f_p all seen) keeps those lines out of the bridge list; no fallbacks
+    if activity in ("standing", "deck"):
+        # a person standing still (or a sensor on the deck) has no gait, but someone else
+        # walking on the span puts their comb into the record through the bridge: the strict
+        # test (f_p, 2 f_p and 3 f_p all seen) keeps those lines out of the bridge list
         if pacing is not None:
-            notes.append(f"a gait comb at {pacing.pacing_hz:.3f} Hz in a standing person's "
+            who = "a standing person's" if activity == "standing" else "a deck sensor's"
+            notes.append(f"a gait comb at {pacing.pacing_hz:.3f} Hz in {who} "
                          "record: someone else walking on the span; its lines are labelled pacing")
     else:
         if pacing is None and activity == "walking":
@@ -504,7 +509,7 @@ def identify(
                          f"{wander:.3f} Hz (sigma) and is blanked over "
                          f"{WANDER_SIGMAS:g} or more sigmas (pacing.wander_half_width_hz)")
         # after the wander: a wandering cadence spreads the stride lines too
-        if activity not in ("jumping", "standing") and not pacing.stride_lines_hz:
+        if activity not in ("jumping", "standing", "deck") and not pacing.stride_lines_hz:
             pacing = with_stride_lines(pacing, peaks, res, band_hz=band)
             if pacing.stride_lines_hz:
                 notes.append(f"{len(pacing.stride_lines_hz)} stride line(s) (odd multiples of "
@@ -517,7 +522,7 @@ def identify(
         bband = (band[0], min(band[1], 0.9 * bnyq))
         base_lines, base_pacing = baseline_lines(baseline, band_hz=bband)
         notes.append(f"baseline: masked {len(base_lines)} pedestrian line(s)")
-        if pacing is None and base_pacing is not None and activity != "standing":
+        if pacing is None and base_pacing is not None and activity not in ("standing", "deck"):
             pacing = base_pacing
             notes.append(f"pacing taken from the baseline: {base_pacing.pacing_hz:.3f} Hz")
     half = blank_half_width_hz(res, blank_hz)
@@ -641,7 +646,7 @@ def identify(
         mode_of, ripples_count, absorbed_count = _bridge_peaks(spec, fit_spec, peaks, labels, **sel)
     if absorbed_count:
         notes.append(f"{absorbed_count} peak(s) left 'unknown' inside the bandwidth of a fitted mode")
-    if pacing is None and activity != "walking":
+    if pacing is None and activity not in ("walking", "deck"):
         body_ripples = _body_mode_ripples(peaks, mode_of, bridge_snr_db)
         for i in body_ripples:
             del mode_of[i]
@@ -699,13 +704,18 @@ def identify(
             empty = tuple(est)
             notes.append("empty-bridge estimate: paper's walking body model at the pacing rate, "
                          "phi^2 averaged over the crossing (3/4), mode number = rank")
+    elif modes and activity == "deck":
+        empty = tuple(m_.frequency_hz for m_ in modes)
+        modes = [replace(m_, empty_bridge_frequency_hz=m_.frequency_hz) for m_ in modes]
+        notes.append("empty-bridge estimate: a sensor on the deck adds no body mass, so the "
+                     "identified frequencies (other people on the span still lower them)")
     elif modes and mass is not None and activity in ("standing", "jumping"):
         missing = [n for n, v in (("position_m", position), ("span_m", span),
                                   ("bridge_mass_per_length_kgm", mb)) if v is None]
         notes.append("no empty-bridge estimate: missing " + ", ".join(missing))
 
     if not modes:
-        walker_comb = pacing is not None and activity not in ("standing", "jumping")
+        walker_comb = pacing is not None and activity not in ("standing", "jumping", "deck")
         notes.append(_why_no_mode(peaks, labels, bridge_snr_db, walker_comb))
 
     return Identification(

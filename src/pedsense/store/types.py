@@ -122,8 +122,9 @@ class RecordingInfo:
     device
         Phone or sensor model, if known.
     activity
-        ``"walking"``, ``"running"``, ``"standing"``, ``"jumping"`` or ``"unknown"``
-        (free text, at most 40 characters).
+        ``"walking"``, ``"standing"``, ``"jumping"``, ``"deck"`` (a sensor on the
+        bridge, no body) or ``"unknown"`` (free text, at most 40 characters; the
+        consensus reads those four, anything else counts as unknown).
     pedestrian_mass_kg
         Body mass if the pedestrian gave it (> 0), else None.
     source_name
