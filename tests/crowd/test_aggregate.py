@@ -464,3 +464,27 @@ def test_deck_sensors_are_read_unbiased():
     assert mu == pytest.approx(f0, rel=1e-6) and lo < f0 < hi
     with pytest.raises(InputError, match="unloaded"):
         one_sided_ml(np.full(5, f0), np.full(5, 0.002), np.ones(5, bool), unloaded=np.ones(4, bool))
+
+
+def test_walkers_and_deck_sensors_mix_in_one_mode():
+    """Each symmetric member carries its own expected shift: walkers beta, deck sensors none.
+    Half walkers reading f0 (1 - beta) and half deck sensors reading f0 give back f0, also
+    when the members span several evaluation chunks; two deck sensors among many standing
+    people keep their stated uncertainty (the crowd's spread is the standing people's
+    added mass) and pull the mode to themselves."""
+    from pedsense.crowd import onesided
+    from pedsense.crowd.onesided import one_sided_ml, walker_shift_rel
+
+    f0 = 2.5
+    beta = walker_shift_rel(f0)
+    for n in (20, onesided._CHUNK + 7):
+        walk = np.arange(n) % 2 == 0
+        f = np.where(walk, f0 * (1 - beta), f0)
+        mu, lo, hi = one_sided_ml(f, np.full(n, 0.002), walk, unloaded=~walk)
+        assert mu == pytest.approx(f0, rel=2e-5) and lo < f0 < hi
+    rng = np.random.default_rng(4)
+    standing = f0 * (1 - rng.exponential(0.01, 20))
+    f = np.r_[f0, f0, standing]
+    deck = np.r_[True, True, np.zeros(20, bool)]
+    mu, _, _ = one_sided_ml(f, np.full(f.size, 0.002), np.zeros(f.size, bool), unloaded=deck)
+    assert mu == pytest.approx(f0, rel=0.0005)

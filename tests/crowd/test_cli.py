@@ -131,7 +131,15 @@ def test_deck_sensors_end_to_end(tmp_path, run_cli, monkeypatch):
 
     with Store(db, create=False) as s:
         assert s.peaks_frame("B").recording_activity.tolist() == ["deck"] * 3
-    r = run_cli("bridge", "status", "B", "--db", db, "--json")
-    assert r.code == 0, r.err
-    m1 = json.loads(r.out)["modes"][0]
-    assert m1["support"] == 3 and abs(m1["frequency_hz"] / f1 - 1) < 0.01
+    # the same files declared standing, on a second bridge record: read as lowered by a
+    # person's mass, their consensus comes out higher than the deck sensors' unbiased one
+    assert run_cli("bridge", "add", "S", "--span", "33", "--db", db).code == 0
+    assert run_cli("ingest", recs, "--bridge", "S", "--db", db, "--activity", "standing",
+                   "-q").code == 0
+    modes = {}
+    for name in ("B", "S"):
+        r = run_cli("bridge", "status", name, "--db", db, "--json")
+        assert r.code == 0, r.err
+        modes[name] = json.loads(r.out)["modes"][0]
+    assert modes["B"]["support"] == 3 and abs(modes["B"]["frequency_hz"] / f1 - 1) < 0.01
+    assert modes["S"]["frequency_hz"] > modes["B"]["frequency_hz"] * 1.003

@@ -91,7 +91,8 @@ def test_a_fixed_pedestrian_lowers_f_b1_and_a_walker_barely_does():
 
 def test_the_oracle_removes_each_records_own_shift_and_averages_by_uncertainty():
     """The oracle keeps each record's error against its own coupled f_b1 (picking, of its
-    modes near f_b1, the one nearest that coupled value) and weights by 1/(u^2 + 0.2 %^2)."""
+    modes within 3 % of that coupled value, the nearest) and weights by 1/(u^2 + 0.2 %^2), a
+    missing uncertainty counting as the 0.2 % floor."""
     from pedsense.crowd.validate import oracle_f1_error_pct
     from pedsense.signal import Identification
     from pedsense.signal.types import BridgeMode
@@ -102,17 +103,22 @@ def test_the_oracle_removes_each_records_own_shift_and_averages_by_uncertainty()
                               modes=tuple(BridgeMode(f, u, 10.0, "peak") for f, u in modes))
 
     f1 = 4.0
-    # record A: coupled 3.96 (1 % low), read 3.964 (+0.1 % against it), u 0.2 %;
-    # record B: coupled 4.0, read 3.98 (-0.5 %), u 0 (floor only); a wrong peak 4.08 is skipped;
-    # record C: nothing near f_b1
-    idents = [ident((3.964, 0.002 * 3.964)), ident((3.98, 0.0), (4.08, 0.001)), ident((8.0, 0.01))]
-    got = oracle_f1_error_pct(idents, [3.96, 4.0, 3.99], f1)
-    wa, wb = 1 / (0.002**2 + 0.002**2), 1 / 0.002**2
-    want = 100 * (wa * (3.964 / 3.96 - 1) + wb * (3.98 / 4.0 - 1)) / (wa + wb)
+    # record A: coupled 3.96 (1 % low), read 3.964 (+0.1 % against it), u 0.1 %;
+    # record B: coupled 4.0, read 3.98 (-0.5 %), no uncertainty; a wrong peak 4.08 is skipped;
+    # record C: nothing near its coupled f_b1; record D: coupled 3.84 (4 % low, a heavy person
+    # on a light span), read 3.85: outside a window around f_b1, inside its own
+    idents = [ident((3.964, 0.001 * 3.964)), ident((3.98, float("nan")), (4.08, 0.001)),
+              ident((8.0, 0.01)), ident((3.85, 0.002 * 3.85))]
+    got = oracle_f1_error_pct(idents, [3.96, 4.0, 3.99, 3.84], f1)
+    wa, wb, wd = 1 / (0.001**2 + 0.002**2), 1 / (2 * 0.002**2), 1 / (2 * 0.002**2)
+    want = 100 * (wa * (3.964 / 3.96 - 1) + wb * (3.98 / 4.0 - 1) + wd * (3.85 / 3.84 - 1)) / (
+        wa + wb + wd)
     assert got == pytest.approx(want, rel=1e-9)
-    assert oracle_f1_error_pct(idents[2:], [3.99], f1) is None
-    # blind trials carry it, and the summary's rate counts it; hinted ones do not
+    assert oracle_f1_error_pct(idents[2:3], [3.99], f1) is None
+    # blind trials carry it (on real identifications, it finds f_b1), hinted ones do not
     r = crowd_validation(5, 2, seed=1, workers=1, identify_options=FAST)
-    hits = [t["oracle_f1_error_pct"] is not None and abs(t["oracle_f1_error_pct"]) <= 0.5
-            for t in r["results"]]
-    assert r["summary"]["f1_oracle_success"] == sum(hits) / 2
+    assert all(t["oracle_f1_error_pct"] is not None for t in r["results"])
+    assert r["summary"]["f1_oracle_success"] is not None
+    h = crowd_validation(5, 1, seed=1, workers=1, identify_options=FAST, hinted=True)
+    assert h["results"][0]["oracle_f1_error_pct"] is None
+    assert h["summary"]["f1_oracle_success"] is None

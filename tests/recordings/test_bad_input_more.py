@@ -324,5 +324,9 @@ def test_truncated_zip_is_called_so(tmp_path, run_cli):
 
 def test_a_sidecar_may_declare_a_deck_sensor(tmp_path):
     """``deck`` (a sensor lying on the bridge) is one of the activities a sidecar may state."""
-    p = _pedsense_csv(tmp_path / "deck.csv", sidecar={"pedestrians": [{"activity": "Deck"}]})
-    assert read_recording(p).metadata["activity"].lower() == "deck"
+    p = _pedsense_csv(tmp_path / "deck.csv", sidecar={"pedestrians": [{"activity": " Deck"}]})
+    rec = read_recording(p)
+    assert rec.metadata["activity"].strip().lower() == "deck"
+    from pedsense.signal import identify
+
+    assert any("adds no body mass" in n for n in identify(rec).notes)

@@ -76,35 +76,55 @@ def _info():  # noqa: ANN202
     ("database", "expect"),
     [
         ("file:{dir}/a.db?uri=true", "{dir}/a.db"),
-        ("file://{dir}/a%20b.db?uri=true", "{dir}/a b.db"),
+        ("file:{dir}/a.db?uri=t", "{dir}/a.db"),  # SQLAlchemy's own truth values
+        ("file://{dir}/a%2520b.db?uri=true", "{dir}/a b.db"),  # %25 -> % (URL), %20 -> " " (SQLite)
         ("file://localhost{dir}/a.db?mode=ro&uri=true", "{dir}/a.db"),
+        ("file://elsewhere{dir}/a.db?uri=true", None),  # SQLite refuses another host itself
         ("file::memory:?cache=shared&uri=true", None),
         ("file:x.db?mode=memory&uri=true", None),
-        ("file:plain.db", "file:plain.db"),  # no uri=true: SQLite reads a plain file name
+        ("file:x.db?vfs=memdb&uri=true", None),
+        ("{dir}/x.db?mode=memory", "{dir}/x.db"),  # no uri=true: SQLite opens the file
     ],
 )
-def test_sqlite_uri_filenames_give_their_path(tmp_path: Path, database: str,
-                                              expect: str | None) -> None:
+def test_sqlite_path_is_the_file_the_driver_opens(tmp_path: Path, database: str,
+                                                  expect: str | None) -> None:
     from pedsense.store.engine import sqlite_path
 
     d = str(tmp_path)
-    url = parse_url("sqlite:///" + database.format(dir=d))
-    got = sqlite_path(url)
+    got = sqlite_path(parse_url("sqlite:///" + database.format(dir=d)))
     assert (None if got is None else str(got)) == (None if expect is None else expect.format(dir=d))
 
 
-def test_reading_a_missing_uri_database_creates_nothing(tmp_path: Path) -> None:
-    from pedsense.store import StoreNotFoundError
+def test_a_file_name_without_uri_true_is_refused(tmp_path: Path, monkeypatch) -> None:
+    """SQLite reads ``file:...`` as a URI only with ``uri=true``; without it the name would
+    be a folder called ``file:`` under the working directory."""
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(StoreConnectionError, match=r"only with \?uri=true") as err:
+        Store(f"sqlite:///file:{tmp_path}/x.db")
+    assert "\n" not in str(err.value)
+    assert list(tmp_path.iterdir()) == []
 
+
+def test_reading_a_missing_uri_database_creates_nothing(tmp_path: Path, monkeypatch) -> None:
+    from pedsense.store import StoreNotFoundError
+    from pedsense.store.store import default_raw_dir
+
+    monkeypatch.delenv("PEDSENSE_RAW_DIR", raising=False)
+    monkeypatch.setenv("PEDSENSE_DATA_DIR", str(tmp_path / "data"))
     target = tmp_path / "mon.db"
+    url = f"sqlite:///file:{target}?uri=true"
     with pytest.raises(StoreNotFoundError, match="no pedsense database at"):
-        Store(f"sqlite:///file:{target}?uri=true", create=False)
+        Store(url, create=False)
     assert not target.exists()
-    with Store(f"sqlite:///file:{target}?uri=true", tmp_path / "raw") as s:
+    with Store(url, tmp_path / "raw") as s:
         s.add_bridge("B", span_m=30.0)
     assert target.is_file()  # the URI's path is the file SQLite wrote
-    with Store(f"sqlite:///file:{target}?uri=true", tmp_path / "raw", create=False) as s:
+    with Store(url, tmp_path / "raw", create=False) as s:
         assert [b.name for b in s.list_bridges()] == ["B"]
+        assert s.engine.pool.__class__.__name__ != "StaticPool"  # a file: pooled like one
+    # a URI store's raw files stay in the data folder, where they always were
+    assert default_raw_dir(parse_url(url)) == tmp_path / "data" / "raw"
+    assert default_raw_dir(parse_url(f"sqlite:///{target}")) == tmp_path / "mon-raw"
 
 
 def test_reading_an_empty_file_does_not_turn_it_into_a_database(tmp_path: Path) -> None:

@@ -132,5 +132,5 @@ def _crowd(trials: int, seed: int, workers: int | None, as_json: bool, crossings
                   "included) is within 0.5 % of the empty bridge, a reference for the blind "
                   "metric: without it, a consensus within its records' range cannot hit; "
                   "oracle (blind runs): the same records averaged by a consensus that knew each "
-                  "pedestrian's added mass exactly and which peak is f_b1, a bound on what "
-                  "correcting the mass can reach with these per-record estimates.")
+                  "pedestrian's added mass exactly and which peak is f_b1, a reference for what "
+                  "correcting the mass could reach with these per-record estimates.")

@@ -117,9 +117,10 @@ def uncertainty_scale(frequency_hz: np.ndarray, sigma_rel: np.ndarray, walker: n
 
     The likelihood trusts the stated uncertainties; where the members scatter more
     than they claim, a one-sided term would otherwise read the upper tail as a hard
-    bound. Judged on the walkers (symmetric errors) when at least ``min_walkers``
-    of them are there, else on every member (conservative: the fixed pedestrians'
-    added-mass shifts widen their spread too).
+    bound. Judged on the members with symmetric errors (``walker``: walkers and
+    body-free sensors) when at least ``min_walkers`` of them are there, else on
+    every member (conservative: the fixed pedestrians' added-mass shifts widen
+    their spread too).
     """
     sel = walker if np.count_nonzero(walker) >= min_walkers else np.ones(walker.size, bool)
     if np.count_nonzero(sel) < 3:
@@ -165,12 +166,13 @@ def one_sided_ml(
         raise InputError("one_sided_ml: outlier_fraction must be in [0, 1), t_dof, "
                          "shift_scale_rel and outlier_width_rel positive, "
                          "walker_shift_scale_rel in [0, 0.1)")
-    # walkers' scatter calibrates walkers' uncertainties; without enough walkers, everyone's
-    # scatter calibrates everyone's (the fixed pedestrians' own calibration is confounded
-    # with their added-mass shifts)
+    # the symmetric members' scatter calibrates their uncertainties; without enough of them,
+    # everyone's scatter calibrates everyone's (the fixed pedestrians' own calibration is
+    # confounded with their added-mass shifts) except a body-free sensor's, which keeps its
+    # stated uncertainty: that spread is mostly the fixed pedestrians' shifts
     enough = np.count_nonzero(w) >= 3
     kappa = uncertainty_scale(f, s, w)
-    s = np.where(w | (not enough), kappa * s, s)
+    s = np.where(w if enough else ~u, kappa * s, s)
     lam = fixed_shift_scale_rel(float(np.median(f)), shift_scale_rel)
     beta = np.where(u, 0.0, walker_shift_rel(float(np.median(f)), walker_shift_scale_rel))
     log_eps = float(np.log(outlier_fraction / outlier_width_rel)) if outlier_fraction > 0 else -np.inf

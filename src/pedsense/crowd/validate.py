@@ -178,8 +178,9 @@ def coupled_f1_hz(sim: Any) -> float:
     return float(crossing_frequencies_hz(sim.scenario.bridge.build(), sim.pedestrian_models[0], 1)[0])
 
 
-#: Relative floor (in quadrature) of a record's uncertainty in the oracle's weights, as in
-#: :func:`pedsense.crowd.consensus` (``uncertainty_floor_rel``).
+#: Relative floor of a record's uncertainty in the oracle's weights, as in
+#: :func:`pedsense.crowd.consensus` (``uncertainty_floor_rel``): added in quadrature, and
+#: standing in for a missing uncertainty.
 ORACLE_FLOOR_REL = 0.002
 
 
@@ -187,21 +188,25 @@ def oracle_f1_error_pct(idents: list[Any], coupled_f1_hz: list[float], f1_hz: fl
                         window_rel: float = 0.03) -> float | None:
     """Error (%) of a consensus that knew every pedestrian's added mass and their f_b1 peak.
 
-    Each record's mode within ``window_rel`` of the true f_b1 that lies nearest the
-    frequency its noise-free record holds (``coupled_f1_hz``, the coupled f_b1) is
-    taken, its own error against that coupled value kept (the mass shift removed
-    exactly), and the errors are averaged with weights 1 / (u_rel^2 + 0.2 %^2). No
-    real consensus has that knowledge, so its success rate bounds what correcting
-    the added mass (hinted, or any better blind model) can reach with these
-    per-record estimates. None when no record has a mode in the window.
+    Of each record's modes within ``window_rel`` of the frequency its noise-free
+    record holds (``coupled_f1_hz``: the coupled f_b1), the nearest is taken and its
+    own error against that coupled value kept (the mass shift removed exactly); the
+    errors are averaged with weights 1 / (u_rel^2 + 0.2 %^2). ``f1_hz`` is only the
+    reference of the returned error. No real consensus has that knowledge: its
+    success rate is a reference for what correcting the added mass (hinted, or a
+    better blind model) could reach with these per-record estimates, not a strict
+    bound (a plain mean: a robust one can do better where a record took a wrong
+    peak inside the window). None when no record has a mode in its window.
     """
     errs, wts = [], []
     for ident, fc in zip(idents, coupled_f1_hz, strict=True):
-        near = [m for m in ident.modes if abs(m.frequency_hz / f1_hz - 1.0) <= window_rel]
+        near = [m for m in ident.modes if abs(m.frequency_hz / fc - 1.0) <= window_rel]
         if not near:
             continue
         m = min(near, key=lambda m: abs(m.frequency_hz / fc - 1.0))
-        u = m.uncertainty_hz / m.frequency_hz if np.isfinite(m.uncertainty_hz) else 0.0
+        u = m.uncertainty_hz / m.frequency_hz
+        if not (np.isfinite(u) and u > 0):
+            u = ORACLE_FLOOR_REL
         errs.append(m.frequency_hz / fc - 1.0)
         wts.append(1.0 / (u**2 + ORACLE_FLOOR_REL**2))
     if not errs:

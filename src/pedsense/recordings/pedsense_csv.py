@@ -102,7 +102,7 @@ def _check_value(sp: Path, where: str, key: str, value: Any) -> None:
         if not math.isfinite(value) or (key in _POSITIVE_KEYS and value <= 0):
             raise bad("a positive number" if key in _POSITIVE_KEYS else "a finite number")
     elif key == "activity":
-        if not isinstance(value, str) or value.lower() not in _ACTIVITIES:
+        if not isinstance(value, str) or value.strip().lower() not in _ACTIVITIES:
             raise bad(f"one of {', '.join(_ACTIVITIES)}")
     elif key == "start_time_utc":
         try:

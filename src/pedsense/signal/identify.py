@@ -442,7 +442,8 @@ def identify(
         fit (:func:`fit_mode`) includes |H(f)|^2 of the paper's walking body
         model (Eq. 3) at that pacing rate, with the given mass or
         :data:`added_mass.TYPICAL_BODY_MASS_KG` (docs/identification.md, step 9).
-        Set False for a sensor that does not ride on a walker.
+        Set False for a phone carried some other way (a sensor on the bridge is
+        ``activity="deck"``, which never applies the filter).
     use_metadata
         Take missing hints from ``recording.metadata`` (set False for a truly
         blind run of a simulated record that carries its own truth).
@@ -452,7 +453,7 @@ def identify(
     meta = dict(recording.metadata) if use_metadata else {}
     activity = _hint(activity, meta, "activity")
     if activity is not None:
-        activity = str(activity).lower()
+        activity = str(activity).strip().lower()
         if activity not in ACTIVITIES:
             raise InputError(f"activity must be one of {', '.join(ACTIVITIES)}, got {activity!r}")
     speed = _positive_or_none("speed_mps", _hint(speed_mps, meta, "speed_mps"))
@@ -707,8 +708,11 @@ def identify(
     elif modes and activity == "deck":
         empty = tuple(m_.frequency_hz for m_ in modes)
         modes = [replace(m_, empty_bridge_frequency_hz=m_.frequency_hz) for m_ in modes]
-        notes.append("empty-bridge estimate: a sensor on the deck adds no body mass, so the "
-                     "identified frequencies (other people on the span still lower them)")
+        ignored = " (the given pedestrian mass/position do not apply)" if (
+            mass is not None or position is not None) else ""
+        notes.append("empty-bridge estimate: a sensor on the deck adds no body mass, so it is "
+                     "the identified frequencies (other people on the span still lower them)"
+                     + ignored)
     elif modes and mass is not None and activity in ("standing", "jumping"):
         missing = [n for n, v in (("position_m", position), ("span_m", span),
                                   ("bridge_mass_per_length_kgm", mb)) if v is None]

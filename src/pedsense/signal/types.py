@@ -179,7 +179,8 @@ class Identification:
     empty_bridge_frequencies_hz
         Estimated frequencies of the bridge without the pedestrian's mass (same
         order as ``bridge_frequencies_hz``), when mass, position and bridge mass
-        are known; else ``None``.
+        are known, or the identified frequencies for a ``deck`` sensor (no body);
+        else ``None``.
     modes
         One :class:`BridgeMode` per bridge frequency (source, uncertainty).
     band_hz

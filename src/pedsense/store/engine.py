@@ -17,9 +17,10 @@ from __future__ import annotations
 import os
 import sqlite3
 import time
+import warnings
 from pathlib import Path
 from typing import Any
-from urllib.parse import unquote
+from urllib.parse import parse_qs, unquote
 
 import sqlalchemy as sa
 from sqlalchemy import event
@@ -108,39 +109,62 @@ def parse_url(url: str | URL | None) -> URL:
         parsed = url
     if parsed.drivername in ("postgresql", "postgres"):
         parsed = parsed.set(drivername="postgresql+psycopg")
+    if (parsed.get_backend_name() == "sqlite" and (parsed.database or "").startswith("file:")
+            and not is_uri_filename(parsed)):
+        raise StoreConnectionError(
+            f"SQLite reads {parsed.database!r} as a URI filename only with ?uri=true: "
+            f"use sqlite:///{parsed.database}?uri=true, or a plain path (sqlite:////abs/path.db)")
     return parsed
 
 
-def _truthy(value: Any) -> bool:
-    if isinstance(value, (tuple, list)):
-        value = value[-1] if value else ""
-    return str(value).strip().lower() in ("1", "true", "yes", "on")
+def _sqlite_target(url: URL) -> tuple[str, bool]:
+    """``(filename, is_uri)``: exactly what the SQLite driver is given to open."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # e.g. "mode" without uri=true: said on connect
+            args, opts = url.get_dialect()().create_connect_args(url)
+    except Exception:  # an exotic driver: read the URL itself
+        return url.database or ":memory:", False
+    return (str(args[0]) if args else ":memory:"), bool(opts.get("uri", False))
 
 
 def sqlite_path(url: URL) -> Path | None:
     """The database file of a SQLite URL, or None (not SQLite, or in memory).
 
-    URI filenames (``sqlite:///file:data.db?uri=true``, ``file:///abs/data.db``,
-    ``file://localhost/...``) give their path; without ``uri=true`` SQLite reads
-    ``file:...`` as a plain file name, and so does this.
+    It is the file the driver opens: with ``uri=true`` a URI filename
+    (``sqlite:///file:/abs/data.db?uri=true``, ``file:///...``,
+    ``file://localhost/...``; ``mode=memory`` or ``vfs=memdb`` is in memory),
+    else the plain path (SQLite ignores ``mode`` there).
     """
     if url.get_backend_name() != "sqlite":
         return None
-    db = url.database
-    if not db or db == ":memory:" or url.query.get("mode") == "memory":
+    name, is_uri = _sqlite_target(url)
+    if not name or name == ":memory:":
         return None
-    if db.startswith("file:") and _truthy(url.query.get("uri", "")):
-        rest = db[len("file:"):].split("?", 1)[0].split("#", 1)[0]
-        if rest.startswith("//"):
-            authority, _, rest = rest[2:].partition("/")
-            if authority not in ("", "localhost"):
-                return None  # SQLite refuses other authorities itself
-            rest = "/" + rest
-        path = unquote(rest)
-        if not path or path == ":memory:":
-            return None
-        return Path(path).expanduser()
-    return Path(db).expanduser()
+    if not (is_uri and name.startswith("file:")):
+        return Path(name)
+    rest, _, query = name[len("file:"):].partition("?")
+    opts = parse_qs(query.partition("#")[0])
+    if opts.get("mode", [""])[-1] == "memory" or opts.get("vfs", [""])[-1] == "memdb":
+        return None
+    rest = rest.partition("#")[0]
+    if rest.startswith("//"):
+        authority, _, rest = rest[2:].partition("/")
+        if authority not in ("", "localhost"):
+            return None  # SQLite refuses other authorities itself
+        rest = "/" + rest
+    path = unquote(rest)  # SQLite decodes %XX in URI filenames; it does not expand "~"
+    if not path or path == ":memory:":
+        return None
+    return Path(path)
+
+
+def is_uri_filename(url: URL) -> bool:
+    """Whether a SQLite URL names its database by a ``file:`` URI (``?uri=true``)."""
+    if url.get_backend_name() != "sqlite":
+        return False
+    name, is_uri = _sqlite_target(url)
+    return is_uri and name.startswith("file:")
 
 
 def _set_wal(cur: Any) -> None:

@@ -38,6 +38,7 @@ from pedsense.store.engine import (
     connection_error,
     default_data_dir,
     is_default_location,
+    is_uri_filename,
     make_engine,
     parse_url,
     safe_url,
@@ -89,14 +90,16 @@ def default_raw_dir(url: URL) -> Path:
     """Where raw files go when ``raw_dir`` is not given.
 
     ``$PEDSENSE_RAW_DIR`` if set; for a SQLite file ``x/name.db``, the folder
-    ``x/name-raw`` beside it; otherwise ``<data dir>/raw``.
+    ``x/name-raw`` beside it; otherwise (a server, in memory, or a ``file:`` URI
+    filename) ``<data dir>/raw``.
     """
     env = os.environ.get("PEDSENSE_RAW_DIR")
     if env:
         return Path(env).expanduser()
     path = sqlite_path(url)
-    if path is not None:
+    if path is not None and not is_uri_filename(url):
         return path.parent / f"{path.stem}-raw"
+    # in memory, a server, or a file: URI (whose raw files have always lived here)
     return default_data_dir() / "raw"
 
 
