@@ -68,6 +68,16 @@ def check_plot_path(out) -> None:
         raise InputError(f"--plot {out} is a folder, not an image file")
 
 
+def check_activity(activity: str | None) -> None:
+    """One-line error for an ``--activity`` that is not one of the recordings' activities."""
+    from pedsense.errors import InputError
+    from pedsense.recordings.recording import ACTIVITIES
+
+    if activity is not None and activity.strip().lower() not in ACTIVITIES:
+        raise InputError(f"--activity must be {', '.join(ACTIVITIES[:-1])} or {ACTIVITIES[-1]}, "
+                         f"got {activity!r}")
+
+
 def fail(message: str) -> typer.Exit:
     """Print one error line and return the exit (``raise fail("...")``)."""
     typer.echo(f"error: {message}", err=True)

@@ -11,7 +11,7 @@ from typing import Annotated
 
 import typer
 
-from pedsense.cli import app, check_plot_path
+from pedsense.cli import app, check_activity, check_plot_path
 from pedsense.errors import InputError
 
 bridge = typer.Typer(help="Monitored bridges: add, list, status.", no_args_is_help=True)
@@ -161,11 +161,8 @@ def ingest_command(
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     from pedsense.crowd.pipeline import ingest_paths
-    from pedsense.recordings.recording import ACTIVITIES
 
-    if activity is not None and activity.lower() not in ACTIVITIES:
-        raise InputError(f"--activity must be {', '.join(ACTIVITIES[:-1])} or {ACTIVITIES[-1]}, "
-                         f"got {activity!r}")
+    check_activity(activity)
     if mass is not None and not mass > 0:
         raise InputError(f"--pedestrian-mass must be positive, got {mass}")
     if workers is not None and scheduler is not None:

@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from pedsense.cli import app, check_plot_path
+from pedsense.cli import app, check_activity, check_plot_path
 from pedsense.errors import InputError
 
 
@@ -131,12 +131,9 @@ def identify_command(
 ) -> None:
     """Identify the footbridge's natural frequencies from a pedestrian's vertical acceleration."""
     from pedsense.recordings.io import read_recording
-    from pedsense.recordings.recording import ACTIVITIES
     from pedsense.signal import identify
 
-    if activity is not None and activity.lower() not in ACTIVITIES:
-        raise InputError(f"--activity must be {', '.join(ACTIVITIES[:-1])} or {ACTIVITIES[-1]}, "
-                         f"got {activity!r}")
+    check_activity(activity)
     if band is not None and not band[0] < band[1]:
         raise InputError(f"--band needs LO < HI, got {band[0]:g} {band[1]:g}")
     if plot is not None:
