@@ -48,6 +48,7 @@ def test_no_arguments_shows_the_help_without_an_error_line(run_cli):
 
 def test_identify_band_above_a_slow_sensors_nyquist_names_the_file(tmp_path, run_cli):
     import numpy as np
+
     from clihelpers import one_line_error
 
     t = np.arange(0, 20, 0.02)  # 50 Hz

@@ -405,7 +405,6 @@ def test_walkers_are_read_lowered_by_the_walking_bodys_expected_shift():
     added mass matters below ~4 Hz and fades above: walkers who all read f0 (1 - beta(f0))
     give back f0; with the shift switched off, their mean."""
     from pedsense.crowd.onesided import walker_shift_rel
-
     from pedsense.signal.added_mass import dynamic_mass_kg, walking_pedestrian
 
     m, c, k = walking_pedestrian(75.0, 1.8)  # m = 50.1 kg: the model's moving mass
