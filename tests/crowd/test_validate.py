@@ -102,19 +102,18 @@ def test_the_oracle_removes_each_records_own_shift_and_averages_by_uncertainty()
                               resolution_hz=0.04, peaks=(),
                               modes=tuple(BridgeMode(f, u, 10.0, "peak") for f, u in modes))
 
-    f1 = 4.0
     # record A: coupled 3.96 (1 % low), read 3.964 (+0.1 % against it), u 0.1 %;
     # record B: coupled 4.0, read 3.98 (-0.5 %), no uncertainty; a wrong peak 4.08 is skipped;
     # record C: nothing near its coupled f_b1; record D: coupled 3.84 (4 % low, a heavy person
     # on a light span), read 3.85: outside a window around f_b1, inside its own
     idents = [ident((3.964, 0.001 * 3.964)), ident((3.98, float("nan")), (4.08, 0.001)),
               ident((8.0, 0.01)), ident((3.85, 0.002 * 3.85))]
-    got = oracle_f1_error_pct(idents, [3.96, 4.0, 3.99, 3.84], f1)
+    got = oracle_f1_error_pct(idents, [3.96, 4.0, 3.99, 3.84])
     wa, wb, wd = 1 / (0.001**2 + 0.002**2), 1 / (2 * 0.002**2), 1 / (2 * 0.002**2)
     want = 100 * (wa * (3.964 / 3.96 - 1) + wb * (3.98 / 4.0 - 1) + wd * (3.85 / 3.84 - 1)) / (
         wa + wb + wd)
     assert got == pytest.approx(want, rel=1e-9)
-    assert oracle_f1_error_pct(idents[2:3], [3.99], f1) is None
+    assert oracle_f1_error_pct(idents[2:3], [3.99]) is None
     # blind trials carry it (on real identifications, it finds f_b1), hinted ones do not
     r = crowd_validation(5, 2, seed=1, workers=1, identify_options=FAST)
     assert all(t["oracle_f1_error_pct"] is not None for t in r["results"])

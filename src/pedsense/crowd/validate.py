@@ -184,26 +184,25 @@ def coupled_f1_hz(sim: Any) -> float:
 ORACLE_FLOOR_REL = 0.002
 
 
-def oracle_f1_error_pct(idents: list[Any], coupled_f1_hz: list[float], f1_hz: float,
+def oracle_f1_error_pct(idents: list[Any], coupled_f1_hz: list[float],
                         window_rel: float = 0.03) -> float | None:
     """Error (%) of a consensus that knew every pedestrian's added mass and their f_b1 peak.
 
     Of each record's modes within ``window_rel`` of the frequency its noise-free
     record holds (``coupled_f1_hz``: the coupled f_b1), the nearest is taken and its
     own error against that coupled value kept (the mass shift removed exactly); the
-    errors are averaged with weights 1 / (u_rel^2 + 0.2 %^2). ``f1_hz`` is only the
-    reference of the returned error. No real consensus has that knowledge: its
-    success rate is a reference for what correcting the added mass (hinted, or a
-    better blind model) could reach with these per-record estimates, not a strict
-    bound (a plain mean: a robust one can do better where a record took a wrong
-    peak inside the window). None when no record has a mode in its window.
+    errors are averaged with weights 1 / (u_rel^2 + 0.2 %^2). No real consensus has
+    that knowledge: its success rate is a reference for what correcting the added
+    mass (hinted, or a better blind model) could reach with these per-record
+    estimates, not a strict bound (a plain mean: a robust one can do better where a
+    record took a wrong peak inside the window). None when no record has a mode in
+    its window.
     """
     errs, wts = [], []
     for ident, fc in zip(idents, coupled_f1_hz, strict=True):
-        near = [m for m in ident.modes if abs(m.frequency_hz / fc - 1.0) <= window_rel]
-        if not near:
+        m = min(ident.modes, key=lambda m: abs(m.frequency_hz / fc - 1.0), default=None)
+        if m is None or abs(m.frequency_hz / fc - 1.0) > window_rel:
             continue
-        m = min(near, key=lambda m: abs(m.frequency_hz / fc - 1.0))
         u = m.uncertainty_hz / m.frequency_hz
         if not (np.isfinite(u) and u > 0):
             u = ORACLE_FLOOR_REL
@@ -320,7 +319,7 @@ def run_trial(
         f2_considered=bool(f2 < 0.8 * nyq), tolerance_pct=tolerance_pct, activities=acts,
         coupled_f1_hz=tuple(coupled),
         # hinted modes are already corrected: the oracle is defined on the blind records
-        oracle_f1_error_pct=None if hinted else oracle_f1_error_pct(idents, coupled, f1),
+        oracle_f1_error_pct=None if hinted else oracle_f1_error_pct(idents, coupled),
     )
 
 

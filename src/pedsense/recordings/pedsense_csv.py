@@ -87,7 +87,6 @@ _POSITIVE_KEYS = ("pedestrian_mass_kg", "mass_kg", "speed_mps", "span_m",
                   "bridge_mass_per_length_kgm", "pacing_hz", "length_m", "mass_per_length_kgm")
 #: ... finite numbers.
 _NUMBER_KEYS = ("position_m", "start_time_s")
-_ACTIVITIES = ACTIVITIES
 
 
 def _check_value(sp: Path, where: str, key: str, value: Any) -> None:
@@ -102,8 +101,8 @@ def _check_value(sp: Path, where: str, key: str, value: Any) -> None:
         if not math.isfinite(value) or (key in _POSITIVE_KEYS and value <= 0):
             raise bad("a positive number" if key in _POSITIVE_KEYS else "a finite number")
     elif key == "activity":
-        if not isinstance(value, str) or value.strip().lower() not in _ACTIVITIES:
-            raise bad(f"one of {', '.join(_ACTIVITIES)}")
+        if not isinstance(value, str) or value.strip().lower() not in ACTIVITIES:
+            raise bad(f"one of {', '.join(ACTIVITIES)}")
     elif key == "start_time_utc":
         try:
             datetime.fromisoformat(value)

@@ -34,8 +34,7 @@ from typing import Any
 import numpy as np
 
 from pedsense.errors import InputError
-from pedsense.recordings.recording import ACTIVITIES as RECORDING_ACTIVITIES
-from pedsense.recordings.recording import Recording
+from pedsense.recordings.recording import ACTIVITIES, Recording
 from pedsense.signal.added_mass import (
     CROSSING_PHI_SQUARED,
     TYPICAL_BODY_MASS_KG,
@@ -63,8 +62,6 @@ from pedsense.signal.peaks import find_peaks, noise_floor, resolve_band, skirt_p
 from pedsense.signal.spectrum import spectrum
 from pedsense.signal.types import BridgeMode, Identification, Peak, Spectrum
 
-#: standing / jumping / walking (the paper's models) or ``deck`` (no body: a sensor on the bridge)
-ACTIVITIES = RECORDING_ACTIVITIES
 #: A residual peak within this many bins of a regressed-out pacing line, and more than
 #: ``REMNANT_BELOW_DB`` under it, is a remnant of the line, not a mode.
 REMNANT_BINS = 3.5
