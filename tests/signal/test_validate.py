@@ -43,6 +43,20 @@ def test_cli_validate_json(run_cli):
     assert d["cases"] == 3 and len(d["results"]) == 3 and "all" in d["summary"]
 
 
+def test_cli_validate_table_fits_80_columns(run_cli, monkeypatch):
+    monkeypatch.setenv("COLUMNS", "80")
+    r = run_cli("validate", "--cases", "4", "--seed", "1", "--workers", "1")
+    assert r.code == 0, r.err
+    lines = r.out.splitlines()
+    assert max(len(x) for x in lines) <= 80
+    # one row per activity, no cell folded onto a second line
+    rows = [x for x in lines if x.startswith("│")]
+    assert [x.split("│")[1].strip() for x in rows] == [
+        *(a for a in ("standing", "jumping", "walking")
+          if any(x.split("│")[1].strip() == a for x in rows)), "all"]
+    assert "rates and errors in %" in r.out
+
+
 def test_cli_validate_bad_cases(run_cli):
     r = run_cli("validate", "--cases", "0")
     assert r.code == 2 and r.err.strip().count("\n") == 0

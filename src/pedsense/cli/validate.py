@@ -68,27 +68,29 @@ def validate_command(
         return
     t = Table(title=f"pedsense validate: {cases} cases, seed {seed}")
     for col in ("activity", "n", "blind ok", "hinted ok", "ceiling blind", "ceiling hinted",
-                "median |err|", "p95 |err|", "f_b2 ok (n)"):
-        t.add_column(col, justify="right" if col != "activity" else "left")
+                "median |err|", "p95 |err|", "f_b2 ok", "f_b2 n"):
+        t.add_column(col, justify="right" if col != "activity" else "left",
+                     no_wrap=col == "activity")
 
+    # values without a "%" each, so that the table fits an 80-column terminal
     def pct(x: float | None) -> str:
-        return "—" if x is None else f"{100 * x:.1f} %"
+        return "—" if x is None else f"{100 * x:.1f}"
 
     def err(x: float | None) -> str:
-        return "missed" if x is None else f"{x:.2f} %"
+        return "inf" if x is None else f"{x:.2f}"
 
     for name, s in summary.items():
         t.add_row(name, str(s["n"]), pct(s["blind_f1_success"]), pct(s["hinted_f1_success"]),
                   pct(s["blind_f1_ceiling"]), pct(s["hinted_f1_ceiling"]),
                   err(s["blind_f1_median_abs_error_pct"]), err(s["blind_f1_p95_abs_error_pct"]),
-                  f"{pct(s['f2_success'])} ({s['f2_considered']})")
+                  pct(s["f2_success"]), str(s["f2_considered"]))
     console.print(t)
-    console.print("ok: f_b1 within 1 % of the empty-bridge value; blind = no hints; hinted = "
+    console.print("rates and errors in %. ok: f_b1 within 1 % of the empty-bridge value; blind = no hints; hinted = "
                   "activity, mass, position/speed, span and bridge mass given (empty-bridge "
                   "correction); ceiling = expected success of an ideal unbiased estimator "
                   "(fixed pedestrians: at the output-only variance floor; walkers: the share whose "
                   "crossing-mean coupled f_b1 is within 1 %; blind includes the pedestrian's mass "
-                  "shift); |err| = blind f_b1 error; f_b2 counted where below 80 % of Nyquist.")
+                  "shift); |err| = blind f_b1 error (inf: too many records found no f_b1 for this quantile); f_b2 counted (n) where below 80 % of Nyquist.")
 
 
 def _crowd(trials: int, seed: int, workers: int | None, as_json: bool, crossings: int,
