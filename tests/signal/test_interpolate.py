@@ -143,3 +143,30 @@ def test_mode_fit_with_the_body_gain_removes_the_tilt_bias():
     assert abs(with_gain.frequency_hz / f0 - 1) < 0.0005
     # a gain of the wrong shape is refused, not silently used
     assert fit_mode(s, k, gain=lambda ff: np.ones(3)) is None
+
+
+def test_mode_fit_can_leave_a_forced_line_out():
+    """A forced line 0.41 Hz above a 5 Hz ambient mode (a passer-by's pacing harmonic in a
+    fixed sensor's record), inside the fit's window: the single-mode model cannot explain
+    it, and the plain fit fails (measured: 12 of 12). Leaving the line's bins out fits the
+    mode at its variance floor."""
+    from pedsense.signal.interpolate import fit_mode
+
+    f0, xi, duration, f_line = 5.0, 0.01, 30.0, 5.413
+    crb = np.sqrt(xi / (2 * np.pi * f0 * duration))
+    plain, excluded = 0, []
+    for seed in range(12):
+        x, f_true = _ambient_mode(seed, f0, xi, duration)
+        t = np.arange(x.size) / FS
+        x = x + 3.0 * np.std(x) * np.sin(2 * np.pi * f_line * t + seed)
+        s = spectrum(x, FS, window="boxcar")
+        sel = np.abs(s.frequency_hz - f0) < 0.15
+        k = int(np.flatnonzero(sel)[np.argmax(s.amplitude[sel])])
+        plain += fit_mode(s, k) is not None
+        b = fit_mode(s, k, exclude_hz=(f_line,), exclude_half_width_hz=0.36)
+        assert b is not None
+        excluded.append(b.frequency_hz / f_true - 1)
+    assert plain <= 3
+    assert np.sqrt(np.mean(np.square(excluded))) < 2.0 * crb
+    # the peak's own bin left out: no fit rather than a fit of something else
+    assert fit_mode(s, k, exclude_hz=(s.frequency_hz[k],), exclude_half_width_hz=0.1) is None

@@ -116,6 +116,10 @@ def test_a_standing_record_with_someone_else_walking_keeps_their_comb_out():
         k = round(f / fp)
         assert abs(f - k * fp) > 0.1, ident.bridge_frequencies_hz
     assert any("someone else walking" in n for n in ident.notes)
+    # the mode fit leaves the comb's bins out: f_b1 was 3.650 Hz (+2.3 %), pulled up by the
+    # 4 Hz line's skirt; with the walker anywhere on the span the coupled f_b1 is 3.557-3.568
+    fc = sim.truth["coupled_frequencies_hz"][0]
+    assert ident.bridge_frequencies_hz[0] == pytest.approx(fc, rel=0.01)
 
 
 def test_a_sensor_on_the_deck_reads_the_empty_bridge():

@@ -66,6 +66,16 @@ from pedsense.signal.types import BridgeMode, Identification, Peak, Spectrum
 #: ``REMNANT_BELOW_DB`` under it, is a remnant of the line, not a mode.
 REMNANT_BINS = 3.5
 REMNANT_BELOW_DB = 30.0
+#: In a fixed sensor's record (standing, jumping, deck) a gait comb is someone else's, or a jump
+#: train's: the mode fit ignores the bins within this many blank half-widths of each of its
+#: lines, whose skirts survive the regression and pull the fitted centre towards the line
+#: (measured on validate's standing cases with a random walker added, told "standing": within
+#: 1 % of the coupled f_b1 49 % -> 54 % of 80 records on seed 5, where 3 was chosen, and
+#: 39 % -> 48 % of 100 on seed 6; on walkers' own records it lowered validate's walking
+#: rate by 3 points, so they keep every bin).
+FOREIGN_LINE_EXCLUDE_BLANKS = 3.0
+#: Activities whose sensor stays at one point of the span.
+FIXED_SENSOR = ("standing", "jumping", "deck")
 #: Without speed and span, a walking record is taken as one crossing (split unit 1/T) only up
 #: to this length: footbridge crossings of 15-60 m at 0.8-3.5 m/s take at most about 75 s.
 MAX_BLIND_CROSSING_S = 90.0
@@ -300,6 +310,7 @@ def _bridge_peaks(
     spec, fit_spec, peaks: list[Peak], labels: dict[int, tuple[str, int | None]], *,
     min_bridge_snr_db: float, max_dynamic_range_db: float, weak_level_db: float,
     weak_extra_snr_db: float, cluster_spread_bins: float, gain=None,
+    line_half_width_hz: float = 0.0,
 ) -> tuple[dict[int, BridgeMode], int, int]:
     """Bridge modes among the unlabelled peaks: ``{peak index: mode}``, skirt ripples, absorbed peaks.
 
@@ -312,6 +323,8 @@ def _bridge_peaks(
     the Hann spectrum); for a transient (a jump) it is the Hann spectrum, whose
     low leakage matters more there (:func:`_stationary`). The weaker candidates
     within two half-bandwidths of the fitted centre are absorbed (strongest first).
+    ``line_half_width_hz`` > 0 keeps the bins that close to a ``pacing`` peak out of the fit
+    (a fixed sensor's foreign comb, :data:`FOREIGN_LINE_EXCLUDE_BLANKS`).
     """
     res = spec.resolution_hz
     # skirt ripples of stronger bridge candidates, and peaks far below the strongest
@@ -332,6 +345,7 @@ def _bridge_peaks(
                   and i not in ripples and i not in too_weak]
     mode_of: dict[int, BridgeMode] = {}
     absorbed: set[int] = set()
+    lines_hz = tuple(peaks[i].frequency_hz for i, (lab, _) in labels.items() if lab == "pacing")
     # strongest first: a fitted cluster absorbs the weaker candidates inside its bandwidth
     for i in sorted(candidates, key=lambda j: -peaks[j].amplitude):
         if i in absorbed:
@@ -343,7 +357,8 @@ def _bridge_peaks(
         if excess_spread_bins(spec, kbin) > cluster_spread_bins:
             # a random-response cluster: fit its envelope instead of trusting the top ripple
             use_gain = gain is not None and p.frequency_hz > gain[1]
-            fit = fit_mode(fit_spec, kbin, gain=gain[0] if use_gain else None)
+            fit = fit_mode(fit_spec, kbin, gain=gain[0] if use_gain else None,
+                           exclude_hz=lines_hz, exclude_half_width_hz=line_half_width_hz)
             if fit is not None:
                 mode = replace(mode, frequency_hz=fit.frequency_hz,
                                uncertainty_hz=max(fit.uncertainty_hz, p.uncertainty_hz),
@@ -623,7 +638,9 @@ def identify(
     sel = dict(min_bridge_snr_db=bridge_snr_db, max_dynamic_range_db=max_dynamic_range_db,
                weak_level_db=weak_level_db, weak_extra_snr_db=weak_extra_snr_db,
                cluster_spread_bins=cluster_spread_bins,
-               gain=_body_gain(activity, mass, pacing) if body_filter else None)
+               gain=_body_gain(activity, mass, pacing) if body_filter else None,
+               line_half_width_hz=(FOREIGN_LINE_EXCLUDE_BLANKS * half
+                                   if pacing is not None and activity in FIXED_SENSOR else 0.0))
     mode_of, ripples_count, absorbed_count = _bridge_peaks(spec, fit_spec, peaks, labels, **sel)
     # a hump pair is mode n >= 2, so a lower mode must exist, near f / n^2 on a simply
     # supported span: a pair below every single-peak mode whose mode 1 would fall below the
@@ -716,7 +733,7 @@ def identify(
         notes.append("no empty-bridge estimate: missing " + ", ".join(missing))
 
     if not modes:
-        walker_comb = pacing is not None and activity not in ("standing", "jumping", "deck")
+        walker_comb = pacing is not None and activity not in FIXED_SENSOR
         notes.append(_why_no_mode(peaks, labels, bridge_snr_db, walker_comb))
 
     return Identification(

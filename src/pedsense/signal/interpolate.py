@@ -138,6 +138,8 @@ def fit_mode(
     min_peak_to_background: float = 3.0,
     max_damping_ratio: float = 0.06,
     gain: Callable[[np.ndarray], np.ndarray] | None = None,
+    exclude_hz: tuple[float, ...] = (),
+    exclude_half_width_hz: float = 0.0,
 ) -> ModeFit | None:
     """Fit a single-mode acceleration response to the periodogram around bin ``index``.
 
@@ -167,6 +169,10 @@ def fit_mode(
     pull the centre by about ``s W g / (pi f)`` (s the log-log slope, W the
     window half-width): measured -0.44 % for a walker on a 6.5 Hz mode at 1.8 %
     damping, where the spectrum's own peak moves only -0.05 %.
+
+    ``exclude_hz``: frequencies (forced lines) whose bins within ``exclude_half_width_hz``
+    are left out of the likelihood; the fit fails (``None``) if the peak bin itself is
+    excluded or fewer than 9 bins remain.
     """
     k = int(index)
     res = spec.resolution_hz
@@ -179,6 +185,13 @@ def fit_mode(
         return None
     ff = f_all[lo:hi]
     pw = spec.amplitude[lo:hi] ** (2 if spec.kind == "amplitude" else 1)
+    if exclude_hz and exclude_half_width_hz > 0:
+        keep = np.ones(ff.size, dtype=bool)
+        for fx in exclude_hz:
+            keep &= np.abs(ff - fx) > exclude_half_width_hz
+        if not keep[k - lo] or keep.sum() < 9:
+            return None
+        ff, pw = ff[keep], pw[keep]
     scale = float(np.max(pw))
     if not scale > 0:
         return None
