@@ -363,6 +363,9 @@ def test_a_dense_core_survives_a_window_widened_over_ripples():
 
     t = run_trial(0, 44, 20)
     assert t.f1_estimate_hz is not None, t.consensus_hz
+    # the consensus's f_b1 is its lowest mode, what a blind reader would take
+    assert t.f1_estimate_hz == min(t.consensus_hz)
+    assert t.f1_nearest_hz == min(t.consensus_hz, key=lambda f: abs(np.log(f / t.f1_hz)))
     assert t.f1_support >= 10
     assert abs(t.f1_error_pct) < 1.0
 
@@ -488,3 +491,46 @@ def test_walkers_and_deck_sensors_mix_in_one_mode():
     mu, _, _ = one_sided_ml(f, np.full(f.size, 0.002), np.zeros(f.size, bool), unloaded=deck)
     # measured -0.05 %; with the crowd's spread inflating the deck sensors too, -0.24 %
     assert mu == pytest.approx(f0, rel=0.001)
+
+
+def _split_crowd(walkers_see_lower: bool, n_walk=10, n_fixed=8, f0=4.0, low=0.96):
+    """Walkers' modes at f0; fixed pedestrians' records hold f0 and a coupled split at low * f0."""
+    rng = np.random.default_rng(5)
+    rows = []
+    for r in range(n_walk):
+        rows += [(r, f0 * (1 + 0.002 * rng.standard_normal()), 0.003, "mode"),
+                 (r, rng.uniform(1.6, 2.4), 0.01, "pacing")]
+        if walkers_see_lower:
+            rows.append((r, low * f0 * (1 + 0.002 * rng.standard_normal()), 0.003, "mode"))
+    for j in range(n_fixed):
+        rows += [(n_walk + j, f0 * (1 - 0.004 + 0.002 * rng.standard_normal()), 0.003, "mode"),
+                 (n_walk + j, low * f0 * (1 + 0.003 * rng.standard_normal()), 0.003, "mode")]
+    rid, f, u, lab = (np.array(c) for c in zip(*rows, strict=True))
+    return CrowdPeaks(rid, f, np.full(rid.size, 20.0), u * f, lab, np.arange(n_walk + n_fixed))
+
+
+def test_a_split_only_fixed_pedestrians_see_is_not_a_bridge_mode():
+    """Crowd trial 20 of seed 0: a 6.56 Hz bridge, near the standing body's 5.7 Hz, and the
+    people standing or jumping on it show a second coupled mode 2 % below f_b1; no walker
+    identified it. The consensus's lowest mode was that split (a miss), now it is f_b1."""
+    pk = _split_crowd(walkers_see_lower=False)
+    freqs = consensus(pk).frequencies_hz
+    assert abs(freqs[0] / 4.0 - 1) < 0.005, freqs
+    off = consensus(pk, split_gap_rel=0.0, split_walker_ratio=0.0).frequencies_hz
+    assert abs(off[0] / 3.84 - 1) < 0.005, off
+    # a close pair that the walkers see too is two bridge modes: both stay
+    both = consensus(_split_crowd(walkers_see_lower=True)).frequencies_hz
+    assert abs(both[0] / 3.84 - 1) < 0.005 and abs(both[1] / 4.0 - 1) < 0.005, both
+    with pytest.raises(InputError):
+        consensus(pk, split_gap_rel=1.5)
+
+
+def test_crowd_trial_20_reads_f_b1_not_the_standing_peoples_split():
+    """The simulated case behind the rule above (seed 0, trial 20, 20 crossings): its lowest
+    consensus mode was 2.2 % below f_b1 (9 members: 7 standing or jumping, 2 walkers' weak
+    unclassified peaks)."""
+    from pedsense.crowd.validate import run_trial
+
+    t = run_trial(0, 20, 20)
+    assert t.f1_hit, (t.f1_error_pct, t.consensus_hz)
+    assert sum(abs(f / t.f1_hz - 1) <= 0.03 for f in t.consensus_hz) == 1, t.consensus_hz

@@ -69,6 +69,23 @@ def test_reachable_is_judged_on_the_pedestrians_coupled_frequencies():
     assert trial(()).f1_reachable is None
 
 
+def test_f_b1_is_the_lowest_consensus_mode_not_the_nearest():
+    """A spurious consensus mode 2.5 % below f_b1 is what a blind reader takes for f_b1: the
+    trial is found (within 3 %) but missed; the looser 'nearest' reading would count it."""
+    from pedsense.crowd.validate import TrialResult, summarize
+
+    t = TrialResult(trial=0, f1_hz=4.0, f2_hz=16.0, consensus_hz=(3.9, 4.004, 16.0),
+                    f1_estimate_hz=3.9, f2_estimate_hz=16.0, f1_support=5, f2_considered=True,
+                    tolerance_pct=0.5, activities={"walking": 5}, f1_nearest_hz=4.004)
+    assert not t.f1_hit and t.f1_found and t.f1_nearest_hit
+    far = TrialResult(trial=1, f1_hz=4.0, f2_hz=16.0, consensus_hz=(2.0, 4.0), f1_estimate_hz=2.0,
+                      f2_estimate_hz=None, f1_support=5, f2_considered=True, tolerance_pct=0.5,
+                      activities={"walking": 5}, f1_nearest_hz=4.0)
+    assert not far.f1_found and not far.f1_hit and far.f1_nearest_hit
+    s = summarize([t, far])
+    assert s["f1_success"] == 0.0 and s["f1_found"] == 0.5 and s["f1_nearest_success"] == 1.0
+
+
 def test_a_fixed_pedestrian_lowers_f_b1_and_a_walker_barely_does():
     """Below 9 Hz a standing body's dynamic mass is positive (paper Eq. 1), so the coupled f_b1
     lies below the empty bridge's; the light walking body (Eq. 3) moving through the mode

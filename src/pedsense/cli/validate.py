@@ -129,7 +129,9 @@ def _crowd(trials: int, seed: int, workers: int | None, as_json: bool, crossings
               err(s["f1_median_abs_error_pct"]), err(s["f1_p95_abs_error_pct"]),
               f"{pct(s['f2_success'])} ({s['f2_considered']})")
     console.print(t)
-    console.print("found: a consensus mode within 3 % of f_b1; reachable: trials in which some "
+    console.print(f"nearest: {pct(s.get('f1_nearest_success'))} of trials have the consensus mode "
+                  "nearest f_b1 within 0.5 % (the looser reading used until 2026-12-15).")
+    console.print("f_b1 is the consensus's lowest mode; found: within 3 % of f_b1; reachable: trials in which some "
                   "pedestrian's coupled f_b1 (what their noise-free record holds, added mass "
                   "included) is within 0.5 % of the empty bridge, a reference for the blind "
                   "metric: without it, a consensus within its records' range cannot hit; "

@@ -33,6 +33,10 @@ Method (docs/crowdsensing.md):
    with them, where at least three walkers support a mode below 9 Hz, only they
    refine it (``prefer_walkers``). The spread is the scaled MAD, and the
    supporting recording ids are kept as evidence.
+4. **Coupled splits.** A mode less than 5 % below the next one, which at least three
+   walkers identified as a mode while at most a third as many identified the lower one,
+   is dropped: people standing or jumping near their body's resonance (5.7 Hz) split
+   f_b1 into two coupled modes, and only their records show the lower one.
 
 Everything is vectorised (sorting, ``searchsorted``, ``bincount``, ``reduceat``);
 the only Python loops run over clusters, never over peaks: 100 000 recordings
@@ -502,6 +506,8 @@ def consensus(
     outlier_fraction: float = OUTLIER_FRACTION,
     unclassified_uncertainty_rel: float = 0.01,
     min_mode_fraction: float = 0.1,
+    split_gap_rel: float = 0.05,
+    split_walker_ratio: float = 1.0 / 3.0,
 ) -> Consensus:
     """Vote the consensus modes of a set of recordings of one bridge.
 
@@ -567,6 +573,19 @@ def consensus(
         standing or jumping at one spot shifts f_b1 by more than 1 % in ~10 % of
         cases; above 9 Hz the standing body (paper Eq. 1) weighs in at less than
         half its mass (Re m_dyn / M = 0.49 at 9 Hz, 0.16 at 15 Hz).
+    split_gap_rel, split_walker_ratio
+        A mode less than ``split_gap_rel`` below the next one is dropped when at least
+        ``min_walker_support`` walkers identified the upper one as a mode and at most
+        ``split_walker_ratio`` as many identified the lower one: it is the pedestrians'
+        coupled split, not a bridge mode. A body standing or jumping at one spot near
+        its own resonance (5.7 Hz) turns f_b1 into two coupled modes and its record
+        shows both; the light walking body does not, and a real bridge mode would be
+        seen by walkers as well. Measured on 400 cached blind crowd trials (N = 20 and
+        5, seeds 0 and 4242): 3 of the 4 spurious modes found 1.5-3 % below f_b1 of a
+        6-6.6 Hz and a 4.7 Hz bridge dropped (each trial becomes a hit), no mode within
+        1 % of an FE mode dropped. ``split_walker_ratio=0`` with ``split_gap_rel=0``
+        turns it off. It applies whatever the estimator (walkers as in
+        :meth:`CrowdPeaks.walker_recordings`), so also to the hinted crowd metric.
     fixed_shift_scale_rel, walker_shift_scale_rel, walker_t_dof, outlier_fraction, unclassified_uncertainty_rel
         The one-sided likelihood's settings (see ``estimator``;
         ``walker_shift_scale_rel``: a walker's expected shift, in units of the walking
@@ -583,6 +602,9 @@ def consensus(
         raise InputError(f"min_support must be at least 1, got {min_support}")
     if not 0.0 <= min_mode_fraction <= 1.0:
         raise InputError(f"min_mode_fraction must be in [0, 1], got {min_mode_fraction}")
+    if not (0.0 <= split_gap_rel < 1.0 and 0.0 <= split_walker_ratio < 1.0):
+        raise InputError(f"split_gap_rel and split_walker_ratio must be in [0, 1), got "
+                         f"{split_gap_rel} and {split_walker_ratio}")
     if not (0.0 <= outlier_fraction < 1.0 and walker_t_dof > 0 and fixed_shift_scale_rel > 0
             and unclassified_uncertainty_rel >= 0 and 0.0 <= walker_shift_scale_rel < 0.1):
         raise InputError("outlier_fraction must be in [0, 1), walker_t_dof and "
@@ -597,7 +619,9 @@ def consensus(
               "walker_shift_scale_rel": float(walker_shift_scale_rel),
               "walker_t_dof": float(walker_t_dof), "outlier_fraction": float(outlier_fraction),
               "unclassified_uncertainty_rel": float(unclassified_uncertainty_rel),
-              "min_mode_fraction": float(min_mode_fraction)}
+              "min_mode_fraction": float(min_mode_fraction),
+              "split_gap_rel": float(split_gap_rel),
+              "split_walker_ratio": float(split_walker_ratio)}
     cand = select_candidates(peaks, top_k)
     if band_hz is not None:
         f_c = peaks.frequency_hz[cand]
@@ -766,9 +790,15 @@ def consensus(
                 t_dof=walker_t_dof, outlier_fraction=outlier_fraction, unloaded=unloaded[sl])
     fmed = centre
     ids_all = rid[mm]
+    # per cluster, the walkers that identified it as a mode (the coupled-split rule)
+    is_walker = (walker if (prefer_walkers or one_sided)
+                 else np.isin(rid[mm], peaks.walker_recordings()))
+    n_walker_modes = np.add.reduceat((is_walker & (prio[mm] == 0)).astype(np.int64), st)
+    walker_modes: list[int] = []
     for k, s0 in enumerate(st):
         if not keep[k]:
             continue
+        walker_modes.append(int(n_walker_modes[k]))
         sl = slice(s0, s0 + cnt[k])
         ids = ids_all[sl]
         oi = np.argsort(ids, kind="stable")
@@ -784,7 +814,14 @@ def consensus(
                 member_frequencies_hz=tuple(fv[sl][oi].tolist()),
             )
         )
-    modes.sort(key=lambda md: md.frequency_hz)
+    order = sorted(range(len(modes)), key=lambda i: modes[i].frequency_hz)
+    modes = [modes[i] for i in order]
+    walker_modes = [walker_modes[i] for i in order]
+    split = {i for i in range(len(modes) - 1)
+             if modes[i + 1].frequency_hz <= modes[i].frequency_hz * (1.0 + split_gap_rel)
+             and walker_modes[i + 1] >= max(min_walker_support, 1)
+             and walker_modes[i] <= split_walker_ratio * walker_modes[i + 1]}
+    modes = [m for i, m in enumerate(modes) if i not in split]
     return Consensus(tuple(modes), n_rec, tol, params)
 
 

@@ -15,10 +15,15 @@ Each record is identified **blind** (``use_metadata=False``: no activity, mass,
 speed or span given), its peaks go into :func:`pedsense.crowd.consensus`, and
 the consensus is compared with the *empty-bridge* FE frequencies:
 
-* f_b1 is hit when the lowest consensus mode within 3 % of f_b1 lies within
-  ``tolerance_pct`` (0.5 %) of it (equivalently: the consensus mode nearest
-  f_b1 is within 0.5 %);
-* f_b2 is counted where it lies below 80 % of Nyquist and hit likewise.
+* the consensus's f_b1 is its **lowest** mode, the one a blind reader takes for
+  f_b1 (no bridge mode lies below it); the trial is hit when it lies within
+  ``tolerance_pct`` (0.5 %) of the FE f_b1, and f_b1 is *found* when it lies
+  within 3 %. ``f1_nearest_success`` keeps the looser reading used until
+  2026-12-15: the consensus mode *nearest* f_b1 within 0.5 %, which also counts a
+  trial whose lowest mode is a spurious neighbour below f_b1;
+* f_b2 is counted where it lies below 80 % of Nyquist and hit when the consensus
+  mode nearest it (within 3 %) lies within 0.5 % (which consensus mode is f_b2 is
+  not decided blind).
 
 With ``hinted=True`` every record's modes are first moved to its empty-bridge
 estimate, and the consensus then uses every record symmetrically (the trimmed mean, no
@@ -37,6 +42,9 @@ from typing import Any
 import numpy as np
 
 from pedsense.errors import InputError
+
+#: A consensus mode within this relative distance of f_b1 (f_b2) counts as found.
+FOUND_WINDOW_REL = 0.03
 
 #: Share of walkers / standing / jumping pedestrians in a random crowd.
 ACTIVITY_SHARES: tuple[tuple[str, float], ...] = (
@@ -231,6 +239,8 @@ class TrialResult:
     coupled_f1_hz: tuple[float, ...] = ()
     #: :func:`oracle_f1_error_pct` of the blind records (None: hinted, or no f_b1 mode)
     oracle_f1_error_pct: float | None = None
+    #: the consensus mode nearest f_b1 within 3 % (``f1_estimate_hz`` is the lowest mode)
+    f1_nearest_hz: float | None = None
 
     @property
     def f1_error_pct(self) -> float | None:
@@ -269,6 +279,18 @@ class TrialResult:
         return e is not None and abs(e) <= self.tolerance_pct
 
     @property
+    def f1_found(self) -> bool:
+        """The lowest consensus mode lies within 3 % of f_b1."""
+        e = self.f1_error_pct
+        return e is not None and abs(e) <= 100.0 * FOUND_WINDOW_REL
+
+    @property
+    def f1_nearest_hit(self) -> bool:
+        """The looser reading: the consensus mode nearest f_b1 lies within the tolerance."""
+        return (self.f1_nearest_hz is not None
+                and abs(100.0 * (self.f1_nearest_hz / self.f1_hz - 1.0)) <= self.tolerance_pct)
+
+    @property
     def f2_hit(self) -> bool:
         e = self.f2_error_pct
         return self.f2_considered and e is not None and abs(e) <= self.tolerance_pct
@@ -284,6 +306,7 @@ class TrialResult:
             "coupled_f1_shift_pct": [100.0 * (fc / self.f1_hz - 1.0) for fc in self.coupled_f1_hz],
             "f1_reachable": self.f1_reachable,
             "oracle_f1_error_pct": self.oracle_f1_error_pct,
+            "f1_nearest_hz": self.f1_nearest_hz, "f1_nearest_hit": self.f1_nearest_hit,
         }
 
 
@@ -305,8 +328,10 @@ def run_trial(
     cons = consensus_from_identifications(idents, **ckw)
     f1, f2 = truth[0], truth[1]
     nyq = 50.0
-    m1 = cons.nearest(f1, rel_tol=0.03)
-    m2 = cons.nearest(f2, rel_tol=0.03)
+    # f_b1 is the lowest consensus mode (modes are sorted); f_b2 the one nearest it
+    m1 = cons.modes[0] if cons.modes else None
+    near1 = cons.nearest(f1, rel_tol=FOUND_WINDOW_REL)
+    m2 = cons.nearest(f2, rel_tol=FOUND_WINDOW_REL)
     acts: dict[str, int] = {}
     for d in scen:
         a = d["pedestrians"][0]["activity"]
@@ -320,6 +345,7 @@ def run_trial(
         coupled_f1_hz=tuple(coupled),
         # hinted modes are already corrected: the oracle is defined on the blind records
         oracle_f1_error_pct=None if hinted else oracle_f1_error_pct(idents, coupled),
+        f1_nearest_hz=None if near1 is None else near1.frequency_hz,
     )
 
 
@@ -341,7 +367,9 @@ def summarize(results: list[TrialResult]) -> dict[str, Any]:
     return {
         "trials": n,
         "f1_success": float(np.mean([r.f1_hit for r in results])) if n else None,
-        "f1_found": float(np.mean([r.f1_estimate_hz is not None for r in results])) if n else None,
+        "f1_found": float(np.mean([r.f1_found for r in results])) if n else None,
+        # the looser reading used until 2026-12-15 (nearest consensus mode, not the lowest)
+        "f1_nearest_success": float(np.mean([r.f1_nearest_hit for r in results])) if n else None,
         # noise-free reference: some pedestrian's coupled f_b1 within the tolerance
         "f1_reachable": float(np.mean(reach)) if reach else None,
         # the same records combined by a consensus that knew each added mass and f_b1 peak
@@ -373,8 +401,9 @@ def crowd_validation(
 
     Returns ``{"crossings", "trials", "seed", "tolerance_pct", "summary": {...},
     "results": [per-trial dicts]}``; ``summary`` holds ``f1_success`` (share of
-    trials whose consensus f_b1 is within ``tolerance_pct`` of the empty-bridge
-    value), ``f2_success`` (over the trials where f_b2 < 80 % of Nyquist) and
+    trials whose consensus f_b1, its lowest mode, is within ``tolerance_pct`` of the
+    empty-bridge value), ``f1_nearest_success`` (the same for the mode nearest f_b1),
+    ``f2_success`` (over the trials where f_b2 < 80 % of Nyquist) and
     error percentiles. ``workers``: processes (None = all cores, 1 = in-process).
     """
     if crossings < 1:
