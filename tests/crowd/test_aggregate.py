@@ -523,6 +523,41 @@ def test_a_split_only_fixed_pedestrians_see_is_not_a_bridge_mode():
     assert abs(both[0] / 3.84 - 1) < 0.005 and abs(both[1] / 4.0 - 1) < 0.005, both
     with pytest.raises(InputError):
         consensus(pk, split_gap_rel=1.5)
+    assert len(consensus(pk, split_gap_rel=0.0).frequencies_hz) == len(off)
+
+
+def test_deck_sensors_vouch_for_a_close_lower_mode_and_chains_are_judged_on_kept_modes():
+    # ten walkers see 4.0 Hz only, ten deck sensors (no body) see 3.84 and 4.0 Hz: the lower
+    # mode is the bridge's, not a body's split
+    rows = []
+    for r in range(10):
+        rows += [(r, 4.0 * (1 + 0.001 * (r - 5)), "mode"), (r, 1.8 + 0.05 * r, "pacing")]
+    for r in range(10, 20):
+        rows += [(r, 4.0 * (1 + 0.001 * (r - 15)), "mode"), (r, 3.84 * (1 + 0.001 * (r - 15)), "mode")]
+    rid, f, lab = (np.array(c) for c in zip(*rows, strict=True))
+    act = np.array(["walking"] * 10 + ["deck"] * 10)
+    pk = CrowdPeaks(rid, f, np.full(rid.size, 20.0), 0.003 * f, lab, np.arange(20),
+                    recording_activity=act)
+    freqs = consensus(pk).frequencies_hz
+    assert len(freqs) == 2 and abs(freqs[0] / 3.84 - 1) < 0.003, freqs
+    # modes at 3.91, 4.06 and 4.20 Hz identified by 0, 3 and 12 walkers: 4.06 Hz is dropped
+    # against 4.20 Hz, and 3.91 Hz is then judged against 4.20 Hz (7 % away): it stays
+    rng = np.random.default_rng(0)
+
+    def jit(f):
+        return f * (1 + 0.001 * rng.standard_normal())
+
+    rows = []
+    for r in range(12):
+        rows += [(r, jit(4.20), "mode"), (r, 1.7 + 0.05 * r, "pacing")]
+        if r < 3:
+            rows.append((r, jit(4.06), "mode"))
+    for r in range(12, 20):
+        rows += [(r, jit(3.91), "mode"), (r, jit(4.06), "mode")]
+    rid, f, lab = (np.array(c) for c in zip(*rows, strict=True))
+    pk = CrowdPeaks(rid, f, np.full(rid.size, 20.0), 0.003 * f, lab, np.arange(20))
+    freqs = consensus(pk, estimator="median").frequencies_hz
+    assert [round(x, 1) for x in freqs] == [3.9, 4.2], freqs
 
 
 def test_crowd_trial_20_reads_f_b1_not_the_standing_peoples_split():

@@ -184,8 +184,9 @@ def test_a_comb_whose_fundamental_sits_a_bin_off_is_centred_on_its_second_harmon
     """The peaks of a 9.6 s walker's record (crowd trial 93 of seed 31337: pacing 2.241 Hz on a
     2.51 Hz bridge, 0.104 Hz resolution): the fundamental's peak at 2.258 Hz is pulled towards
     the bridge's resonance, and 3 x 2.258 Hz misses the third harmonic's broad top (6.618 Hz)
-    by its +-1.5 bin window. Centred on half the second harmonic (2.24 Hz) the comb is found;
-    without it, the pacing line was reported as a bridge mode."""
+    by 0.2 mHz beyond its +-1.5 bin window. Centred on half the second harmonic (2.24 Hz) the
+    comb is found (without it, the pacing line was reported as a bridge mode); f_p is then the
+    SNR-weighted fit through the lines, which the 57 dB fundamental dominates (2.2495 Hz)."""
     from pedsense.signal.pacing import find_pacing
     from pedsense.signal.types import Peak, Spectrum
 
@@ -196,5 +197,5 @@ def test_a_comb_whose_fundamental_sits_a_bin_off_is_centred_on_its_second_harmon
              [(2.258, 57.1), (2.577, 31.0), (4.48, 31.5), (6.618, 21.5), (10.218, 9.6)]]
     est = find_pacing(spec, peaks, np.ones_like(f), band_hz=(1.0, 45.0))
     assert est is not None
-    assert est.pacing_hz == pytest.approx(2.241, abs=0.01)
+    assert est.pacing_hz == pytest.approx(2.2495, abs=0.001)
     assert {k for k, _, _ in est.harmonics} >= {1, 2, 3}

@@ -49,11 +49,10 @@ def test_cli_validate_table_fits_80_columns(run_cli, monkeypatch):
     assert r.code == 0, r.err
     lines = r.out.splitlines()
     assert max(len(x) for x in lines) <= 80
-    # one row per activity, no cell folded onto a second line
+    assert "…" not in r.out  # nothing cut off, headers included
+    # one row per activity (4 cases: every activity), no cell folded onto a second line
     rows = [x for x in lines if x.startswith("│")]
-    assert [x.split("│")[1].strip() for x in rows] == [
-        *(a for a in ("standing", "jumping", "walking")
-          if any(x.split("│")[1].strip() == a for x in rows)), "all"]
+    assert [x.split("│")[1].strip() for x in rows] == ["standing", "jumping", "walking", "all"]
     assert "rates and errors in %" in r.out
 
 

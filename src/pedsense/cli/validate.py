@@ -67,10 +67,11 @@ def validate_command(
                                "results": [r.to_dict() for r in results]}, indent=2))
         return
     t = Table(title=f"pedsense validate: {cases} cases, seed {seed}")
-    for col in ("activity", "n", "blind ok", "hinted ok", "ceiling blind", "ceiling hinted",
-                "median |err|", "p95 |err|", "f_b2 ok", "f_b2 n"):
-        t.add_column(col, justify="right" if col != "activity" else "left",
-                     no_wrap=col == "activity")
+    # headers broken by hand and no cell wrapped: the table is 77 columns wide at most, so an
+    # 80-column terminal shows every value whole
+    for col in ("activity", "n", "blind\nok", "hinted\nok", "ceiling\nblind/\nhinted",
+                "|err|\nmedian/\np95", "f_b2 ok\n(n)"):
+        t.add_column(col, justify="right" if col != "activity" else "left", no_wrap=True)
 
     # values without a "%" each, so that the table fits an 80-column terminal
     def pct(x: float | None) -> str:
@@ -81,9 +82,9 @@ def validate_command(
 
     for name, s in summary.items():
         t.add_row(name, str(s["n"]), pct(s["blind_f1_success"]), pct(s["hinted_f1_success"]),
-                  pct(s["blind_f1_ceiling"]), pct(s["hinted_f1_ceiling"]),
-                  err(s["blind_f1_median_abs_error_pct"]), err(s["blind_f1_p95_abs_error_pct"]),
-                  pct(s["f2_success"]), str(s["f2_considered"]))
+                  f"{pct(s['blind_f1_ceiling'])}/{pct(s['hinted_f1_ceiling'])}",
+                  f"{err(s['blind_f1_median_abs_error_pct'])}/{err(s['blind_f1_p95_abs_error_pct'])}",
+                  f"{pct(s['f2_success'])} ({s['f2_considered']})")
     console.print(t)
     console.print("rates and errors in %. ok: f_b1 within 1 % of the empty-bridge value; blind = no hints; hinted = "
                   "activity, mass, position/speed, span and bridge mass given (empty-bridge "
@@ -131,7 +132,8 @@ def _crowd(trials: int, seed: int, workers: int | None, as_json: bool, crossings
     console.print(t)
     console.print(f"nearest: {pct(s.get('f1_nearest_success'))} of trials have the consensus mode "
                   "nearest f_b1 within 0.5 % (the looser reading used until 2026-12-15).")
-    console.print("f_b1 is the consensus's lowest mode; found: within 3 % of f_b1; reachable: trials in which some "
+    console.print("f_b1 is the consensus's lowest mode (its |err| too, however far off); found: "
+                  "within 3 % of f_b1; reachable: trials in which some "
                   "pedestrian's coupled f_b1 (what their noise-free record holds, added mass "
                   "included) is within 0.5 % of the empty bridge, a reference for the blind "
                   "metric: without it, a consensus within its records' range cannot hit; "

@@ -33,9 +33,9 @@ Method (docs/crowdsensing.md):
    with them, where at least three walkers support a mode below 9 Hz, only they
    refine it (``prefer_walkers``). The spread is the scaled MAD, and the
    supporting recording ids are kept as evidence.
-4. **Coupled splits.** A mode less than 5 % below the next one, which at least three
-   walkers identified as a mode while at most a third as many identified the lower one,
-   is dropped: people standing or jumping near their body's resonance (5.7 Hz) split
+4. **Coupled splits.** A mode at most 5 % below the next kept one, which at least three
+   walkers or deck sensors identified as a mode while at most a third as many identified
+   the lower one, is dropped: people standing or jumping near their body's resonance (5.7 Hz) split
    f_b1 into two coupled modes, and only their records show the lower one.
 
 Everything is vectorised (sorting, ``searchsorted``, ``bincount``, ``reduceat``);
@@ -574,18 +574,20 @@ def consensus(
         cases; above 9 Hz the standing body (paper Eq. 1) weighs in at less than
         half its mass (Re m_dyn / M = 0.49 at 9 Hz, 0.16 at 15 Hz).
     split_gap_rel, split_walker_ratio
-        A mode less than ``split_gap_rel`` below the next one is dropped when at least
-        ``min_walker_support`` walkers identified the upper one as a mode and at most
-        ``split_walker_ratio`` as many identified the lower one: it is the pedestrians'
-        coupled split, not a bridge mode. A body standing or jumping at one spot near
-        its own resonance (5.7 Hz) turns f_b1 into two coupled modes and its record
-        shows both; the light walking body does not, and a real bridge mode would be
-        seen by walkers as well. Measured on 400 cached blind crowd trials (N = 20 and
-        5, seeds 0 and 4242): 3 of the 4 spurious modes found 1.5-3 % below f_b1 of a
-        6-6.6 Hz and a 4.7 Hz bridge dropped (each trial becomes a hit), no mode within
-        1 % of an FE mode dropped. ``split_walker_ratio=0`` with ``split_gap_rel=0``
-        turns it off. It applies whatever the estimator (walkers as in
-        :meth:`CrowdPeaks.walker_recordings`), so also to the hinted crowd metric.
+        A mode at most ``split_gap_rel`` below the next kept one is dropped when at least
+        ``min_walker_support`` light sensors (walkers, :meth:`CrowdPeaks.walker_recordings`,
+        and deck sensors, :meth:`CrowdPeaks.unloaded_recordings`) identified the upper
+        one as a mode and at most ``split_walker_ratio`` as many identified the lower
+        one: it is the pedestrians' coupled split, not a bridge mode. A body standing or
+        jumping at one spot near its own resonance (5.7 Hz) turns f_b1 into two coupled
+        modes and its record shows both; the light walking body does not, and a real
+        bridge mode would be seen by the light sensors as well. Modes are judged from
+        the top down, each against the nearest mode above it that stays. Measured on
+        400 cached blind crowd trials (N = 20 and 5, seeds 0 and 4242): the rule dropped
+        4 modes, 3 of them spurious ones 1.5-3 % below f_b1 of 4.7 Hz and 6.3-6.6 Hz
+        bridges (each trial becomes a hit), one that changed nothing, and no mode within
+        1 % of an FE mode. ``split_gap_rel=0`` turns it off. It applies whatever the
+        estimator, so also to the hinted crowd metric.
     fixed_shift_scale_rel, walker_shift_scale_rel, walker_t_dof, outlier_fraction, unclassified_uncertainty_rel
         The one-sided likelihood's settings (see ``estimator``;
         ``walker_shift_scale_rel``: a walker's expected shift, in units of the walking
@@ -790,10 +792,12 @@ def consensus(
                 t_dof=walker_t_dof, outlier_fraction=outlier_fraction, unloaded=unloaded[sl])
     fmed = centre
     ids_all = rid[mm]
-    # per cluster, the walkers that identified it as a mode (the coupled-split rule)
+    # per cluster, the light sensors (walkers, deck sensors) that identified it as a mode
+    # (the coupled-split rule)
     is_walker = (walker if (prefer_walkers or one_sided)
                  else np.isin(rid[mm], peaks.walker_recordings()))
-    n_walker_modes = np.add.reduceat((is_walker & (prio[mm] == 0)).astype(np.int64), st)
+    light = is_walker | unloaded
+    n_walker_modes = np.add.reduceat((light & (prio[mm] == 0)).astype(np.int64), st)
     walker_modes: list[int] = []
     for k, s0 in enumerate(st):
         if not keep[k]:
@@ -817,11 +821,17 @@ def consensus(
     order = sorted(range(len(modes)), key=lambda i: modes[i].frequency_hz)
     modes = [modes[i] for i in order]
     walker_modes = [walker_modes[i] for i in order]
-    split = {i for i in range(len(modes) - 1)
-             if modes[i + 1].frequency_hz <= modes[i].frequency_hz * (1.0 + split_gap_rel)
-             and walker_modes[i + 1] >= max(min_walker_support, 1)
-             and walker_modes[i] <= split_walker_ratio * walker_modes[i + 1]}
-    modes = [m for i, m in enumerate(modes) if i not in split]
+    # from the top down, each mode against the nearest mode above it that stays
+    kept: list[int] = []
+    for i in range(len(modes) - 1, -1, -1):
+        if kept:
+            j = kept[-1]
+            if (modes[i].frequency_hz >= modes[j].frequency_hz * (1.0 - split_gap_rel)
+                    and walker_modes[j] >= max(min_walker_support, 1)
+                    and walker_modes[i] <= split_walker_ratio * walker_modes[j]):
+                continue
+        kept.append(i)
+    modes = [modes[i] for i in sorted(kept)]
     return Consensus(tuple(modes), n_rec, tol, params)
 
 

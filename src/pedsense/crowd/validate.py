@@ -23,7 +23,8 @@ the consensus is compared with the *empty-bridge* FE frequencies:
   trial whose lowest mode is a spurious neighbour below f_b1;
 * f_b2 is counted where it lies below 80 % of Nyquist and hit when the consensus
   mode nearest it (within 3 %) lies within 0.5 % (which consensus mode is f_b2 is
-  not decided blind).
+  not decided blind). The error quantiles are those of the lowest mode, however far
+  off it lies (None where a quantile falls on a trial without any mode).
 
 With ``hinted=True`` every record's modes are first moved to its empty-bridge
 estimate, and the consensus then uses every record symmetrically (the trimmed mean, no

@@ -172,7 +172,7 @@ def fit_mode(
 
     ``exclude_hz``: frequencies (forced lines) whose bins within ``exclude_half_width_hz``
     are left out of the likelihood; the fit fails (``None``) if the peak bin itself is
-    excluded or fewer than 9 bins remain.
+    excluded, fewer than 9 bins remain or the fitted centre lies in an excluded gap.
     """
     k = int(index)
     res = spec.resolution_hz
@@ -249,6 +249,8 @@ def fit_mode(
         return None
     if abs(fc - fk) > max(max_shift_bins * res, max_shift_bandwidths * g):
         return None
+    if exclude_half_width_hz > 0 and any(abs(fc - fx) <= exclude_half_width_hz for fx in exclude_hz):
+        return None  # centred in a gap the likelihood never saw
     duration = 1.0 / res
     sigma = max(float(np.sqrt(g / (2.0 * np.pi * duration))), HANN_LOG_PARABOLA_BIAS_BINS * df)
     return ModeFit(frequency_hz=fc, half_bandwidth_hz=g, uncertainty_hz=sigma)
