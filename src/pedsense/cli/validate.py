@@ -73,7 +73,6 @@ def validate_command(
                 "|err|\nmedian/\np95", "f_b2 ok\n(n)"):
         t.add_column(col, justify="right" if col != "activity" else "left", no_wrap=True)
 
-    # values without a "%" each, so that the table fits an 80-column terminal
     def pct(x: float | None) -> str:
         return "—" if x is None else f"{100 * x:.1f}"
 
@@ -86,12 +85,13 @@ def validate_command(
                   f"{err(s['blind_f1_median_abs_error_pct'])}/{err(s['blind_f1_p95_abs_error_pct'])}",
                   f"{pct(s['f2_success'])} ({s['f2_considered']})")
     console.print(t)
-    console.print("rates and errors in %. ok: f_b1 within 1 % of the empty-bridge value; blind = no hints; hinted = "
-                  "activity, mass, position/speed, span and bridge mass given (empty-bridge "
+    console.print("rates and errors in %. ok: f_b1 within 1 % of the empty-bridge value; "
+                  "blind = no hints; hinted = activity, mass, position/speed, span and bridge mass given (empty-bridge "
                   "correction); ceiling = expected success of an ideal unbiased estimator "
                   "(fixed pedestrians: at the output-only variance floor; walkers: the share whose "
                   "crossing-mean coupled f_b1 is within 1 %; blind includes the pedestrian's mass "
-                  "shift); |err| = blind f_b1 error (inf: too many records found no f_b1 for this quantile); f_b2 counted (n) where below 80 % of Nyquist.")
+                  "shift); |err| = blind f_b1 error (inf: too many records found no f_b1 "
+                  "for this quantile); f_b2 counted (n) where below 80 % of Nyquist.")
 
 
 def _crowd(trials: int, seed: int, workers: int | None, as_json: bool, crossings: int,

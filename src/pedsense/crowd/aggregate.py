@@ -736,11 +736,10 @@ def consensus(
     cnt = np.diff(np.r_[st, fv.size])
     # the members that estimate each mode: its walkers where there are enough of them
     used = np.ones(fv.size, dtype=bool)
-    walker = np.zeros(fv.size, dtype=bool)
     one_sided = estimator == "one-sided"
     unloaded = np.isin(rid[mm], peaks.unloaded_recordings())
-    if prefer_walkers or one_sided:
-        walker = np.isin(rid[mm], peaks.walker_recordings())
+    # walkers refine (one-sided, prefer_walkers) and vouch for modes (the coupled-split rule)
+    walker = np.isin(rid[mm], peaks.walker_recordings())
     if prefer_walkers and not one_sided:
         # walkers and body-free sensors: the members with little or no added mass
         light = walker | unloaded
@@ -794,15 +793,12 @@ def consensus(
     ids_all = rid[mm]
     # per cluster, the light sensors (walkers, deck sensors) that identified it as a mode
     # (the coupled-split rule)
-    is_walker = (walker if (prefer_walkers or one_sided)
-                 else np.isin(rid[mm], peaks.walker_recordings()))
-    light = is_walker | unloaded
-    n_walker_modes = np.add.reduceat((light & (prio[mm] == 0)).astype(np.int64), st)
-    walker_modes: list[int] = []
+    n_light = np.add.reduceat(((walker | unloaded) & (prio[mm] == 0)).astype(np.int64), st)
+    light_modes: list[int] = []
     for k, s0 in enumerate(st):
         if not keep[k]:
             continue
-        walker_modes.append(int(n_walker_modes[k]))
+        light_modes.append(int(n_light[k]))
         sl = slice(s0, s0 + cnt[k])
         ids = ids_all[sl]
         oi = np.argsort(ids, kind="stable")
@@ -820,15 +816,15 @@ def consensus(
         )
     order = sorted(range(len(modes)), key=lambda i: modes[i].frequency_hz)
     modes = [modes[i] for i in order]
-    walker_modes = [walker_modes[i] for i in order]
+    light_modes = [light_modes[i] for i in order]
     # from the top down, each mode against the nearest mode above it that stays
     kept: list[int] = []
     for i in range(len(modes) - 1, -1, -1):
         if kept:
             j = kept[-1]
             if (modes[i].frequency_hz >= modes[j].frequency_hz * (1.0 - split_gap_rel)
-                    and walker_modes[j] >= max(min_walker_support, 1)
-                    and walker_modes[i] <= split_walker_ratio * walker_modes[j]):
+                    and light_modes[j] >= max(min_walker_support, 1)
+                    and light_modes[i] <= split_walker_ratio * light_modes[j]):
                 continue
         kept.append(i)
     modes = [modes[i] for i in sorted(kept)]
