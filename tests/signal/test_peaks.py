@@ -2,11 +2,11 @@
 
 import numpy as np
 import pytest
-from sigfixtures import FS, recording, time_axis
+from sigfixtures import FS, recording, time_axis, walker
 
 from pedsense.errors import InputError
 from pedsense.signal import identify, spectrum
-from pedsense.signal.peaks import find_peaks, noise_floor, resolve_band
+from pedsense.signal.peaks import false_alarm_probability, find_peaks, noise_floor, resolve_band
 
 
 def test_noise_floor_of_white_noise_is_the_rayleigh_median():
@@ -68,3 +68,79 @@ def test_peaks_outside_the_band_are_not_listed():
     fs_ = [p.frequency_hz for p in find_peaks(s, band_hz=(1.0, 20.0), min_snr_db=20)]
     assert any(abs(f - 8.0) < 0.01 for f in fs_)
     assert not any(f < 1.0 or f > 20.0 for f in fs_)
+
+
+def test_noise_floor_leaves_ignored_bins_out():
+    """Bins emptied by a line regression must not pull the running median down."""
+    dragged, kept = [], []
+    for seed in range(20):
+        x = np.random.default_rng(seed).standard_normal(1000)  # 10 s: 31 bins span 3 Hz
+        s = spectrum(x, FS)
+        plain = noise_floor(s)
+        emptied = np.zeros(s.frequency_hz.size, bool)
+        for f_line in (2.3, 4.6):  # +-2 bins around two lines, as remove_lines leaves them
+            emptied |= np.abs(s.frequency_hz - f_line) <= 0.25
+        holed = type(s)(**{**s.__dict__, "amplitude": np.where(emptied, 1e-3 * s.amplitude, s.amplitude)})
+        near = (s.frequency_hz > 1.0) & (s.frequency_hz < 6.0)
+        dragged.append(np.median(noise_floor(holed)[near] / plain[near]))
+        kept.append(np.median(noise_floor(holed, ignore=emptied)[near] / plain[near]))
+        # an all-False mask changes nothing
+        assert np.array_equal(noise_floor(s, ignore=np.zeros_like(emptied)), plain)
+    assert np.median(dragged) < 10 ** (-1.5 / 20)  # the hollow bins drag the median ~2 dB down
+    assert np.median(kept) == pytest.approx(1.0, abs=0.05)
+
+
+def test_walker_comb_in_short_noisy_records_raises_few_false_modes():
+    """Three strong pacing lines over white noise, 6-8 s (a fast crossing of a short span).
+
+    Regressing the lines out empties +-2 bins around each; before the residual's floor
+    left them out, its median sat up to 8 dB low beside the lines and 37 of 120 such
+    records reported a noise peak as a "bridge" mode (mostly at 1-2 Hz, below f_p);
+    with them left out, 12 of 120.
+    """
+    n_false = 0
+    for duration in (6.0, 8.0):
+        t = time_axis(duration)
+        env = np.sin(np.pi * t / duration) ** 2  # the crossing's mode-shape modulation
+        comb = env * walker(t, 2.3, amps=(1.0, 0.8, 0.6))
+        for seed in range(60):
+            x = comb + 0.01 * np.random.default_rng(seed).standard_normal(t.size)
+            n_false += bool(identify(recording(x)).bridge_frequencies_hz)
+    assert n_false <= 20
+
+
+def test_noise_p_value_is_calibrated_on_white_noise():
+    """The noise p-value of a reported mode says how often noise alone reports one like it.
+
+    Predicted for the 12 dB threshold in a 22 s record (968 independent bins): 0.17 of
+    records with a false mode; the fraction seen must agree, and a p-value below 0.02
+    must be about as rare as it says.
+    """
+    t = time_axis(22.0)
+    n_bins = (45.0 - 1.0) * 22.0
+    expected = false_alarm_probability(12.0, n_bins)
+    assert 0.1 < expected < 0.25
+    with_mode, small_p = 0, 0
+    seeds = 80
+    for seed in range(seeds):
+        x = np.random.default_rng(1000 + seed).standard_normal(t.size)
+        modes = identify(recording(x)).modes
+        with_mode += bool(modes)
+        small_p += any(m.noise_p_value < 0.02 for m in modes)
+        assert all(0.0 < m.noise_p_value <= expected + 1e-9 for m in modes)
+    assert 0.5 * expected <= with_mode / seeds <= 2.0 * expected
+    assert small_p <= 4  # 0.02 x 80 = 1.6 expected
+
+
+def test_strong_mode_has_a_tiny_noise_p_value():
+    t = time_axis(22.0)
+    x = 0.1 * np.sin(2 * np.pi * 6.31 * t) + 0.01 * np.random.default_rng(2).standard_normal(t.size)
+    ident = identify(recording(x))
+    tone = [m for m in ident.modes if abs(m.frequency_hz - 6.31) < 0.01]
+    assert len(tone) == 1 and tone[0].noise_p_value < 1e-6
+    # this seed's noise also puts a 13 dB peak near 20 Hz: p ~ 0.05, as weak as it is
+    others = [m.noise_p_value for m in ident.modes if m is not tone[0]]
+    assert all(p > 0.01 for p in others)
+    assert ident.to_dict()["modes"][0]["noise_p_value"] == ident.modes[0].noise_p_value
+    assert false_alarm_probability(float("inf"), 1000) == 0.0
+    assert false_alarm_probability(12.0, 0) == 0.0

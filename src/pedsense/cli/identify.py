@@ -92,6 +92,9 @@ def _table(ident, title: str) -> None:
         or "none found"
     console.print(f"bridge frequencies (Hz): [bold]{fb}[/bold]")
     if ident.modes:
+        console.print("noise p-value: " + ", ".join(_p_text(m.noise_p_value) for m in ident.modes)
+                      + "   [dim](chance that noise alone makes a peak this strong in the band; "
+                      "weak modes in a walker's record are wrong more often than it says)[/dim]")
         console.print("[dim](mode estimates: a random-response cluster's fitted centre or a "
                       "camel-hump midpoint may differ from its highest peak in the table)[/dim]")
     if ident.empty_bridge_frequencies_hz is not None:
@@ -102,6 +105,12 @@ def _table(ident, title: str) -> None:
                   f"   band: {ident.band_hz[0]:g}-{ident.band_hz[1]:g} Hz")
     for n in ident.notes:
         console.print(f"[dim]note: {n}[/dim]")
+
+
+def _p_text(p: float | None) -> str:
+    if p is None:
+        return "n/a"
+    return "<0.0001" if p < 1e-4 else f"{p:.2g}"
 
 
 @app.command("identify")

@@ -38,7 +38,7 @@ def validate_command(
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
     from rich.table import Table
 
-    from pedsense.signal.validate import validate
+    from pedsense.signal.validate import CONFIDENT_NOISE_P, validate
 
     # checked before any progress bar is drawn
     if cases < 1:
@@ -92,6 +92,13 @@ def validate_command(
                   "crossing-mean coupled f_b1 is within 1 %; blind includes the pedestrian's mass "
                   "shift); |err| = blind f_b1 error (inf: too many records found no f_b1 "
                   "for this quantile); f_b2 counted (n) where below 80 % of Nyquist.")
+    a = summary["all"]
+    if a["confident_cases"]:
+        parts = ", ".join(f"{name} {pct(s['confident_f1_success'])} of {s['confident_cases']}"
+                          for name, s in summary.items() if name != "all" and s["confident_cases"])
+        console.print(f"confident (blind lowest mode's noise p-value < {CONFIDENT_NOISE_P:g}): "
+                      f"f_b1 ok in {pct(a['confident_f1_success'])} % of {a['confident_cases']} "
+                      f"cases ({parts})")
 
 
 def _crowd(trials: int, seed: int, workers: int | None, as_json: bool, crossings: int,

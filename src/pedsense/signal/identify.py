@@ -58,7 +58,13 @@ from pedsense.signal.pacing import (
     harmonic_of,
     with_stride_lines,
 )
-from pedsense.signal.peaks import find_peaks, noise_floor, resolve_band, skirt_peaks
+from pedsense.signal.peaks import (
+    false_alarm_probability,
+    find_peaks,
+    noise_floor,
+    resolve_band,
+    skirt_peaks,
+)
 from pedsense.signal.spectrum import spectrum
 from pedsense.signal.types import BridgeMode, Identification, Peak, Spectrum
 
@@ -85,6 +91,9 @@ FALSE_ALARM_REFERENCE_BINS = 2000
 #: are 64 MB; a 60 s 400 Hz crossing with 8 lines needs 1.9e6. The envelope basis describes
 #: one crossing anyway, not an hour of walking.
 MAX_LINE_REMOVAL_CELLS = 8_000_000
+#: Bins either side of a regressed-out pacing line that the regression empties; the residual's
+#: noise floor leaves them out (:func:`peaks.noise_floor` ``ignore``).
+LINE_EMPTIED_BINS = 2.5
 #: Pacing lines spreading more than this (bins, beyond a Hann tone) are not regressed out.
 MAX_LINE_SPREAD_BINS = 0.8
 #: The weaker hump of a pair must stand this much above the peak threshold (min_peak_snr_db).
@@ -164,6 +173,13 @@ def _pacing_lines(spec: Spectrum, peaks: list[Peak], labels: dict[int, tuple[str
     return out
 
 
+def band_bins(spec: Spectrum, band: tuple[float, float]) -> float:
+    """Independent bins in ``band``: its bins times the bin spacing over the resolution 1/T."""
+    f = spec.frequency_hz
+    return float(np.count_nonzero((f >= band[0]) & (f <= band[1])) * spec.bin_spacing_hz
+                 / spec.resolution_hz)
+
+
 def false_alarm_snr_db(spec: Spectrum, band: tuple[float, float], base_db: float) -> float:
     """``base_db`` raised so that a longer record does not report more noise peaks than a short one.
 
@@ -176,9 +192,7 @@ def false_alarm_snr_db(spec: Spectrum, band: tuple[float, float], base_db: float
     (300 s at 200 Hz, 26 700 bins, 20 seeds): 1.5 peaks per record pass 12 dB,
     0.35 pass 13 dB, 0.05 pass 14 dB; this rule asks 13.3 dB.
     """
-    f = spec.frequency_hz
-    n = float(np.count_nonzero((f >= band[0]) & (f <= band[1])) * spec.bin_spacing_hz
-              / spec.resolution_hz)
+    n = band_bins(spec, band)
     if n <= FALSE_ALARM_REFERENCE_BINS:
         return float(base_db)
     return float(base_db + 10.0 * np.log10(np.log(n) / np.log(FALSE_ALARM_REFERENCE_BINS)))
@@ -565,7 +579,14 @@ def identify(
             resid = remove_lines(rec.acceleration_mps2, rec.sample_rate_hz, [f for f, _ in lines])
             analysed = replace(rec, acceleration_mps2=resid)
             spec = spectrum(analysed)
-            floor = noise_floor(spec)
+            # the regression empties +-2 bins around each line (measured on white noise:
+            # -20 dB at 1 bin, -3 ... -7 dB at 2, nothing at 3): those bins are no noise
+            # level, and in a short record they pulled the running median down by up to 8 dB,
+            # so noise peaks beside the lines passed the bridge threshold
+            emptied = np.zeros(spec.frequency_hz.size, bool)
+            for f_line, _ in lines:
+                emptied |= np.abs(spec.frequency_hz - f_line) <= LINE_EMPTIED_BINS * spec.resolution_hz
+            floor = noise_floor(spec, ignore=emptied)
             kept = [(p, labels[i]) for i, p in enumerate(peaks) if i in labels]
             # what the envelope basis cannot hold of a line (entry/exit transients) leaks to
             # just beyond its +-2 bins: measured 2.6-3 bins out and 39-48 dB under the line,
@@ -684,7 +705,10 @@ def identify(
                                 min(h.left.snr, h.right.snr), "hump-pair",
                                 bin_frequency_hz=0.5 * (h.left.bin_frequency_hz
                                                         + h.right.bin_frequency_hz)))
-    modes.sort(key=lambda m: m.frequency_hz)
+    n_band = band_bins(spec, band)
+    modes = sorted((replace(m_, noise_p_value=false_alarm_probability(
+        20.0 * np.log10(m_.snr) if m_.snr > 0 else float("-inf"), n_band)) for m_ in modes),
+        key=lambda m_: m_.frequency_hz)
     if ripples_count:
         notes.append(f"{ripples_count} peak(s) left 'unknown' as skirt ripples of a stronger peak")
 

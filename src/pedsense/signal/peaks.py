@@ -47,20 +47,68 @@ def resolve_band(spec: Spectrum, band_hz: tuple[float, float | None] | None) -> 
     return lo, hi
 
 
-def noise_floor(spec: Spectrum, window_hz: float = 2.0, min_bins: int = 31) -> np.ndarray:
+def noise_floor(spec: Spectrum, window_hz: float = 2.0, min_bins: int = 31,
+                ignore: np.ndarray | None = None) -> np.ndarray:
     """Running median of the spectrum over ``window_hz`` (at least ``min_bins`` bins, odd).
 
     A running median ignores narrow peaks (a lightly damped mode occupies a few
     bins), so it follows the broadband level that noise and the pedestrian's own
     heavily damped response produce. For a noise-only amplitude spectrum it
     equals the Rayleigh median, 1.18 sigma.
+
+    ``ignore`` (a boolean mask over the bins) leaves bins out of every window: the
+    median runs over the remaining bins in order and each ignored bin takes the
+    floor of its nearest kept neighbours. Bins emptied by regressing lines out of a
+    record are not noise; left in, they drag a short record's median down (two
+    lines remove about 14 of 31 bins, which lowers the floor by about 8 dB).
     """
     if window_hz <= 0:
         raise InputError(f"noise-floor window must be positive, got {window_hz}")
     size = max(int(min_bins), int(round(window_hz / spec.bin_spacing_hz)))
+    amp = spec.amplitude
+    keep = None if ignore is None else ~np.asarray(ignore, bool)
+    if keep is not None and (keep.shape != amp.shape or keep.all()):
+        keep = None
+    if keep is not None and keep.sum() < 3:
+        keep = None
+    if keep is not None:
+        amp = amp[keep]
     size += 1 - size % 2
-    size = min(size, spec.amplitude.size - (1 - spec.amplitude.size % 2))
-    return scipy.ndimage.median_filter(spec.amplitude, size=max(size, 1), mode="nearest")
+    size = min(size, amp.size - (1 - amp.size % 2))
+    floor = scipy.ndimage.median_filter(amp, size=max(size, 1), mode="nearest")
+    if keep is None:
+        return floor
+    idx = np.flatnonzero(keep)
+    return np.interp(np.arange(spec.amplitude.size), idx, floor)
+
+
+#: White-noise calibration of :func:`find_peaks` (Hann amplitude spectrum, running-median
+#: floor, log-parabola SNR): noise peaks per independent bin with SNR >= s dB follow
+#: log10(rate) = a + b s. Fitted (weighted by counts) at 9-15 dB to 686 400 bins of white
+#: noise (10, 22 and 60 s at 100 Hz, band 1-45 Hz): 6.1e-3 at 9 dB, 1.6e-4 at 12 dB,
+#: 1.7e-5 at 14 dB. The tail is heavier than Rayleigh's (the running median fluctuates),
+#: and the straight line is conservative above 15 dB, where no noise peak was seen.
+NOISE_PEAK_RATE_LOG10 = (2.385, -0.509)
+
+
+def noise_peak_rate(snr_db: float) -> float:
+    """Expected noise peaks per independent bin at ``snr_db`` or more (white-noise calibration)."""
+    a, b = NOISE_PEAK_RATE_LOG10
+    return float(10.0 ** (a + b * float(snr_db)))
+
+
+def false_alarm_probability(snr_db: float, n_bins: float) -> float:
+    """Probability that noise alone puts a peak of ``snr_db`` or more somewhere in ``n_bins`` bins.
+
+    ``n_bins`` counts independent bins (band width over the resolution 1/T). Poisson
+    in the calibrated :func:`noise_peak_rate`: ``1 - exp(-rate * n_bins)``. It judges a
+    peak against white noise at the local floor only; a walker's record has other
+    structure, and there a mode with a small probability is wrong more often
+    (docs/identification.md, "Noise p-value").
+    """
+    if not np.isfinite(snr_db):
+        return 1.0 if snr_db < 0 else 0.0
+    return float(-np.expm1(-noise_peak_rate(snr_db) * max(float(n_bins), 0.0)))
 
 
 def find_peaks(

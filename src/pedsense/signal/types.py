@@ -139,6 +139,10 @@ class BridgeMode:
     ``source`` is ``"peak"`` (a single spectral peak, log-parabola),
     ``"response-fit"`` (a random-response cluster, single-mode envelope fitted to
     it) or ``"hump-pair"`` (midpoint of the two camel humps f_n -+ n v/(2L)).
+    ``noise_p_value``: the probability that white noise at the local floor puts a
+    peak as strong as this one (for a hump pair, its weaker hump) somewhere in the
+    analysed band (:func:`pedsense.signal.peaks.false_alarm_probability`); ``None``
+    where not computed.
     """
 
     frequency_hz: float
@@ -147,6 +151,7 @@ class BridgeMode:
     source: Literal["peak", "response-fit", "hump-pair"]
     bin_frequency_hz: float = float("nan")
     empty_bridge_frequency_hz: float | None = None
+    noise_p_value: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -159,6 +164,7 @@ class BridgeMode:
                 None if self.empty_bridge_frequency_hz is None
                 else float(self.empty_bridge_frequency_hz)
             ),
+            "noise_p_value": None if self.noise_p_value is None else float(self.noise_p_value),
         }
 
 

@@ -27,6 +27,8 @@ from typing import Any
 import numpy as np
 
 GAIT_NAMES = ("slow", "normal", "fast", "jog")
+#: A blind lowest mode with a noise p-value below this counts as "confident" in the summary.
+CONFIDENT_NOISE_P = 0.01
 ACTIVITY_CYCLE = ("standing", "jumping", "walking")
 
 
@@ -47,6 +49,8 @@ class CaseResult:
     blind_pacing_hz: float | None
     coupled_damping_ratio: float | None = None
     duration_s: float | None = None
+    #: noise p-value of the blind lowest mode (:attr:`BridgeMode.noise_p_value`)
+    blind_f1_noise_p: float | None = None
 
     @property
     def blind_error_pct(self) -> float:
@@ -106,6 +110,7 @@ class CaseResult:
             "f2_considered": self.f2_considered, "f2_hit": self.f2_hit,
             "blind_pacing_hz": self.blind_pacing_hz,
             "coupled_damping_ratio": self.coupled_damping_ratio,
+            "blind_f1_noise_p": self.blind_f1_noise_p,
             "blind_ceiling": self.ceiling(hinted=False),
             "hinted_ceiling": self.ceiling(hinted=True),
         }
@@ -209,6 +214,7 @@ def run_case(seed: int, case: int) -> CaseResult:
         blind_pacing_hz=blind.pacing_hz,
         coupled_damping_ratio=coupled_damping,
         duration_s=rec.duration_s,
+        blind_f1_noise_p=blind.modes[0].noise_p_value if blind.modes else None,
     )
 
 
@@ -225,6 +231,8 @@ def summarize(results: list[CaseResult]) -> dict[str, Any]:
         f2 = [r for r in rs if r.f2_considered]
         cb = [c for r in rs if (c := r.ceiling(hinted=False)) is not None]
         ch = [c for r in rs if (c := r.ceiling(hinted=True)) is not None]
+        sure = [r for r in rs if r.blind_f1_noise_p is not None
+                and r.blind_f1_noise_p < CONFIDENT_NOISE_P]
         out[name] = {
             "n": len(rs),
             "blind_f1_success": float(np.mean([r.blind_success for r in rs])),
@@ -238,6 +246,10 @@ def summarize(results: list[CaseResult]) -> dict[str, Any]:
             "blind_f1_ceiling": float(np.mean(cb)) if cb else None,
             "hinted_f1_ceiling": float(np.mean(ch)) if ch else None,
             "ceiling_cases": len(cb),
+            # the blind lowest mode is unlikely to be noise: how often is it f_b1?
+            "confident_cases": len(sure),
+            "confident_f1_success": (float(np.mean([r.blind_success for r in sure]))
+                                     if sure else None),
         }
     return out
 
