@@ -569,3 +569,39 @@ def test_crowd_trial_20_reads_f_b1_not_the_standing_peoples_split():
     t = run_trial(0, 20, 20)
     assert t.f1_hit, (t.f1_error_pct, t.consensus_hz)
     assert sum(abs(f / t.f1_hz - 1) <= 0.03 for f in t.consensus_hz) == 1, t.consensus_hz
+
+
+def test_chance_coincidences_of_weak_modes_do_not_become_consensus_modes():
+    """Every record also calls six uniform noise peaks "modes" (a low bridge threshold):
+    the relative vote window at 10-45 Hz collects chance coincidences of them; the
+    coincidence test keeps only clusters that beat the candidates' local density."""
+    def noisy_modes(seed):
+        pk = synthetic_peaks(20, modes=(4.0, 16.0), seed=seed, p_detect=0.6, n_noise=6)
+        lab = pk.label.copy()
+        noise = (lab == "unknown") & (pk.uncertainty_hz == 0.05)
+        lab[noise] = "mode"
+        snr = np.where(noise, 3.0, pk.snr)  # 9.5 dB: below a single record's 12 dB
+        return CrowdPeaks(pk.recording_id, pk.frequency_hz, snr, pk.uncertainty_hz, lab,
+                          pk.recordings)
+
+    def spurious_and_missed(alpha):
+        spurious = missed = 0
+        for seed in range(20):
+            c = consensus(noisy_modes(seed), coincidence_alpha=alpha)
+            spurious += sum(min(abs(f / 4.0 - 1), abs(f / 16.0 - 1)) > 0.03
+                            for f in c.frequencies_hz)
+            missed += sum(c.nearest(m, rel_tol=0.01) is None for m in (4.0, 16.0))
+        return spurious, missed
+
+    # measured: 71 spurious modes over the 20 crowds without the test, 3 with it
+    assert spurious_and_missed(None)[0] >= 30
+    spurious, missed = spurious_and_missed(0.3)
+    assert spurious <= 6 and missed == 0
+
+
+@pytest.mark.parametrize("kw", [{"coincidence_alpha": 0.0}, {"coincidence_alpha": -1.0},
+                                {"coincidence_background_rel": 0.0},
+                                {"strong_mode_snr_db": float("nan")}])
+def test_coincidence_settings_are_checked(kw):
+    with pytest.raises(InputError):
+        consensus(synthetic_peaks(10), **kw)

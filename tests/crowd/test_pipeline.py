@@ -103,3 +103,23 @@ def test_bad_file_stops_the_ingest_before_anything_is_stored(tmp_path, base_crow
         rep = ingest_paths(s, "B", [tmp_path / "recs"], identify_options=FAST, skip_bad=True)
         assert rep.stored == 3 and len(rep.failed) == 1
         assert s.recording_count("B") == 3
+
+
+def test_ingest_identifies_with_the_crowd_options_unless_overridden(tmp_path, base_crowd):
+    from pedsense.crowd.aggregate import CROWD_IDENTIFY_OPTIONS, peak_records
+    from pedsense.recordings import read_recording
+    from pedsense.signal import identify
+
+    write_variants(tmp_path / "recs", base_crowd, 1)
+    (task,) = expand_paths([tmp_path / "recs"])
+    opts = dict(task.identify_options)
+    assert opts == dict(CROWD_IDENTIFY_OPTIONS) and opts["min_bridge_snr_db"] < 12.0
+    (mine,) = expand_paths([tmp_path / "recs"], identify_options={"min_bridge_snr_db": 12.0,
+                                                                   "find_humps": False})
+    assert dict(mine.identify_options) == {"min_bridge_snr_db": 12.0, "find_humps": False}
+    # the stored peaks are those of identify() with the crowd options
+    r = process_recording(task)
+    rec = read_recording(task.path)
+    ident = identify(rec, activity=rec.metadata.get("activity"),
+                     pedestrian_mass_kg=rec.metadata.get("pedestrian_mass_kg"), **opts)
+    assert [p[0] for p in r.peaks] == [p[0] for p in peak_records(ident, len(r.peaks))]

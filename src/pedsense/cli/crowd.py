@@ -156,7 +156,10 @@ def ingest_command(
     quick: Annotated[bool, typer.Option("--quick", help="Skip identification's random-response cluster fit (log-parabola peaks only; much faster).")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar, no per-file lines.")] = False,
 ) -> None:
-    """Read, identify and store recordings of a bridge (a file already stored is skipped)."""
+    """Read, identify and store recordings of a bridge (a file already stored is skipped).
+
+    Each recording is identified as one voice of a crowd: a bridge mode needs 10 dB over the noise floor instead of the 12 dB of `pedsense identify`; the consensus outvotes the extra noise peaks.
+    """
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 

@@ -18,8 +18,13 @@ Method (docs/crowdsensing.md):
    ``max(min_support, min_fraction * n_recordings)`` recordings vote for it
    *within ``tol`` of one point of its window*, and at least ``min_mode_fraction`` (10 %)
    of the recordings identified it as a mode (a cluster of unclassified peaks only is
-   noise that lined up). Pacing harmonics wander with each person's pace, so they do not
-   pile up; bridge modes do.
+   noise that lined up). A cluster that reaches that count only with modes weaker than
+   a single record's threshold (``strong_mode_snr_db``, 12 dB; crowd records are identified
+   at 10 dB, :data:`CROWD_IDENTIFY_OPTIONS`) must also beat chance: the candidates within
+   +-20 % of it (outside its window) give a local density, and P(Poisson >= its densest
+   ``2 tol`` count) times the number of such windows in the band must be below
+   ``coincidence_alpha`` (0.3). Pacing harmonics wander with each person's pace,
+   so they do not pile up; bridge modes do.
 3. **Refine.** The mode frequency is the maximum-likelihood value of a model
    that knows what added mass does (``estimator="one-sided"``, the default;
    :mod:`pedsense.crowd.onesided`): walkers' recordings (declared ``walking``,
@@ -47,6 +52,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import Any, Protocol
 
 import numpy as np
@@ -59,6 +65,20 @@ from pedsense.crowd.onesided import (
     one_sided_ml,
 )
 from pedsense.errors import InputError
+
+#: Options of :func:`pedsense.signal.identify` for a record that is one voice among many
+#: (``pedsense ingest``, ``validate --crowd``, the damage demonstration); a caller's own
+#: options override them. A bridge mode needs 10 dB instead of a single record's 12 dB: a
+#: weak true mode gains a vote and its fitted centre, and the noise "modes" that come with it
+#: are left to the vote's coincidence test (:func:`consensus`, ``coincidence_alpha``;
+#: docs/crowdsensing.md, section 1).
+CROWD_IDENTIFY_OPTIONS: Mapping[str, Any] = MappingProxyType({"min_bridge_snr_db": 10.0})
+
+
+def crowd_identify_options(options: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """:data:`CROWD_IDENTIFY_OPTIONS` updated with ``options``."""
+    return {**CROWD_IDENTIFY_OPTIONS, **dict(options or {})}
+
 
 #: Labels of peaks that an identification called a bridge mode.
 MODE_LABELS: tuple[str, ...] = ("mode", "bridge")
@@ -508,6 +528,9 @@ def consensus(
     min_mode_fraction: float = 0.1,
     split_gap_rel: float = 0.05,
     split_walker_ratio: float = 1.0 / 3.0,
+    coincidence_alpha: float | None = 0.3,
+    coincidence_background_rel: float = 0.2,
+    strong_mode_snr_db: float = 12.0,
 ) -> Consensus:
     """Vote the consensus modes of a set of recordings of one bridge.
 
@@ -573,11 +596,25 @@ def consensus(
         standing or jumping at one spot shifts f_b1 by more than 1 % in ~10 % of
         cases; above 9 Hz the standing body (paper Eq. 1) weighs in at less than
         half its mass (Re m_dyn / M = 0.49 at 9 Hz, 0.16 at 15 Hz).
+    coincidence_alpha, coincidence_background_rel, strong_mode_snr_db
+        A cluster that has fewer than ``min_mode_fraction * n`` identified modes of at least
+        ``strong_mode_snr_db`` (what a single record reports) must have its densest
+        ``2 tol`` of votes unlikely by chance: with the local density of all candidates within +-``coincidence_background_rel`` (log
+        frequency) outside its window, P(Poisson >= its count) times the band's number
+        of ``2 tol`` windows must stay below ``coincidence_alpha`` (``None``: off). At
+        5-20 x f_b1 each record's candidates are dense and a relative window collects
+        several by chance; with crowd records identified at 10 dB
+        (:data:`CROWD_IDENTIFY_OPTIONS`) many of them are "modes", so the
+        identified-mode rule alone let chance clusters through (measured blind, 400
+        N = 20 trials: 789 of 1 786 consensus modes more than 3 % from every FE mode;
+        with the test 60 of 956, against 28 of 899 at 12 dB, docs/crowdsensing.md). Every
+        cluster tested lost true modes of five-record crowds, whose own ripples make their
+        neighbourhood dense; so clusters with enough strong modes are not tested.
     split_gap_rel, split_walker_ratio
         A mode at most ``split_gap_rel`` below the next kept one is dropped when at least
         ``min_walker_support`` light sensors (walkers, :meth:`CrowdPeaks.walker_recordings`,
         and deck sensors, :meth:`CrowdPeaks.unloaded_recordings`) identified the upper
-        one as a mode and at most ``split_walker_ratio`` as many identified the lower
+        one as a mode of at least ``strong_mode_snr_db`` and at most ``split_walker_ratio`` as many identified the lower
         one: it is the pedestrians' coupled split, not a bridge mode. A body standing or
         jumping at one spot near its own resonance (5.7 Hz) turns f_b1 into two coupled
         modes and its record shows both; the light walking body does not, and a real
@@ -604,6 +641,11 @@ def consensus(
         raise InputError(f"min_support must be at least 1, got {min_support}")
     if not 0.0 <= min_mode_fraction <= 1.0:
         raise InputError(f"min_mode_fraction must be in [0, 1], got {min_mode_fraction}")
+    if coincidence_alpha is not None and not coincidence_alpha > 0:
+        raise InputError(f"coincidence_alpha must be positive or None, got {coincidence_alpha}")
+    if not 0.0 < coincidence_background_rel < 1.0 or not np.isfinite(strong_mode_snr_db):
+        raise InputError(f"coincidence_background_rel must be in (0, 1) and strong_mode_snr_db "
+                         f"finite, got {coincidence_background_rel} and {strong_mode_snr_db}")
     if not (0.0 <= split_gap_rel < 1.0 and 0.0 <= split_walker_ratio < 1.0):
         raise InputError(f"split_gap_rel and split_walker_ratio must be in [0, 1), got "
                          f"{split_gap_rel} and {split_walker_ratio}")
@@ -623,7 +665,10 @@ def consensus(
               "unclassified_uncertainty_rel": float(unclassified_uncertainty_rel),
               "min_mode_fraction": float(min_mode_fraction),
               "split_gap_rel": float(split_gap_rel),
-              "split_walker_ratio": float(split_walker_ratio)}
+              "split_walker_ratio": float(split_walker_ratio),
+              "coincidence_alpha": None if coincidence_alpha is None else float(coincidence_alpha),
+              "coincidence_background_rel": float(coincidence_background_rel),
+              "strong_mode_snr_db": float(strong_mode_snr_db)}
     cand = select_candidates(peaks, top_k)
     if band_hz is not None:
         f_c = peaks.frequency_hz[cand]
@@ -774,8 +819,20 @@ def consensus(
         ci_lo, ci_hi = centre - half, centre + half
     # a mode needs some recordings that identified it as one (a cluster of unclassified
     # peaks only is noise that happened to line up)
+    need_modes = int(np.ceil(min_mode_fraction * n_rec - 1e-9))
     n_mode_votes = np.add.reduceat((prio[mm] == 0).astype(np.int64), st)
-    keep = (cnt >= need) & (n_mode_votes >= int(np.ceil(min_mode_fraction * n_rec - 1e-9)))
+    keep = (cnt >= need) & (n_mode_votes >= need_modes)
+    # modes a single record would report (its default 12 dB threshold), not only the weaker
+    # ones a crowd record is identified with (CROWD_IDENTIFY_OPTIONS)
+    strong = (prio[mm] == 0) & (snr[mm] >= 10.0 ** (strong_mode_snr_db / 20.0))
+    if coincidence_alpha is not None:
+        # a cluster that needs weak modes to qualify must also beat the chance coincidence
+        # of the candidates around it
+        n_strong = np.add.reduceat(strong.astype(np.int64), st)
+        weak_only = keep & (n_strong < need_modes)
+        chance = ~_beats_coincidence(x, cen[g[st]], tol_c[g[st]], core[g[st]], tol,
+                                     coincidence_alpha, coincidence_background_rel)
+        keep &= ~(weak_only & chance)
     if one_sided:
         # an unclassified peak inside the cluster is weak evidence: its interpolation error
         # locates a tone, not whether that tone is the mode
@@ -793,7 +850,7 @@ def consensus(
     ids_all = rid[mm]
     # per cluster, the light sensors (walkers, deck sensors) that identified it as a mode
     # (the coupled-split rule)
-    n_light = np.add.reduceat(((walker | unloaded) & (prio[mm] == 0)).astype(np.int64), st)
+    n_light = np.add.reduceat(((walker | unloaded) & strong).astype(np.int64), st)
     light_modes: list[int] = []
     for k, s0 in enumerate(st):
         if not keep[k]:
@@ -829,6 +886,32 @@ def consensus(
         kept.append(i)
     modes = [modes[i] for i in sorted(kept)]
     return Consensus(tuple(modes), n_rec, tol, params)
+
+
+def _beats_coincidence(x: np.ndarray, centres: np.ndarray, windows: np.ndarray, core: np.ndarray,
+                       tol: float, alpha: float, background: float) -> np.ndarray:
+    """Whether each cluster's densest votes beat what the candidates' local density gives by chance.
+
+    ``x``: every candidate's log frequency, sorted. Around each cluster centre the
+    candidates within +-``background`` (log units) but outside the cluster's own window
+    give a density per log unit; a window of ``2 tol`` then holds Poisson(density x
+    2 tol) of them by chance. The cluster stays when P(at least ``core`` votes) times
+    the number of such windows in the band is below ``alpha``.
+    """
+    from scipy.special import gammainc
+
+    lo = np.searchsorted(x, centres - background)
+    hi = np.searchsorted(x, centres + background, side="right")
+    w_lo = np.searchsorted(x, centres - windows)
+    w_hi = np.searchsorted(x, centres + windows, side="right")
+    n_bg = (hi - lo) - (w_hi - w_lo)
+    span = (np.minimum(centres + background, x[-1]) - np.maximum(centres - background, x[0])
+            - 2.0 * windows)
+    lam = n_bg / np.maximum(span, 2.0 * tol) * 2.0 * tol
+    n_windows = max((x[-1] - x[0]) / (2.0 * tol), 1.0)
+    k = np.maximum(core, 1).astype(float)
+    p = np.where(lam > 0, gammainc(k, np.maximum(lam, 1e-300)), 0.0)  # P(Poisson(lam) >= k)
+    return p * n_windows < alpha
 
 
 def _densest_count(labels: np.ndarray, x: np.ndarray, n_clusters: int, tol: float) -> np.ndarray:

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from pedsense.crowd.aggregate import CrowdPeaks, peak_records
+from pedsense.crowd.aggregate import CrowdPeaks, crowd_identify_options, peak_records
 from pedsense.crowd.tracking import track
 from pedsense.crowd.validate import crowd_scenarios
 
@@ -85,7 +85,7 @@ def damage_demonstration(
     damage = crowd_scenarios(_bridge(factors), n_after, rng)
     for d in base + control + damage:
         d["simulation"]["duration_s"] = float(duration_s)
-    opts = dict(identify_options or {})
+    opts = crowd_identify_options(identify_options)
     jobs = [(d, opts) for d in base + control + damage]
     if workers == 1:
         rows = [_crossing_peaks(j) for j in jobs]

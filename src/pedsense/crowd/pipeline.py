@@ -303,8 +303,10 @@ def expand_paths(
     InputError
         A path that does not exist, or paths holding no recording at all.
     """
+    from pedsense.crowd.aggregate import crowd_identify_options
+
     hints = {"activity": activity, "pedestrian_mass_kg": pedestrian_mass_kg, "span_m": span_m,
-             "identify_options": tuple(sorted((identify_options or {}).items()))}
+             "identify_options": tuple(sorted(crowd_identify_options(identify_options).items()))}
     tasks: list[RecordingTask] = []
     plist = [Path(p) for p in paths]
     for p in plist:
@@ -547,7 +549,8 @@ def ingest_paths(
     ingest before anything is stored (:class:`InputError` naming the file(s)).
     ``progress(stage, n)`` is called with ``("total", n_files)`` first, then
     ``("process", 1)`` per processed file and ``("store", n)`` per stored chunk.
-    ``identify_options``: extra keyword arguments of :func:`pedsense.signal.identify`.
+    ``identify_options``: extra keyword arguments of :func:`pedsense.signal.identify`, over
+    :data:`pedsense.crowd.aggregate.CROWD_IDENTIFY_OPTIONS`.
     """
     b = store.get_bridge(bridge)
     tasks = expand_paths(paths, activity=activity, pedestrian_mass_kg=pedestrian_mass_kg,

@@ -42,6 +42,7 @@ from typing import Any
 
 import numpy as np
 
+from pedsense.crowd.aggregate import crowd_identify_options
 from pedsense.errors import InputError
 
 #: A consensus mode within this relative distance of f_b1 (f_b2) counts as found.
@@ -143,7 +144,8 @@ def identify_scenarios(
     mass, position or speed, span and the bridge's mass per length are given and
     each mode is moved to the identification's empty-bridge estimate (walkers:
     the crossing mean of the added mass, where the pacing rate was found).
-    ``identify_options``: extra keyword arguments of :func:`pedsense.signal.identify`.
+    ``identify_options``: extra keyword arguments of :func:`pedsense.signal.identify`
+    (over :data:`pedsense.crowd.aggregate.CROWD_IDENTIFY_OPTIONS`).
     """
     idents, truth, _ = _simulate_and_identify(scenarios, hinted, identify_options)
     return idents, truth
@@ -152,8 +154,11 @@ def identify_scenarios(
 def _simulate_and_identify(
     scenarios: list[dict[str, Any]], hinted: bool, identify_options: dict[str, Any] | None,
 ) -> tuple[list[Any], list[float], list[float]]:
-    """:func:`identify_scenarios` plus each pedestrian's coupled f_b1 (:func:`coupled_f1_hz`)."""
-    opts = dict(identify_options or {})
+    """:func:`identify_scenarios` plus each pedestrian's coupled f_b1 (:func:`coupled_f1_hz`).
+
+    ``identify_options`` override :data:`pedsense.crowd.aggregate.CROWD_IDENTIFY_OPTIONS`.
+    """
+    opts = crowd_identify_options(identify_options)
     from pedsense.signal import identify
     from pedsense.simulate import Scenario, simulate
 
@@ -435,5 +440,5 @@ def crowd_validation(
     results.sort(key=lambda r: r.trial)
     return {
         "crossings": crossings, "trials": trials, "seed": seed, "tolerance_pct": tolerance_pct,
-        "hinted": hinted, "identify_options": dict(identify_options or {}), "summary": summarize(results), "results": [r.to_dict() for r in results],
+        "hinted": hinted, "identify_options": crowd_identify_options(identify_options), "summary": summarize(results), "results": [r.to_dict() for r in results],
     }
