@@ -574,13 +574,14 @@ def test_crowd_trial_20_reads_f_b1_not_the_standing_peoples_split():
 def test_chance_coincidences_of_weak_modes_do_not_become_consensus_modes():
     """Every record also calls six uniform noise peaks "modes" (a low bridge threshold):
     the relative vote window at 10-45 Hz collects chance coincidences of them; the
-    coincidence test keeps only clusters that beat the candidates' local density."""
+    coincidence test keeps only weak clusters that beat the candidates' local density.
+    The true modes are weak here too (9.5 dB), so they are tested as well and must stay."""
     def noisy_modes(seed):
         pk = synthetic_peaks(20, modes=(4.0, 16.0), seed=seed, p_detect=0.6, n_noise=6)
         lab = pk.label.copy()
         noise = (lab == "unknown") & (pk.uncertainty_hz == 0.05)
         lab[noise] = "mode"
-        snr = np.where(noise, 3.0, pk.snr)  # 9.5 dB: below a single record's 12 dB
+        snr = np.where(lab == "mode", 3.0, pk.snr)  # 9.5 dB: below a single record's 12 dB
         return CrowdPeaks(pk.recording_id, pk.frequency_hz, snr, pk.uncertainty_hz, lab,
                           pk.recordings)
 
@@ -593,10 +594,25 @@ def test_chance_coincidences_of_weak_modes_do_not_become_consensus_modes():
             missed += sum(c.nearest(m, rel_tol=0.01) is None for m in (4.0, 16.0))
         return spurious, missed
 
-    # measured: 71 spurious modes over the 20 crowds without the test, 3 with it
-    assert spurious_and_missed(None)[0] >= 30
+    # measured: 76 spurious modes over the 20 crowds without the test, 5 with it
+    assert spurious_and_missed(None)[0] >= 40
     spurious, missed = spurious_and_missed(0.3)
-    assert spurious <= 6 and missed == 0
+    assert spurious <= 10 and missed == 0
+
+
+def test_coincidence_test_closed_form():
+    """Uniform background of 200 candidates per log unit: a 2 tol = 0.02 window expects 4 by
+    chance; over 50 windows, 12 votes pass at alpha 0.3 (P = 1.1e-3) and 9 do not (0.021)."""
+    from pedsense.crowd.aggregate import _beats_coincidence
+
+    x = np.sort(np.r_[np.linspace(0.0, 1.0, 201), np.full(12, 0.5), np.full(9, 0.25)])
+    ok = _beats_coincidence(x, np.array([0.5, 0.25]), np.array([0.01, 0.01]),
+                            np.array([12, 9]), 0.01, 0.3, 0.2)
+    assert ok.tolist() == [True, False]
+    # a cluster at the edge of the candidates' range sees the density of its one side
+    edge = _beats_coincidence(x, np.array([0.0]), np.array([0.01]), np.array([12]), 0.01,
+                              0.3, 0.2)
+    assert edge.tolist() == [True]
 
 
 @pytest.mark.parametrize("kw", [{"coincidence_alpha": 0.0}, {"coincidence_alpha": -1.0},

@@ -123,3 +123,9 @@ def test_ingest_identifies_with_the_crowd_options_unless_overridden(tmp_path, ba
     ident = identify(rec, activity=rec.metadata.get("activity"),
                      pedestrian_mass_kg=rec.metadata.get("pedestrian_mass_kg"), **opts)
     assert [p[0] for p in r.peaks] == [p[0] for p in peak_records(ident, len(r.peaks))]
+    # the threshold used is stored with the recording; a task built by hand gets it too
+    assert r.metadata["min_bridge_snr_db"] == opts["min_bridge_snr_db"]
+    from pedsense.crowd.pipeline import RecordingTask
+
+    bare = process_recording(RecordingTask(task.name, task.path))
+    assert bare.metadata["min_bridge_snr_db"] == opts["min_bridge_snr_db"]

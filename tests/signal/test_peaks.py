@@ -109,27 +109,30 @@ def test_walker_comb_in_short_noisy_records_raises_few_false_modes():
     assert n_false <= 20
 
 
-def test_noise_p_value_is_calibrated_on_white_noise():
+@pytest.mark.parametrize("duration", [5.0, 22.0])
+def test_noise_p_value_is_calibrated_on_white_noise(duration):
     """The noise p-value of a reported mode says how often noise alone reports one like it.
 
-    Predicted for the 12 dB threshold in a 22 s record (968 independent bins): 0.17 of
-    records with a false mode; the fraction seen must agree, and a p-value below 0.02
-    must be about as rare as it says.
+    The share of white-noise records with a false mode must agree with the predicted
+    probability at the 12 dB threshold, and a p-value below 0.05 must be about as rare as
+    it says, in a short record (whose running median scatters most) and a long one.
+    Measured (600 / 200 seeds): 5 s 0.108 with a mode (predicted 0.122), 4.5 % with
+    p < 0.05; 22 s 0.150 (0.148), 4.5 %.
     """
-    t = time_axis(22.0)
-    n_bins = (45.0 - 1.0) * 22.0
-    expected = false_alarm_probability(12.0, n_bins)
-    assert 0.1 < expected < 0.25
+    t = time_axis(duration)
+    n_bins = (45.0 - 1.0) * duration
+    expected = false_alarm_probability(12.0, n_bins, duration)
+    assert 0.08 < expected < 0.2
     with_mode, small_p = 0, 0
-    seeds = 80
+    seeds = 200
     for seed in range(seeds):
         x = np.random.default_rng(1000 + seed).standard_normal(t.size)
         modes = identify(recording(x)).modes
         with_mode += bool(modes)
-        small_p += any(m.noise_p_value < 0.02 for m in modes)
+        small_p += any(m.noise_p_value < 0.05 for m in modes)
         assert all(0.0 < m.noise_p_value <= expected + 1e-9 for m in modes)
-    assert 0.5 * expected <= with_mode / seeds <= 2.0 * expected
-    assert small_p <= 4  # 0.02 x 80 = 1.6 expected
+    assert 0.5 * expected <= with_mode / seeds <= 1.6 * expected
+    assert small_p / seeds <= 0.09
 
 
 def test_strong_mode_has_a_tiny_noise_p_value():
@@ -142,5 +145,16 @@ def test_strong_mode_has_a_tiny_noise_p_value():
     others = [m.noise_p_value for m in ident.modes if m is not tone[0]]
     assert all(p > 0.01 for p in others)
     assert ident.to_dict()["modes"][0]["noise_p_value"] == ident.modes[0].noise_p_value
-    assert false_alarm_probability(float("inf"), 1000) == 0.0
-    assert false_alarm_probability(12.0, 0) == 0.0
+    assert false_alarm_probability(float("inf"), 1000, 22.0) == 0.0
+    assert false_alarm_probability(12.0, 0, 22.0) == 0.0
+    assert false_alarm_probability(float("nan"), 1000, 22.0) == 1.0
+    # a short record's noise makes strong peaks more often than a long one's
+    assert false_alarm_probability(14.0, 1000, 5.0) > 3 * false_alarm_probability(14.0, 1000, 60.0)
+
+
+def test_noise_floor_rejects_a_mask_that_is_not_one_bool_per_bin():
+    s = spectrum(np.random.default_rng(0).standard_normal(1000), FS)
+    with pytest.raises(InputError, match="boolean mask"):
+        noise_floor(s, ignore=np.array([3, 4, 5]))
+    with pytest.raises(InputError, match="boolean mask"):
+        noise_floor(s, ignore=np.zeros(10, bool))

@@ -94,7 +94,7 @@ def validate_command(
                   "for this quantile); f_b2 counted (n) where below 80 % of Nyquist.")
     a = summary["all"]
     if a["confident_cases"]:
-        parts = ", ".join(f"{name} {pct(s['confident_f1_success'])} of {s['confident_cases']}"
+        parts = ", ".join(f"{name} {pct(s['confident_f1_success'])} % of {s['confident_cases']}"
                           for name, s in summary.items() if name != "all" and s["confident_cases"])
         console.print(f"confident (blind lowest mode's noise p-value < {CONFIDENT_NOISE_P:g}): "
                       f"f_b1 ok in {pct(a['confident_f1_success'])} % of {a['confident_cases']} "

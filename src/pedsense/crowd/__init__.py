@@ -11,16 +11,19 @@
 """
 
 from pedsense.crowd.aggregate import (
+    CROWD_IDENTIFY_OPTIONS,
     Consensus,
     CrowdMode,
     CrowdPeaks,
     consensus,
     consensus_from_identifications,
+    crowd_identify_options,
     peak_records,
 )
 from pedsense.crowd.tracking import Flag, Tracking, time_windows, track
 
 __all__ = [
+    "CROWD_IDENTIFY_OPTIONS",
     "Consensus",
     "CrowdMode",
     "CrowdPeaks",
@@ -28,6 +31,7 @@ __all__ = [
     "Tracking",
     "consensus",
     "consensus_from_identifications",
+    "crowd_identify_options",
     "peak_records",
     "time_windows",
     "track",

@@ -21,7 +21,7 @@ Method (docs/crowdsensing.md):
    noise that lined up). A cluster that reaches that count only with modes weaker than
    a single record's threshold (``strong_mode_snr_db``, 12 dB; crowd records are identified
    at 10 dB, :data:`CROWD_IDENTIFY_OPTIONS`) must also beat chance: the candidates within
-   +-20 % of it (outside its window) give a local density, and P(Poisson >= its densest
+   +-0.2 in log frequency (-18 % / +22 %) of it, outside its window, give a local density, and P(Poisson >= its densest
    ``2 tol`` count) times the number of such windows in the band must be below
    ``coincidence_alpha`` (0.3). Pacing harmonics wander with each person's pace,
    so they do not pile up; bridge modes do.
@@ -599,9 +599,10 @@ def consensus(
     coincidence_alpha, coincidence_background_rel, strong_mode_snr_db
         A cluster that has fewer than ``min_mode_fraction * n`` identified modes of at least
         ``strong_mode_snr_db`` (what a single record reports) must have its densest
-        ``2 tol`` of votes unlikely by chance: with the local density of all candidates within +-``coincidence_background_rel`` (log
-        frequency) outside its window, P(Poisson >= its count) times the band's number
-        of ``2 tol`` windows must stay below ``coincidence_alpha`` (``None``: off). At
+        ``2 tol`` of votes unlikely by chance: with the local density of all candidates
+        within +-``coincidence_background_rel`` (natural log frequency) outside its window,
+        P(Poisson >= its count) times the number of ``2 tol`` windows over the candidates'
+        range must stay below ``coincidence_alpha`` (``None``: off). At
         5-20 x f_b1 each record's candidates are dense and a relative window collects
         several by chance; with crowd records identified at 10 dB
         (:data:`CROWD_IDENTIFY_OPTIONS`) many of them are "modes", so the
@@ -609,7 +610,12 @@ def consensus(
         N = 20 trials: 789 of 1 786 consensus modes more than 3 % from every FE mode;
         with the test 60 of 956, against 28 of 899 at 12 dB, docs/crowdsensing.md). Every
         cluster tested lost true modes of five-record crowds, whose own ripples make their
-        neighbourhood dense; so clusters with enough strong modes are not tested.
+        neighbourhood dense; so clusters with enough strong modes are not tested. A
+        hump-pair mode carries its weaker hump's SNR, so a walker's pair whose weaker hump
+        is below ``strong_mode_snr_db`` counts as weak (also for the coupled-split rule); a
+        mode stored without an SNR counts as strong. The 12 dB is a single record's base
+        threshold; records longer than ~45 s have a raised one
+        (``identify.false_alarm_snr_db``), which this does not follow.
     split_gap_rel, split_walker_ratio
         A mode at most ``split_gap_rel`` below the next kept one is dropped when at least
         ``min_walker_support`` light sensors (walkers, :meth:`CrowdPeaks.walker_recordings`,
@@ -643,9 +649,11 @@ def consensus(
         raise InputError(f"min_mode_fraction must be in [0, 1], got {min_mode_fraction}")
     if coincidence_alpha is not None and not coincidence_alpha > 0:
         raise InputError(f"coincidence_alpha must be positive or None, got {coincidence_alpha}")
-    if not 0.0 < coincidence_background_rel < 1.0 or not np.isfinite(strong_mode_snr_db):
-        raise InputError(f"coincidence_background_rel must be in (0, 1) and strong_mode_snr_db "
-                         f"finite, got {coincidence_background_rel} and {strong_mode_snr_db}")
+    if (not max_tolerance_rel < coincidence_background_rel < 1.0
+            or not np.isfinite(strong_mode_snr_db)):
+        raise InputError(f"coincidence_background_rel must lie between max_tolerance_rel "
+                         f"({max_tolerance_rel}) and 1 and strong_mode_snr_db must be finite, got "
+                         f"{coincidence_background_rel} and {strong_mode_snr_db}")
     if not (0.0 <= split_gap_rel < 1.0 and 0.0 <= split_walker_ratio < 1.0):
         raise InputError(f"split_gap_rel and split_walker_ratio must be in [0, 1), got "
                          f"{split_gap_rel} and {split_walker_ratio}")
@@ -686,12 +694,13 @@ def consensus(
     rid = peaks.recording_id[cand]
     u = peaks.uncertainty_hz[cand]
     f = peaks.frequency_hz[cand]
-    snr = np.where(np.isfinite(peaks.snr[cand]), peaks.snr[cand], 0.0)
+    snr_known = np.isfinite(peaks.snr[cand])
+    snr = np.where(snr_known, peaks.snr[cand], 0.0)
     prio = np.where(_label_in(peaks.label[cand], MODE_LABELS), 0, 1)
 
     # vote density on a log-frequency grid
     o = np.argsort(x, kind="stable")
-    x, rid, u, f, snr, prio = x[o], rid[o], u[o], f[o], snr[o], prio[o]
+    x, rid, u, f, snr, prio, snr_known = x[o], rid[o], u[o], f[o], snr[o], prio[o], snr_known[o]
     h = tol / 4.0
     lo = x[0] - 2 * tol
     nb = int(np.ceil((x[-1] + 2 * tol - lo) / h)) + 1
@@ -824,7 +833,8 @@ def consensus(
     keep = (cnt >= need) & (n_mode_votes >= need_modes)
     # modes a single record would report (its default 12 dB threshold), not only the weaker
     # ones a crowd record is identified with (CROWD_IDENTIFY_OPTIONS)
-    strong = (prio[mm] == 0) & (snr[mm] >= 10.0 ** (strong_mode_snr_db / 20.0))
+    # (a mode stored without its SNR counts as strong, as every mode did before)
+    strong = (prio[mm] == 0) & (~snr_known[mm] | (snr[mm] >= 10.0 ** (strong_mode_snr_db / 20.0)))
     if coincidence_alpha is not None:
         # a cluster that needs weak modes to qualify must also beat the chance coincidence
         # of the candidates around it
@@ -904,9 +914,11 @@ def _beats_coincidence(x: np.ndarray, centres: np.ndarray, windows: np.ndarray, 
     hi = np.searchsorted(x, centres + background, side="right")
     w_lo = np.searchsorted(x, centres - windows)
     w_hi = np.searchsorted(x, centres + windows, side="right")
-    n_bg = (hi - lo) - (w_hi - w_lo)
-    span = (np.minimum(centres + background, x[-1]) - np.maximum(centres - background, x[0])
-            - 2.0 * windows)
+    n_bg = np.maximum((hi - lo) - (w_hi - w_lo), 0)
+    # the neighbourhood and the window, both clipped to the candidates' range
+    outer = np.minimum(centres + background, x[-1]) - np.maximum(centres - background, x[0])
+    inner = np.minimum(centres + windows, x[-1]) - np.maximum(centres - windows, x[0])
+    span = outer - np.clip(inner, 0.0, None)
     lam = n_bg / np.maximum(span, 2.0 * tol) * 2.0 * tol
     n_windows = max((x[-1] - x[0]) / (2.0 * tol), 1.0)
     k = np.maximum(core, 1).astype(float)

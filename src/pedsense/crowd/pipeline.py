@@ -171,7 +171,7 @@ def process_recording(task: RecordingTask) -> ProcessedRecording:
     Hints: ``task.activity``/``task.pedestrian_mass_kg`` override the file's
     metadata; ``task.span_m`` (the bridge's span) is passed to identification.
     """
-    from pedsense.crowd.aggregate import peak_records
+    from pedsense.crowd.aggregate import crowd_identify_options, peak_records
     from pedsense.recordings.recording import ACTIVITIES
     from pedsense.signal import identify
 
@@ -186,12 +186,13 @@ def process_recording(task: RecordingTask) -> ProcessedRecording:
         mass = task.pedestrian_mass_kg
         if mass is None:
             mass = meta.get("pedestrian_mass_kg", meta.get("mass_kg"))
+        opts = crowd_identify_options(dict(task.identify_options))
         ident = identify(
             rec,
             activity=activity if activity in ACTIVITIES else None,
             pedestrian_mass_kg=None if mass is None else float(mass),
             span_m=task.span_m,
-            **dict(task.identify_options),
+            **opts,
         )
     except _FileFailure as exc:
         return ProcessedRecording(task.name, task.path, error=str(exc))
@@ -212,6 +213,7 @@ def process_recording(task: RecordingTask) -> ProcessedRecording:
         start_dt = datetime.fromtimestamp(task.mtime if task.mtime is not None else 0.0, tz=UTC)
         stored_meta["start_time_source"] = "file modification time"
     stored_meta["pacing_hz"] = ident.pacing_hz
+    stored_meta["min_bridge_snr_db"] = float(opts["min_bridge_snr_db"])
     stored_meta["resolution_hz"] = ident.resolution_hz
     stored_meta["identified_frequencies_hz"] = [float(f) for f in ident.bridge_frequencies_hz]
     fmt = str(meta.get("format") or "unknown")[:40]

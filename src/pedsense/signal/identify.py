@@ -93,7 +93,7 @@ FALSE_ALARM_REFERENCE_BINS = 2000
 MAX_LINE_REMOVAL_CELLS = 8_000_000
 #: Bins either side of a regressed-out pacing line that the regression empties; the residual's
 #: noise floor leaves them out (:func:`peaks.noise_floor` ``ignore``).
-LINE_EMPTIED_BINS = 2.5
+LINE_EMPTIED_BINS = DEFAULT_ENVELOPE_TERMS / 2 + 0.5  # the envelope basis spans +-J/(2T)
 #: Pacing lines spreading more than this (bins, beyond a Hann tone) are not regressed out.
 MAX_LINE_SPREAD_BINS = 0.8
 #: The weaker hump of a pair must stand this much above the peak threshold (min_peak_snr_db).
@@ -707,7 +707,8 @@ def identify(
                                                         + h.right.bin_frequency_hz)))
     n_band = band_bins(spec, band)
     modes = sorted((replace(m_, noise_p_value=false_alarm_probability(
-        20.0 * np.log10(m_.snr) if m_.snr > 0 else float("-inf"), n_band)) for m_ in modes),
+        20.0 * np.log10(m_.snr) if m_.snr > 0 else float("-inf"), n_band,
+        1.0 / spec.resolution_hz)) for m_ in modes),
         key=lambda m_: m_.frequency_hz)
     if ripples_count:
         notes.append(f"{ripples_count} peak(s) left 'unknown' as skirt ripples of a stronger peak")

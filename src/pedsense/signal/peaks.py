@@ -58,16 +58,23 @@ def noise_floor(spec: Spectrum, window_hz: float = 2.0, min_bins: int = 31,
 
     ``ignore`` (a boolean mask over the bins) leaves bins out of every window: the
     median runs over the remaining bins in order and each ignored bin takes the
-    floor of its nearest kept neighbours. Bins emptied by regressing lines out of a
-    record are not noise; left in, they drag a short record's median down (two
-    lines remove about 14 of 31 bins, which lowers the floor by about 8 dB).
+    floor of its nearest kept neighbours (with fewer than 3 bins kept, the mask is not
+    used). Bins emptied by regressing lines out of a record are not noise; left in,
+    they drag a short record's median down (two lines empty 10-12 of the 31 bins of a
+    short record's window, three lines up to 8 dB of floor).
     """
     if window_hz <= 0:
         raise InputError(f"noise-floor window must be positive, got {window_hz}")
     size = max(int(min_bins), int(round(window_hz / spec.bin_spacing_hz)))
     amp = spec.amplitude
-    keep = None if ignore is None else ~np.asarray(ignore, bool)
-    if keep is not None and (keep.shape != amp.shape or keep.all()):
+    keep = None
+    if ignore is not None:
+        mask = np.asarray(ignore)
+        if mask.dtype != bool or mask.shape != amp.shape:
+            raise InputError(f"ignore must be a boolean mask of the spectrum's {amp.size} bins, "
+                             f"got {mask.dtype} of shape {mask.shape}")
+        keep = ~mask
+    if keep is not None and keep.all():
         keep = None
     if keep is not None and keep.sum() < 3:
         keep = None
@@ -83,32 +90,57 @@ def noise_floor(spec: Spectrum, window_hz: float = 2.0, min_bins: int = 31,
 
 
 #: White-noise calibration of :func:`find_peaks` (Hann amplitude spectrum, running-median
-#: floor, log-parabola SNR): noise peaks per independent bin with SNR >= s dB follow
-#: log10(rate) = a + b s. Fitted (weighted by counts) at 9-15 dB to 686 400 bins of white
-#: noise (10, 22 and 60 s at 100 Hz, band 1-45 Hz): 6.1e-3 at 9 dB, 1.6e-4 at 12 dB,
-#: 1.7e-5 at 14 dB. The tail is heavier than Rayleigh's (the running median fluctuates),
-#: and the straight line is conservative above 15 dB, where no noise peak was seen.
-NOISE_PEAK_RATE_LOG10 = (2.385, -0.509)
+#: floor, log-parabola SNR): noise peaks per independent bin with SNR >= s dB, for records of
+#: T seconds, log10(rate) = c0 + c1 s + c2 s^2, rows ``(T, c0, c1, c2)``. Fitted (weighted by
+#: counts, within +-10 % of the measured rates at 9-14 dB) to 2 million bins of white noise per
+#: length (100 Hz, band 1-45 Hz). The tail depends on T: the running median's own scatter
+#: makes it heavier than Rayleigh's, most in short records (at 12 dB: 8.5e-4 per bin at 4 s,
+#: 1.6e-4 at 22 s, 3.5e-5 at 256 s). Between rows the coefficients are interpolated in log T;
+#: outside 4-256 s the nearest row is used.
+NOISE_PEAK_RATE_TABLE: tuple[tuple[float, float, float, float], ...] = (
+    (4.0, 1.0060, -0.34223, 0.000310),
+    (6.0, 0.1257, -0.12866, -0.013555),
+    (8.0, -1.3491, 0.17702, -0.029728),
+    (11.0, -2.1343, 0.35055, -0.039521),
+    (16.0, -1.8149, 0.28026, -0.035725),
+    (22.0, -2.9470, 0.53640, -0.050504),
+    (32.0, -2.5867, 0.48287, -0.049321),
+    (45.0, -4.1079, 0.81258, -0.067389),
+    (64.0, -4.2340, 0.84788, -0.069906),
+    (90.0, -4.3881, 0.89214, -0.073166),
+    (128.0, -4.7437, 0.97449, -0.078077),
+    (180.0, -4.5848, 0.95049, -0.077464),
+    (256.0, -5.2789, 1.10205, -0.085898),
+)
 
 
-def noise_peak_rate(snr_db: float) -> float:
-    """Expected noise peaks per independent bin at ``snr_db`` or more (white-noise calibration)."""
-    a, b = NOISE_PEAK_RATE_LOG10
-    return float(10.0 ** (a + b * float(snr_db)))
+def noise_peak_rate(snr_db: float, duration_s: float) -> float:
+    """Expected noise peaks per independent bin at ``snr_db`` or more in a ``duration_s`` record.
+
+    White-noise calibration (:data:`NOISE_PEAK_RATE_TABLE`); below 9 dB, where it was not
+    fitted, the 9 dB rate is used (an upper bound there).
+    """
+    tab = np.asarray(NOISE_PEAK_RATE_TABLE)
+    lt = np.log(np.clip(float(duration_s), tab[0, 0], tab[-1, 0]))
+    c0, c1, c2 = (float(np.interp(lt, np.log(tab[:, 0]), tab[:, j])) for j in (1, 2, 3))
+    s = max(float(snr_db), 9.0)
+    return float(min(10.0 ** (c0 + c1 * s + c2 * s * s), 1.0))
 
 
-def false_alarm_probability(snr_db: float, n_bins: float) -> float:
+def false_alarm_probability(snr_db: float, n_bins: float, duration_s: float) -> float:
     """Probability that noise alone puts a peak of ``snr_db`` or more somewhere in ``n_bins`` bins.
 
-    ``n_bins`` counts independent bins (band width over the resolution 1/T). Poisson
-    in the calibrated :func:`noise_peak_rate`: ``1 - exp(-rate * n_bins)``. It judges a
-    peak against white noise at the local floor only; a walker's record has other
-    structure, and there a mode with a small probability is wrong more often
-    (docs/identification.md, "Noise p-value").
+    ``n_bins`` counts independent bins (band width times the record length
+    ``duration_s``). Poisson in the calibrated :func:`noise_peak_rate`:
+    ``1 - exp(-rate * n_bins)``. It judges a peak against white noise at the local floor
+    only; a walker's record has other structure, and there a weak mode is wrong more
+    often than this says (docs/identification.md, "Noise p-value"). NaN SNR gives 1.
     """
+    if np.isnan(snr_db):
+        return 1.0
     if not np.isfinite(snr_db):
         return 1.0 if snr_db < 0 else 0.0
-    return float(-np.expm1(-noise_peak_rate(snr_db) * max(float(n_bins), 0.0)))
+    return float(-np.expm1(-noise_peak_rate(snr_db, duration_s) * max(float(n_bins), 0.0)))
 
 
 def find_peaks(

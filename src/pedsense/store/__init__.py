@@ -13,7 +13,7 @@ Typical use::
         res = store.ingest("Millbrook", "crossing.csv",
                            info=RecordingInfo(start_time=t0, duration_s=22.0,
                                               sample_rate_hz=100.0, format="phyphox"),
-                           peaks=[PeakRow(3.545, 0.02, snr=12.0, label="mode")])
+                           peaks=[PeakRow(3.545, 0.02, snr=40.0, label="mode")])
         res.created          # False if that file was already stored for the bridge
         frame = store.peaks_frame("Millbrook")   # column arrays for aggregation
 

@@ -189,7 +189,9 @@ class PeakRow:
     amplitude
         Spectral amplitude at the peak (any finite value; units are the caller's).
     snr
-        Signal-to-noise ratio, or None if not computed.
+        Signal-to-noise ratio as a linear amplitude ratio over the noise floor (12 dB is
+        3.98; :attr:`pedsense.signal.Peak.snr`), or None if not computed. The consensus
+        compares modes' SNR with a single record's 12 dB threshold.
     label
         Classification such as ``"mode"``, ``"pacing"``, ``"harmonic"``; ``""`` if none
         (at most 32 characters).
