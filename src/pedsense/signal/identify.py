@@ -17,7 +17,8 @@ Pipeline (docs/identification.md):
    Remaining peaks at least ``min_bridge_snr_db`` above the floor are ``bridge``;
    the rest ``unknown``. A bridge peak wider than a Hann tone (random response)
    takes its frequency from a single-mode response fit, which also absorbs the
-   weaker candidates inside its bandwidth (:func:`interpolate.fit_mode`).
+   weaker candidates inside its bandwidth (:func:`interpolate.fit_mode`). Each mode
+   carries its noise p-value (:func:`peaks.false_alarm_probability`).
 7. With pedestrian mass, fixed position (or a walker's pacing), span and bridge
    mass per length, the empty-bridge frequencies are estimated
    (:mod:`pedsense.signal.added_mass`).
