@@ -21,9 +21,9 @@ Method (docs/crowdsensing.md):
    noise that lined up). A cluster that reaches that count only with modes weaker than
    a single record's threshold (``strong_mode_snr_db``, 12 dB; crowd records are identified
    at 10 dB, :data:`CROWD_IDENTIFY_OPTIONS`) must also beat chance: the candidates within
-   +-0.2 in log frequency (-18 % / +22 %) of it, outside its window, give a local density, and P(Poisson >= its densest
-   ``2 tol`` count) times the number of such windows in the band must be below
-   ``coincidence_alpha`` (0.3). Pacing harmonics wander with each person's pace,
+   +-0.2 in log frequency (-18 % / +22 %) of it, outside its window, give a local
+   density, and P(Poisson >= its densest ``2 tol`` count) times the number of such
+   windows over the candidates' range must be below ``coincidence_alpha`` (0.3). Pacing harmonics wander with each person's pace,
    so they do not pile up; bridge modes do.
 3. **Refine.** The mode frequency is the maximum-likelihood value of a model
    that knows what added mass does (``estimator="one-sided"``, the default;
@@ -620,8 +620,8 @@ def consensus(
         A mode at most ``split_gap_rel`` below the next kept one is dropped when at least
         ``min_walker_support`` light sensors (walkers, :meth:`CrowdPeaks.walker_recordings`,
         and deck sensors, :meth:`CrowdPeaks.unloaded_recordings`) identified the upper
-        one as a mode of at least ``strong_mode_snr_db`` and at most ``split_walker_ratio`` as many identified the lower
-        one: it is the pedestrians' coupled split, not a bridge mode. A body standing or
+        one as a mode of at least ``strong_mode_snr_db`` and at most ``split_walker_ratio``
+        as many identified the lower one: it is the pedestrians' coupled split, not a bridge mode. A body standing or
         jumping at one spot near its own resonance (5.7 Hz) turns f_b1 into two coupled
         modes and its record shows both; the light walking body does not, and a real
         bridge mode would be seen by the light sensors as well. Modes are judged from
@@ -906,7 +906,7 @@ def _beats_coincidence(x: np.ndarray, centres: np.ndarray, windows: np.ndarray, 
     candidates within +-``background`` (log units) but outside the cluster's own window
     give a density per log unit; a window of ``2 tol`` then holds Poisson(density x
     2 tol) of them by chance. The cluster stays when P(at least ``core`` votes) times
-    the number of such windows in the band is below ``alpha``.
+    the number of such windows over the candidates' range is below ``alpha``.
     """
     from scipy.special import gammainc
 

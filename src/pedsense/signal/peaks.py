@@ -74,12 +74,10 @@ def noise_floor(spec: Spectrum, window_hz: float = 2.0, min_bins: int = 31,
             raise InputError(f"ignore must be a boolean mask of the spectrum's {amp.size} bins, "
                              f"got {mask.dtype} of shape {mask.shape}")
         keep = ~mask
-    if keep is not None and keep.all():
-        keep = None
-    if keep is not None and keep.sum() < 3:
-        keep = None
-    if keep is not None:
-        amp = amp[keep]
+        if keep.all() or keep.sum() < 3:
+            keep = None
+        else:
+            amp = amp[keep]
     size += 1 - size % 2
     size = min(size, amp.size - (1 - amp.size % 2))
     floor = scipy.ndimage.median_filter(amp, size=max(size, 1), mode="nearest")
