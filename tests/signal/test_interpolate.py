@@ -170,3 +170,30 @@ def test_mode_fit_can_leave_a_forced_line_out():
     assert np.sqrt(np.mean(np.square(excluded))) < 2.0 * crb
     # the peak's own bin left out: no fit rather than a fit of something else
     assert fit_mode(s, k, exclude_hz=(s.frequency_hz[k],), exclude_half_width_hz=0.1) is None
+
+
+def test_mode_fit_accepts_a_centre_several_bins_from_the_top_ripple():
+    """A random response's top ripple can lie 1.5-3 half-bandwidths from the mode's centre.
+
+    With the old limit (1.5 g) the fit was rejected on 5 of these 400 records
+    (xi = 1.5-2 %, 30 s, top ripple up to ~4 bins out), and identify then fell
+    back on the ripple itself.
+    """
+    from pedsense.signal.interpolate import fit_mode
+
+    rejected, errs = 0, []
+    for xi in (0.015, 0.02):
+        crb = np.sqrt(xi / (2 * np.pi * 5.0 * 30.0))
+        for seed in range(200):
+            x, f_true = _ambient_mode(seed, 5.0, xi, 30.0)
+            s = spectrum(x, FS, window="boxcar")
+            sel = np.abs(s.frequency_hz - 5.0) < 1.0
+            k = int(np.flatnonzero(sel)[np.argmax(s.amplitude[sel])])
+            fit = fit_mode(s, k)
+            if fit is None:
+                rejected += 1
+            else:
+                errs.append((fit.frequency_hz / f_true - 1) / crb)
+    assert rejected == 0
+    # the accepted far-moved centres are no worse than the rest: spread ~1.3x the floor
+    assert np.std(errs) < 1.6

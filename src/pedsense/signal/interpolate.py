@@ -134,7 +134,7 @@ def fit_mode(
     *,
     half_width_bins: int | None = None,
     max_shift_bins: float = 3.0,
-    max_shift_bandwidths: float = 1.5,
+    max_shift_bandwidths: float = 3.0,
     min_peak_to_background: float = 3.0,
     max_damping_ratio: float = 0.06,
     gain: Callable[[np.ndarray], np.ndarray] | None = None,
@@ -161,7 +161,10 @@ def fit_mode(
     its centre, or moves further from the peak bin than
     ``max(max_shift_bins bins, max_shift_bandwidths g)``: a strongly damped
     mode's top ripple may lie a bandwidth away from its centre (measured:
-    2.5 % at xi = 2 %), a lightly damped one's within a bin or two.
+    2.5 % at xi = 2 %), a lightly damped one's within a bin or two. At 1.5 g the
+    limit rejected 5 of 400 synthetic single-mode records (xi = 1.5-2 %, 30 s)
+    whose top ripple sat beyond it, and the caller then fell back on that
+    ripple; 3 g rejects none (``tests/signal/test_interpolate.py``).
 
     ``gain``: a known power transfer |H(f)|^2 between the bridge and the sensor
     (the pedestrian's body, :func:`pedsense.signal.added_mass.body_power_gain`),
