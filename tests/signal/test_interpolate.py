@@ -9,10 +9,15 @@ from pedsense.signal.interpolate import HANN_LOG_PARABOLA_BIAS_BINS, log_parabol
 from pedsense.signal.peaks import noise_floor
 
 
+def _top_bin(s, f_hz, half_width_hz):
+    """Index of the strongest bin of ``s`` within ``half_width_hz`` of ``f_hz``."""
+    sel = np.abs(s.frequency_hz - f_hz) < half_width_hz
+    return int(np.flatnonzero(sel)[np.argmax(s.amplitude[sel])])
+
+
 def _estimate(x, f_true):
     s = spectrum(x, FS)
-    sel = np.abs(s.frequency_hz - f_true) < 0.3
-    k = int(np.flatnonzero(sel)[np.argmax(s.amplitude[sel])])
+    k = _top_bin(s, f_true, 0.3)
     return s, log_parabola(s, k, noise_floor(s))
 
 
@@ -99,8 +104,7 @@ def test_mode_fit_on_ambient_response_near_the_variance_floor():
         x, f_true = _ambient_mode(seed, f0, xi, duration)
         for window in errs:
             s = spectrum(x, FS, window=window)
-            sel = np.abs(s.frequency_hz - f0) < 1.0
-            k = int(np.flatnonzero(sel)[np.argmax(s.amplitude[sel])])
+            k = _top_bin(s, f0, 1.0)
             fit = fit_mode(s, k)
             assert fit is not None
             errs[window].append(fit.frequency_hz / f_true - 1)
@@ -160,8 +164,7 @@ def test_mode_fit_can_leave_a_forced_line_out():
         t = np.arange(x.size) / FS
         x = x + 3.0 * np.std(x) * np.sin(2 * np.pi * f_line * t + seed)
         s = spectrum(x, FS, window="boxcar")
-        sel = np.abs(s.frequency_hz - f0) < 0.15
-        k = int(np.flatnonzero(sel)[np.argmax(s.amplitude[sel])])
+        k = _top_bin(s, f0, 0.15)
         plain += fit_mode(s, k) is not None
         b = fit_mode(s, k, exclude_hz=(f_line,), exclude_half_width_hz=0.36)
         assert b is not None
@@ -175,9 +178,9 @@ def test_mode_fit_can_leave_a_forced_line_out():
 def test_mode_fit_accepts_a_centre_several_bins_from_the_top_ripple():
     """A random response's top ripple can lie 1.5-3 half-bandwidths from the mode's centre.
 
-    With the old limit (1.5 g) the fit was rejected on 5 of these 400 records
-    (xi = 1.5-2 %, 30 s, top ripple up to ~4 bins out), and identify then fell
-    back on the ripple itself.
+    With the old limit (1.5 g: 3.4 and 4.5 bins here) the fit was rejected on 5 of
+    these 400 records (xi = 1.5-2 %, 30 s), whose top ripple lay beyond it, and
+    identify then fell back on the ripple itself.
     """
     from pedsense.signal.interpolate import fit_mode
 
@@ -187,13 +190,13 @@ def test_mode_fit_accepts_a_centre_several_bins_from_the_top_ripple():
         for seed in range(200):
             x, f_true = _ambient_mode(seed, 5.0, xi, 30.0)
             s = spectrum(x, FS, window="boxcar")
-            sel = np.abs(s.frequency_hz - 5.0) < 1.0
-            k = int(np.flatnonzero(sel)[np.argmax(s.amplitude[sel])])
+            k = _top_bin(s, 5.0, 1.0)
             fit = fit_mode(s, k)
             if fit is None:
                 rejected += 1
             else:
                 errs.append((fit.frequency_hz / f_true - 1) / crb)
     assert rejected == 0
-    # the accepted far-moved centres are no worse than the rest: spread ~1.3x the floor
+    # the spread of all 400 centres, the far-moved ones included, stays near the floor
+    # (measured 1.28 and 1.33x at xi = 1.5 and 2 %)
     assert np.std(errs) < 1.6
