@@ -16,7 +16,11 @@ Usage::
 2. **Consensus**: ``--recordings`` synthetic recordings of one bridge (16 peaks each:
    two modes seen with 80 % probability, pacing, noise) are bulk-inserted with
    ``Store.ingest_many``; then the time of ``peaks_frame`` (load) +
-   :func:`pedsense.crowd.consensus` (vote) is measured (best and median of 3).
+   :func:`pedsense.crowd.consensus` (vote) is measured (best and median of 3), blind
+   and with the bridge's modal mass known (``modal_mass_kg``, the likelihood's
+   mixture over each fixed pedestrian's unknown load). ``--standing-share`` of the
+   recordings are declared ``standing`` (default 0: all walkers, the figure quoted
+   since the first benchmark); the rest ``walking``.
 """
 
 from __future__ import annotations
@@ -74,7 +78,8 @@ def bench_ingest(n_files: int, workers: int, modes: list[str]) -> None:
                   f"{dt:.1f} s = {rep.stored / dt:.1f} recordings/s")
 
 
-def bench_consensus(n_rec: int, chunk: int = 5000, keep: str | None = None) -> None:
+def bench_consensus(n_rec: int, chunk: int = 5000, keep: str | None = None,
+                    standing_share: float = 0.0) -> None:
     from pedsense.crowd import CrowdPeaks, consensus
     from pedsense.store import IngestItem, PeakRow, RecordingInfo, Store
 
@@ -88,7 +93,9 @@ def bench_consensus(n_rec: int, chunk: int = 5000, keep: str | None = None) -> N
             if have and store.recording_count("big") != n_rec:
                 raise SystemExit(f"{base}/c.db holds another number of recordings; remove it")
             if not have:
-                store.add_bridge("big", span_m=33.0)
+                store.add_bridge("big", span_m=33.0, notes=f"standing share {standing_share:g}")
+            elif store.get_bridge("big").notes != f"standing share {standing_share:g}":
+                raise SystemExit(f"{base}/c.db holds another --standing-share; remove it")
             t = time.perf_counter()
             for start in range(0, 0 if have else n_rec, chunk):
                 items = []
@@ -105,25 +112,30 @@ def bench_consensus(n_rec: int, chunk: int = 5000, keep: str | None = None) -> N
                                               rng.uniform(2, 8, 16 - len(peaks)), strict=True)]
                     info = RecordingInfo(start_time=t0 + timedelta(minutes=i), duration_s=22.0,
                                          sample_rate_hz=100.0, format="simulated",
-                                         activity="walking")
+                                         activity=("standing" if rng.random() < standing_share
+                                                   else "walking"))
                     items.append(IngestItem(f"bench {i}\n".encode(), info, peaks))
                 store.ingest_many("big", items)
             if not have:
                 print(f"bulk-inserted {n_rec} recordings x 16 peaks in "
                       f"{time.perf_counter() - t:.1f} s")
-            times, loads = [], []
-            for _ in range(3):
-                t = time.perf_counter()
-                frame = store.peaks_frame("big")
-                t_load = time.perf_counter() - t
-                cons = consensus(CrowdPeaks.from_frame(frame))
-                times.append(time.perf_counter() - t)
-                loads.append(t_load)
-            print(f"consensus over {frame.n_recordings} recordings ({len(frame)} peaks): "
-                  f"best {min(times):.2f} s, median {statistics.median(times):.2f} s "
-                  f"(load {statistics.median(loads):.2f} s + vote "
-                  f"{statistics.median(times) - statistics.median(loads):.2f} s); modes "
-                  + ", ".join(f"{m.frequency_hz:.3f} Hz ({m.support})" for m in cons.modes))
+            modal_mass = 0.5 * BRIDGE["mass_per_length_kgm"] * BRIDGE["length_m"]
+            for label, kw in (("blind", {}),
+                              (f"modal mass {modal_mass:.0f} kg known", {"modal_mass_kg": modal_mass})):
+                times, loads = [], []
+                for _ in range(3):
+                    t = time.perf_counter()
+                    frame = store.peaks_frame("big")
+                    t_load = time.perf_counter() - t
+                    cons = consensus(CrowdPeaks.from_frame(frame), **kw)
+                    times.append(time.perf_counter() - t)
+                    loads.append(t_load)
+                print(f"consensus ({label}) over {frame.n_recordings} recordings "
+                      f"({len(frame)} peaks, standing share {standing_share:g}): "
+                      f"best {min(times):.2f} s, median {statistics.median(times):.2f} s "
+                      f"(load {statistics.median(loads):.2f} s + vote "
+                      f"{statistics.median(times) - statistics.median(loads):.2f} s); modes "
+                      + ", ".join(f"{m.frequency_hz:.3f} Hz ({m.support})" for m in cons.modes))
 
 
 def main() -> None:
@@ -136,12 +148,17 @@ def main() -> None:
                     help="stored recordings for the consensus benchmark (default 100000)")
     ap.add_argument("--keep", default=None,
                     help="folder to keep (and reuse) the consensus benchmark's database in")
+    ap.add_argument("--standing-share", type=float, default=0.0,
+                    help="share of the consensus benchmark's recordings declared standing "
+                         "(default 0: all walking)")
     args = ap.parse_args()
+    if not 0.0 <= args.standing_share <= 1.0:
+        ap.error("--standing-share must lie in [0, 1]")
     if args.part in ("ingest", "both"):
         modes = ["default", "fast"] if args.identify == "both" else [args.identify]
         bench_ingest(args.files, args.workers, modes)
     if args.part in ("consensus", "both"):
-        bench_consensus(args.recordings, keep=args.keep)
+        bench_consensus(args.recordings, keep=args.keep, standing_share=args.standing_share)
 
 
 if __name__ == "__main__":

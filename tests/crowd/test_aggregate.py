@@ -621,3 +621,76 @@ def test_coincidence_test_closed_form():
 def test_coincidence_settings_are_checked(kw):
     with pytest.raises(InputError):
         consensus(synthetic_peaks(10), **kw)
+
+
+def _physical_crowd(rng, modal_mass_kg, f0=3.0, n_fixed=8, n_walk=12):
+    """Members of one mode as the paper's body models move them on a bridge of known modal
+    mass: fixed pedestrians (45-100 kg at 15-42 % of the span, the standing body of Eq. 1)
+    read f0 / sqrt(1 + m phi^2 Re m_dyn / (m M)), with 0.25 % measurement error; walkers
+    (75 kg at 1.6-2.5 Hz pacing, the walking body of Eq. 3, phi^2 3/4 over a crossing) with
+    0.6 %. Independent of the module under test: the shifts are computed here from
+    ``pedsense.signal.added_mass``."""
+    from pedsense.signal.added_mass import dynamic_mass_kg, standing_pedestrian, walking_pedestrian
+
+    f, s, w = [], [], []
+    for _ in range(n_fixed):
+        mass, x = rng.uniform(45, 100), rng.uniform(0.15, 0.42)
+        md = dynamic_mass_kg(f0, *standing_pedestrian(mass)).real
+        fc = f0 / np.sqrt(1 + np.sin(np.pi * x) ** 2 * md / modal_mass_kg)
+        f.append(fc * (1 + 0.0025 * rng.standard_normal()))
+        s.append(0.0025)
+        w.append(False)
+    for _ in range(n_walk):
+        md = dynamic_mass_kg(f0, *walking_pedestrian(75.0, rng.uniform(1.6, 2.5))).real
+        fc = f0 / np.sqrt(1 + 0.75 * md / modal_mass_kg)
+        f.append(fc * (1 + 0.006 * rng.standard_normal()))
+        s.append(0.006)
+        w.append(True)
+    return np.array(f), np.array(s), np.array(w)
+
+
+def test_a_known_modal_mass_removes_the_added_mass_bias_of_a_light_bridge():
+    """On light bridges (modal mass 1.5-3 t: a 75 kg person at midspan lowers a 3 Hz mode by
+    ~1.5-3 %), the blind likelihood's population scale under-corrects; told the modal mass,
+    the likelihood is unbiased and its 95 % interval covers the empty-bridge value."""
+    from pedsense.crowd.onesided import one_sided_ml
+
+    rng = np.random.default_rng(11)
+    blind, known, covered = [], [], []
+    for _ in range(120):
+        mm = rng.uniform(1500.0, 3000.0)
+        f, s, w = _physical_crowd(rng, mm)
+        blind.append(one_sided_ml(f, s, w)[0] / 3.0 - 1)
+        mu, lo, hi = one_sided_ml(f, s, w, modal_mass_kg=mm)
+        known.append(mu / 3.0 - 1)
+        covered.append(lo <= 3.0 <= hi)
+    blind, known = np.array(blind), np.array(known)
+    # measured: blind median -0.40 %, 68 % within 0.5 %; known +0.11 %, 99 %, CI covers 90 %
+    # (its priors, positions to 50 % of the span and a walker at 1.8 Hz pacing, carry a little
+    # more load than this crowd's 42 % and 1.6-2.5 Hz: a twentieth of the 1.5-3 % shifts)
+    assert np.median(blind) < -0.003  # the blind reading stays low on such bridges
+    assert abs(np.median(known)) < 0.0015
+    assert np.mean(np.abs(known) <= 0.005) > 0.95 > 0.8 > np.mean(np.abs(blind) <= 0.005)
+    assert 0.85 <= np.mean(covered) <= 1.0
+
+
+def test_known_mass_shifts_follow_the_body_models():
+    from pedsense.crowd.onesided import known_mass_shifts_rel, person_load_nodes_kg
+    from pedsense.signal.added_mass import dynamic_mass_kg, standing_pedestrian
+
+    nodes = person_load_nodes_kg()
+    assert nodes.size == 8 and np.all(np.diff(nodes) > 0)
+    # 45-100 kg times sin^2 of 15-50 % of the span: between 45 * 0.21 and 100 kg
+    assert 9.0 < nodes[0] and nodes[-1] < 100.0
+    fixed, walker = known_mass_shifts_rel(3.0, 6000.0)
+    d = dynamic_mass_kg(3.0, *standing_pedestrian(1.0)).real
+    assert fixed == pytest.approx(1 - 1 / np.sqrt(1 + nodes * d / 6000.0))
+    assert 0 < walker < fixed.mean()
+    # twice the modal mass, about half the shift
+    f2, w2 = known_mass_shifts_rel(3.0, 12000.0)
+    assert f2 == pytest.approx(fixed / 2, rel=0.02) and w2 == pytest.approx(walker / 2, rel=0.02)
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(InputError, match="modal mass"):
+            known_mass_shifts_rel(3.0, bad)
+        with pytest.raises(InputError, match="modal_mass_kg"):
+            consensus(_loaded_crowd(), modal_mass_kg=bad)

@@ -20,7 +20,7 @@ def test_bridge_ingest_status_roundtrip(tmp_path, run_cli, base_crowd, monkeypat
     r = run_cli("bridge", "list", "--db", db, "--json")
     assert r.code == 0
     assert json.loads(r.out) == [{"name": "Millbrook", "span_m": 33.0, "notes": "paper bridge",
-                                  "recordings": 0,
+                                  "mass_per_length_kgm": None, "recordings": 0,
                                   "created_at": json.loads(r.out)[0]["created_at"]}]
 
     r = run_cli("ingest", recs, "--bridge", "Millbrook", "--db", db, "--workers", "2", "--quick")
@@ -58,6 +58,26 @@ def test_bridge_ingest_status_roundtrip(tmp_path, run_cli, base_crowd, monkeypat
     assert r.code == 0, r.err
     sym = json.loads(r.out)
     assert [m["support"] for m in sym["modes"]] == [m["support"] for m in st["modes"]]
+    assert st["modal_mass_kg"] is None and sym["modal_mass_kg"] is None
+
+    # the paper bridge's deck, 224 kg/m: the one-sided likelihood uses the modal mass m L / 2
+    r = run_cli("bridge", "set", "millbrook", "--mass-per-length", "224", "--db", db)
+    assert r.code == 0, r.err
+    assert "224 kg/m" in r.out and "modal mass 3696 kg" in r.out
+    r = run_cli("bridge", "status", "Millbrook", "--db", db, "--json")
+    known = json.loads(r.out)
+    assert known["mass_per_length_kgm"] == 224.0 and known["modal_mass_kg"] == 3696.0
+    assert [m["support"] for m in known["modes"]] == [m["support"] for m in st["modes"]]
+    assert any(abs(m["frequency_hz"] / 3.59 - 1) < 0.02 for m in known["modes"])
+    assert "modal mass 3696 kg" in run_cli("bridge", "status", "Millbrook", "--db", db).out
+    r = run_cli("bridge", "status", "Millbrook", "--db", db, "--json", "--ignore-mass")
+    assert json.loads(r.out)["modal_mass_kg"] is None
+    assert json.loads(r.out)["modes"] == st["modes"]
+    assert "224 kg/m" in run_cli("bridge", "list", "--db", db).out
+    r = run_cli("bridge", "set", "Millbrook", "--unknown-mass", "--db", db)
+    assert r.code == 0 and "unknown" in r.out
+    assert json.loads(run_cli("bridge", "list", "--db", db, "--json").out)[0][
+        "mass_per_length_kgm"] is None
 
 
 def test_cli_errors_are_one_line_and_exit_2(tmp_path, run_cli, base_crowd, monkeypatch):
@@ -73,6 +93,12 @@ def test_cli_errors_are_one_line_and_exit_2(tmp_path, run_cli, base_crowd, monke
         ("bridge", "status", "Unknown", "--db", db),
         ("bridge", "status", "B", "--db", db, "--window", "fortnight"),
         ("bridge", "add", "C", "--span", "-3", "--db", db),
+        ("bridge", "add", "C", "--span", "30", "--mass-per-length", "-400", "--db", db),
+        ("bridge", "add", "C", "--span", "30", "--mass-per-length", "nan", "--db", db),
+        ("bridge", "set", "B", "--db", db),
+        ("bridge", "set", "B", "--mass-per-length", "300", "--unknown-mass", "--db", db),
+        ("bridge", "set", "B", "--mass-per-length", "0", "--db", db),
+        ("bridge", "set", "Unknown", "--mass-per-length", "300", "--db", db),
     ]
     for args in cases:
         r = run_cli(*args)

@@ -56,6 +56,25 @@ def test_hinted_crowds_vote_every_corrected_record():
     assert sum(x["f1_hit"] for x in r["results"]) >= 7, [x["f1_error_pct"] for x in r["results"]]
 
 
+def test_a_known_bridge_mass_reaches_the_consensus_of_blind_records():
+    """``known_bridge_mass``: the same blind records, the consensus told m_b L / 2."""
+    from pedsense.crowd.aggregate import consensus_from_identifications
+    from pedsense.crowd.validate import identify_scenarios, run_trial
+
+    bridge, scen = draw_trial(2, 1, 5)
+    idents, _ = identify_scenarios(scen, identify_options=FAST)
+    mm = 0.5 * bridge["mass_per_length_kgm"] * bridge["length_m"]
+    ref = consensus_from_identifications(idents, modal_mass_kg=mm)
+    blind = consensus_from_identifications(idents)
+    t = run_trial(2, 1, 5, identify_options=FAST, known_bridge_mass=True)
+    assert t.consensus_hz == ref.frequencies_hz
+    assert ref.frequencies_hz != blind.frequencies_hz  # the mass moved the refinement
+    with pytest.raises(InputError, match="exclude each other"):
+        run_trial(2, 1, 5, hinted=True, known_bridge_mass=True)
+    with pytest.raises(InputError, match="exclude each other"):
+        crowd_validation(5, 1, hinted=True, known_bridge_mass=True)
+
+
 def test_reachable_is_judged_on_the_pedestrians_coupled_frequencies():
     from pedsense.crowd.validate import TrialResult
 

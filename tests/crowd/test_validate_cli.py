@@ -16,3 +16,14 @@ def test_validate_crowd_json(run_cli):
 def test_validate_crowd_bad_crossings(run_cli):
     r = run_cli("validate", "--crowd", "--crossings", "0", "--cases", "1")
     assert r.code == 2 and "crossings" in r.err
+
+
+def test_validate_crowd_known_bridge_mass(run_cli):
+    r = run_cli("validate", "--crowd", "--crossings", "3", "--cases", "1", "--seed", "5",
+                "--workers", "1", "--json", "--known-bridge-mass")
+    assert r.code == 0, r.err
+    assert json.loads(r.out)["known_bridge_mass"] is True
+    r = run_cli("validate", "--cases", "1", "--known-bridge-mass")
+    assert r.code == 2 and "--known-bridge-mass applies to the crowd metric" in r.err
+    r = run_cli("validate", "--crowd", "--cases", "1", "--hinted", "--known-bridge-mass")
+    assert r.code == 2 and "exclude each other" in r.err

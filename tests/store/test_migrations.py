@@ -24,7 +24,42 @@ def _diff(engine: sa.Engine) -> list[object]:
 def test_migrations_ship_inside_the_package() -> None:
     assert (MIGRATIONS_DIR / "env.py").is_file()
     assert (MIGRATIONS_DIR / "versions" / "0001_initial.py").is_file()
-    assert head_revision() == "0001"
+    assert (MIGRATIONS_DIR / "versions" / "0002_bridge_mass.py").is_file()
+    assert head_revision() == "0002"
+
+
+def test_a_revision_0001_database_upgrades_keeping_its_bridges(db_url: str, tmp_path: Path) -> None:
+    """0002 adds the bridges' optional mass per length; a database made at 0001 opens with
+    its rows intact and the mass unknown, and can be given one."""
+    cfg = alembic_config(db_url)
+    command.upgrade(cfg, "0001")
+    engine = make_engine(parse_url(db_url))
+    try:
+        with engine.begin() as conn:
+            conn.exec_driver_sql(
+                "INSERT INTO bridges (name, span_m, notes, created_at) "
+                "VALUES ('Old', 30.0, 'from 0001', '2026-12-01 00:00:00')")
+    finally:
+        engine.dispose()
+    with Store(db_url, raw_dir=tmp_path / "raw") as s:
+        assert s.schema_revision == "0002"
+        (b,) = s.list_bridges()
+        assert (b.name, b.span_m, b.notes, b.mass_per_length_kgm) == ("Old", 30.0, "from 0001", None)
+        assert b.modal_mass_kg is None
+        b = s.set_bridge_mass("old", 400.0)
+        assert b.mass_per_length_kgm == 400.0 and b.modal_mass_kg == 6000.0
+    engine = make_engine(parse_url(db_url))
+    try:
+        assert _diff(engine) == []
+    finally:
+        engine.dispose()
+    command.downgrade(cfg, "0001")
+    engine = make_engine(parse_url(db_url))
+    try:
+        cols = {c["name"] for c in sa.inspect(engine).get_columns("bridges")}
+        assert "mass_per_length_kgm" not in cols and "span_m" in cols
+    finally:
+        engine.dispose()
 
 
 def test_revision_template_ships_too() -> None:

@@ -54,6 +54,26 @@ def test_bridges(store: Store) -> None:
     store.add_bridge("پل‌عابر", 12.0)  # a zero-width non-joiner is part of the name
 
 
+def test_bridge_mass_per_length(store: Store) -> None:
+    a = store.add_bridge("Heavy", 30.0, mass_per_length_kgm=500.0)
+    assert a.mass_per_length_kgm == 500.0 and a.modal_mass_kg == 7500.0
+    assert store.get_bridge("Heavy") == a
+    b = store.add_bridge("Unknown", 20.0)
+    assert b.mass_per_length_kgm is None and b.modal_mass_kg is None
+    assert store.set_bridge_mass("unknown", 250).mass_per_length_kgm == 250.0
+    assert store.get_bridge("Unknown").modal_mass_kg == 2500.0
+    assert store.set_bridge_mass("Unknown", None).mass_per_length_kgm is None
+    for bad in (0, -1, float("nan"), float("inf"), "heavy"):
+        with pytest.raises(InputError, match="mass per length"):
+            store.add_bridge("Other", 10.0, mass_per_length_kgm=bad)  # type: ignore[arg-type]
+        with pytest.raises(InputError, match="mass per length"):
+            store.set_bridge_mass("Heavy", bad)  # type: ignore[arg-type]
+    assert [x.name for x in store.list_bridges()] == ["Heavy", "Unknown"]
+    assert store.get_bridge("Heavy").mass_per_length_kgm == 500.0
+    with pytest.raises(UnknownBridgeError):
+        store.set_bridge_mass("Nope", 300.0)
+
+
 def test_ingest_roundtrip_and_duplicate_is_noop(store: Store, tmp_path: Path) -> None:
     store.add_bridge("B", 33.0)
     item = make_item(1)

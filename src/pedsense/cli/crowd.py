@@ -14,13 +14,18 @@ import typer
 from pedsense.cli import app, check_activity, check_plot_path
 from pedsense.errors import InputError
 
-bridge = typer.Typer(help="Monitored bridges: add, list, status.", no_args_is_help=True)
+bridge = typer.Typer(help="Monitored bridges: add, set, list, status.", no_args_is_help=True)
 app.add_typer(bridge, name="bridge")
 
 DbOption = Annotated[
     str | None,
     typer.Option("--db", help="Database URL (default: $PEDSENSE_DB_URL or a SQLite file in the data folder)."),
 ]
+
+
+MASS_HELP = ("Deck mass per length in kg/m, if known (drawings). The consensus then takes the "
+             "modal mass as m L / 2 (a uniform simply supported span) and derives each "
+             "pedestrian's added-mass shift from it: more accurate than blind.")
 
 
 def _open(db: str | None, *, create: bool = False):  # noqa: ANN202 - returns a pedsense.store.Store
@@ -42,14 +47,44 @@ def bridge_add(
     span: Annotated[float, typer.Option("--span", help="Main span in metres.")],
     db: DbOption = None,
     notes: Annotated[str, typer.Option("--notes", help="Free text.")] = "",
+    mass: Annotated[float | None, typer.Option("--mass-per-length", help=MASS_HELP)] = None,
 ) -> None:
     """Add a bridge to the monitoring database (creating a SQLite database file if needed)."""
-    from pedsense.store.store import check_bridge_fields
+    from pedsense.store.store import check_bridge_fields, check_mass_per_length
 
     check_bridge_fields(name, span, notes)  # bad arguments must not leave a new database behind
+    check_mass_per_length(mass)
     with _open(db, create=True) as store:
-        b = store.add_bridge(name, span_m=span, notes=notes)
-    typer.echo(f"added bridge {b.name!r} (span {b.span_m:g} m)")
+        b = store.add_bridge(name, span_m=span, notes=notes, mass_per_length_kgm=mass)
+    typer.echo(f"added bridge {b.name!r} (span {b.span_m:g} m{_mass_text(b)})")
+
+
+def _mass_text(b) -> str:  # noqa: ANN001 - a pedsense.store.Bridge
+    if b.mass_per_length_kgm is None:
+        return ""
+    return f", {b.mass_per_length_kgm:g} kg/m, modal mass {b.modal_mass_kg:.0f} kg"
+
+
+@bridge.command("set")
+def bridge_set(
+    name: Annotated[str, typer.Argument(help="Bridge name.")],
+    mass: Annotated[float | None, typer.Option("--mass-per-length", help=MASS_HELP)] = None,
+    unknown_mass: Annotated[bool, typer.Option(
+        "--unknown-mass", help="Forget a stored mass per length (back to the blind consensus).")] = False,
+    db: DbOption = None,
+) -> None:
+    """Set or forget a bridge's deck mass per length."""
+    if (mass is None) == (not unknown_mass):
+        raise InputError("give exactly one of --mass-per-length KG/M and --unknown-mass")
+    from pedsense.store.store import check_mass_per_length
+
+    check_mass_per_length(mass)
+    with _open(db) as store:
+        b = store.set_bridge_mass(name, mass)
+    typer.echo(f"bridge {b.name!r}: " + (f"mass per length {b.mass_per_length_kgm:g} kg/m, "
+                                         f"modal mass {b.modal_mass_kg:.0f} kg"
+                                         if b.mass_per_length_kgm is not None
+                                         else "mass per length unknown"))
 
 
 @bridge.command("list")
@@ -68,7 +103,8 @@ def bridge_list(
             raise  # a --db (or $PEDSENSE_DB_URL) naming no database: likely a typo
         rows = []  # nothing stored on this machine yet
     if as_json:
-        typer.echo(json.dumps([{"name": b.name, "span_m": b.span_m, "notes": b.notes,
+        typer.echo(json.dumps([{"name": b.name, "span_m": b.span_m,
+                                "mass_per_length_kgm": b.mass_per_length_kgm, "notes": b.notes,
                                 "recordings": n, "created_at": b.created_at.isoformat()}
                                for b, n in rows], indent=2))
         return
@@ -76,7 +112,9 @@ def bridge_list(
         typer.echo("no bridges yet; add one with: pedsense bridge add NAME --span M")
         return
     for b, n in rows:
-        typer.echo(f"{b.name}\tspan {b.span_m:g} m\t{n} recording(s)" + (f"\t{b.notes}" if b.notes else ""))
+        mass = "" if b.mass_per_length_kgm is None else f"\t{b.mass_per_length_kgm:g} kg/m"
+        typer.echo(f"{b.name}\tspan {b.span_m:g} m{mass}\t{n} recording(s)"
+                   + (f"\t{b.notes}" if b.notes else ""))
 
 
 @bridge.command("status")
@@ -96,6 +134,8 @@ def bridge_status_command(
              "activity and a gait comb, are people whose mass lowers the bridge), trimmed-mean "
              "or median (every recording free of added mass, or already corrected). Records "
              "ingested with --activity deck are read unbiased by all three.")] = "one-sided",
+    ignore_mass: Annotated[bool, typer.Option(
+        "--ignore-mass", help="Blind consensus even where the bridge's mass per length is stored.")] = False,
 ) -> None:
     """Consensus modes of a bridge, their history per window and change flags."""
     from pedsense.crowd.status import bridge_status, plot_history, save_tracking
@@ -113,7 +153,8 @@ def bridge_status_command(
     with _open(db) as store:
         status, tracking = bridge_status(store, name, scheme=window, baseline=baseline_windows,
                                          k_sigma=k_sigma, threshold_pct=threshold,
-                                         estimator=estimator)
+                                         estimator=estimator,
+                                         **({"modal_mass_kg": None} if ignore_mass else {}))
         # the plot first: a plot that cannot be written must not leave saved windows behind
         if plot is not None:
             if tracking is None:
@@ -125,7 +166,9 @@ def bridge_status_command(
     if as_json:
         typer.echo(json.dumps(status, indent=2))
         return
-    typer.echo(f"{status['bridge']}: {status['recordings']} recording(s), span {status['span_m']:g} m")
+    mm = status["modal_mass_kg"]
+    typer.echo(f"{status['bridge']}: {status['recordings']} recording(s), span {status['span_m']:g} m"
+               + (f", modal mass {mm:.0f} kg" if mm is not None else ""))
     if not status["modes"]:
         typer.echo("no consensus modes yet")
     for i, m in enumerate(status["modes"], 1):

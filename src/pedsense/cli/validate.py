@@ -32,6 +32,10 @@ def validate_command(
         bool, typer.Option("--hinted", help="With --crowd: give identification the pedestrians' "
                            "activity, mass, position/speed and the bridge's span and mass.")
     ] = False,
+    known_bridge_mass: Annotated[
+        bool, typer.Option("--known-bridge-mass", help="With --crowd: blind records, but the "
+                           "consensus knows each bridge's modal mass (its drawings).")
+    ] = False,
 ) -> None:
     """Validate identification on random scenarios (f_b1 1.5-8 Hz, spans 15-50 m, all activities)."""
     from rich.console import Console
@@ -49,12 +53,16 @@ def validate_command(
         raise InputError(f"--workers must be at least 1, got {workers}")
     if crowd and crossings < 1:
         raise InputError(f"--crossings must be at least 1, got {crossings}")
-    if hinted and not crowd:
-        raise InputError("--hinted applies to the crowd metric: add --crowd")
+    if (hinted or known_bridge_mass) and not crowd:
+        flag = "--hinted" if hinted else "--known-bridge-mass"
+        raise InputError(f"{flag} applies to the crowd metric: add --crowd")
+    if hinted and known_bridge_mass:
+        raise InputError("--hinted and --known-bridge-mass exclude each other (hinted records "
+                         "are already corrected)")
     if crossings != CROSSINGS_DEFAULT and not crowd:
         raise InputError("--crossings applies to the crowd metric: add --crowd")
     if crowd:
-        _crowd(cases, seed, workers, as_json, crossings, hinted)
+        _crowd(cases, seed, workers, as_json, crossings, hinted, known_bridge_mass)
         return
     console = Console(stderr=as_json)
     with Progress(TextColumn("validate"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
@@ -102,7 +110,7 @@ def validate_command(
 
 
 def _crowd(trials: int, seed: int, workers: int | None, as_json: bool, crossings: int,
-           hinted: bool) -> None:
+           hinted: bool, known_bridge_mass: bool) -> None:
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
     from rich.table import Table
@@ -115,6 +123,7 @@ def _crowd(trials: int, seed: int, workers: int | None, as_json: bool, crossings
                   transient=as_json) as prog:
         task = prog.add_task("trials", total=trials)
         out = crowd_validation(crossings, trials, seed, workers, hinted=hinted,
+                               known_bridge_mass=known_bridge_mass,
                                progress=lambda _r: prog.advance(task))
     if as_json:
         typer.echo(json.dumps(out, indent=2))
@@ -128,7 +137,8 @@ def _crowd(trials: int, seed: int, workers: int | None, as_json: bool, crossings
         return "missed" if x is None else f"{x:.2f} %"
 
     t = Table(title=f"pedsense validate --crowd: {trials} bridges x {crossings} crossings, "
-              f"seed {seed}{' (hinted)' if hinted else ' (blind)'}")
+              f"seed {seed}" + (" (hinted)" if hinted else " (blind records, bridge mass known)"
+                                if known_bridge_mass else " (blind)"))
     for col in ("f_b1 within 0.5 %", "f_b1 found", "reachable", "oracle",
                 "median |err| f_b1", "p95 |err| f_b1", "f_b2 within 0.5 % (n)"):
         t.add_column(col, justify="right")

@@ -531,6 +531,7 @@ def consensus(
     coincidence_alpha: float | None = 0.3,
     coincidence_background_rel: float = 0.2,
     strong_mode_snr_db: float = 12.0,
+    modal_mass_kg: float | None = None,
 ) -> Consensus:
     """Vote the consensus modes of a set of recordings of one bridge.
 
@@ -635,6 +636,15 @@ def consensus(
         The one-sided likelihood's settings (see ``estimator``;
         ``walker_shift_scale_rel``: a walker's expected shift, in units of the walking
         body's Re m_dyn / (1.1 m), :func:`pedsense.crowd.onesided.walker_shift_rel`).
+    modal_mass_kg
+        The bridge's modal mass (kg, the same for every mode: m_b L / 2 of a uniform
+        simply supported span), if known, e.g. from its drawings. The one-sided
+        likelihood then derives every pedestrian's shift from it (each person's own
+        load unknown, :func:`pedsense.crowd.onesided.known_mass_shifts_rel`) instead of
+        the population scales ``fixed_shift_scale_rel`` and ``walker_shift_scale_rel``.
+        Measured on 400 cached blind crowd trials (docs/crowdsensing.md, §1 step 3):
+        f_b1 within 0.5 % in 99 % of N = 20 trials, against 95.5 % without it.
+        The other estimators ignore it.
     """
     if estimator not in ESTIMATORS:
         raise InputError(f"estimator must be one of {', '.join(map(repr, ESTIMATORS))}, "
@@ -657,6 +667,8 @@ def consensus(
     if not (0.0 <= split_gap_rel < 1.0 and 0.0 <= split_walker_ratio < 1.0):
         raise InputError(f"split_gap_rel and split_walker_ratio must be in [0, 1), got "
                          f"{split_gap_rel} and {split_walker_ratio}")
+    if modal_mass_kg is not None and not (np.isfinite(modal_mass_kg) and modal_mass_kg > 0):
+        raise InputError(f"modal_mass_kg must be a positive number of kg, got {modal_mass_kg}")
     if not (0.0 <= outlier_fraction < 1.0 and walker_t_dof > 0 and fixed_shift_scale_rel > 0
             and unclassified_uncertainty_rel >= 0 and 0.0 <= walker_shift_scale_rel < 0.1):
         raise InputError("outlier_fraction must be in [0, 1), walker_t_dof and "
@@ -676,7 +688,8 @@ def consensus(
               "split_walker_ratio": float(split_walker_ratio),
               "coincidence_alpha": None if coincidence_alpha is None else float(coincidence_alpha),
               "coincidence_background_rel": float(coincidence_background_rel),
-              "strong_mode_snr_db": float(strong_mode_snr_db)}
+              "strong_mode_snr_db": float(strong_mode_snr_db),
+              "modal_mass_kg": None if modal_mass_kg is None else float(modal_mass_kg)}
     cand = select_candidates(peaks, top_k)
     if band_hz is not None:
         f_c = peaks.frequency_hz[cand]
@@ -855,7 +868,8 @@ def consensus(
             centre[k], ci_lo[k], ci_hi[k] = one_sided_ml(
                 fv[sl], s_rel[sl], walker[sl], shift_scale_rel=fixed_shift_scale_rel,
                 walker_shift_scale_rel=walker_shift_scale_rel,
-                t_dof=walker_t_dof, outlier_fraction=outlier_fraction, unloaded=unloaded[sl])
+                t_dof=walker_t_dof, outlier_fraction=outlier_fraction, unloaded=unloaded[sl],
+                modal_mass_kg=modal_mass_kg)
     fmed = centre
     ids_all = rid[mm]
     # per cluster, the light sensors (walkers, deck sensors) that identified it as a mode

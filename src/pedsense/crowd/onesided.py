@@ -27,6 +27,17 @@ pedestrian's estimate is an outlier (a wrong peak) with probability
 body (``unloaded``: a phone lying on the deck) reads mu itself, with the walkers'
 Student-t error and no shift.
 
+**Known modal mass** (``modal_mass_kg``, e.g. from the bridge's drawings: m_b L / 2 for a
+uniform simply supported span). The shifts then follow from the physics instead of a
+population scale: a fixed pedestrian's estimate reads mu (1 + n d(f) / M)^(-1/2) with
+n = m phi(x)^2 unknown, its prior that of a body of 45-100 kg standing anywhere in 15-50 %
+of the span (either half; :data:`PERSON_MASS_RANGE_KG`, :data:`PERSON_POSITION_RANGE`)
+and d(f) = Re m_dyn(f) / m of the standing body (Eq. 1), so its likelihood is a mixture of
+Gaussians over :data:`PERSON_LOAD_NODES` quantiles of n (one shared modal mass, each
+person's own unknown load); a walker reads mu (1 + 0.75 Re m_dyn,w(f) / M)^(-1/2) of the
+typical walker (the crossing's phi^2-weighted mean 3/4,
+:data:`pedsense.signal.added_mass.CROSSING_PHI_SQUARED`). Everything else is as above.
+
 The mode's frequency is the maximum-likelihood mu; its 95 % interval the
 profile-likelihood interval (negative log-likelihood within 1.92 of its minimum).
 The stated uncertainties are scaled up where the members scatter more than they
@@ -40,7 +51,12 @@ from scipy.optimize import brentq, minimize_scalar
 from scipy.special import log_ndtr
 
 from pedsense.errors import InputError
-from pedsense.signal.added_mass import dynamic_mass_kg, standing_pedestrian, walking_pedestrian
+from pedsense.signal.added_mass import (
+    CROSSING_PHI_SQUARED,
+    dynamic_mass_kg,
+    standing_pedestrian,
+    walking_pedestrian,
+)
 
 #: Mean relative shift of a fixed pedestrian's estimate at low frequency (exponential scale).
 FIXED_SHIFT_SCALE_REL = 0.01
@@ -57,12 +73,51 @@ OUTLIER_FRACTION = 0.05
 OUTLIER_WIDTH_REL = 0.06
 #: Half the 95 % quantile of chi-square with one degree of freedom (profile-likelihood interval).
 _HALF_CHI2_95 = 1.920729410347062
+_HALF_LOG_2PI = 0.5 * float(np.log(2.0 * np.pi))
 #: Grid points of the global search before the local refinement.
 _GRID = 64
 #: Members evaluated at once on the grid (bounds the memory of a 100 000-recording mode).
 _CHUNK = 16384
 #: Standing body's Re m_dyn / M at low frequency (paper Eq. 1): the shift scale's reference.
 _LOW_FREQUENCY_DYNAMIC_MASS = 1.1
+
+
+#: Known modal mass: prior body mass (uniform, kg) of a person standing or jumping.
+PERSON_MASS_RANGE_KG = (45.0, 100.0)
+#: ... and prior position (uniform, fraction of the span from the nearer support).
+PERSON_POSITION_RANGE = (0.15, 0.5)
+#: Quantiles of the prior load m phi^2 the fixed pedestrians' likelihood mixes over.
+PERSON_LOAD_NODES = 8
+
+
+def person_load_nodes_kg(nodes: int = PERSON_LOAD_NODES) -> np.ndarray:
+    """Quantile midpoints (kg) of a fixed pedestrian's prior load n = m sin^2(pi x / L).
+
+    Body mass uniform over :data:`PERSON_MASS_RANGE_KG`, position uniform over
+    :data:`PERSON_POSITION_RANGE` of the span; deterministic (a 64 x 64 midpoint grid).
+    """
+    k = 64
+    q = (np.arange(k) + 0.5) / k
+    m = PERSON_MASS_RANGE_KG[0] + (PERSON_MASS_RANGE_KG[1] - PERSON_MASS_RANGE_KG[0]) * q
+    x = PERSON_POSITION_RANGE[0] + (PERSON_POSITION_RANGE[1] - PERSON_POSITION_RANGE[0]) * q
+    load = np.sort((m[:, None] * np.sin(np.pi * x[None, :]) ** 2).ravel())
+    return np.quantile(load, (np.arange(nodes) + 0.5) / nodes)
+
+
+def known_mass_shifts_rel(frequency_hz: float, modal_mass_kg: float,
+                          nodes: int = PERSON_LOAD_NODES) -> tuple[np.ndarray, float]:
+    """``(fixed, walker)``: relative lowering 1 - f/mu of a mode of modal mass ``modal_mass_kg``
+    at ``frequency_hz``; ``fixed`` at each of the :func:`person_load_nodes_kg`, ``walker`` for
+    the typical walker (75 kg at 1.8 Hz pacing) over a whole crossing."""
+    if not (np.isfinite(modal_mass_kg) and modal_mass_kg > 0):
+        raise InputError(f"modal mass must be a positive number of kg, got {modal_mass_kg}")
+    m, c, k = standing_pedestrian(1.0)
+    d = max(dynamic_mass_kg(float(frequency_hz), m, c, k).real, 0.0)
+    fixed = 1.0 - 1.0 / np.sqrt(1.0 + person_load_nodes_kg(nodes) * d / modal_mass_kg)
+    m, c, k = walking_pedestrian(*_TYPICAL_WALKER)
+    dw = max(dynamic_mass_kg(float(frequency_hz), m, c, k).real, 0.0)
+    walker = 1.0 - 1.0 / np.sqrt(1.0 + CROSSING_PHI_SQUARED * dw / modal_mass_kg)
+    return fixed, float(walker)
 
 
 def fixed_shift_scale_rel(frequency_hz: float, scale_rel: float = FIXED_SHIFT_SCALE_REL) -> float:
@@ -86,11 +141,14 @@ def walker_shift_rel(frequency_hz: float, scale_rel: float = WALKER_SHIFT_SCALE_
 
 def _negative_log_likelihood(mu: np.ndarray, f: np.ndarray, s: np.ndarray, walker: np.ndarray,
                              lam: float, t_dof: float, log_eps: float, log_keep: float,
-                             beta: float | np.ndarray = 0.0) -> np.ndarray:
+                             beta: float | np.ndarray = 0.0,
+                             fixed_shifts: np.ndarray | None = None) -> np.ndarray:
     """Negative log-likelihood at each candidate ``mu`` (constants in mu dropped).
 
     ``walker``: the members with a symmetric (Student-t) error; ``beta``: their
-    expected relative shift (one value, or one per member).
+    expected relative shift (one value, or one per member); ``fixed_shifts``: the
+    fixed pedestrians' equally likely relative shifts (known modal mass), replacing
+    the exponential of mean ``lam``.
     """
     out = np.zeros(mu.size)
     a = 1.0 / lam
@@ -105,9 +163,21 @@ def _negative_log_likelihood(mu: np.ndarray, f: np.ndarray, s: np.ndarray, walke
             out += 0.5 * (t_dof + 1.0) * np.log1p(zw**2 / t_dof).sum(axis=1)
         if not np.all(w):
             yf, sf = y[:, ~w], s[None, sl][:, ~w]
-            zf = yf / sf
-            emg = np.log(a) + a * yf + 0.5 * (a * sf) ** 2 + log_ndtr(-zf - a * sf)
-            out -= np.logaddexp(log_keep + emg, log_eps).sum(axis=1)
+            if fixed_shifts is None:
+                zf = yf / sf
+                dens = np.log(a) + a * yf + 0.5 * (a * sf) ** 2 + log_ndtr(-zf - a * sf)
+            else:
+                # a mixture of Gaussians over the load nodes; where every node underflows
+                # (far from mu: log 0 = -inf) the outlier term below takes over
+                inv = 1.0 / sf
+                acc = np.zeros(yf.shape)
+                for d in fixed_shifts:
+                    z = (yf + d) * inv
+                    acc += np.exp(-0.5 * z * z)
+                with np.errstate(divide="ignore"):
+                    dens = (np.log(acc) - np.log(fixed_shifts.size) + np.log(inv)
+                            - _HALF_LOG_2PI)
+            out -= np.logaddexp(log_keep + dens, log_eps).sum(axis=1)
     return out
 
 
@@ -141,13 +211,16 @@ def one_sided_ml(
     outlier_fraction: float = OUTLIER_FRACTION,
     outlier_width_rel: float = OUTLIER_WIDTH_REL,
     unloaded: np.ndarray | None = None,
+    modal_mass_kg: float | None = None,
 ) -> tuple[float, float, float]:
     """``(mu, ci_low, ci_high)`` of one mode from its members (see the module docstring).
 
     ``frequency_hz``: the members' estimates; ``sigma_rel``: their relative
     uncertainties (> 0); ``walker``: True for a walker's recording (a gait comb);
     ``unloaded``: True for a sensor without a body (read unbiased; it wins over
-    ``walker``).
+    ``walker``); ``modal_mass_kg``: the mode's modal mass, if known (the shifts then
+    follow from it, :func:`known_mass_shifts_rel`, and ``shift_scale_rel`` and
+    ``walker_shift_scale_rel`` are not used).
     """
     f = np.asarray(frequency_hz, float)
     s = np.asarray(sigma_rel, float)
@@ -174,19 +247,26 @@ def one_sided_ml(
     kappa = uncertainty_scale(f, s, w)
     s = np.where(w if enough else ~u, kappa * s, s)
     lam = fixed_shift_scale_rel(float(np.median(f)), shift_scale_rel)
-    beta = np.where(u, 0.0, walker_shift_rel(float(np.median(f)), walker_shift_scale_rel))
+    fixed_shifts: np.ndarray | None = None
+    if modal_mass_kg is None:
+        b_w = walker_shift_rel(float(np.median(f)), walker_shift_scale_rel)
+        lam_max = lam
+    else:
+        fixed_shifts, b_w = known_mass_shifts_rel(float(np.median(f)), float(modal_mass_kg))
+        lam_max = float(fixed_shifts.max()) / 6.0
+    beta = np.where(u, 0.0, b_w)
     log_eps = float(np.log(outlier_fraction / outlier_width_rel)) if outlier_fraction > 0 else -np.inf
     log_keep = float(np.log1p(-outlier_fraction))
 
     def nll(mu: np.ndarray) -> np.ndarray:
         return _negative_log_likelihood(np.atleast_1d(mu), f, s, w, lam, t_dof, log_eps, log_keep,
-                                        beta)
+                                        beta, fixed_shifts)
 
     # the maximum lies between the lowest member and a little above the highest (a fixed
     # pedestrian's estimate is a lower bound, up to several shift scales above it)
     below = min(4.0 * float(np.max(s)), 0.5)
     b_max = float(np.max(beta))
-    above = 4.0 * float(np.max(s)) + 6.0 * lam + b_max / (1.0 - b_max)
+    above = 4.0 * float(np.max(s)) + 6.0 * lam_max + b_max / (1.0 - b_max)
     grid = np.linspace(float(f.min()) * (1.0 - below), float(f.max()) * (1.0 + above), _GRID)
     v = nll(grid)
     i = int(np.argmin(v))

@@ -37,16 +37,25 @@ def bridge_status(
     per ``scheme`` window against the ``baseline``. The all-time modes use the
     consensus's one-sided likelihood (fixed pedestrians' estimates as soft lower
     bounds), as do the windows (see :func:`pedsense.crowd.tracking.track`).
+    Where the bridge's mass per length is stored, its modal mass m L / 2 goes to the
+    likelihood (``modal_mass_kg``; a caller's value, including ``None``, wins).
     """
     parse_scheme(scheme)
     check_flag_settings(k_sigma, threshold_pct)
     b = store.get_bridge(bridge)
+    if "modal_mass_kg" not in consensus_kwargs and b.modal_mass_kg is not None:
+        consensus_kwargs["modal_mass_kg"] = b.modal_mass_kg
     frame = store.peaks_frame(b.name, since=since, until=until)
     peaks = CrowdPeaks.from_frame(frame)
     cons = consensus(peaks, **consensus_kwargs)
     out: dict[str, Any] = {
         "bridge": b.name,
         "span_m": b.span_m,
+        "mass_per_length_kgm": b.mass_per_length_kgm,
+        # what the likelihood used (the other estimators ignore it)
+        "modal_mass_kg": (consensus_kwargs.get("modal_mass_kg")
+                          if consensus_kwargs.get("estimator", "one-sided") == "one-sided"
+                          else None),
         "recordings": int(frame.n_recordings),
         "modes": [m.to_dict() for m in cons.modes],
         "tolerance_rel": cons.tolerance_rel,

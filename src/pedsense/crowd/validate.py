@@ -319,11 +319,17 @@ class TrialResult:
 def run_trial(
     seed: int, trial: int, crossings: int, tolerance_pct: float = 0.5,
     consensus_kwargs: dict[str, Any] | None = None, hinted: bool = False,
-    identify_options: dict[str, Any] | None = None,
+    identify_options: dict[str, Any] | None = None, known_bridge_mass: bool = False,
 ) -> TrialResult:
-    """Simulate one crowd, vote its consensus blind and score it (a top-level, picklable job)."""
+    """Simulate one crowd, vote its consensus blind and score it (a top-level, picklable job).
+
+    ``known_bridge_mass``: the records are identified blind, but the consensus is told the
+    bridge's modal mass m_b L / 2 (``consensus(modal_mass_kg=...)``)."""
     from pedsense.crowd.aggregate import consensus_from_identifications
 
+    if hinted and known_bridge_mass:
+        raise InputError("hinted and known_bridge_mass exclude each other (hinted records are "
+                         "already corrected)")
     bridge, scen = draw_trial(seed, trial, crossings)
     idents, truth, coupled = _simulate_and_identify(scen, hinted, identify_options)
     # hinted modes are already moved to the empty bridge: the one-sided likelihood has no
@@ -331,6 +337,8 @@ def run_trial(
     # counts symmetrically (trimmed mean, no walker preference)
     ckw = {"estimator": "trimmed-mean" if hinted else "one-sided", "prefer_walkers": not hinted,
            **(consensus_kwargs or {})}
+    if known_bridge_mass:
+        ckw["modal_mass_kg"] = 0.5 * bridge["mass_per_length_kgm"] * bridge["length_m"]
     cons = consensus_from_identifications(idents, **ckw)
     f1, f2 = truth[0], truth[1]
     nyq = 50.0
@@ -402,8 +410,12 @@ def crowd_validation(
     consensus_kwargs: dict[str, Any] | None = None,
     hinted: bool = False,
     identify_options: dict[str, Any] | None = None,
+    known_bridge_mass: bool = False,
 ) -> dict[str, Any]:
     """Run ``trials`` random crowds of ``crossings`` pedestrians; blind consensus; success rates.
+
+    ``known_bridge_mass``: blind records, but the consensus knows each bridge's modal mass
+    (what a deployment with the bridge's drawings knows, :func:`run_trial`).
 
     Returns ``{"crossings", "trials", "seed", "tolerance_pct", "summary": {...},
     "results": [per-trial dicts]}``; ``summary`` holds ``f1_success`` (share of
@@ -421,8 +433,11 @@ def crowd_validation(
     if workers is not None and workers < 1:
         raise InputError(f"workers must be at least 1, got {workers}")
     results: list[TrialResult] = []
-    args = [(seed, t, crossings, tolerance_pct, consensus_kwargs, hinted, identify_options)
-            for t in range(trials)]
+    if hinted and known_bridge_mass:
+        raise InputError("hinted and known_bridge_mass exclude each other (hinted records are "
+                         "already corrected)")
+    args = [(seed, t, crossings, tolerance_pct, consensus_kwargs, hinted, identify_options,
+             known_bridge_mass) for t in range(trials)]
     if workers == 1 or trials == 1:
         for a in args:
             r = run_trial(*a)
@@ -440,5 +455,5 @@ def crowd_validation(
     results.sort(key=lambda r: r.trial)
     return {
         "crossings": crossings, "trials": trials, "seed": seed, "tolerance_pct": tolerance_pct,
-        "hinted": hinted, "identify_options": crowd_identify_options(identify_options), "summary": summarize(results), "results": [r.to_dict() for r in results],
+        "hinted": hinted, "known_bridge_mass": known_bridge_mass, "identify_options": crowd_identify_options(identify_options), "summary": summarize(results), "results": [r.to_dict() for r in results],
     }

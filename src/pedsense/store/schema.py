@@ -90,6 +90,8 @@ bridges = sa.Table(
     sa.Column("span_m", sa.Double, nullable=False),
     sa.Column("notes", sa.Text, nullable=False),
     sa.Column("created_at", UTCDateTime, nullable=False),
+    # optional (revision 0002): deck mass per length, kg/m, for the known-modal-mass consensus
+    sa.Column("mass_per_length_kgm", sa.Double, nullable=True),
     sa.PrimaryKeyConstraint("id", name="pk_bridges"),
     sa.UniqueConstraint("name", name="uq_bridges_name"),
 )

@@ -118,6 +118,8 @@ def _bridge_from_row(row: Any) -> Bridge:
         span_m=float(row.span_m),
         notes=row.notes,
         created_at=row.created_at,
+        mass_per_length_kgm=(None if row.mass_per_length_kgm is None
+                             else float(row.mass_per_length_kgm)),
     )
 
 
@@ -208,6 +210,21 @@ def check_bridge_fields(name: Any, span_m: Any, notes: Any = "") -> tuple[str, f
     if not isinstance(notes, str):
         raise InputError("bridge notes must be a string")
     return name, span
+
+
+def check_mass_per_length(mass_per_length_kgm: Any) -> float | None:
+    """A bridge's mass per length (kg/m) as a float, ``None`` kept, or :class:`InputError`."""
+    if mass_per_length_kgm is None:
+        return None
+    try:
+        m = float(mass_per_length_kgm)
+    except (TypeError, ValueError):
+        raise InputError(f"bridge mass per length must be a number of kg/m, got "
+                         f"{mass_per_length_kgm!r}") from None
+    if not math.isfinite(m) or m <= 0:
+        raise InputError(f"bridge mass per length must be a positive number of kg/m, got "
+                         f"{mass_per_length_kgm!r}")
+    return m
 
 
 class Store:
@@ -326,17 +343,19 @@ class Store:
 
     # --- bridges -----------------------------------------------------------------
 
-    def add_bridge(self, name: str, span_m: float, notes: str = "") -> Bridge:
-        """Add a bridge and return it.
+    def add_bridge(self, name: str, span_m: float, notes: str = "",
+                   mass_per_length_kgm: float | None = None) -> Bridge:
+        """Add a bridge and return it (``mass_per_length_kgm``: the deck's, if known).
 
         Raises
         ------
         DuplicateBridgeError
             If a bridge of that name exists.
         InputError
-            Empty or too long name, span not a positive finite number.
+            Empty or too long name, span or mass per length not a positive finite number.
         """
         name, span = check_bridge_fields(name, span_m, notes)
+        mass = check_mass_per_length(mass_per_length_kgm)
         b = S.bridges
 
         def tx(conn: sa.Connection) -> Bridge:
@@ -350,7 +369,8 @@ class Store:
                     raise DuplicateBridgeError(f"bridge {name!r} already exists as {other!r}")
             row = conn.execute(
                 sa.insert(b)
-                .values(name=name, span_m=span, notes=notes, created_at=utcnow())
+                .values(name=name, span_m=span, notes=notes, created_at=utcnow(),
+                        mass_per_length_kgm=mass)
                 .returning(b)
             ).one()
             return _bridge_from_row(row)
@@ -393,6 +413,25 @@ class Store:
                 f"unknown bridge {name!r} ({hint}); add it with: pedsense bridge add {name!r} --span M"
             )
         return _bridge_from_row(row)
+
+    def set_bridge_mass(self, name: BridgeRef, mass_per_length_kgm: float | None) -> Bridge:
+        """Set (or, with ``None``, forget) a bridge's deck mass per length; return the bridge.
+
+        Raises
+        ------
+        UnknownBridgeError, InputError
+            No such bridge; a mass that is not a positive finite number.
+        """
+        mass = check_mass_per_length(mass_per_length_kgm)
+        b = S.bridges
+
+        def tx(conn: sa.Connection) -> Bridge:
+            bridge = self._get_bridge(conn, name)
+            conn.execute(sa.update(b).where(b.c.id == bridge.id)
+                         .values(mass_per_length_kgm=mass))
+            return self._get_bridge(conn, bridge.name)
+
+        return self._retrying(tx)
 
     def list_bridges(self) -> list[Bridge]:
         """All bridges, by name."""

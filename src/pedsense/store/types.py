@@ -93,6 +93,8 @@ class Bridge:
         Free text.
     created_at
         When the bridge was added (UTC).
+    mass_per_length_kgm
+        Deck mass per length in kg/m, if known (e.g. from the drawings); ``None`` otherwise.
     """
 
     id: int
@@ -100,6 +102,15 @@ class Bridge:
     span_m: float
     notes: str
     created_at: datetime
+    mass_per_length_kgm: float | None = None
+
+    @property
+    def modal_mass_kg(self) -> float | None:
+        """m L / 2, the modal mass of every mode of a uniform simply supported span (None
+        when the mass per length is not known)."""
+        if self.mass_per_length_kgm is None:
+            return None
+        return 0.5 * self.mass_per_length_kgm * self.span_m
 
 
 @dataclass(frozen=True)
