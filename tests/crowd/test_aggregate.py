@@ -675,8 +675,12 @@ def test_a_known_modal_mass_removes_the_added_mass_bias_of_a_light_bridge():
 
 
 def test_known_mass_shifts_follow_the_body_models():
-    from pedsense.crowd.onesided import known_mass_shifts_rel, person_load_nodes_kg
-    from pedsense.signal.added_mass import dynamic_mass_kg, standing_pedestrian
+    from pedsense.crowd.onesided import known_mass_shifts_rel
+    from pedsense.signal.added_mass import (
+        dynamic_mass_kg,
+        person_load_nodes_kg,
+        standing_pedestrian,
+    )
 
     nodes = person_load_nodes_kg()
     assert nodes.size == 8 and np.all(np.diff(nodes) > 0)

@@ -7,6 +7,8 @@ from pedsense.errors import InputError
 from pedsense.signal.added_mass import (
     dynamic_mass_kg,
     empty_bridge_frequency_hz,
+    person_load_nodes_kg,
+    prior_empty_bridge_frequency_hz,
     standing_pedestrian,
 )
 
@@ -65,3 +67,48 @@ def test_walker_crossing_mean_maps_back_to_the_empty_bridge(span, ei, mb, mass, 
             bridge_mass_per_length_kgm=mb, mode=n + 1, pedestrian=walking_pedestrian(mass, pacing),
             phi_squared=CROSSING_PHI_SQUARED)
         assert est == pytest.approx(bridge.frequencies_hz[n], rel=1e-4)
+
+
+def test_prior_estimate_with_everything_given_is_the_exact_correction():
+    phi2 = float(np.sin(np.pi * 9.9 / 33.0)) ** 2
+    est, sd = prior_empty_bridge_frequency_hz(3.568, modal_mass_kg=0.5 * 224.0 * 33.0,
+                                              pedestrian_mass_kg=60.0, phi_squared=phi2)
+    assert est == pytest.approx(empty_bridge_frequency_hz(3.568, **PAPER), rel=1e-12)
+    assert sd == 0.0
+    # one unknown widens it; the exact value stays inside two of its sigmas
+    for kw in ({"pedestrian_mass_kg": 60.0}, {"phi_squared": phi2}, {}):
+        e, sd = prior_empty_bridge_frequency_hz(3.568, modal_mass_kg=3696.0, **kw)
+        assert sd > 0 and abs(e - 3.593) < 2 * sd
+    with pytest.raises(InputError, match="modal mass"):
+        prior_empty_bridge_frequency_hz(3.568, modal_mass_kg=0.0)
+    with pytest.raises(InputError, match="phi squared"):
+        person_load_nodes_kg(phi_squared=1.5)
+
+
+def test_prior_estimate_against_coupled_eigenvalues_of_random_standing_people():
+    """People of 45-100 kg standing at 15-42 % of random spans (the validation's draw): their
+    coupled f_b1 (eigenvalues of the FE bridge with the standing body attached, model layer),
+    corrected with the bridge's modal mass only, lands within 1 % of the empty bridge far more
+    often than uncorrected, and the prior's spread is an honest sigma."""
+    from pedsense.model import Footbridge, standing_sdof
+    from pedsense.model.coupled_modes import coupled_modes
+
+    rng = np.random.default_rng(7)
+    raw_ok, est_ok, z = [], [], []
+    for _ in range(150):
+        span, mb = rng.uniform(15, 50), rng.uniform(150, 600)
+        f_target = rng.uniform(1.5, 8.0)
+        ei = (f_target * 2 * span**2 / np.pi) ** 2 * mb  # f1 = pi/(2 L^2) sqrt(EI/m)
+        bridge = Footbridge(span, ei, mb, 10, 0.0)
+        f0 = bridge.frequencies_hz[0]
+        s = rng.uniform(0.15, 0.42)
+        x = span * (s if rng.random() < 0.5 else 1 - s)
+        fc = coupled_modes(bridge, [(standing_sdof(rng.uniform(45, 100)), x)], 1).frequencies_hz[0]
+        est, sd = prior_empty_bridge_frequency_hz(fc, modal_mass_kg=0.5 * mb * span)
+        raw_ok.append(abs(fc / f0 - 1) <= 0.01)
+        est_ok.append(abs(est / f0 - 1) <= 0.01)
+        z.append((est - f0) / sd)
+    z = np.array(z)
+    # measured: 91 % uncorrected, 100 % corrected; |z| <= 2 in 100 %, median z +0.33
+    assert np.mean(est_ok) >= 0.98 and np.mean(est_ok) > np.mean(raw_ok) + 0.05
+    assert 0.9 <= np.mean(np.abs(z) <= 2.0) and abs(np.median(z)) < 0.6

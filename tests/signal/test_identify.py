@@ -56,6 +56,32 @@ def test_hints_from_metadata_give_the_empty_bridge_estimate():
     assert e1 / ident.bridge_frequencies_hz[0] == pytest.approx(3.5916 / 3.568, rel=1e-3)
     blind = identify(rec, use_metadata=False)
     assert blind.empty_bridge_frequencies_hz is None
+    m1 = ident.modes[0]
+    assert m1.empty_bridge_uncertainty_hz == pytest.approx(m1.uncertainty_hz * e1 / m1.frequency_hz)
+
+
+@pytest.mark.parametrize("known", [{}, {"pedestrian_mass_kg": 60.0}, {"position_m": 9.9}])
+def test_a_prior_stands_in_for_an_unknown_mass_or_position(known):
+    """Span and bridge mass given, the person's mass and/or position not: the estimate is the
+    prior's mean correction and its uncertainty holds the prior's spread."""
+    exact = identify(_rec(activity="standing", pedestrian_mass_kg=60.0, position_m=9.9,
+                          span_m=33.0, bridge_mass_per_length_kgm=224.0))
+    ident = identify(_rec(activity="standing", span_m=33.0, bridge_mass_per_length_kgm=224.0,
+                          **known))
+    m, mx = ident.modes[0], exact.modes[0]
+    assert m.frequency_hz == mx.frequency_hz
+    assert m.frequency_hz < m.empty_bridge_frequency_hz
+    assert m.empty_bridge_uncertainty_hz > 2 * mx.empty_bridge_uncertainty_hz
+    assert abs(m.empty_bridge_frequency_hz - mx.empty_bridge_frequency_hz) < (
+        2 * m.empty_bridge_uncertainty_hz)
+    assert ident.empty_bridge_frequencies_hz[0] == m.empty_bridge_frequency_hz
+    assert any("unknown: mean over a prior" in n for n in ident.notes)
+    d = ident.to_dict()
+    json.dumps(d, allow_nan=False)
+    assert d["modes"][0]["empty_bridge_uncertainty_hz"] == m.empty_bridge_uncertainty_hz
+    # without the bridge's mass there is nothing to correct with
+    none = identify(_rec(activity="standing", span_m=33.0, **known))
+    assert none.empty_bridge_frequencies_hz is None
 
 
 def test_record_with_a_gap_uses_the_longest_segment():

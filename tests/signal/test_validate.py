@@ -34,6 +34,13 @@ def test_run_case_and_summary():
     for s in summary.values():
         assert 0.0 <= s["blind_f1_success"] <= 1.0
     json.dumps([x.to_dict() for x in results], allow_nan=False)
+    # the bridge-mass-only identification runs for the fixed pedestrians, not the walker
+    assert [x.bridge_mass_f1_hz is None for x in results] == [False, False, True]
+    assert summary["walking"]["bridge_mass_f1_success"] is None
+    assert summary["all"]["bridge_mass_cases"] == 2
+    for x in results[:2]:
+        assert x.bridge_mass_f1_hz > x.blind_f1_hz  # corrected upwards, for the person's mass
+        assert x.bridge_mass_success == (abs(x.bridge_mass_f1_hz / x.true_f1_hz - 1) <= 0.01)
 
 
 def test_cli_validate_json(run_cli):
@@ -54,6 +61,7 @@ def test_cli_validate_table_fits_80_columns(run_cli, monkeypatch):
     rows = [x for x in lines if x.startswith("│")]
     assert [x.split("│")[1].strip() for x in rows] == ["standing", "jumping", "walking", "all"]
     assert "rates and errors in %" in r.out
+    assert "bridge mass known" in r.out
 
 
 def test_cli_validate_bad_cases(run_cli):

@@ -98,8 +98,11 @@ def _table(ident, title: str) -> None:
         console.print("[dim](mode estimates: a random-response cluster's fitted centre or a "
                       "camel-hump midpoint may differ from its highest peak in the table)[/dim]")
     if ident.empty_bridge_frequencies_hz is not None:
-        console.print("estimated empty-bridge frequencies (Hz): "
-                      + ", ".join(f"{f:.4f}" for f in ident.empty_bridge_frequencies_hz))
+        console.print("estimated empty-bridge frequencies (Hz): " + ", ".join(
+            f"{m.empty_bridge_frequency_hz:.4f}" + (
+                "" if m.empty_bridge_uncertainty_hz is None
+                else f" ± {m.empty_bridge_uncertainty_hz:.4f}")
+            for m in ident.modes if m.empty_bridge_frequency_hz is not None))
     console.print(f"pacing: {'none' if ident.pacing_hz is None else f'{ident.pacing_hz:.4f} Hz'}"
                   f"   resolution: {ident.resolution_hz:.4f} Hz"
                   f"   band: {ident.band_hz[0]:g}-{ident.band_hz[1]:g} Hz")
@@ -123,7 +126,7 @@ def identify_command(
     span: Annotated[float | None, typer.Option("--span", help="Bridge span in m (hint).")] = None,
     pedestrian_mass: Annotated[float | None, typer.Option("--pedestrian-mass", help="Body mass in kg (hint).")] = None,
     position: Annotated[float | None, typer.Option("--position", help="Fixed position from the left support, m.")] = None,
-    bridge_mass: Annotated[float | None, typer.Option("--bridge-mass-per-length", help="Bridge mass per length, kg/m (for the empty-bridge estimate).")] = None,
+    bridge_mass: Annotated[float | None, typer.Option("--bridge-mass-per-length", help="Bridge mass per length, kg/m (for the empty-bridge estimate; with --span and a standing or jumping --activity, --pedestrian-mass and --position may be left out: a prior of 45-100 kg at 15-50 % of the span stands in, its spread in the uncertainty).")] = None,
     baseline: Annotated[Path | None, typer.Option("--baseline", help="Rigid-ground recording of the same pedestrian.")] = None,
     band: Annotated[tuple[float, float] | None, typer.Option("--band", help="Analysis band LO HI in Hz.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,

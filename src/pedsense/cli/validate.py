@@ -100,6 +100,12 @@ def validate_command(
                   "crossing-mean coupled f_b1 is within 1 %; blind includes the pedestrian's mass "
                   "shift); |err| = blind f_b1 error (inf: too many records found no f_b1 "
                   "for this quantile); f_b2 counted (n) where below 80 % of Nyquist.")
+    parts = [f"{name} {pct(s['bridge_mass_f1_success'])} %" for name, s in summary.items()
+             if name != "all" and s.get("bridge_mass_f1_success") is not None]
+    if parts:
+        console.print("bridge mass known (activity, span and the bridge's mass per length given; "
+                      "the person's mass and position unknown, a prior stands in): f_b1 ok for "
+                      + ", ".join(parts))
     a = summary["all"]
     if a["confident_cases"]:
         parts = ", ".join(f"{name} {pct(s['confident_f1_success'])} % of {s['confident_cases']}"

@@ -31,9 +31,10 @@ Student-t error and no shift.
 uniform simply supported span). The shifts then follow from the physics instead of a
 population scale: a fixed pedestrian's estimate reads mu (1 + n d(f) / M)^(-1/2) with
 n = m phi(x)^2 unknown, its prior that of a body of 45-100 kg standing anywhere in 15-50 %
-of the span (either half; :data:`PERSON_MASS_RANGE_KG`, :data:`PERSON_POSITION_RANGE`)
+of the span (either half; :data:`pedsense.signal.added_mass.PERSON_MASS_RANGE_KG` and
+``PERSON_POSITION_RANGE``)
 and d(f) = Re m_dyn(f) / m of the standing body (Eq. 1), so its likelihood is a mixture of
-Gaussians over :data:`PERSON_LOAD_NODES` quantiles of n (one shared modal mass, each
+Gaussians over ``PERSON_LOAD_NODES`` quantiles of n (one shared modal mass, each
 person's own unknown load); a walker reads mu (1 + 0.75 Re m_dyn,w(f) / M)^(-1/2) of the
 typical walker (the crossing's phi^2-weighted mean 3/4,
 :data:`pedsense.signal.added_mass.CROSSING_PHI_SQUARED`). Everything else is as above.
@@ -53,7 +54,9 @@ from scipy.special import log_ndtr
 from pedsense.errors import InputError
 from pedsense.signal.added_mass import (
     CROSSING_PHI_SQUARED,
+    PERSON_LOAD_NODES,
     dynamic_mass_kg,
+    person_load_nodes_kg,
     standing_pedestrian,
     walking_pedestrian,
 )
@@ -82,28 +85,6 @@ _CHUNK = 16384
 _LOW_FREQUENCY_DYNAMIC_MASS = 1.1
 
 
-#: Known modal mass: prior body mass (uniform, kg) of a person standing or jumping.
-PERSON_MASS_RANGE_KG = (45.0, 100.0)
-#: ... and prior position (uniform, fraction of the span from the nearer support).
-PERSON_POSITION_RANGE = (0.15, 0.5)
-#: Quantiles of the prior load m phi^2 the fixed pedestrians' likelihood mixes over.
-PERSON_LOAD_NODES = 8
-
-
-def person_load_nodes_kg(nodes: int = PERSON_LOAD_NODES) -> np.ndarray:
-    """Quantile midpoints (kg) of a fixed pedestrian's prior load n = m sin^2(pi x / L).
-
-    Body mass uniform over :data:`PERSON_MASS_RANGE_KG`, position uniform over
-    :data:`PERSON_POSITION_RANGE` of the span; deterministic (a 64 x 64 midpoint grid).
-    """
-    k = 64
-    q = (np.arange(k) + 0.5) / k
-    m = PERSON_MASS_RANGE_KG[0] + (PERSON_MASS_RANGE_KG[1] - PERSON_MASS_RANGE_KG[0]) * q
-    x = PERSON_POSITION_RANGE[0] + (PERSON_POSITION_RANGE[1] - PERSON_POSITION_RANGE[0]) * q
-    load = np.sort((m[:, None] * np.sin(np.pi * x[None, :]) ** 2).ravel())
-    return np.quantile(load, (np.arange(nodes) + 0.5) / nodes)
-
-
 def known_mass_shifts_rel(frequency_hz: float, modal_mass_kg: float,
                           nodes: int = PERSON_LOAD_NODES) -> tuple[np.ndarray, float]:
     """``(fixed, walker)``: relative lowering 1 - f/mu of a mode of modal mass ``modal_mass_kg``
@@ -113,7 +94,7 @@ def known_mass_shifts_rel(frequency_hz: float, modal_mass_kg: float,
         raise InputError(f"modal mass must be a positive number of kg, got {modal_mass_kg}")
     m, c, k = standing_pedestrian(1.0)
     d = max(dynamic_mass_kg(float(frequency_hz), m, c, k).real, 0.0)
-    fixed = 1.0 - 1.0 / np.sqrt(1.0 + person_load_nodes_kg(nodes) * d / modal_mass_kg)
+    fixed = 1.0 - 1.0 / np.sqrt(1.0 + person_load_nodes_kg(nodes=nodes) * d / modal_mass_kg)
     m, c, k = walking_pedestrian(*_TYPICAL_WALKER)
     dw = max(dynamic_mass_kg(float(frequency_hz), m, c, k).real, 0.0)
     walker = 1.0 - 1.0 / np.sqrt(1.0 + CROSSING_PHI_SQUARED * dw / modal_mass_kg)

@@ -135,3 +135,65 @@ def empty_bridge_frequency_hz(
     if ratio <= 0:
         raise InputError("added-mass correction undefined (pedestrian resonance dominates)")
     return float(coupled_hz * np.sqrt(ratio))
+
+
+#: A person standing or jumping whose mass or position is not given: prior body mass
+#: (uniform, kg) ...
+PERSON_MASS_RANGE_KG = (45.0, 100.0)
+#: ... and prior position (uniform, fraction of the span from the nearer support: away
+#: from the supports, either half).
+PERSON_POSITION_RANGE = (0.15, 0.5)
+#: Quantiles of the prior load m phi^2 used in its place.
+PERSON_LOAD_NODES = 8
+_PRIOR_GRID = 64
+
+
+def person_load_nodes_kg(mass_kg: float | None = None, phi_squared: float | None = None,
+                         nodes: int = PERSON_LOAD_NODES) -> np.ndarray:
+    """Quantile midpoints (kg) of a fixed pedestrian's load n = m phi^2 on a mode.
+
+    What is not given comes from the prior: body mass uniform over
+    :data:`PERSON_MASS_RANGE_KG`, position uniform over :data:`PERSON_POSITION_RANGE` of the
+    span with phi = sin(pi x / L) (the first mode's shape, used for every mode).
+    Deterministic (a 64-point midpoint grid per unknown).
+    """
+    if nodes < 1:
+        raise InputError(f"nodes must be at least 1, got {nodes}")
+    q = (np.arange(_PRIOR_GRID) + 0.5) / _PRIOR_GRID
+    if mass_kg is None:
+        m = PERSON_MASS_RANGE_KG[0] + (PERSON_MASS_RANGE_KG[1] - PERSON_MASS_RANGE_KG[0]) * q
+    else:
+        if not (np.isfinite(mass_kg) and mass_kg > 0):
+            raise InputError(f"pedestrian mass must be positive, got {mass_kg}")
+        m = np.array([float(mass_kg)])
+    if phi_squared is None:
+        x = PERSON_POSITION_RANGE[0] + (PERSON_POSITION_RANGE[1] - PERSON_POSITION_RANGE[0]) * q
+        p2 = np.sin(np.pi * x) ** 2
+    else:
+        if not (np.isfinite(phi_squared) and 0.0 <= phi_squared <= 1.0):
+            raise InputError(f"phi squared must lie in [0, 1], got {phi_squared}")
+        p2 = np.array([float(phi_squared)])
+    load = np.sort((m[:, None] * p2[None, :]).ravel())
+    return np.quantile(load, (np.arange(nodes) + 0.5) / nodes)
+
+
+def prior_empty_bridge_frequency_hz(
+    coupled_hz: float,
+    *,
+    modal_mass_kg: float,
+    pedestrian_mass_kg: float | None = None,
+    phi_squared: float | None = None,
+) -> tuple[float, float]:
+    """``(estimate, sd)`` of the empty-bridge frequency under a standing or jumping person
+    whose mass or position is unknown (:func:`person_load_nodes_kg`): the mean and the
+    standard deviation of coupled_hz sqrt(1 + n Re m_dyn(f)/(m M)) over the prior's load
+    nodes n, with the paper's standing body (Eq. 1). ``sd`` is the prior's share of the
+    uncertainty only (add the measurement's in quadrature)."""
+    if not (np.isfinite(modal_mass_kg) and modal_mass_kg > 0):
+        raise InputError(f"modal mass must be a positive number of kg, got {modal_mass_kg}")
+    m, c, k = standing_pedestrian(1.0)
+    d = max(dynamic_mass_kg(float(coupled_hz), m, c, k).real, 0.0)
+    f0 = float(coupled_hz) * np.sqrt(
+        1.0 + person_load_nodes_kg(pedestrian_mass_kg, phi_squared) * d / modal_mass_kg)
+    return float(f0.mean()), float(f0.std())
+

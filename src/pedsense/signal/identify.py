@@ -42,6 +42,7 @@ from pedsense.signal.added_mass import (
     body_power_gain,
     empty_bridge_frequency_hz,
     natural_frequency_hz,
+    prior_empty_bridge_frequency_hz,
     standing_pedestrian,
     walking_pedestrian,
 )
@@ -428,7 +429,11 @@ def identify(
         With a fixed pedestrian (standing/jumping) and ``span_m``, the
         empty-bridge frequencies are estimated (mode n = rank in the list); for
         a walker (mass, span and bridge mass, pacing found) with the crossing
-        mean of the added mass (:data:`added_mass.CROSSING_PHI_SQUARED`).
+        mean of the added mass (:data:`added_mass.CROSSING_PHI_SQUARED`). A fixed
+        pedestrian's mass or position may be left out (span and bridge mass given): a
+        prior stands in for it (:func:`added_mass.prior_empty_bridge_frequency_hz`:
+        45-100 kg, 15-50 % of the span) and its spread enters each mode's
+        ``empty_bridge_uncertainty_hz``.
     baseline
         Rigid-ground record of the same pedestrian: its spectral lines are masked.
     band_hz
@@ -724,9 +729,31 @@ def identify(
                                       span_m=span, bridge_mass_per_length_kgm=mb, mode=n + 1)
             for n, m_ in enumerate(modes)
         ]
-        modes = [replace(m_, empty_bridge_frequency_hz=e) for m_, e in zip(modes, est, strict=True)]
+        modes = [replace(m_, empty_bridge_frequency_hz=e,
+                         empty_bridge_uncertainty_hz=m_.uncertainty_hz * e / m_.frequency_hz)
+                 for m_, e in zip(modes, est, strict=True)]
         empty = tuple(est)
         notes.append("empty-bridge estimate: paper's standing body model, sine modes, "
+                     "mode number = rank")
+    elif modes and activity in ("standing", "jumping") and None not in (span, mb):
+        # mass or position unknown: their prior stands in (45-100 kg, 15-50 % of the span),
+        # its spread goes into the estimate's uncertainty
+        if position is not None and not 0.0 <= position <= span:
+            raise InputError(f"position {position} m is off the {span} m span")
+        prior = []
+        for n, m_ in enumerate(modes):
+            phi2 = (None if position is None
+                    else float(np.sin((n + 1) * np.pi * position / span)) ** 2)
+            e, sd = prior_empty_bridge_frequency_hz(m_.frequency_hz, modal_mass_kg=0.5 * mb * span,
+                                                    pedestrian_mass_kg=mass, phi_squared=phi2)
+            prior.append(replace(m_, empty_bridge_frequency_hz=e, empty_bridge_uncertainty_hz=float(
+                np.hypot(m_.uncertainty_hz * e / m_.frequency_hz, sd))))
+        modes = prior
+        empty = tuple(m_.empty_bridge_frequency_hz for m_ in modes)
+        unknown = " and ".join(n for n, v in (("mass", mass), ("position", position)) if v is None)
+        notes.append(f"empty-bridge estimate with the pedestrian's {unknown} unknown: mean over "
+                     "a prior (45-100 kg, 15-50 % of the span from a support), its spread in "
+                     "empty_bridge_uncertainty_hz; paper's standing body model, sine modes, "
                      "mode number = rank")
     elif (modes and activity == "walking" and pacing is not None
           and None not in (mass, span, mb)):
@@ -741,21 +768,24 @@ def identify(
                                           pedestrian=body, phi_squared=CROSSING_PHI_SQUARED)
                 for n, m_ in enumerate(modes)
             ]
-            modes = [replace(m_, empty_bridge_frequency_hz=e) for m_, e in zip(modes, est, strict=True)]
+            modes = [replace(m_, empty_bridge_frequency_hz=e,
+                             empty_bridge_uncertainty_hz=m_.uncertainty_hz * e / m_.frequency_hz)
+                     for m_, e in zip(modes, est, strict=True)]
             empty = tuple(est)
             notes.append("empty-bridge estimate: paper's walking body model at the pacing rate, "
                          "phi^2 averaged over the crossing (3/4), mode number = rank")
     elif modes and activity == "deck":
         empty = tuple(m_.frequency_hz for m_ in modes)
-        modes = [replace(m_, empty_bridge_frequency_hz=m_.frequency_hz) for m_ in modes]
+        modes = [replace(m_, empty_bridge_frequency_hz=m_.frequency_hz,
+                         empty_bridge_uncertainty_hz=m_.uncertainty_hz) for m_ in modes]
         ignored = " (the given pedestrian mass/position do not apply)" if (
             mass is not None or position is not None) else ""
         notes.append("empty-bridge estimate: a sensor on the deck adds no body mass, so it is "
                      "the identified frequencies (other people on the span still lower them)"
                      + ignored)
     elif modes and mass is not None and activity in ("standing", "jumping"):
-        missing = [n for n, v in (("position_m", position), ("span_m", span),
-                                  ("bridge_mass_per_length_kgm", mb)) if v is None]
+        missing = [n for n, v in (("span_m", span), ("bridge_mass_per_length_kgm", mb))
+                   if v is None]
         notes.append("no empty-bridge estimate: missing " + ", ".join(missing))
 
     if not modes:

@@ -142,7 +142,9 @@ class BridgeMode:
     ``noise_p_value``: the probability that white noise at the local floor puts a
     peak as strong as this one (for a hump pair, its weaker hump) somewhere in the
     analysed band (:func:`pedsense.signal.peaks.false_alarm_probability`); ``None``
-    where not computed.
+    where not computed. ``empty_bridge_uncertainty_hz``: one sigma of
+    ``empty_bridge_frequency_hz`` (the measurement's, scaled; where a prior stood in for
+    the pedestrian's unknown mass or position, its spread added in quadrature).
     """
 
     frequency_hz: float
@@ -152,6 +154,7 @@ class BridgeMode:
     bin_frequency_hz: float = float("nan")
     empty_bridge_frequency_hz: float | None = None
     noise_p_value: float | None = None
+    empty_bridge_uncertainty_hz: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -165,6 +168,10 @@ class BridgeMode:
                 else float(self.empty_bridge_frequency_hz)
             ),
             "noise_p_value": None if self.noise_p_value is None else float(self.noise_p_value),
+            "empty_bridge_uncertainty_hz": (
+                None if self.empty_bridge_uncertainty_hz is None
+                else float(self.empty_bridge_uncertainty_hz)
+            ),
         }
 
 

@@ -51,6 +51,9 @@ class CaseResult:
     duration_s: float | None = None
     #: noise p-value of the blind lowest mode (:attr:`BridgeMode.noise_p_value`)
     blind_f1_noise_p: float | None = None
+    #: standing/jumping only: identification told the activity, the span and the bridge's
+    #: mass per length, not the person's mass or position (a prior stands in for them)
+    bridge_mass_f1_hz: float | None = None
 
     @property
     def blind_error_pct(self) -> float:
@@ -99,6 +102,15 @@ class CaseResult:
     def hinted_success(self) -> bool:
         return abs(self.hinted_error_pct) <= 1.0
 
+    @property
+    def bridge_mass_success(self) -> bool | None:
+        """f_b1 within 1 % with only the bridge's mass known (None: not run, a walker)."""
+        if self.activity == "walking":
+            return None
+        if self.bridge_mass_f1_hz is None:
+            return False
+        return abs(self.bridge_mass_f1_hz / self.true_f1_hz - 1.0) <= 0.01
+
     def to_dict(self) -> dict[str, Any]:
         return {
             "case": self.case, "activity": self.activity, "params": self.params,
@@ -111,6 +123,8 @@ class CaseResult:
             "blind_pacing_hz": self.blind_pacing_hz,
             "coupled_damping_ratio": self.coupled_damping_ratio,
             "blind_f1_noise_p": self.blind_f1_noise_p,
+            "bridge_mass_f1_hz": self.bridge_mass_f1_hz,
+            "bridge_mass_success": self.bridge_mass_success,
             "blind_ceiling": self.ceiling(hinted=False),
             "hinted_ceiling": self.ceiling(hinted=True),
         }
@@ -179,6 +193,14 @@ def run_case(seed: int, case: int) -> CaseResult:
     else:
         hints["position_m"] = ped["position_m"]
     hinted = identify(rec, use_metadata=False, **hints)
+    bridge_mass_f1: float | None = None
+    if ped["activity"] != "walking":
+        # what a deployment with the bridge's drawings knows: no mass, no position
+        known = identify(rec, use_metadata=False, activity=ped["activity"],
+                         span_m=d["bridge"]["length_m"],
+                         bridge_mass_per_length_kgm=d["bridge"]["mass_per_length_kgm"])
+        kf = known.empty_bridge_frequencies_hz or known.bridge_frequencies_hz
+        bridge_mass_f1 = float(kf[0]) if kf else None
     bf = blind.bridge_frequencies_hz
     hf = (hinted.empty_bridge_frequencies_hz or hinted.bridge_frequencies_hz)
     coupled_damping = (None if not truth.get("coupled_damping_ratios")
@@ -215,6 +237,7 @@ def run_case(seed: int, case: int) -> CaseResult:
         coupled_damping_ratio=coupled_damping,
         duration_s=rec.duration_s,
         blind_f1_noise_p=blind.modes[0].noise_p_value if blind.modes else None,
+        bridge_mass_f1_hz=bridge_mass_f1,
     )
 
 
@@ -233,10 +256,15 @@ def summarize(results: list[CaseResult]) -> dict[str, Any]:
         ch = [c for r in rs if (c := r.ceiling(hinted=True)) is not None]
         sure = [r for r in rs if r.blind_f1_noise_p is not None
                 and r.blind_f1_noise_p < CONFIDENT_NOISE_P]
+        bm = [ok for r in rs if (ok := r.bridge_mass_success) is not None]
         out[name] = {
             "n": len(rs),
             "blind_f1_success": float(np.mean([r.blind_success for r in rs])),
             "hinted_f1_success": float(np.mean([r.hinted_success for r in rs])),
+            # standing/jumping: activity, span and bridge mass given, the person's mass and
+            # position from a prior (None for walkers)
+            "bridge_mass_f1_success": float(np.mean(bm)) if bm else None,
+            "bridge_mass_cases": len(bm),
             "blind_f1_median_abs_error_pct": _finite(_pct(be, 50)),
             "blind_f1_p95_abs_error_pct": _finite(_pct(be, 95)),
             "hinted_f1_median_abs_error_pct": _finite(_pct(he, 50)),
