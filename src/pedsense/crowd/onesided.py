@@ -231,10 +231,10 @@ def one_sided_ml(
     fixed_shifts: np.ndarray | None = None
     if modal_mass_kg is None:
         b_w = walker_shift_rel(float(np.median(f)), walker_shift_scale_rel)
-        lam_max = lam
+        shift_room = 6.0 * lam  # how far above its estimate a fixed pedestrian's mu may lie
     else:
         fixed_shifts, b_w = known_mass_shifts_rel(float(np.median(f)), float(modal_mass_kg))
-        lam_max = float(fixed_shifts.max()) / 6.0
+        shift_room = float(fixed_shifts.max()) / (1.0 - float(fixed_shifts.max()))
     beta = np.where(u, 0.0, b_w)
     log_eps = float(np.log(outlier_fraction / outlier_width_rel)) if outlier_fraction > 0 else -np.inf
     log_keep = float(np.log1p(-outlier_fraction))
@@ -247,7 +247,7 @@ def one_sided_ml(
     # pedestrian's estimate is a lower bound, up to several shift scales above it)
     below = min(4.0 * float(np.max(s)), 0.5)
     b_max = float(np.max(beta))
-    above = 4.0 * float(np.max(s)) + 6.0 * lam_max + b_max / (1.0 - b_max)
+    above = 4.0 * float(np.max(s)) + shift_room + b_max / (1.0 - b_max)
     grid = np.linspace(float(f.min()) * (1.0 - below), float(f.max()) * (1.0 + above), _GRID)
     v = nll(grid)
     i = int(np.argmin(v))
