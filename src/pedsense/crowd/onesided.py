@@ -57,7 +57,7 @@ from pedsense.signal.added_mass import (
     PERSON_LOAD_NODES,
     dynamic_mass_kg,
     person_load_nodes_kg,
-    standing_pedestrian,
+    standing_dynamic_mass_ratio,
     walking_pedestrian,
 )
 
@@ -92,8 +92,7 @@ def known_mass_shifts_rel(frequency_hz: float, modal_mass_kg: float,
     the typical walker (75 kg at 1.8 Hz pacing) over a whole crossing."""
     if not (np.isfinite(modal_mass_kg) and modal_mass_kg > 0):
         raise InputError(f"modal mass must be a positive number of kg, got {modal_mass_kg}")
-    m, c, k = standing_pedestrian(1.0)
-    d = max(dynamic_mass_kg(float(frequency_hz), m, c, k).real, 0.0)
+    d = standing_dynamic_mass_ratio(frequency_hz)
     fixed = 1.0 - 1.0 / np.sqrt(1.0 + person_load_nodes_kg(nodes=nodes) * d / modal_mass_kg)
     m, c, k = walking_pedestrian(*_TYPICAL_WALKER)
     dw = max(dynamic_mass_kg(float(frequency_hz), m, c, k).real, 0.0)
@@ -103,8 +102,7 @@ def known_mass_shifts_rel(frequency_hz: float, modal_mass_kg: float,
 
 def fixed_shift_scale_rel(frequency_hz: float, scale_rel: float = FIXED_SHIFT_SCALE_REL) -> float:
     """Mean relative added-mass shift of a fixed pedestrian's estimate at ``frequency_hz``."""
-    m, c, k = standing_pedestrian(1.0)
-    ratio = dynamic_mass_kg(float(frequency_hz), m, c, k).real / _LOW_FREQUENCY_DYNAMIC_MASS
+    ratio = standing_dynamic_mass_ratio(frequency_hz) / _LOW_FREQUENCY_DYNAMIC_MASS
     return float(scale_rel * max(ratio, 0.02))
 
 

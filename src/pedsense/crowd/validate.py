@@ -316,6 +316,13 @@ class TrialResult:
         }
 
 
+def check_crowd_modes(hinted: bool, known_bridge_mass: bool) -> None:
+    """:class:`InputError` when both are asked for: hinted records are already corrected."""
+    if hinted and known_bridge_mass:
+        raise InputError("hinted and known_bridge_mass exclude each other (hinted records are "
+                         "already corrected)")
+
+
 def run_trial(
     seed: int, trial: int, crossings: int, tolerance_pct: float = 0.5,
     consensus_kwargs: dict[str, Any] | None = None, hinted: bool = False,
@@ -327,9 +334,7 @@ def run_trial(
     bridge's modal mass m_b L / 2 (``consensus(modal_mass_kg=...)``)."""
     from pedsense.crowd.aggregate import consensus_from_identifications
 
-    if hinted and known_bridge_mass:
-        raise InputError("hinted and known_bridge_mass exclude each other (hinted records are "
-                         "already corrected)")
+    check_crowd_modes(hinted, known_bridge_mass)
     bridge, scen = draw_trial(seed, trial, crossings)
     idents, truth, coupled = _simulate_and_identify(scen, hinted, identify_options)
     # hinted modes are already moved to the empty bridge: the one-sided likelihood has no
@@ -433,9 +438,7 @@ def crowd_validation(
     if workers is not None and workers < 1:
         raise InputError(f"workers must be at least 1, got {workers}")
     results: list[TrialResult] = []
-    if hinted and known_bridge_mass:
-        raise InputError("hinted and known_bridge_mass exclude each other (hinted records are "
-                         "already corrected)")
+    check_crowd_modes(hinted, known_bridge_mass)
     args = [(seed, t, crossings, tolerance_pct, consensus_kwargs, hinted, identify_options,
              known_bridge_mass) for t in range(trials)]
     if workers == 1 or trials == 1:

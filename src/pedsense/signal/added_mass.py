@@ -148,6 +148,13 @@ PERSON_LOAD_NODES = 8
 _PRIOR_GRID = 64
 
 
+def standing_dynamic_mass_ratio(frequency_hz: float) -> float:
+    """Re m_dyn(f) / M of the paper's standing body (Eq. 1) per kg of body mass, floored at 0
+    (1.1-1.25 below 6 Hz, 0.49 at 9 Hz, 0.16 at 15 Hz)."""
+    m, c, k = standing_pedestrian(1.0)
+    return max(dynamic_mass_kg(float(frequency_hz), m, c, k).real, 0.0)
+
+
 def person_load_nodes_kg(mass_kg: float | None = None, phi_squared: float | None = None,
                          nodes: int = PERSON_LOAD_NODES) -> np.ndarray:
     """Quantile midpoints (kg) of a fixed pedestrian's load n = m phi^2 on a mode.
@@ -191,9 +198,7 @@ def prior_empty_bridge_frequency_hz(
     uncertainty only (add the measurement's in quadrature)."""
     if not (np.isfinite(modal_mass_kg) and modal_mass_kg > 0):
         raise InputError(f"modal mass must be a positive number of kg, got {modal_mass_kg}")
-    m, c, k = standing_pedestrian(1.0)
-    d = max(dynamic_mass_kg(float(coupled_hz), m, c, k).real, 0.0)
+    d = standing_dynamic_mass_ratio(coupled_hz)
     f0 = float(coupled_hz) * np.sqrt(
         1.0 + person_load_nodes_kg(pedestrian_mass_kg, phi_squared) * d / modal_mass_kg)
     return float(f0.mean()), float(f0.std())
-

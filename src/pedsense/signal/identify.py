@@ -750,7 +750,8 @@ def identify(
                 np.hypot(m_.uncertainty_hz * e / m_.frequency_hz, sd))))
         modes = prior
         empty = tuple(m_.empty_bridge_frequency_hz for m_ in modes)
-        unknown = " and ".join(n for n, v in (("mass", mass), ("position", position)) if v is None)
+        unknown = " and ".join(name for name, v in (("mass", mass), ("position", position))
+                               if v is None)
         notes.append(f"empty-bridge estimate with the pedestrian's {unknown} unknown: mean over "
                      "a prior (45-100 kg, 15-50 % of the span from a support), its spread in "
                      "empty_bridge_uncertainty_hz; paper's standing body model, sine modes, "
