@@ -56,13 +56,15 @@ def bridge_add(
     check_mass_per_length(mass)
     with _open(db, create=True) as store:
         b = store.add_bridge(name, span_m=span, notes=notes, mass_per_length_kgm=mass)
-    typer.echo(f"added bridge {b.name!r} (span {b.span_m:g} m{_mass_text(b)})")
+    mass_text = _mass_text(b)
+    typer.echo(f"added bridge {b.name!r} (span {b.span_m:g} m{', ' + mass_text if mass_text else ''})")
 
 
 def _mass_text(b) -> str:  # noqa: ANN001 - a pedsense.store.Bridge
+    """``"224 kg/m, modal mass 3696 kg"``, or ``""`` when the mass per length is unknown."""
     if b.mass_per_length_kgm is None:
         return ""
-    return f", {b.mass_per_length_kgm:g} kg/m, modal mass {b.modal_mass_kg:.0f} kg"
+    return f"{b.mass_per_length_kgm:g} kg/m, modal mass {b.modal_mass_kg:.0f} kg"
 
 
 @bridge.command("set")
@@ -81,10 +83,7 @@ def bridge_set(
     check_mass_per_length(mass)
     with _open(db) as store:
         b = store.set_bridge_mass(name, mass)
-    typer.echo(f"bridge {b.name!r}: " + (f"mass per length {b.mass_per_length_kgm:g} kg/m, "
-                                         f"modal mass {b.modal_mass_kg:.0f} kg"
-                                         if b.mass_per_length_kgm is not None
-                                         else "mass per length unknown"))
+    typer.echo(f"bridge {b.name!r}: mass per length {_mass_text(b) or 'unknown'}")
 
 
 @bridge.command("list")
