@@ -81,6 +81,7 @@ def bench_ingest(n_files: int, workers: int, modes: list[str]) -> None:
 def bench_consensus(n_rec: int, chunk: int = 5000, keep: str | None = None,
                     standing_share: float = 0.0) -> None:
     from pedsense.crowd import CrowdPeaks, consensus
+    from pedsense.signal.added_mass import uniform_modal_mass_kg
     from pedsense.store import IngestItem, PeakRow, RecordingInfo, Store
 
     rng = np.random.default_rng(0)
@@ -94,7 +95,9 @@ def bench_consensus(n_rec: int, chunk: int = 5000, keep: str | None = None,
                 raise SystemExit(f"{base}/c.db holds another number of recordings; remove it")
             if not have:
                 store.add_bridge("big", span_m=33.0, notes=f"standing share {standing_share:g}")
-            elif store.get_bridge("big").notes != f"standing share {standing_share:g}":
+            # a store kept before --standing-share existed has no notes: all walkers
+            elif ((store.get_bridge("big").notes or "standing share 0")
+                  != f"standing share {standing_share:g}"):
                 raise SystemExit(f"{base}/c.db holds another --standing-share; remove it")
             t = time.perf_counter()
             for start in range(0, 0 if have else n_rec, chunk):
@@ -119,7 +122,7 @@ def bench_consensus(n_rec: int, chunk: int = 5000, keep: str | None = None,
             if not have:
                 print(f"bulk-inserted {n_rec} recordings x 16 peaks in "
                       f"{time.perf_counter() - t:.1f} s")
-            modal_mass = 0.5 * BRIDGE["mass_per_length_kgm"] * BRIDGE["length_m"]
+            modal_mass = uniform_modal_mass_kg(BRIDGE["mass_per_length_kgm"], BRIDGE["length_m"])
             for label, kw in (("blind", {}),
                               (f"modal mass {modal_mass:.0f} kg known", {"modal_mass_kg": modal_mass})):
                 times, loads = [], []

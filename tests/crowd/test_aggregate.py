@@ -698,3 +698,21 @@ def test_known_mass_shifts_follow_the_body_models():
             known_mass_shifts_rel(3.0, bad)
         with pytest.raises(InputError, match="modal_mass_kg"):
             consensus(_loaded_crowd(), modal_mass_kg=bad)
+
+
+def test_a_far_member_cannot_pin_the_known_mass_likelihood():
+    """The fixed pedestrians' Gaussian mixture is summed in log space: a member 20 % off,
+    hundreds of sigmas from every load node, keeps a finite density even without the outlier
+    term, so it pulls the mode no more than a Gaussian would (it used to underflow to log 0
+    and pin mu between itself and the rest, with a CI microhertz wide)."""
+    from pedsense.crowd.onesided import one_sided_ml
+
+    rng = np.random.default_rng(2)
+    f = 3.59 * (1 - 0.004 * rng.random(20)) * (1 + 0.002 * rng.standard_normal(20))
+    f = np.r_[f, 3.59 * 0.8]
+    s, w = np.full(f.size, 0.003), np.zeros(f.size, bool)
+    mu, lo, hi = one_sided_ml(f, s, w, modal_mass_kg=6000.0)
+    assert abs(mu / 3.59 - 1) < 0.005 and hi - lo > 1e-3  # the outlier term absorbs it
+    mu0, lo0, hi0 = one_sided_ml(f, s, w, modal_mass_kg=6000.0, outlier_fraction=0.0)
+    assert np.isfinite(mu0) and hi0 - lo0 > 1e-4
+    assert mu0 > 3.59 * 0.97  # pulled, as a Gaussian member would pull it, but not pinned

@@ -112,3 +112,13 @@ def test_prior_estimate_against_coupled_eigenvalues_of_random_standing_people():
     # measured: 91 % uncorrected, 100 % corrected; |z| <= 2 in 100 %, median z +0.33
     assert np.mean(est_ok) >= 0.98 and np.mean(est_ok) > np.mean(raw_ok) + 0.05
     assert 0.9 <= np.mean(np.abs(z) <= 2.0) and abs(np.median(z)) < 0.6
+
+
+def test_the_load_prior_follows_the_mode_shape():
+    # over 15-50 % of the span: mean sin^2 0.68 for mode 1, lower for mode 2 (node at midspan)
+    n1 = person_load_nodes_kg(mass_kg=1.0, nodes=64)
+    n2 = person_load_nodes_kg(mass_kg=1.0, nodes=64, mode=2)
+    assert n1.mean() == pytest.approx(0.68, abs=0.01)
+    assert n2.mean() == pytest.approx(0.61, abs=0.01) and n2.min() < 0.01
+    with pytest.raises(InputError, match="mode"):
+        person_load_nodes_kg(mode=0)

@@ -75,13 +75,18 @@ def test_a_prior_stands_in_for_an_unknown_mass_or_position(known):
     assert abs(m.empty_bridge_frequency_hz - mx.empty_bridge_frequency_hz) < (
         2 * m.empty_bridge_uncertainty_hz)
     assert ident.empty_bridge_frequencies_hz[0] == m.empty_bridge_frequency_hz
-    assert any("unknown: mean over a prior" in n for n in ident.notes)
+    note = next(n for n in ident.notes if n.startswith("empty-bridge estimate with a prior"))
+    assert ("45-100 kg" in note) == ("pedestrian_mass_kg" not in known)
+    assert ("15-50 %" in note) == ("position_m" not in known)
     d = ident.to_dict()
     json.dumps(d, allow_nan=False)
     assert d["modes"][0]["empty_bridge_uncertainty_hz"] == m.empty_bridge_uncertainty_hz
-    # without the bridge's mass there is nothing to correct with
+    # without the bridge's mass there is nothing to correct with, and the note says so
     none = identify(_rec(activity="standing", span_m=33.0, **known))
     assert none.empty_bridge_frequencies_hz is None
+    assert "no empty-bridge estimate: missing bridge_mass_per_length_kgm" in none.notes
+    with pytest.raises(InputError, match="off the 33"):
+        identify(_rec(activity="standing", span_m=33.0, position_m=40.0))
 
 
 def test_record_with_a_gap_uses_the_longest_segment():

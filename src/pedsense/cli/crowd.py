@@ -64,7 +64,7 @@ def _mass_text(b) -> str:  # noqa: ANN001 - a pedsense.store.Bridge
     """``"224 kg/m, modal mass 3696 kg"``, or ``""`` when the mass per length is unknown."""
     if b.mass_per_length_kgm is None:
         return ""
-    return f"{b.mass_per_length_kgm:g} kg/m, modal mass {b.modal_mass_kg:.0f} kg"
+    return f"{b.mass_per_length_kgm:g} kg/m, modal mass {b.modal_mass_kg:.6g} kg"
 
 
 @bridge.command("set")
@@ -111,8 +111,8 @@ def bridge_list(
         typer.echo("no bridges yet; add one with: pedsense bridge add NAME --span M")
         return
     for b, n in rows:
-        mass = "" if b.mass_per_length_kgm is None else f"\t{b.mass_per_length_kgm:g} kg/m"
-        typer.echo(f"{b.name}\tspan {b.span_m:g} m{mass}\t{n} recording(s)"
+        mass = "mass unknown" if b.mass_per_length_kgm is None else f"{b.mass_per_length_kgm:g} kg/m"
+        typer.echo(f"{b.name}\tspan {b.span_m:g} m\t{mass}\t{n} recording(s)"
                    + (f"\t{b.notes}" if b.notes else ""))
 
 
@@ -167,7 +167,7 @@ def bridge_status_command(
         return
     mm = status["modal_mass_kg"]
     typer.echo(f"{status['bridge']}: {status['recordings']} recording(s), span {status['span_m']:g} m"
-               + (f", modal mass {mm:.0f} kg" if mm is not None else ""))
+               + (f", modal mass {mm:.6g} kg" if mm is not None else ""))
     if not status["modes"]:
         typer.echo("no consensus modes yet")
     for i, m in enumerate(status["modes"], 1):

@@ -77,6 +77,8 @@ OUTLIER_WIDTH_REL = 0.06
 #: Half the 95 % quantile of chi-square with one degree of freedom (profile-likelihood interval).
 _HALF_CHI2_95 = 1.920729410347062
 _HALF_LOG_2PI = 0.5 * float(np.log(2.0 * np.pi))
+#: Below this a mixture sum is recomputed around its largest term (float64 underflow margin).
+_TINY = 1e-250
 #: Grid points of the global search before the local refinement.
 _GRID = 64
 #: Members evaluated at once on the grid (bounds the memory of a 100 000-recording mode).
@@ -88,8 +90,9 @@ _LOW_FREQUENCY_DYNAMIC_MASS = 1.1
 def known_mass_shifts_rel(frequency_hz: float, modal_mass_kg: float,
                           nodes: int = PERSON_LOAD_NODES) -> tuple[np.ndarray, float]:
     """``(fixed, walker)``: relative lowering 1 - f/mu of a mode of modal mass ``modal_mass_kg``
-    at ``frequency_hz``; ``fixed`` at each of the :func:`person_load_nodes_kg`, ``walker`` for
-    the typical walker (75 kg at 1.8 Hz pacing) over a whole crossing."""
+    at ``frequency_hz``; ``fixed`` at each of the :func:`person_load_nodes_kg` (mode 1's shape:
+    which mode a cluster is, is not known), ``walker`` for the typical walker (75 kg at 1.8 Hz
+    pacing) over a whole crossing."""
     if not (np.isfinite(modal_mass_kg) and modal_mass_kg > 0):
         raise InputError(f"modal mass must be a positive number of kg, got {modal_mass_kg}")
     d = standing_dynamic_mass_ratio(frequency_hz)
@@ -146,16 +149,25 @@ def _negative_log_likelihood(mu: np.ndarray, f: np.ndarray, s: np.ndarray, walke
                 zf = yf / sf
                 dens = np.log(a) + a * yf + 0.5 * (a * sf) ** 2 + log_ndtr(-zf - a * sf)
             else:
-                # a mixture of Gaussians over the load nodes; where every node underflows
-                # (far from mu: log 0 = -inf) the outlier term below takes over
+                # a mixture of Gaussians over the load nodes; a member so far from every node
+                # that the plain sum underflows is summed again around its nearest node (so
+                # it keeps a finite density, which matters when there is no outlier term)
                 inv = 1.0 / sf
                 acc = np.zeros(yf.shape)
                 for d in fixed_shifts:
                     z = (yf + d) * inv
                     acc += np.exp(-0.5 * z * z)
-                with np.errstate(divide="ignore"):
-                    dens = (np.log(acc) - np.log(fixed_shifts.size) + np.log(inv)
-                            - _HALF_LOG_2PI)
+                log_acc = np.log(np.maximum(acc, _TINY))
+                far = acc < _TINY
+                if np.any(far):
+                    yb, ib = yf[far], np.broadcast_to(inv, yf.shape)[far]
+                    j = np.clip(np.searchsorted(fixed_shifts, -yb), 1, fixed_shifts.size - 1)
+                    lo_d, hi_d = fixed_shifts[j - 1], fixed_shifts[j]
+                    near = np.where(np.abs(yb + lo_d) <= np.abs(yb + hi_d), lo_d, hi_d)
+                    z2min = ((yb + near) * ib) ** 2
+                    acc_b = sum(np.exp(-0.5 * (((yb + d) * ib) ** 2 - z2min)) for d in fixed_shifts)
+                    log_acc[far] = np.log(acc_b) - 0.5 * z2min
+                dens = log_acc - np.log(fixed_shifts.size) + np.log(inv) - _HALF_LOG_2PI
             out -= np.logaddexp(log_keep + dens, log_eps).sum(axis=1)
     return out
 

@@ -343,7 +343,10 @@ def run_trial(
     ckw = {"estimator": "trimmed-mean" if hinted else "one-sided", "prefer_walkers": not hinted,
            **(consensus_kwargs or {})}
     if known_bridge_mass:
-        ckw["modal_mass_kg"] = 0.5 * bridge["mass_per_length_kgm"] * bridge["length_m"]
+        from pedsense.signal.added_mass import uniform_modal_mass_kg
+
+        ckw["modal_mass_kg"] = uniform_modal_mass_kg(bridge["mass_per_length_kgm"],
+                                                     bridge["length_m"])
     cons = consensus_from_identifications(idents, **ckw)
     f1, f2 = truth[0], truth[1]
     nyq = 50.0

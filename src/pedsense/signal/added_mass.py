@@ -129,7 +129,7 @@ def empty_bridge_frequency_hz(
     m, c, k = pedestrian if pedestrian is not None else standing_pedestrian(pedestrian_mass_kg)
     phi2 = (float(np.sin(mode * np.pi * position_m / span_m)) ** 2 if phi_squared is None
             else float(phi_squared))
-    modal_mass = 0.5 * bridge_mass_per_length_kgm * span_m
+    modal_mass = uniform_modal_mass_kg(bridge_mass_per_length_kgm, span_m)
     m_dyn = m if not np.isfinite(k) else dynamic_mass_kg(coupled_hz, m, c, k).real
     ratio = 1.0 + phi2 * m_dyn / modal_mass
     if ratio <= 0:
@@ -148,24 +148,29 @@ PERSON_LOAD_NODES = 8
 _PRIOR_GRID = 64
 
 
+def uniform_modal_mass_kg(mass_per_length_kgm: float, span_m: float) -> float:
+    """m_b L / 2: the modal mass of every mode of a uniform simply supported span (sine
+    modes normalised to 1 at their peak)."""
+    return 0.5 * float(mass_per_length_kgm) * float(span_m)
+
+
 def standing_dynamic_mass_ratio(frequency_hz: float) -> float:
     """Re m_dyn(f) / M of the paper's standing body (Eq. 1) per kg of body mass, floored at 0
-    (1.1-1.25 below 6 Hz, 0.49 at 9 Hz, 0.16 at 15 Hz)."""
+    (1.04 at 0.5 Hz, 1.22 at 3 Hz, 1.24 at 4 Hz, 0.98 at 6 Hz, 0.49 at 9 Hz, 0.16 at 15 Hz)."""
     m, c, k = standing_pedestrian(1.0)
     return max(dynamic_mass_kg(float(frequency_hz), m, c, k).real, 0.0)
 
 
 def person_load_nodes_kg(mass_kg: float | None = None, phi_squared: float | None = None,
-                         nodes: int = PERSON_LOAD_NODES) -> np.ndarray:
-    """Quantile midpoints (kg) of a fixed pedestrian's load n = m phi^2 on a mode.
+                         nodes: int = PERSON_LOAD_NODES, mode: int = 1) -> np.ndarray:
+    """Quantile midpoints (kg) of a fixed pedestrian's load n = m phi^2 on mode ``mode``.
 
     What is not given comes from the prior: body mass uniform over
     :data:`PERSON_MASS_RANGE_KG`, position uniform over :data:`PERSON_POSITION_RANGE` of the
-    span with phi = sin(pi x / L) (the first mode's shape, used for every mode).
-    Deterministic (a 64-point midpoint grid per unknown).
+    span with phi = sin(mode pi x / L). Deterministic (a 64-point midpoint grid per unknown).
     """
-    if nodes < 1:
-        raise InputError(f"nodes must be at least 1, got {nodes}")
+    if nodes < 1 or mode < 1:
+        raise InputError(f"nodes and mode must be at least 1, got {nodes} and {mode}")
     q = (np.arange(_PRIOR_GRID) + 0.5) / _PRIOR_GRID
     if mass_kg is None:
         m = PERSON_MASS_RANGE_KG[0] + (PERSON_MASS_RANGE_KG[1] - PERSON_MASS_RANGE_KG[0]) * q
@@ -175,7 +180,7 @@ def person_load_nodes_kg(mass_kg: float | None = None, phi_squared: float | None
         m = np.array([float(mass_kg)])
     if phi_squared is None:
         x = PERSON_POSITION_RANGE[0] + (PERSON_POSITION_RANGE[1] - PERSON_POSITION_RANGE[0]) * q
-        p2 = np.sin(np.pi * x) ** 2
+        p2 = np.sin(mode * np.pi * x) ** 2
     else:
         if not (np.isfinite(phi_squared) and 0.0 <= phi_squared <= 1.0):
             raise InputError(f"phi squared must lie in [0, 1], got {phi_squared}")
@@ -190,9 +195,10 @@ def prior_empty_bridge_frequency_hz(
     modal_mass_kg: float,
     pedestrian_mass_kg: float | None = None,
     phi_squared: float | None = None,
+    mode: int = 1,
 ) -> tuple[float, float]:
     """``(estimate, sd)`` of the empty-bridge frequency under a standing or jumping person
-    whose mass or position is unknown (:func:`person_load_nodes_kg`): the mean and the
+    whose mass or position is unknown (:func:`person_load_nodes_kg` on mode ``mode``): the mean and the
     standard deviation of coupled_hz sqrt(1 + n Re m_dyn(f)/(m M)) over the prior's load
     nodes n, with the paper's standing body (Eq. 1). ``sd`` is the prior's share of the
     uncertainty only (add the measurement's in quadrature)."""
@@ -200,5 +206,5 @@ def prior_empty_bridge_frequency_hz(
         raise InputError(f"modal mass must be a positive number of kg, got {modal_mass_kg}")
     d = standing_dynamic_mass_ratio(coupled_hz)
     f0 = float(coupled_hz) * np.sqrt(
-        1.0 + person_load_nodes_kg(pedestrian_mass_kg, phi_squared) * d / modal_mass_kg)
+        1.0 + person_load_nodes_kg(pedestrian_mass_kg, phi_squared, mode=mode) * d / modal_mass_kg)
     return float(f0.mean()), float(f0.std())

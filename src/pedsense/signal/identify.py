@@ -38,12 +38,15 @@ from pedsense.errors import InputError
 from pedsense.recordings.recording import ACTIVITIES, Recording
 from pedsense.signal.added_mass import (
     CROSSING_PHI_SQUARED,
+    PERSON_MASS_RANGE_KG,
+    PERSON_POSITION_RANGE,
     TYPICAL_BODY_MASS_KG,
     body_power_gain,
     empty_bridge_frequency_hz,
     natural_frequency_hz,
     prior_empty_bridge_frequency_hz,
     standing_pedestrian,
+    uniform_modal_mass_kg,
     walking_pedestrian,
 )
 from pedsense.signal.harmonics import DEFAULT_ENVELOPE_TERMS, remove_lines
@@ -721,9 +724,10 @@ def identify(
 
     # --- empty bridge ------------------------------------------------------------------
     empty: tuple[float, ...] | None = None
-    if modes and activity in ("standing", "jumping") and None not in (mass, position, span, mb):
-        if not 0.0 <= position <= span:
-            raise InputError(f"position {position} m is off the {span} m span")
+    fixed_person = activity in ("standing", "jumping")
+    if fixed_person and None not in (position, span) and not 0.0 <= position <= span:
+        raise InputError(f"position {position} m is off the {span} m span")
+    if modes and fixed_person and None not in (mass, position, span, mb):
         est = [
             empty_bridge_frequency_hz(m_.frequency_hz, pedestrian_mass_kg=mass, position_m=position,
                                       span_m=span, bridge_mass_per_length_kgm=mb, mode=n + 1)
@@ -735,27 +739,28 @@ def identify(
         empty = tuple(est)
         notes.append("empty-bridge estimate: paper's standing body model, sine modes, "
                      "mode number = rank")
-    elif modes and activity in ("standing", "jumping") and None not in (span, mb):
-        # mass or position unknown: their prior stands in (45-100 kg, 15-50 % of the span),
-        # its spread goes into the estimate's uncertainty
-        if position is not None and not 0.0 <= position <= span:
-            raise InputError(f"position {position} m is off the {span} m span")
+    elif modes and fixed_person and None not in (span, mb):
+        # mass or position unknown: a prior stands in for it, its spread goes into the
+        # estimate's uncertainty
         prior = []
         for n, m_ in enumerate(modes):
             phi2 = (None if position is None
                     else float(np.sin((n + 1) * np.pi * position / span)) ** 2)
-            e, sd = prior_empty_bridge_frequency_hz(m_.frequency_hz, modal_mass_kg=0.5 * mb * span,
-                                                    pedestrian_mass_kg=mass, phi_squared=phi2)
+            e, sd = prior_empty_bridge_frequency_hz(
+                m_.frequency_hz, modal_mass_kg=uniform_modal_mass_kg(mb, span),
+                pedestrian_mass_kg=mass, phi_squared=phi2, mode=n + 1)
             prior.append(replace(m_, empty_bridge_frequency_hz=e, empty_bridge_uncertainty_hz=float(
                 np.hypot(m_.uncertainty_hz * e / m_.frequency_hz, sd))))
         modes = prior
         empty = tuple(m_.empty_bridge_frequency_hz for m_ in modes)
-        unknown = " and ".join(name for name, v in (("mass", mass), ("position", position))
-                               if v is None)
-        notes.append(f"empty-bridge estimate with the pedestrian's {unknown} unknown: mean over "
-                     "a prior (45-100 kg, 15-50 % of the span from a support), its spread in "
-                     "empty_bridge_uncertainty_hz; paper's standing body model, sine modes, "
-                     "mode number = rank")
+        (m_lo, m_hi), (x_lo, x_hi) = PERSON_MASS_RANGE_KG, PERSON_POSITION_RANGE
+        used = [text for text, v in (
+            (f"the mass ({m_lo:g}-{m_hi:g} kg)", mass),
+            (f"the position ({100 * x_lo:g}-{100 * x_hi:g} % of the span from a support)",
+             position)) if v is None]
+        notes.append("empty-bridge estimate with a prior for " + " and ".join(used)
+                     + ", its spread in empty_bridge_uncertainty_hz; paper's standing body "
+                     "model, sine modes, mode number = rank")
     elif (modes and activity == "walking" and pacing is not None
           and None not in (mass, span, mb)):
         try:
@@ -784,7 +789,7 @@ def identify(
         notes.append("empty-bridge estimate: a sensor on the deck adds no body mass, so it is "
                      "the identified frequencies (other people on the span still lower them)"
                      + ignored)
-    elif modes and mass is not None and activity in ("standing", "jumping"):
+    elif modes and fixed_person:
         missing = [n for n, v in (("span_m", span), ("bridge_mass_per_length_kgm", mb))
                    if v is None]
         notes.append("no empty-bridge estimate: missing " + ", ".join(missing))
