@@ -32,10 +32,9 @@ uniform simply supported span). The shifts then follow from the physics instead 
 population scale: a fixed pedestrian's estimate reads mu (1 + n d(f) / M)^(-1/2) with
 n = m phi(x)^2 unknown, its prior that of a body of 45-100 kg standing anywhere in 15-50 %
 of the span (either half; :data:`pedsense.signal.added_mass.PERSON_MASS_RANGE_KG` and
-``PERSON_POSITION_RANGE``)
-and d(f) = Re m_dyn(f) / m of the standing body (Eq. 1), so its likelihood is a mixture of
-Gaussians over ``PERSON_LOAD_NODES`` quantiles of n (one shared modal mass, each
-person's own unknown load); a walker reads mu (1 + 0.75 Re m_dyn,w(f) / M)^(-1/2) of the
+``PERSON_POSITION_RANGE``) and d(f) = Re m_dyn(f) / m of the standing body (Eq. 1), so its
+likelihood is a mixture of Gaussians over ``PERSON_LOAD_NODES`` quantiles of n (one shared
+modal mass, each person's own unknown load); a walker reads mu (1 + 0.75 Re m_dyn,w(f) / M)^(-1/2) of the
 typical walker (the crossing's phi^2-weighted mean 3/4,
 :data:`pedsense.signal.added_mass.CROSSING_PHI_SQUARED`). Everything else is as above.
 
@@ -87,6 +86,12 @@ _CHUNK = 16384
 _LOW_FREQUENCY_DYNAMIC_MASS = 1.1
 
 
+def _typical_walker_dynamic_mass_kg(frequency_hz: float) -> tuple[float, float]:
+    """``(Re m_dyn(f) floored at 0, m)`` of the typical walker's body (paper Eq. 3)."""
+    m, c, k = walking_pedestrian(*_TYPICAL_WALKER)
+    return max(dynamic_mass_kg(float(frequency_hz), m, c, k).real, 0.0), m
+
+
 def known_mass_shifts_rel(frequency_hz: float, modal_mass_kg: float,
                           nodes: int = PERSON_LOAD_NODES) -> tuple[np.ndarray, float]:
     """``(fixed, walker)``: relative lowering 1 - f/mu of a mode of modal mass ``modal_mass_kg``
@@ -97,8 +102,7 @@ def known_mass_shifts_rel(frequency_hz: float, modal_mass_kg: float,
         raise InputError(f"modal mass must be a positive number of kg, got {modal_mass_kg}")
     d = standing_dynamic_mass_ratio(frequency_hz)
     fixed = 1.0 - 1.0 / np.sqrt(1.0 + person_load_nodes_kg(nodes=nodes) * d / modal_mass_kg)
-    m, c, k = walking_pedestrian(*_TYPICAL_WALKER)
-    dw = max(dynamic_mass_kg(float(frequency_hz), m, c, k).real, 0.0)
+    dw, _ = _typical_walker_dynamic_mass_kg(frequency_hz)
     walker = 1.0 - 1.0 / np.sqrt(1.0 + CROSSING_PHI_SQUARED * dw / modal_mass_kg)
     return fixed, float(walker)
 
@@ -116,9 +120,8 @@ def walker_shift_rel(frequency_hz: float, scale_rel: float = WALKER_SHIFT_SCALE_
     75 kg walker at 1.8 Hz pacing (its own resonance ~2.6 Hz, heavily damped); zero
     where the real part turns negative.
     """
-    m, c, k = walking_pedestrian(*_TYPICAL_WALKER)
-    ratio = dynamic_mass_kg(float(frequency_hz), m, c, k).real / m / _LOW_FREQUENCY_DYNAMIC_MASS
-    return float(scale_rel * max(ratio, 0.0))
+    dw, m = _typical_walker_dynamic_mass_kg(frequency_hz)
+    return float(scale_rel * dw / m / _LOW_FREQUENCY_DYNAMIC_MASS)
 
 
 def _negative_log_likelihood(mu: np.ndarray, f: np.ndarray, s: np.ndarray, walker: np.ndarray,
@@ -161,12 +164,9 @@ def _negative_log_likelihood(mu: np.ndarray, f: np.ndarray, s: np.ndarray, walke
                 far = acc < _TINY
                 if np.any(far):
                     yb, ib = yf[far], np.broadcast_to(inv, yf.shape)[far]
-                    j = np.clip(np.searchsorted(fixed_shifts, -yb), 1, fixed_shifts.size - 1)
-                    lo_d, hi_d = fixed_shifts[j - 1], fixed_shifts[j]
-                    near = np.where(np.abs(yb + lo_d) <= np.abs(yb + hi_d), lo_d, hi_d)
-                    z2min = ((yb + near) * ib) ** 2
-                    acc_b = sum(np.exp(-0.5 * (((yb + d) * ib) ** 2 - z2min)) for d in fixed_shifts)
-                    log_acc[far] = np.log(acc_b) - 0.5 * z2min
+                    z2 = ((yb[None, :] + fixed_shifts[:, None]) * ib[None, :]) ** 2
+                    z2min = z2.min(axis=0)
+                    log_acc[far] = np.log(np.exp(-0.5 * (z2 - z2min)).sum(axis=0)) - 0.5 * z2min
                 dens = log_acc - np.log(fixed_shifts.size) + np.log(inv) - _HALF_LOG_2PI
             out -= np.logaddexp(log_keep + dens, log_eps).sum(axis=1)
     return out

@@ -44,6 +44,7 @@ import numpy as np
 
 from pedsense.crowd.aggregate import crowd_identify_options
 from pedsense.errors import InputError
+from pedsense.signal.added_mass import uniform_modal_mass_kg
 
 #: A consensus mode within this relative distance of f_b1 (f_b2) counts as found.
 FOUND_WINDOW_REL = 0.03
@@ -343,8 +344,6 @@ def run_trial(
     ckw = {"estimator": "trimmed-mean" if hinted else "one-sided", "prefer_walkers": not hinted,
            **(consensus_kwargs or {})}
     if known_bridge_mass:
-        from pedsense.signal.added_mass import uniform_modal_mass_kg
-
         ckw["modal_mass_kg"] = uniform_modal_mass_kg(bridge["mass_per_length_kgm"],
                                                      bridge["length_m"])
     cons = consensus_from_identifications(idents, **ckw)
