@@ -36,3 +36,20 @@ def moving_sensor_mode(t: np.ndarray, f_hz: float, n: int, speed_mps: float, spa
                        amp: float) -> np.ndarray:
     """What a sensor crossing at ``speed_mps`` sees of mode n: sin(n pi v t / L) cos(2 pi f t)."""
     return amp * np.sin(n * np.pi * speed_mps * t / span_m) * np.cos(2 * np.pi * f_hz * t)
+
+
+def ambient_mode(seed: int, f0: float = 5.0, xi: float = 0.02, duration: float = 30.0,
+                 noise: float = 0.05, rng: np.random.Generator | None = None
+                 ) -> tuple[np.ndarray, float]:
+    """Stationary acceleration response of one mode to white force, plus ``noise`` x its RMS of
+    white noise; returns the record and the discrete filter's damped natural frequency.
+    ``rng`` (else a fresh one from ``seed``) draws the force and the noise."""
+    import scipy.signal as ss
+
+    w0 = 2 * np.pi * f0
+    b, a = ss.bilinear([1, 0, 0], [1, 2 * xi * w0, w0**2], fs=FS)
+    rng = np.random.default_rng(seed) if rng is None else rng
+    n, warm = int(duration * FS), int(20 / (xi * w0) * FS)
+    x = ss.lfilter(b, a, rng.standard_normal(n + warm))[warm:]
+    pole = np.roots(a)[0]
+    return x + noise * np.std(x) * rng.standard_normal(n), abs(np.angle(pole)) * FS / (2 * np.pi)

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from sigfixtures import moving_sensor_mode, recording, time_axis
+from sigfixtures import FS, ambient_mode, moving_sensor_mode, recording, time_axis
 
 from pedsense.signal import identify, spectrum
 from pedsense.signal.humps import find_hump_pairs
@@ -94,3 +94,37 @@ def test_a_pair_that_disagrees_with_the_lower_modes_is_unpaired():
     pairs = [m.frequency_hz for m in ident.modes if m.source == "hump-pair"]
     assert len(pairs) == 1 and pairs[0] == pytest.approx(32.353, abs=0.02)
     assert any("unpaired" in n for n in ident.notes)
+
+
+def test_a_damped_modes_humps_are_fitted_not_halved():
+    """Mode 2 of an ambient-excited span, 1.5 % damped, seen from a crossing phone: its
+    half-bandwidth (xi f T = 4.7 bins) exceeds the split (one bin either side), so each hump is
+    a cluster of random ripples and the two top ripples wander. The split single-mode fit
+    (``fit_mode(split_hz=...)``) uses the whole pair. Measured on these 60 records (25 with
+    a pair at mode 2): median |error| 0.62 bin against 1.89 for the humps' midpoint (the
+    estimate before, which fails this test), and 92 % of the errors within +-1.96 u (the
+    midpoint's own uncertainty covered 48 % of 98 pairs on dev validation walks)."""
+    t = time_axis(SPAN / SPEED)
+    duration = t.size / FS
+    fit_err, mid_err, covered = [], [], []
+    for seed in range(60):
+        rng = np.random.default_rng(seed)
+        q1, _ = ambient_mode(seed, 3.593, 0.01, duration, noise=0.0, rng=rng)
+        q2, f_true = ambient_mode(seed, 14.373, 0.015, duration, noise=0.0, rng=rng)
+        x = (np.sin(np.pi * t / duration) * q1 / np.std(q1)
+             + 0.5 * np.sin(2 * np.pi * t / duration) * q2 / np.std(q2)
+             + 0.02 * rng.standard_normal(t.size))
+        ident = identify(recording(x), activity="walking", speed_mps=SPEED, span_m=SPAN)
+        pair = [m for m in ident.modes
+                if m.source == "hump-pair" and abs(m.frequency_hz / f_true - 1) < 0.03]
+        humps = [p.frequency_hz for p in ident.peaks
+                 if p.label == "hump" and abs(p.frequency_hz / f_true - 1) < 0.05]
+        if not pair or len(humps) != 2:
+            continue
+        err = pair[0].frequency_hz - f_true
+        fit_err.append(abs(err) * duration)
+        mid_err.append(abs(np.mean(humps) - f_true) * duration)
+        covered.append(abs(err) <= 1.96 * pair[0].uncertainty_hz)
+    assert len(fit_err) >= 15
+    assert np.median(fit_err) < 0.7 * np.median(mid_err)
+    assert np.mean(covered) >= 0.85

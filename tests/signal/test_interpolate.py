@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from sigfixtures import FS, time_axis
+from sigfixtures import FS, ambient_mode, time_axis
 
 from pedsense.signal import spectrum
 from pedsense.signal.interpolate import HANN_LOG_PARABOLA_BIAS_BINS, log_parabola
@@ -80,19 +80,6 @@ def test_low_snr_peak_reports_larger_uncertainty():
     assert weak.uncertainty_hz > 3 * strong.uncertainty_hz
 
 
-def _ambient_mode(seed, f0=5.0, xi=0.02, duration=30.0, noise=0.05):
-    """Stationary acceleration response of one mode to white force, plus 5 % white noise."""
-    import scipy.signal as ss
-
-    w0 = 2 * np.pi * f0
-    b, a = ss.bilinear([1, 0, 0], [1, 2 * xi * w0, w0**2], fs=FS)
-    rng = np.random.default_rng(seed)
-    n, warm = int(duration * FS), int(20 / (xi * w0) * FS)
-    x = ss.lfilter(b, a, rng.standard_normal(n + warm))[warm:]
-    pole = np.roots(a)[0]
-    return x + noise * np.std(x) * rng.standard_normal(n), abs(np.angle(pole)) * FS / (2 * np.pi)
-
-
 def test_mode_fit_on_ambient_response_near_the_variance_floor():
     from pedsense.signal.interpolate import fit_mode
 
@@ -101,7 +88,7 @@ def test_mode_fit_on_ambient_response_near_the_variance_floor():
     errs = {"boxcar": [], "hann": []}
     top = []
     for seed in range(40):
-        x, f_true = _ambient_mode(seed, f0, xi, duration)
+        x, f_true = ambient_mode(seed, f0, xi, duration)
         for window in errs:
             s = spectrum(x, FS, window=window)
             k = _top_bin(s, f0, 1.0)
@@ -160,7 +147,7 @@ def test_mode_fit_can_leave_a_forced_line_out():
     crb = np.sqrt(xi / (2 * np.pi * f0 * duration))
     plain, excluded = 0, []
     for seed in range(12):
-        x, f_true = _ambient_mode(seed, f0, xi, duration)
+        x, f_true = ambient_mode(seed, f0, xi, duration)
         t = np.arange(x.size) / FS
         x = x + 3.0 * np.std(x) * np.sin(2 * np.pi * f_line * t + seed)
         s = spectrum(x, FS, window="boxcar")
@@ -188,7 +175,7 @@ def test_mode_fit_accepts_a_centre_several_bins_from_the_top_ripple():
     for xi in (0.015, 0.02):
         crb = np.sqrt(xi / (2 * np.pi * 5.0 * 30.0))
         for seed in range(200):
-            x, f_true = _ambient_mode(seed, 5.0, xi, 30.0)
+            x, f_true = ambient_mode(seed, 5.0, xi, 30.0)
             s = spectrum(x, FS, window="boxcar")
             k = _top_bin(s, 5.0, 1.0)
             fit = fit_mode(s, k)
@@ -200,3 +187,35 @@ def test_mode_fit_accepts_a_centre_several_bins_from_the_top_ripple():
     # the spread of all 400 centres, the far-moved ones included, stays near the floor
     # (measured 1.28 and 1.33x at xi = 1.5 and 2 %)
     assert np.std(errs) < 1.6
+
+
+@pytest.mark.parametrize("split_bins", [0.5, 1.0, 3.0])
+def test_split_mode_fit_recovers_the_centre_of_an_exact_two_hump_spectrum(split_bins):
+    """The expected periodogram of a moving sensor's mode: the mean of the mode term at
+    f -+ split (closed form, no noise). The split fit returns its centre and bandwidth, where
+    a fit without the split reads the pair as one broader mode; its uncertainty is
+    SPLIT_FIT_UNCERTAINTY_FACTOR variance floors."""
+    from dataclasses import replace
+
+    from pedsense.signal.interpolate import SPLIT_FIT_UNCERTAINTY_FACTOR, fit_mode
+
+    f0, g0, duration = 14.373, 0.05, 22.0
+    t = time_axis(duration)
+    s = spectrum(np.random.default_rng(0).standard_normal(t.size), FS, window="boxcar")
+    f = s.frequency_hz
+    split = split_bins * s.resolution_hz
+
+    def mode(ff):
+        return (ff / f0) ** 4 / ((f0**2 - ff**2) ** 2 / (4 * f0**2) + g0**2)
+
+    power = 0.5 * (mode(f - split) + mode(f + split)) + 1e-4 * mode(f0)
+    s = replace(s, amplitude=np.sqrt(power))
+    k = int(np.argmin(np.abs(f - f0)))
+    fit = fit_mode(s, k, split_hz=split)
+    plain = fit_mode(s, k)
+    assert fit is not None and plain is not None
+    assert fit.frequency_hz == pytest.approx(f0, abs=0.02 * s.resolution_hz)
+    assert fit.half_bandwidth_hz == pytest.approx(g0, rel=0.02)
+    assert plain.half_bandwidth_hz > 1.02 * g0
+    floor = np.sqrt(fit.half_bandwidth_hz / (2 * np.pi * duration))
+    assert fit.uncertainty_hz == pytest.approx(SPLIT_FIT_UNCERTAINTY_FACTOR * floor, rel=1e-9)

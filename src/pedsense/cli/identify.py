@@ -95,8 +95,8 @@ def _table(ident, title: str) -> None:
         console.print("noise p-value: " + ", ".join(_p_text(m.noise_p_value) for m in ident.modes)
                       + "   [dim](chance that noise alone makes a peak this strong in the band; "
                       "weak modes in a walker's record are wrong more often than it says)[/dim]")
-        console.print("[dim](mode estimates: a random-response cluster's fitted centre or a "
-                      "camel-hump midpoint may differ from its highest peak in the table)[/dim]")
+        console.print("[dim](mode estimates: a random-response cluster's or a camel-hump pair's "
+                      "fitted centre may differ from its highest peak in the table)[/dim]")
     if ident.empty_bridge_frequencies_hz is not None:
         console.print("estimated empty-bridge frequencies (Hz): " + ", ".join(
             f"{m.empty_bridge_frequency_hz:.4f}" + (

@@ -228,7 +228,7 @@ class CrowdPeaks:
     ) -> CrowdPeaks:
         """From in-memory identifications (``{recording_id: Identification}`` or a list).
 
-        Bridge modes (``Identification.modes``, incl. camel-hump midpoints) are
+        Bridge modes (``Identification.modes``, incl. camel-hump pairs) are
         added as ``mode`` peaks; ``bridge``-labelled peaks are replaced by them.
         ``activities``: each recording's declared activity, keyed (or ordered)
         like ``identifications``; ``None`` entries are ``"unknown"``.
@@ -313,7 +313,7 @@ def peak_records(
     """One recording's peaks as ``(frequency_hz, amplitude, snr, uncertainty_hz, label)`` rows.
 
     Bridge modes come first as ``mode`` rows (their refined frequency: Lorentzian
-    centre or camel-hump midpoint; amplitude of the strongest peak within one
+    centre or camel-hump pair's split-fit centre; amplitude of the strongest peak within one
     resolution of it); ``bridge``-labelled peaks are dropped (the modes stand for
     them); the other peaks follow by decreasing SNR, up to ``max_peaks`` rows
     in all (never fewer than the modes).

@@ -3,7 +3,8 @@
 A sensor moving at speed v over a simply supported span L records mode n as
 ``sin(n pi v t / L) cos(2 pi f_n t)``, i.e. two lines at ``f_n -+ n v/(2L)``
 of opposite sign, separated by ``n v / L``. The bridge frequency is the midpoint
-of the pair. For a single crossing recorded from entry to exit the record
+of the pair; :func:`pedsense.signal.identify` refines it with a split single-mode fit
+(:func:`pedsense.signal.interpolate.fit_mode`) where the humps are random-response clusters. For a single crossing recorded from entry to exit the record
 length is T = L/v, so the separation is n bins exactly: mode 1's split (one bin)
 is unresolved under a Hann window and it shows as one peak; modes >= 2 show the
 humps (GUIDE.md §4).
@@ -20,12 +21,17 @@ from pedsense.signal.types import Peak, Spectrum
 
 @dataclass(frozen=True)
 class HumpPair:
-    """Two peaks taken as the camel humps of one mode; ``order`` is n when it could be inferred."""
+    """Two peaks taken as the camel humps of one mode; ``order`` is n when it could be inferred.
+
+    ``split_unit_hz`` is the v/L (or 1/T) the pair was matched against: the humps are expected
+    at the mode's frequency -+ ``order * split_unit_hz / 2``.
+    """
 
     left: Peak
     right: Peak
     order: int | None
     trough_depth_db: float
+    split_unit_hz: float = 0.0
 
     @property
     def midpoint_hz(self) -> float:
@@ -116,7 +122,7 @@ def find_hump_pairs(
         depth = _trough_depth_db(spec, a, b)
         if depth < min_trough_db:
             continue
-        cands.append(HumpPair(left=a, right=b, order=n, trough_depth_db=depth))
+        cands.append(HumpPair(left=a, right=b, order=n, trough_depth_db=depth, split_unit_hz=s1))
     cands.sort(key=lambda h: -min(h.left.snr, h.right.snr))
     used: set[int] = set()
     out: list[HumpPair] = []

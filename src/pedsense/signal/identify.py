@@ -10,8 +10,8 @@ Pipeline (docs/identification.md):
    same pedestrian masks its lines too (paper §3.4). The observed pacing lines
    are then regressed out of the record (:mod:`pedsense.signal.harmonics`) and
    steps 2 and 4-6 run on the residual, so a mode beside a harmonic survives.
-4. Moving sensor: camel-hump pairs f_n -+ n v/(2L) are labelled ``hump``; their
-   midpoint is a bridge frequency.
+4. Moving sensor: camel-hump pairs f_n -+ n v/(2L) are labelled ``hump``; each is a
+   bridge mode, centred by a split single-mode fit around its midpoint (:func:`_hump_mode`).
 5. A broad peak at the pedestrian's own body frequency is labelled ``pedestrian``.
 6. Ripples in the skirt of a stronger peak stay ``unknown`` (:func:`skirt_peaks`).
    Remaining peaks at least ``min_bridge_snr_db`` above the floor are ``bridge``;
@@ -101,6 +101,8 @@ MAX_LINE_REMOVAL_CELLS = 8_000_000
 LINE_EMPTIED_BINS = DEFAULT_ENVELOPE_TERMS / 2 + 0.5  # the envelope basis spans +-J/(2T)
 #: Pacing lines spreading more than this (bins, beyond a Hann tone) are not regressed out.
 MAX_LINE_SPREAD_BINS = 0.8
+#: A hump pair's split fit narrower than this (bins) is a steady tone: its midpoint is kept.
+TONE_PAIR_BANDWIDTH_BINS = 0.1
 #: The weaker hump of a pair must stand this much above the peak threshold (min_peak_snr_db).
 HUMP_WEAKER_EXTRA_DB = 2.0
 
@@ -298,6 +300,35 @@ def _pair_order_consistent(pair: Any, single_modes_hz: list[float]) -> bool:
         return True
     return any(abs(f / (pair.midpoint_hz * (m / n) ** 2) - 1.0) <= PAIR_ORDER_TOLERANCE
                for f in below for m in range(1, n))
+
+
+def _hump_mode(pair: Any, fit_spec: Spectrum, gain=None) -> BridgeMode:
+    """A camel-hump pair's mode: a split single-mode fit around its midpoint, else the midpoint.
+
+    The fit (:func:`interpolate.fit_mode` with ``split_hz = n s1 / 2``, the pair's order n and
+    split unit s1) models both humps as one response seen through the moving sensor's
+    ``sin(n pi v t / L)``, so it uses every bin of the pair and its skirts: the two top
+    ripples of a damped mode's humps wander by more than their own interpolation
+    uncertainty. Measured on 98 hump pairs of dev validation walks (seeds 1, 11, 5, 6, 21,
+    mode >= 2, within 2 % of an FE mode): median |error| 1.24 -> 0.77 bins, within 0.5 %
+    65 -> 86 %, within +-1.96 u 48 -> 87 %; held out (seeds 2026, 4242; 59 pairs): 1.73 ->
+    0.53 bins, 60 -> 83 %, 45 -> 90 %. A fit narrower than :data:`TONE_PAIR_BANDWIDTH_BINS` is
+    a steady tone, whose two lines interfere coherently where the model adds powers (a pure
+    tone's fit sat 0.27 bin off, its midpoint within 0.1 bin): the midpoint is kept. ``gain``
+    is the walker's body filter (:func:`_body_gain`), applied as in :func:`_bridge_peaks`.
+    """
+    mid, unc = pair.midpoint_hz, pair.uncertainty_hz
+    freq = mid
+    split = 0.5 * (pair.order or 2) * pair.split_unit_hz
+    if split > 0:
+        k = int(np.argmin(np.abs(fit_spec.frequency_hz - mid)))
+        use_gain = gain is not None and mid > gain[1]
+        fit = fit_mode(fit_spec, k, gain=gain[0] if use_gain else None, split_hz=split)
+        if fit is not None and fit.half_bandwidth_hz >= TONE_PAIR_BANDWIDTH_BINS * fit_spec.resolution_hz:
+            freq, unc = fit.frequency_hz, max(fit.uncertainty_hz, unc)
+    return BridgeMode(freq, unc, min(pair.left.snr, pair.right.snr), "hump-pair",
+                      bin_frequency_hz=0.5 * (pair.left.bin_frequency_hz
+                                              + pair.right.bin_frequency_hz))
 
 
 def _why_no_mode(peaks: list[Peak], labels: dict[int, tuple[str, int | None]],
@@ -709,11 +740,7 @@ def identify(
             modes.append(mode_of[i])
         else:
             labelled.append(p)
-    for h in pairs:
-        modes.append(BridgeMode(h.midpoint_hz, h.uncertainty_hz,
-                                min(h.left.snr, h.right.snr), "hump-pair",
-                                bin_frequency_hz=0.5 * (h.left.bin_frequency_hz
-                                                        + h.right.bin_frequency_hz)))
+    modes.extend(_hump_mode(h, fit_spec, sel["gain"]) for h in pairs)
     n_band = band_bins(spec, band)
     modes = sorted((replace(m_, noise_p_value=false_alarm_probability(
         20.0 * np.log10(m_.snr) if m_.snr > 0 else float("-inf"), n_band,

@@ -24,6 +24,12 @@ HANN_TONE_SPREAD_BINS = 0.5776
 #: Error (sigma, bins) per bin of excess spread: calibrated on 60 ambient-excited standing
 #: records of the paper's scenario (median |error| 0.27 bin at median excess spread 0.95 bin).
 CLUSTER_SIGMA_PER_EXCESS_BIN = 0.42
+#: A split fit's (``fit_mode(split_hz=...)``) uncertainty, in variance floors: sqrt(2) because its
+#: two humps are the same response's ordinates counted twice, times 1.4 for the single-mode fit's
+#: excess over the floor (1.1-1.5x measured on fixed sensors). Measured on 98 hump pairs of dev
+#: validation walks (seeds 1, 11, 5, 6, 21): median |error| / u 0.72 (0.674 is calibrated),
+#: 87 % within +-1.96 u (with a factor 1: 74 %); held out (2026, 4242): 0.80 and 90 %.
+SPLIT_FIT_UNCERTAINTY_FACTOR = 2.0
 #: Rayleigh median: the running-median floor of noise-only amplitude is sigma * sqrt(2 ln 2).
 _RAYLEIGH_MEDIAN = float(np.sqrt(2.0 * np.log(2.0)))
 
@@ -120,7 +126,8 @@ class ModeFit:
     ``uncertainty_hz`` is the output-only variance floor of a single-mode
     frequency estimate from a record of length T, ``sqrt(g / (2 pi T))`` with
     ``g = xi f`` the half-bandwidth (the relative form sqrt(xi / (2 pi f T)) of
-    GUIDE.md section 4), and at least the bin-level bias bound.
+    GUIDE.md section 4), and at least the bin-level bias bound; a split fit's is
+    :data:`SPLIT_FIT_UNCERTAINTY_FACTOR` floors.
     """
 
     frequency_hz: float
@@ -140,6 +147,7 @@ def fit_mode(
     gain: Callable[[np.ndarray], np.ndarray] | None = None,
     exclude_hz: tuple[float, ...] = (),
     exclude_half_width_hz: float = 0.0,
+    split_hz: float = 0.0,
 ) -> ModeFit | None:
     """Fit a single-mode acceleration response to the periodogram around bin ``index``.
 
@@ -176,6 +184,13 @@ def fit_mode(
     ``exclude_hz``: frequencies (forced lines) whose bins within ``exclude_half_width_hz``
     are left out of the likelihood; the fit fails (``None``) if the peak bin itself is
     excluded, fewer than 9 bins remain or the fitted centre lies in an excluded gap.
+
+    ``split_hz`` > 0: a moving sensor's mode n, whose record is the response times
+    ``sin(n pi v t / L)`` and whose expected periodogram is therefore the mean of the mode term
+    at ``f - split_hz`` and ``f + split_hz`` (``split_hz = n v / (2L)``, the camel humps of
+    :mod:`pedsense.signal.humps`). One model covers both regimes: humps apart when the
+    half-bandwidth is below the split, one broadened cluster when above. The uncertainty is
+    :data:`SPLIT_FIT_UNCERTAINTY_FACTOR` times the variance floor.
     """
     k = int(index)
     res = spec.resolution_hz
@@ -213,7 +228,7 @@ def fit_mode(
     def nll(th: np.ndarray) -> tuple[float, np.ndarray]:
         """Whittle negative log-likelihood and its analytic gradient."""
         grad = np.empty(5)
-        val = _whittle_nll(np.asarray(th, dtype=float), ff, pw, lnf, gn, grad)
+        val = _whittle_nll(np.asarray(th, dtype=float), ff, pw, lnf, gn, grad, split_hz)
         return val, grad
 
     # two starts: the top ripple with a narrow peak, and the cluster's power centroid with
@@ -255,17 +270,21 @@ def fit_mode(
     if exclude_half_width_hz > 0 and any(abs(fc - fx) <= exclude_half_width_hz for fx in exclude_hz):
         return None  # centred in a gap the likelihood never saw
     duration = 1.0 / res
-    sigma = max(float(np.sqrt(g / (2.0 * np.pi * duration))), HANN_LOG_PARABOLA_BIAS_BINS * df)
+    floor = float(np.sqrt(g / (2.0 * np.pi * duration)))
+    if split_hz > 0:
+        floor *= SPLIT_FIT_UNCERTAINTY_FACTOR
+    sigma = max(floor, HANN_LOG_PARABOLA_BIAS_BINS * df)
     return ModeFit(frequency_hz=fc, half_bandwidth_hz=g, uncertainty_hz=sigma)
 
 
 @njit(cache=True, error_model="numpy")
 def _whittle_nll(th: np.ndarray, ff: np.ndarray, pw: np.ndarray, lnf: np.ndarray,
-                 gn: np.ndarray, grad: np.ndarray) -> float:
+                 gn: np.ndarray, grad: np.ndarray, split: float) -> float:
     """Whittle NLL sum(ln S + P/S) of the single-mode model of :func:`fit_mode`; fills ``grad``.
 
     S(f) = e^lc (f/fc)^4 / ((fc^2 - f^2)^2 / (4 fc^2) + e^(2 lg)) + e^(ln + b ln(f/fk)),
-    th = (fc, lg, lc, ln, b). An invalid point returns 1e30 with a zero gradient.
+    th = (fc, lg, lc, ln, b); with ``split`` > 0 the mode term is the mean of its values at
+    f - split and f + split. An invalid point returns 1e30 with a zero gradient.
     """
     fc, lg, lc, ln, b = th[0], th[1], th[2], th[3], th[4]
     grad[:] = 0.0
@@ -275,12 +294,21 @@ def _whittle_nll(th: np.ndarray, ff: np.ndarray, pw: np.ndarray, lnf: np.ndarray
     ec = np.exp(lc)
     val = 0.0
     d0 = d1 = d2 = d3 = d4 = 0.0
+    # split > 0: two half-weight copies of the mode term at f -+ split (a moving sensor's humps)
+    nshift = 1 if split == 0.0 else 2
+    wt = 1.0 / nshift
     for i in range(ff.size):
-        f = ff[i]
-        u = fc * fc - f * f
-        d = u * u / (4.0 * fc * fc) + g2
-        r = f / fc
-        m = ec * r * r * r * r / d * gn[i]
+        m = m_fc = m_lg = 0.0
+        for j in range(nshift):
+            f = ff[i] if nshift == 1 else (ff[i] - split if j == 0 else ff[i] + split)
+            u = fc * fc - f * f
+            d = u * u / (4.0 * fc * fc) + g2
+            r = f / fc
+            mj = wt * ec * r * r * r * r / d * gn[i]
+            dd_fc = u / fc - u * u / (2.0 * fc * fc * fc)
+            m += mj
+            m_fc += mj * (-4.0 / fc) - mj / d * dd_fc
+            m_lg += -mj / d * 2.0 * g2
         bg = np.exp(ln + b * lnf[i])
         sp = m + bg
         if not (sp > 0.0 and np.isfinite(sp)):
@@ -288,9 +316,8 @@ def _whittle_nll(th: np.ndarray, ff: np.ndarray, pw: np.ndarray, lnf: np.ndarray
             return 1e30
         val += np.log(sp) + pw[i] / sp
         w = (sp - pw[i]) / (sp * sp)
-        dd_fc = u / fc - u * u / (2.0 * fc * fc * fc)
-        d0 += w * (m * (-4.0 / fc) - m / d * dd_fc)
-        d1 += w * (-m / d * 2.0 * g2)
+        d0 += w * m_fc
+        d1 += w * m_lg
         d2 += w * m
         d3 += w * bg
         d4 += w * bg * lnf[i]

@@ -138,7 +138,8 @@ class BridgeMode:
 
     ``source`` is ``"peak"`` (a single spectral peak, log-parabola),
     ``"response-fit"`` (a random-response cluster, single-mode envelope fitted to
-    it) or ``"hump-pair"`` (midpoint of the two camel humps f_n -+ n v/(2L)).
+    it) or ``"hump-pair"`` (the two camel humps f_n -+ n v/(2L) of a moving sensor: a
+    split single-mode fit around their midpoint, or the midpoint where that fit fails).
     ``noise_p_value``: the probability that white noise at the local floor puts a
     peak as strong as this one (for a hump pair, its weaker hump) somewhere in the
     analysed band (:func:`pedsense.signal.peaks.false_alarm_probability`); ``None``
