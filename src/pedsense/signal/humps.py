@@ -3,8 +3,9 @@
 A sensor moving at speed v over a simply supported span L records mode n as
 ``sin(n pi v t / L) cos(2 pi f_n t)``, i.e. two lines at ``f_n -+ n v/(2L)``
 of opposite sign, separated by ``n v / L``. The bridge frequency is the midpoint
-of the pair; :func:`pedsense.signal.identify` refines it with a split single-mode fit
-(:func:`pedsense.signal.interpolate.fit_mode`) where the humps are random-response clusters. For a single crossing recorded from entry to exit the record
+of the pair; :func:`pedsense.signal.identify` refines it with a split single-mode
+fit (:func:`pedsense.signal.interpolate.fit_mode`) where the humps are
+random-response clusters. For a single crossing recorded from entry to exit the record
 length is T = L/v, so the separation is n bins exactly: mode 1's split (one bin)
 is unresolved under a Hann window and it shows as one peak; modes >= 2 show the
 humps (GUIDE.md §4).
