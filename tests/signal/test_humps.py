@@ -96,6 +96,21 @@ def test_a_pair_that_disagrees_with_the_lower_modes_is_unpaired():
     assert any("unpaired" in n for n in ident.notes)
 
 
+def _damped_crossing(seed):
+    """A crossing phone's record of an ambient-excited span: mode 1 (1 % damped) times
+    sin(pi t/T), mode 2 (14.373 Hz, 1.5 % damped) times sin(2 pi t/T), 2 % white noise.
+    Returns the record, mode 2's exact (discrete filter) frequency and T."""
+    t = time_axis(SPAN / SPEED)
+    duration = t.size / FS
+    rng = np.random.default_rng(seed)
+    q1, _ = ambient_mode(seed, 3.593, 0.01, duration, noise=0.0, rng=rng)
+    q2, f_true = ambient_mode(seed, 14.373, 0.015, duration, noise=0.0, rng=rng)
+    x = (np.sin(np.pi * t / duration) * q1 / np.std(q1)
+         + 0.5 * np.sin(2 * np.pi * t / duration) * q2 / np.std(q2)
+         + 0.02 * rng.standard_normal(t.size))
+    return recording(x), f_true, duration
+
+
 def test_a_damped_modes_humps_are_fitted_not_halved():
     """Mode 2 of an ambient-excited span, 1.5 % damped, seen from a crossing phone: its
     half-bandwidth (xi f T = 4.7 bins) exceeds the split (one bin either side), so each hump is
@@ -104,17 +119,10 @@ def test_a_damped_modes_humps_are_fitted_not_halved():
     a pair at mode 2): median |error| 0.62 bin against 1.89 for the humps' midpoint (the
     estimate before, which fails this test), and 92 % of the errors within +-1.96 u (the
     midpoint's own uncertainty covered 48 % of 98 pairs on dev validation walks)."""
-    t = time_axis(SPAN / SPEED)
-    duration = t.size / FS
     fit_err, mid_err, covered = [], [], []
     for seed in range(60):
-        rng = np.random.default_rng(seed)
-        q1, _ = ambient_mode(seed, 3.593, 0.01, duration, noise=0.0, rng=rng)
-        q2, f_true = ambient_mode(seed, 14.373, 0.015, duration, noise=0.0, rng=rng)
-        x = (np.sin(np.pi * t / duration) * q1 / np.std(q1)
-             + 0.5 * np.sin(2 * np.pi * t / duration) * q2 / np.std(q2)
-             + 0.02 * rng.standard_normal(t.size))
-        ident = identify(recording(x), activity="walking", speed_mps=SPEED, span_m=SPAN)
+        rec, f_true, duration = _damped_crossing(seed)
+        ident = identify(rec, activity="walking", speed_mps=SPEED, span_m=SPAN)
         pair = [m for m in ident.modes
                 if m.source == "hump-pair" and abs(m.frequency_hz / f_true - 1) < 0.03]
         humps = [p.frequency_hz for p in ident.peaks
@@ -128,3 +136,29 @@ def test_a_damped_modes_humps_are_fitted_not_halved():
     assert len(fit_err) >= 15
     assert np.median(fit_err) < 0.7 * np.median(mid_err)
     assert np.mean(covered) >= 0.85
+
+
+def test_one_mode_is_reported_once():
+    """Another ripple of a damped mode's cluster, fitted on its own, or a second pair, can
+    converge on the mode a hump pair already gives: 6 of these 60 records listed mode 2
+    twice (within 1.5 bins) before the rule, none after. Unit check of the rule: the pair
+    wins over a single mode, the stronger single over a weaker one, and modes 2 bins apart
+    are both kept."""
+    from pedsense.signal.identify import DUPLICATE_MODE_BINS, _one_report_per_mode
+    from pedsense.signal.types import BridgeMode
+
+    for seed in range(60):
+        rec, _, duration = _damped_crossing(seed)
+        f = np.array(identify(rec, activity="walking", speed_mps=SPEED,
+                              span_m=SPAN).bridge_frequencies_hz)
+        assert np.all(np.diff(f) > DUPLICATE_MODE_BINS / duration)
+
+    res = 0.05
+    pair = (object(), BridgeMode(14.37, 0.02, 10.0, "hump-pair"))
+    singles = {0: BridgeMode(14.38, 0.01, 50.0, "response-fit"),   # 0.2 bin from the pair
+               1: BridgeMode(20.00, 0.01, 40.0, "response-fit"),
+               2: BridgeMode(20.06, 0.01, 30.0, "peak"),           # 1.2 bins: a duplicate
+               3: BridgeMode(20.16, 0.01, 20.0, "peak")}           # 3.2 bins: kept
+    kept, kept_pairs, dropped = _one_report_per_mode(singles, [pair], res)
+    assert kept_pairs == [pair]
+    assert sorted(kept) == [1, 3] and dropped == 2

@@ -103,6 +103,9 @@ LINE_EMPTIED_BINS = DEFAULT_ENVELOPE_TERMS / 2 + 0.5  # the envelope basis spans
 MAX_LINE_SPREAD_BINS = 0.8
 #: A hump pair's split fit narrower than this (bins) is a steady tone: its midpoint is kept.
 TONE_PAIR_BANDWIDTH_BINS = 0.1
+#: Two mode estimates of one record closer than this (bins) are one mode (unresolvable anyway
+#: under the Hann window's +-2-bin main lobe): the preferred one is kept.
+DUPLICATE_MODE_BINS = 1.5
 #: The weaker hump of a pair must stand this much above the peak threshold (min_peak_snr_db).
 HUMP_WEAKER_EXTRA_DB = 2.0
 
@@ -329,6 +332,38 @@ def _hump_mode(pair: Any, fit_spec: Spectrum, gain=None) -> BridgeMode:
     return BridgeMode(freq, unc, min(pair.left.snr, pair.right.snr), "hump-pair",
                       bin_frequency_hz=0.5 * (pair.left.bin_frequency_hz
                                               + pair.right.bin_frequency_hz))
+
+
+def _one_report_per_mode(mode_of: dict[int, BridgeMode], pairs: list[tuple[Any, BridgeMode]],
+                         res: float) -> tuple[dict[int, BridgeMode], list[tuple[Any, BridgeMode]], int]:
+    """Drop mode estimates within :data:`DUPLICATE_MODE_BINS` of a preferred one.
+
+    A damped mode's cluster holds more ripples than the two a hump pair takes: another of
+    them, fitted on its own, or a second pair, can converge on the mode already reported
+    (measured: 25 of 730 dev and held-out validation walks reported two modes within one
+    bin, 0.0-0.8 bin apart; 3 of 860 standing or jumping records). Hump pairs come first
+    (stronger weaker hump first: the split model is the moving sensor's), then the single
+    modes by SNR. Returns the kept single modes, the kept ``(pair, mode)`` and the count
+    dropped.
+    """
+    order: list[tuple[str, Any, BridgeMode]] = (
+        [("pair", hp, m_) for hp, m_ in sorted(pairs, key=lambda t: -t[1].snr)]
+        + [("single", i, m_) for i, m_ in sorted(mode_of.items(), key=lambda t: -t[1].snr)])
+    kept: list[float] = []
+    singles: dict[int, BridgeMode] = {}
+    kept_pairs: list[tuple[Any, BridgeMode]] = []
+    dropped = 0
+    for kind, key, m_ in order:
+        if any(abs(m_.frequency_hz - f) <= DUPLICATE_MODE_BINS * res for f in kept):
+            dropped += 1
+            continue
+        kept.append(m_.frequency_hz)
+        if kind == "pair":
+            kept_pairs.append((key, m_))
+        else:
+            singles[key] = m_
+    kept_pairs.sort(key=lambda t: t[1].frequency_hz)
+    return singles, kept_pairs, dropped
 
 
 def _why_no_mode(peaks: list[Peak], labels: dict[int, tuple[str, int | None]],
@@ -729,6 +764,17 @@ def identify(
         if body_ripples:
             notes.append(f"{len(body_ripples)} weak peak(s) below a much stronger mode left "
                          "'unknown' (ripples of the pedestrian's own damped response)")
+    pair_modes = [(h, _hump_mode(h, fit_spec, sel["gain"])) for h in pairs]
+    mode_of, kept_pairs, duplicates = _one_report_per_mode(mode_of, pair_modes, res)
+    if duplicates:
+        index_of = {id(p): i for i, p in enumerate(peaks)}
+        kept_ids = {id(h) for h, _ in kept_pairs}
+        for h in pairs:
+            if id(h) not in kept_ids:  # its humps are judged no further: plain peaks
+                labels.pop(index_of[id(h.left)], None)
+                labels.pop(index_of[id(h.right)], None)
+        notes.append(f"{duplicates} mode estimate(s) within {DUPLICATE_MODE_BINS:g} bins of a "
+                     "preferred one dropped: one mode, reported once")
     modes: list[BridgeMode] = []
     labelled: list[Peak] = []
     for i, p in enumerate(peaks):
@@ -740,7 +786,7 @@ def identify(
             modes.append(mode_of[i])
         else:
             labelled.append(p)
-    modes.extend(_hump_mode(h, fit_spec, sel["gain"]) for h in pairs)
+    modes.extend(m_ for _, m_ in kept_pairs)
     n_band = band_bins(spec, band)
     modes = sorted((replace(m_, noise_p_value=false_alarm_probability(
         20.0 * np.log10(m_.snr) if m_.snr > 0 else float("-inf"), n_band,
