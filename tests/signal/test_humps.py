@@ -159,6 +159,6 @@ def test_one_mode_is_reported_once():
                1: BridgeMode(20.00, 0.01, 40.0, "response-fit"),
                2: BridgeMode(20.06, 0.01, 30.0, "peak"),           # 1.2 bins: a duplicate
                3: BridgeMode(20.16, 0.01, 20.0, "peak")}           # 3.2 bins: kept
-    kept, kept_pairs, dropped = _one_report_per_mode(singles, [pair], res)
+    kept, kept_pairs = _one_report_per_mode(singles, [pair], res)
     assert kept_pairs == [pair]
-    assert sorted(kept) == [1, 3] and dropped == 2
+    assert sorted(kept) == [1, 3]

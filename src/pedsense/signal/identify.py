@@ -335,7 +335,7 @@ def _hump_mode(pair: Any, fit_spec: Spectrum, gain=None) -> BridgeMode:
 
 
 def _one_report_per_mode(mode_of: dict[int, BridgeMode], pairs: list[tuple[Any, BridgeMode]],
-                         res: float) -> tuple[dict[int, BridgeMode], list[tuple[Any, BridgeMode]], int]:
+                         res: float) -> tuple[dict[int, BridgeMode], list[tuple[Any, BridgeMode]]]:
     """Drop mode estimates within :data:`DUPLICATE_MODE_BINS` of a preferred one.
 
     A damped mode's cluster holds more ripples than the two a hump pair takes: another of
@@ -343,8 +343,7 @@ def _one_report_per_mode(mode_of: dict[int, BridgeMode], pairs: list[tuple[Any, 
     (measured: 25 of 730 dev and held-out validation walks reported two modes within one
     bin, 0.0-0.8 bin apart; 3 of 860 standing or jumping records). Hump pairs come first
     (stronger weaker hump first: the split model is the moving sensor's), then the single
-    modes by SNR. Returns the kept single modes, the kept ``(pair, mode)`` and the count
-    dropped.
+    modes by SNR. Returns the kept single modes and the kept ``(pair, mode)``.
     """
     order: list[tuple[str, Any, BridgeMode]] = (
         [("pair", hp, m_) for hp, m_ in sorted(pairs, key=lambda t: -t[1].snr)]
@@ -352,10 +351,8 @@ def _one_report_per_mode(mode_of: dict[int, BridgeMode], pairs: list[tuple[Any, 
     kept: list[float] = []
     singles: dict[int, BridgeMode] = {}
     kept_pairs: list[tuple[Any, BridgeMode]] = []
-    dropped = 0
     for kind, key, m_ in order:
         if any(abs(m_.frequency_hz - f) <= DUPLICATE_MODE_BINS * res for f in kept):
-            dropped += 1
             continue
         kept.append(m_.frequency_hz)
         if kind == "pair":
@@ -363,7 +360,7 @@ def _one_report_per_mode(mode_of: dict[int, BridgeMode], pairs: list[tuple[Any, 
         else:
             singles[key] = m_
     kept_pairs.sort(key=lambda t: t[1].frequency_hz)
-    return singles, kept_pairs, dropped
+    return singles, kept_pairs
 
 
 def _why_no_mode(peaks: list[Peak], labels: dict[int, tuple[str, int | None]],
@@ -765,16 +762,15 @@ def identify(
             notes.append(f"{len(body_ripples)} weak peak(s) below a much stronger mode left "
                          "'unknown' (ripples of the pedestrian's own damped response)")
     pair_modes = [(h, _hump_mode(h, fit_spec, sel["gain"])) for h in pairs]
-    mode_of, kept_pairs, duplicates = _one_report_per_mode(mode_of, pair_modes, res)
-    if duplicates:
-        index_of = {id(p): i for i, p in enumerate(peaks)}
-        kept_ids = {id(h) for h, _ in kept_pairs}
-        for h in pairs:
-            if id(h) not in kept_ids:  # its humps are judged no further: plain peaks
-                labels.pop(index_of[id(h.left)], None)
-                labels.pop(index_of[id(h.right)], None)
-        notes.append(f"{duplicates} mode estimate(s) within {DUPLICATE_MODE_BINS:g} bins of a "
-                     "preferred one dropped: one mode, reported once")
+    n_candidates = len(mode_of) + len(pair_modes)
+    kept_singles, kept_pairs = _one_report_per_mode(mode_of, pair_modes, res)
+    # a dropped estimate's peaks keep their labels (bridge, hump): they are the kept mode's
+    duplicate_peaks = set(mode_of) - set(kept_singles)
+    mode_of = kept_singles
+    if len(mode_of) + len(kept_pairs) < n_candidates:
+        notes.append(f"{n_candidates - len(mode_of) - len(kept_pairs)} mode estimate(s) within "
+                     f"{DUPLICATE_MODE_BINS:g} bins of a preferred one dropped: one mode, "
+                     "reported once")
     modes: list[BridgeMode] = []
     labelled: list[Peak] = []
     for i, p in enumerate(peaks):
@@ -784,6 +780,8 @@ def identify(
         elif i in mode_of:
             labelled.append(replace(p, label="bridge"))
             modes.append(mode_of[i])
+        elif i in duplicate_peaks:
+            labelled.append(replace(p, label="bridge"))
         else:
             labelled.append(p)
     modes.extend(m_ for _, m_ in kept_pairs)
