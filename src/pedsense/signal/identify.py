@@ -762,15 +762,14 @@ def identify(
             notes.append(f"{len(body_ripples)} weak peak(s) below a much stronger mode left "
                          "'unknown' (ripples of the pedestrian's own damped response)")
     pair_modes = [(h, _hump_mode(h, fit_spec, sel["gain"])) for h in pairs]
-    n_candidates = len(mode_of) + len(pair_modes)
     kept_singles, kept_pairs = _one_report_per_mode(mode_of, pair_modes, res)
     # a dropped estimate's peaks keep their labels (bridge, hump): they are the kept mode's
     duplicate_peaks = set(mode_of) - set(kept_singles)
+    dropped = len(duplicate_peaks) + len(pair_modes) - len(kept_pairs)
     mode_of = kept_singles
-    if len(mode_of) + len(kept_pairs) < n_candidates:
-        notes.append(f"{n_candidates - len(mode_of) - len(kept_pairs)} mode estimate(s) within "
-                     f"{DUPLICATE_MODE_BINS:g} bins of a preferred one dropped: one mode, "
-                     "reported once")
+    if dropped:
+        notes.append(f"{dropped} mode estimate(s) within {DUPLICATE_MODE_BINS:g} bins of a "
+                     "preferred one dropped: one mode, reported once")
     modes: list[BridgeMode] = []
     labelled: list[Peak] = []
     for i, p in enumerate(peaks):
