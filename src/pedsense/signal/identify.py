@@ -305,6 +305,12 @@ def _pair_order_consistent(pair: Any, single_modes_hz: list[float]) -> bool:
                for f in below for m in range(1, n))
 
 
+def _gain_at(gain, f_hz: float):
+    """The body filter |H|^2 of ``gain = (|H|^2, lowest frequency)`` (:func:`_body_gain`) for a
+    mode at ``f_hz``: ``None`` without a gain or below its lowest frequency."""
+    return gain[0] if gain is not None and f_hz > gain[1] else None
+
+
 def _hump_mode(pair: Any, fit_spec: Spectrum, gain=None) -> BridgeMode:
     """A camel-hump pair's mode: a split single-mode fit around its midpoint, else the midpoint.
 
@@ -325,8 +331,7 @@ def _hump_mode(pair: Any, fit_spec: Spectrum, gain=None) -> BridgeMode:
     split = 0.5 * (pair.order or 2) * pair.split_unit_hz
     if split > 0:
         k = int(np.argmin(np.abs(fit_spec.frequency_hz - mid)))
-        use_gain = gain is not None and mid > gain[1]
-        fit = fit_mode(fit_spec, k, gain=gain[0] if use_gain else None, split_hz=split)
+        fit = fit_mode(fit_spec, k, gain=_gain_at(gain, mid), split_hz=split)
         if fit is not None and fit.half_bandwidth_hz >= TONE_PAIR_BANDWIDTH_BINS * fit_spec.resolution_hz:
             freq, unc = fit.frequency_hz, max(fit.uncertainty_hz, unc)
     return BridgeMode(freq, unc, min(pair.left.snr, pair.right.snr), "hump-pair",
@@ -438,8 +443,7 @@ def _bridge_peaks(
         kbin = _bin_of(spec, p)
         if excess_spread_bins(spec, kbin) > cluster_spread_bins:
             # a random-response cluster: fit its envelope instead of trusting the top ripple
-            use_gain = gain is not None and p.frequency_hz > gain[1]
-            fit = fit_mode(fit_spec, kbin, gain=gain[0] if use_gain else None,
+            fit = fit_mode(fit_spec, kbin, gain=_gain_at(gain, p.frequency_hz),
                            exclude_hz=lines_hz, exclude_half_width_hz=line_half_width_hz)
             if fit is not None:
                 mode = replace(mode, frequency_hz=fit.frequency_hz,
