@@ -184,3 +184,21 @@ def test_band_above_nyquist_is_refused(tmp_path):
     require_bandwidth(rec, 20.0)
     with pytest.raises(RecordingError, match=r"fifty\.csv.*50 Hz.*25 Hz.*40 Hz"):
         require_bandwidth(rec, 40.0)
+
+
+@pytest.mark.parametrize("files, says", [
+    ({"readme.txt": "hi\n"}, "no CSV files and 1 other file"),
+    ({"a.csv": "t,a\n", "b.csv": "t,a\n", "notes.txt": "x\n", "c.png": "x"},
+     "2 CSV files and 2 other files"),
+    ({"one.csv": "t,a\n"}, "1 CSV file;"),
+    ({}, "empty folder"),
+])
+def test_unrecognised_folder_counts_what_it_holds(tmp_path, run_cli, files, says):
+    """A folder that is no export says what is in it: a .txt file is not a CSV file."""
+    d = tmp_path / "stuff"
+    d.mkdir()
+    for name, text in files.items():
+        (d / name).write_text(text)
+    res = run_cli("inspect", d)
+    assert res.code == 2 and res.err.startswith("error: ") and len(res.err.splitlines()) == 1
+    assert "not a recognised export" in res.err and says in res.err, res.err

@@ -118,7 +118,7 @@ def test_a_study_failing_half_way_leaves_nothing(tmp_path, run_cli, monkeypatch)
     monkeypatch.setitem(registry.STUDIES, "fig4", half_study)
     for out in (tmp_path / "new", tmp_path):
         res = run_cli("reproduce", "fig4", "--out", out)
-        # the progress bar (stderr) has started; the error is one line below it
+        # the error is the last line (a progress bar, drawn on a terminal only, may precede it)
         assert res.code == 2 and res.err.strip().splitlines()[-1] == (
             "error: [Errno 28] No space left on device"), res.err
         assert res.err.count("error") == 1

@@ -10,10 +10,90 @@ from __future__ import annotations
 import sys
 
 import typer
+from typer.core import TyperCommand, TyperGroup
 
 from pedsense.errors import PedsenseError
 
-app = typer.Typer(
+
+def _tidy_help(params: list) -> list:
+    """Metavars that say what an option takes (typer's defaults do not, in some versions).
+
+    A flag takes no value, so it shows none (typer shows ``<bool>``, yet ``--json true`` is
+    refused); an option taking several values shows one name per value (``FLOAT FLOAT``, or
+    the metavar the option sets, e.g. ``LO HI``), not typer's ``<float,float>...``.
+    """
+    for p in params:
+        if getattr(p, "param_type_name", "") != "option" or p.metavar is not None:
+            continue
+        if getattr(p, "is_flag", False) or getattr(p, "count", False):
+            p.metavar = ""
+        elif p.nargs > 1:
+            types = getattr(p.type, "types", None) or [p.type] * p.nargs
+            p.metavar = " ".join(getattr(t, "name", "value").upper() for t in types)
+    return params
+
+
+def _split_comma_values(params: list, args: list[str]) -> list[str]:
+    """``--band 1,10`` and ``--band=1,10`` as ``--band 1 10``, for options taking several values.
+
+    Only a value with as many comma-separated parts as the option takes values is split; any
+    other form reaches the parser unchanged (and gets its usual error).
+    """
+    multi = {name: p.nargs for p in params
+             if getattr(p, "param_type_name", "") == "option" and p.nargs > 1
+             for name in p.opts}
+    if not multi:
+        return args
+    out: list[str] = []
+    i = 0
+    while i < len(args):
+        a = args[i]
+        if a == "--":
+            out += args[i:]
+            break
+        name, eq, value = a.partition("=")
+        if eq and name in multi and value.count(",") == multi[name] - 1:
+            out += [name, *value.split(",")]
+        elif a in multi and i + 1 < len(args) and args[i + 1].count(",") == multi[a] - 1:
+            out += [a, *args[i + 1].split(",")]
+            i += 1
+        else:
+            out.append(a)
+        i += 1
+    return out
+
+
+class PedsenseCommand(TyperCommand):
+    """Every pedsense command: help that shows what each option takes (:func:`_tidy_help`),
+    and ``LO,HI`` accepted wherever ``LO HI`` is (:func:`_split_comma_values`)."""
+
+    def get_params(self, ctx):  # noqa: ANN001, ANN201 - click's signature
+        return _tidy_help(super().get_params(ctx))
+
+    def parse_args(self, ctx, args):  # noqa: ANN001, ANN201 - click's signature
+        return super().parse_args(ctx, _split_comma_values(self.params, list(args)))
+
+
+class PedsenseGroup(TyperGroup):
+    """A pedsense command group (``pedsense``, ``pedsense bridge``): help as for commands."""
+
+    def get_params(self, ctx):  # noqa: ANN001, ANN201 - click's signature
+        return _tidy_help(super().get_params(ctx))
+
+
+class PedsenseTyper(typer.Typer):
+    """A typer app whose groups and commands are :class:`PedsenseGroup` / :class:`PedsenseCommand`."""
+
+    def __init__(self, *args, **kwargs) -> None:  # noqa: ANN002, ANN003 - typer's signature
+        kwargs.setdefault("cls", PedsenseGroup)
+        super().__init__(*args, **kwargs)
+
+    def command(self, *args, **kwargs):  # noqa: ANN002, ANN003, ANN201 - typer's signature
+        kwargs.setdefault("cls", PedsenseCommand)
+        return super().command(*args, **kwargs)
+
+
+app = PedsenseTyper(
     name="pedsense",
     help="Pedestrian-sensed footbridge monitoring: simulate, identify, ingest, reproduce the paper.",
     no_args_is_help=True,
@@ -76,6 +156,37 @@ def check_activity(activity: str | None) -> None:
     if activity is not None and activity.strip().lower() not in ACTIVITIES:
         raise InputError(f"--activity must be {', '.join(ACTIVITIES[:-1])} or {ACTIVITIES[-1]}, "
                          f"got {activity!r}")
+
+
+def progress_bar(*columns, console, transient: bool = True, disable: bool = False):  # noqa: ANN001, ANN201
+    """A rich progress bar on ``console`` that is drawn only when the console is a terminal.
+
+    Redirected to a file or a pipe, a bar cannot redraw itself: rich would leave its last
+    frame (or, when transient, a blank line) in the output, ahead of an error message.
+    """
+    from rich.progress import Progress
+
+    return Progress(*columns, console=console, transient=transient,
+                    disable=disable or not console.is_terminal)
+
+
+def check_position(position: float | None, span: float | None) -> None:
+    """One-line error for a ``--position`` off the span: from the left support, 0 to ``--span``.
+
+    An input check, not physics: positions are measured from the left support, so a negative
+    one is off any span, and one beyond ``--span`` off that span. (A span held in the
+    recording's metadata is not known here.)
+    """
+    from pedsense.errors import InputError
+
+    if position is None:
+        return
+    if span is not None and span > 0 and not 0.0 <= position <= span:
+        raise InputError(f"--position must lie on the span (0 to {span:g} m from the left "
+                         f"support), got {position:g}")
+    if not position >= 0.0:
+        raise InputError(f"--position must lie on the span (0 m or more from the left support), "
+                         f"got {position:g}")
 
 
 def fail(message: str) -> typer.Exit:

@@ -11,10 +11,10 @@ from typing import Annotated
 
 import typer
 
-from pedsense.cli import app, check_activity, check_plot_path
+from pedsense.cli import PedsenseTyper, app, check_activity, check_plot_path
 from pedsense.errors import InputError
 
-bridge = typer.Typer(help="Monitored bridges: add, set, list, status.", no_args_is_help=True)
+bridge = PedsenseTyper(help="Monitored bridges: add, set, list, status.", no_args_is_help=True)
 app.add_typer(bridge, name="bridge")
 
 DbOption = Annotated[
@@ -203,8 +203,9 @@ def ingest_command(
     Each recording is identified as one voice of a crowd: a bridge mode needs 10 dB over the noise floor instead of the 12 dB of `pedsense identify`; the consensus outvotes the extra noise peaks.
     """
     from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+    from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeElapsedColumn
 
+    from pedsense.cli import progress_bar
     from pedsense.crowd.pipeline import ingest_paths
 
     check_activity(activity)
@@ -220,8 +221,9 @@ def ingest_command(
     console = Console(stderr=True)
     with _open(db) as store:
         store.get_bridge(bridge_name)  # unknown bridge: fail before any work
-        with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                      TimeElapsedColumn(), console=console, disable=quiet, transient=True) as prog:
+        with progress_bar(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                          TimeElapsedColumn(), console=console, disable=quiet,
+                          transient=True) as prog:
             tasks: dict[str, int] = {}
 
             def progress(stage: str, n: int) -> None:

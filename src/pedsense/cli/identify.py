@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from pedsense.cli import app, check_activity, check_plot_path
+from pedsense.cli import app, check_activity, check_plot_path, check_position
 from pedsense.errors import InputError
 
 
@@ -53,7 +53,7 @@ def _plot(ident, out: Path, title: str) -> None:
     plt.close(fig)
 
 
-def _table(ident, title: str) -> None:
+def _table(ident, title: str, reader_notes: list[str]) -> None:
     from rich.console import Console
     from rich.table import Table
 
@@ -106,8 +106,8 @@ def _table(ident, title: str) -> None:
     console.print(f"pacing: {'none' if ident.pacing_hz is None else f'{ident.pacing_hz:.4f} Hz'}"
                   f"   resolution: {ident.resolution_hz:.4f} Hz"
                   f"   band: {ident.band_hz[0]:g}-{ident.band_hz[1]:g} Hz")
-    for n in ident.notes:
-        console.print(f"[dim]note: {n}[/dim]")
+    for n in [*reader_notes, *ident.notes]:
+        console.print(f"note: {n}", style="dim", markup=False)
 
 
 def _p_text(p: float | None) -> str:
@@ -120,7 +120,7 @@ def _p_text(p: float | None) -> str:
 def identify_command(
     file: Annotated[Path, typer.Argument(help="Recording file (pedsense CSV, phone export, ...).")],
     format: Annotated[str, typer.Option("--format", help="Input format (default: auto).")] = "auto",
-    column: Annotated[str | None, typer.Option("--column", help="Column to read: a pedsense CSV's pedestrian (name or number), or a generic CSV's vertical (or x,y,z), counted from 1 including the time column (time,ax,ay,az: az is 4); the time column cannot be chosen.")] = None,
+    column: Annotated[str | None, typer.Option("--column", help="Column to read: a pedsense CSV's pedestrian (number, name or short name: 2, pedestrian_2_acceleration_mps2 or pedestrian_2), or a generic CSV's vertical (or x,y,z), counted from 1 including the time column (time,ax,ay,az: az is 4); the time column cannot be chosen.")] = None,
     activity: Annotated[str | None, typer.Option("--activity", help="standing | jumping | walking, or deck for a sensor lying on the deck or fixed to the bridge (optional hint).")] = None,
     speed: Annotated[float | None, typer.Option("--speed", help="Walking speed in m/s (hint).")] = None,
     span: Annotated[float | None, typer.Option("--span", help="Bridge span in m (hint).")] = None,
@@ -128,7 +128,7 @@ def identify_command(
     position: Annotated[float | None, typer.Option("--position", help="Fixed position from the left support, m.")] = None,
     bridge_mass: Annotated[float | None, typer.Option("--bridge-mass-per-length", help="Bridge mass per length, kg/m (for the empty-bridge estimate; with --span and a standing or jumping --activity, --pedestrian-mass and --position may be left out: a prior of 45-100 kg at 15-50 % of the span stands in, its spread in the uncertainty).")] = None,
     baseline: Annotated[Path | None, typer.Option("--baseline", help="Rigid-ground recording of the same pedestrian.")] = None,
-    band: Annotated[tuple[float, float] | None, typer.Option("--band", help="Analysis band LO HI in Hz.")] = None,
+    band: Annotated[tuple[float, float] | None, typer.Option("--band", metavar="LO HI", help="Analysis band in Hz: --band 1 45 or --band 1,45.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
     plot: Annotated[Path | None, typer.Option("--plot", help="Write the spectrum with the peaks to this image (.png, .pdf, .svg, .jpg or .jpeg).")] = None,
     no_metadata: Annotated[bool, typer.Option(
@@ -146,6 +146,7 @@ def identify_command(
     from pedsense.signal import identify
 
     check_activity(activity)
+    check_position(position, span)
     if band is not None and not band[0] < band[1]:
         raise InputError(f"--band needs LO < HI, got {band[0]:g} {band[1]:g}")
     if plot is not None:
@@ -166,11 +167,18 @@ def identify_command(
         band_hz=band if band is not None else (1.0, None), body_filter=body_filter,
         use_metadata=not no_metadata,
     )
+    # what the readers found doubtful in the files (a cut-off last line, a sidecar that does
+    # not fit the record) comes first among the notes
+    reader_notes = [str(n) for n in rec.metadata.get("notes", [])]
+    if base is not None:
+        reader_notes += [f"baseline: {n}" for n in base.metadata.get("notes", [])]
     if plot is not None:
         _plot(ident, plot, Path(file).name)
     if as_json:
-        typer.echo(json.dumps(ident.to_dict(), indent=2))
+        result = ident.to_dict()
+        result["notes"] = reader_notes + result["notes"]
+        typer.echo(json.dumps(result, indent=2))
     else:
-        _table(ident, f"pedsense identify: {Path(file).name}")
+        _table(ident, f"pedsense identify: {Path(file).name}", reader_notes)
         if plot is not None:
             typer.echo(f"spectrum plot written to {plot}")

@@ -27,7 +27,8 @@ def inspect_command(
     column: Annotated[
         str | None,
         typer.Option(
-            help="Column to read: a pedsense CSV's pedestrian, or a generic CSV's vertical (or "
+            help="Column to read: a pedsense CSV's pedestrian (number, name or short name: 2, "
+            "pedestrian_2_acceleration_mps2 or pedestrian_2), or a generic CSV's vertical (or "
             "x,y,z), counted from 1 including the time column (time,ax,ay,az: az is 4)."
         ),
     ] = None,

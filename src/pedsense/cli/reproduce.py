@@ -14,12 +14,14 @@ from pedsense.errors import InputError
 
 
 def _progress(total: int, description: str):
-    """A rich progress bar on stderr (stdout stays clean for --json)."""
+    """A rich progress bar on stderr, when it is a terminal (stdout stays clean for --json)."""
     from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+    from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeElapsedColumn
 
-    bar = Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
-                   TimeElapsedColumn(), console=Console(stderr=True), transient=False)
+    from pedsense.cli import progress_bar
+
+    bar = progress_bar(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+                       TimeElapsedColumn(), console=Console(stderr=True), transient=False)
     task = bar.add_task(description, total=total)
     return bar, task
 

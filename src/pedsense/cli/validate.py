@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from pedsense.cli import app
+from pedsense.cli import app, progress_bar
 from pedsense.errors import InputError
 
 #: Default crowd size of ``--crossings``.
@@ -39,7 +39,7 @@ def validate_command(
 ) -> None:
     """Validate identification on random scenarios (f_b1 1.5-8 Hz, spans 15-50 m, all activities)."""
     from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+    from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeElapsedColumn
     from rich.table import Table
 
     from pedsense.signal.validate import CONFIDENT_NOISE_P, validate
@@ -65,8 +65,8 @@ def validate_command(
         _crowd(cases, seed, workers, as_json, crossings, hinted, known_bridge_mass)
         return
     console = Console(stderr=as_json)
-    with Progress(TextColumn("validate"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                  console=console, transient=as_json) as prog:
+    with progress_bar(TextColumn("validate"), BarColumn(), MofNCompleteColumn(),
+                      TimeElapsedColumn(), console=console, transient=as_json) as prog:
         task = prog.add_task("cases", total=cases)
         results, summary = validate(cases, seed, workers=workers,
                                     progress=lambda _r: prog.advance(task))
@@ -118,15 +118,15 @@ def validate_command(
 def _crowd(trials: int, seed: int, workers: int | None, as_json: bool, crossings: int,
            hinted: bool, known_bridge_mass: bool) -> None:
     from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+    from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeElapsedColumn
     from rich.table import Table
 
     from pedsense.crowd.validate import crowd_validation
 
     console = Console(stderr=as_json)
-    with Progress(TextColumn(f"crowd validate (N = {crossings})"), BarColumn(),
-                  MofNCompleteColumn(), TimeElapsedColumn(), console=console,
-                  transient=as_json) as prog:
+    with progress_bar(TextColumn(f"crowd validate (N = {crossings})"), BarColumn(),
+                      MofNCompleteColumn(), TimeElapsedColumn(), console=console,
+                      transient=as_json) as prog:
         task = prog.add_task("trials", total=trials)
         out = crowd_validation(crossings, trials, seed, workers, hinted=hinted,
                                known_bridge_mass=known_bridge_mass,

@@ -326,8 +326,10 @@ def read_generic_csv(
 ) -> Recording:
     """Read a generic CSV (path or file-like) whose dialect has been sniffed."""
     n_cols = len(dialect.header) if dialect.header is not None else None
-    cols = read_table(source, dialect, label, n_columns=n_cols)
+    notes: list[str] = []
+    cols = read_table(source, dialect, label, n_columns=n_cols, notes=notes)
     names = list(dialect.header) if dialect.header is not None else None
     if names is not None and len(names) != len(cols):
         names = None
-    return read_generic_table(cols, names, label, column)
+    return read_generic_table(cols, names, label, column,
+                              extra_metadata={"notes": notes} if notes else None)

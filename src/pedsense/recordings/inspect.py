@@ -30,7 +30,8 @@ def inspect_recording(recording: Recording) -> dict[str, Any]:
     ``segments``, ``gaps`` (start and length of each, s), ``jitter_rms``
     (relative RMS of the raw step), ``resampled``, ``vertical_method``,
     ``vertical_approximate``, ``rms_acceleration_mps2``, ``timing`` (everything
-    the timing checks found and did).
+    the timing checks found and did), ``notes`` (what the reader found doubtful,
+    ``metadata["notes"]``: e.g. a cut-off last line it dropped).
     """
     meta = recording.metadata
     timing = dict(meta.get("timing", {}))
@@ -63,6 +64,7 @@ def inspect_recording(recording: Recording) -> dict[str, Any]:
         "rms_acceleration_mps2": rms,
         "sha256": recording.provenance.get("sha256"),
         "timing": {k: v for k, v in timing.items() if k != "gaps"},
+        "notes": [str(n) for n in meta.get("notes", [])],
     }
     return _num(report)
 
@@ -111,4 +113,5 @@ def format_report(report: dict[str, Any]) -> str:
     notes = [f"{v} {k}" for k, v in dropped.items() if v]
     if notes:
         lines.append("cleaned:   " + ", ".join(notes))
+    lines += [f"note:      {n}" for n in report.get("notes", [])]
     return "\n".join(lines)

@@ -46,6 +46,20 @@ def _head(path: Path) -> bytes:
         return fh.read(HEAD_BYTES)
 
 
+def _count(n: int, what: str) -> str:
+    """``"no CSV files"``, ``"1 CSV file"``, ``"3 CSV files"``."""
+    return f"{n or 'no'} {what}{'' if n == 1 else 's'}"
+
+
+def _contents(bundle: Bundle) -> str:
+    """What a zip or folder that is no export holds, for the error message."""
+    if not bundle.names:
+        return f"empty {bundle.kind}"
+    n_csv = sum(1 for n in bundle.names if n.lower().endswith(".csv"))
+    other = len(bundle.names) - n_csv
+    return _count(n_csv, "CSV file") + (f" and {_count(other, 'other file')}" if other else "")
+
+
 def detect_format(path: str | os.PathLike) -> str:
     """The format of ``path`` (one of :data:`FORMATS` other than ``"auto"``)."""
     from pedsense.recordings.phyphox import looks_like_phyphox_header
@@ -67,7 +81,7 @@ def detect_format(path: str | os.PathLike) -> str:
         if bundle.kind == "zip" and len(tables) == 1:
             return "csv"
         raise RecordingError(
-            f"{path}: not a recognised export ({'no' if not tables else len(tables)} CSV file(s); "
+            f"{path}: not a recognised export ({_contents(bundle)}; "
             "expected phyphox meta/ or Sensor Logger Accelerometer.csv)"
         )
     suffix = path.suffix.lower()
@@ -103,16 +117,19 @@ def _read_csv(path: Path, column: str | None) -> Recording:
         dialect = sniff(decode_head(raw[:HEAD_BYTES], label), label)
         import io
 
+        notes: list[str] = []
         cols = read_table(
             io.BytesIO(raw),
             dialect,
             label,
             n_columns=len(dialect.header) if dialect.header else None,
+            notes=notes,
         )
         names = (
             list(dialect.header) if dialect.header and len(dialect.header) == len(cols) else None
         )
-        return read_generic_table(cols, names, label, column)
+        return read_generic_table(cols, names, label, column,
+                                  extra_metadata={"notes": notes} if notes else None)
     if path.is_dir():
         raise RecordingError(f"{path}: is a folder; the csv format needs one file")
     label = str(path)
@@ -128,12 +145,22 @@ def _pick_column(recs: list[Recording], path: Path, column: str | None) -> Recor
                 f"{path}: several pedestrian columns ({names}); choose one with --column"
             )
         return recs[0]
-    for r in recs:
-        if r.metadata["column"] == column:
+    names = [str(r.metadata["column"]) for r in recs]
+    spec = column.strip().lower()
+    for r, name in zip(recs, names, strict=True):
+        if name.lower() == spec:
             return r
-    if column.isdigit() and 1 <= int(column) <= len(recs):
-        return recs[int(column) - 1]
-    raise RecordingError(f"{path}: no column {column!r}")
+    if spec.isdigit() and 1 <= int(spec) <= len(recs):
+        return recs[int(spec) - 1]
+    # a short name: the start of a column name up to one of its "_" (pedestrian_2 is
+    # pedestrian_2_acceleration_mps2, and not pedestrian_20_...)
+    hits = [r for r, name in zip(recs, names, strict=True) if name.lower().startswith(spec + "_")]
+    if len(hits) == 1:
+        return hits[0]
+    problem = f"column {column!r} is ambiguous" if hits else f"no column {column!r}"
+    raise RecordingError(
+        f"{path}: {problem} (available: {', '.join(names)}; or 1..{len(recs)})"
+    )
 
 
 def read_recordings(path: str | os.PathLike, format: str = "auto") -> list[Recording]:

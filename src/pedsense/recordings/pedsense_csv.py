@@ -6,6 +6,7 @@ scenario and the truth. Reading returns one :class:`Recording` per column.
 
 from __future__ import annotations
 
+import io
 import json
 import math
 import os
@@ -21,6 +22,7 @@ import numpy as np
 
 from pedsense.errors import RecordingError
 from pedsense.recordings.recording import ACTIVITIES, Recording
+from pedsense.recordings.tabular import Dialect, cut_line_note, unterminated_last_line
 
 TIME_COLUMN = "time_s"
 COLUMN_PATTERN = re.compile(r"^pedestrian_(\d+)_acceleration_mps2$")
@@ -110,6 +112,43 @@ def _check_value(sp: Path, where: str, key: str, value: Any) -> None:
             raise bad("an ISO 8601 time") from None
 
 
+#: A sidecar's stated duration and the record's length may differ by this fraction before a
+#: note says so (a cut-off CSV, or the sidecar of another record).
+DURATION_MISMATCH = 0.1
+
+
+def _object(sp: Path, side: dict[str, Any], key: str, where: str = "") -> dict[str, Any]:
+    value = side.get(key, {})
+    if not isinstance(value, dict):
+        raise RecordingError(f"{sp}: sidecar '{where}{key}' must be an object, got {value!r:.40}")
+    return value
+
+
+def stated_duration_s(sp: Path, side: dict[str, Any]) -> float | None:
+    """How long the sidecar says the record is (s), or ``None`` when it does not say.
+
+    ``scenario.simulation.duration_s`` when given, else the solver's ``steps`` times its
+    ``time_step_s`` (what ``pedsense simulate`` writes). Values of the wrong kind raise a
+    one-line :class:`RecordingError` naming the sidecar.
+    """
+    def positive(where: str, value: Any, whole: bool = False) -> float:
+        kind = (int,) if whole else (int, float)
+        if isinstance(value, bool) or not isinstance(value, kind) or not (
+                math.isfinite(value) and value > 0):
+            what = "a positive whole number" if whole else "a positive number"
+            raise RecordingError(f"{sp}: sidecar {where} must be {what}, got {value!r:.40}")
+        return float(value)
+
+    sim = _object(sp, _object(sp, side, "scenario"), "simulation", "scenario.")
+    if sim.get("duration_s") is not None:
+        return positive("scenario.simulation.duration_s", sim["duration_s"])
+    solver = _object(sp, side, "solver")
+    steps, dt = solver.get("steps"), solver.get("time_step_s")
+    if steps is None or dt is None:
+        return None
+    return positive("solver.steps", steps, whole=True) * positive("solver.time_step_s", dt)
+
+
 def read_sidecar(sp: Path) -> dict[str, Any]:
     """The JSON sidecar of a pedsense CSV (``{}`` when there is none), checked.
 
@@ -145,6 +184,7 @@ def read_sidecar(sp: Path) -> dict[str, Any]:
         raise RecordingError(f"{sp}: sidecar 'bridge' must be an object, got {bridge!r:.40}")
     for key in ("length_m", "mass_per_length_kgm"):
         _check_value(sp, "bridge.", key, bridge.get(key))
+    stated_duration_s(sp, side)
     return side
 
 
@@ -152,6 +192,9 @@ def read_pedsense_csv(path: str | os.PathLike) -> list[Recording]:
     """Read every pedestrian column of a ``pedsense simulate`` CSV as a :class:`Recording`.
 
     Metadata from the JSON sidecar (activity, mass, speed, span) is attached when present.
+    ``metadata["notes"]`` says what the reader found doubtful: a last line without a line
+    ending (dropped: it may have been cut off mid-number), or a sidecar that states a
+    duration far from the record's length.
     """
     path = Path(path)
     try:
@@ -162,10 +205,17 @@ def read_pedsense_csv(path: str | os.PathLike) -> list[Recording]:
     if not looks_like_pedsense_csv(header):
         raise RecordingError(f"{path}: not a pedsense simulation CSV (header {header.strip()[:60]!r})")
     names = [c.strip().strip('"') for c in header.strip().split(",")]
+    notes: list[str] = []
+    source: Any = path
+    cut = unterminated_last_line(path, Dialect(",", ".", tuple(names), 1), str(path))
+    if cut is not None:
+        notes.append(cut_line_note(cut, str(path)))
+        with open(path, "rb") as fh:
+            source = io.StringIO(fh.read(cut.offset).decode("utf-8", errors="replace"))
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)  # "input contained no data": said below
-            data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+            data = np.loadtxt(source, delimiter=",", skiprows=1, ndmin=2)
     except ValueError as exc:
         raise RecordingError(f"{path}: malformed numbers ({exc})") from exc
     if data.shape[0] < 2:
@@ -177,7 +227,14 @@ def read_pedsense_csv(path: str | os.PathLike) -> list[Recording]:
     if np.any(~np.isfinite(t)) or np.any(dt <= 0):
         raise RecordingError(f"{path}: time_s is not strictly increasing")
     fs = 1.0 / float(np.median(dt))
-    side = read_sidecar(sidecar_path(path))
+    sp = sidecar_path(path)
+    side = read_sidecar(sp)
+    stated = stated_duration_s(sp, side)
+    held = float(t[-1] - t[0]) + 1.0 / fs
+    if stated is not None and abs(held - stated) > DURATION_MISMATCH * stated:
+        notes.append(f"the sidecar {sp.name} says the record lasts {stated:.4g} s, but "
+                     f"{path.name} holds {held:.4g} s: the CSV may have been cut short, or the "
+                     "sidecar belongs to another record")
     peds = side.get("pedestrians", [])
     bridge = side.get("bridge", {})
     recs = []
@@ -191,6 +248,10 @@ def read_pedsense_csv(path: str | os.PathLike) -> list[Recording]:
         # what the reader knows wins over the sidecar
         meta.update({"format": "pedsense-csv", "column": name,
                      "vertical_method": "simulated (exact vertical)"})
+        if notes:
+            meta["notes"] = list(notes)
+        else:
+            meta.pop("notes", None)
         recs.append(
             Recording(
                 time_s=t,

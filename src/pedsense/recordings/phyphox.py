@@ -59,12 +59,14 @@ def _unit_kind(unit: str) -> str | None:
     return None
 
 
-def parse_table_bytes(raw: bytes, label: str) -> tuple[Dialect, list[np.ndarray]]:
-    """Sniff and parse a phyphox CSV member."""
+def parse_table_bytes(
+    raw: bytes, label: str, notes: list[str] | None = None
+) -> tuple[Dialect, list[np.ndarray]]:
+    """Sniff and parse a phyphox CSV member (a note on a dropped cut-off last line to ``notes``)."""
     dialect = sniff(decode_head(raw[:HEAD_BYTES], label), label)
     if dialect.header is None:
         raise RecordingError(f"{label}: no header row; not a phyphox export")
-    cols = read_table(io.BytesIO(raw), dialect, label, n_columns=len(dialect.header))
+    cols = read_table(io.BytesIO(raw), dialect, label, n_columns=len(dialect.header), notes=notes)
     return dialect, cols
 
 
@@ -91,7 +93,9 @@ def _axes(
     return t_idx, groups, units
 
 
-def read_meta(bundle: Bundle) -> tuple[dict[str, str], list[tuple[str, float, float, str]]]:
+def read_meta(
+    bundle: Bundle, notes: list[str] | None = None
+) -> tuple[dict[str, str], list[tuple[str, float, float, str]]]:
     """``meta/device.csv`` properties and ``meta/time.csv`` events (event, experiment s, system s, text)."""
     device: dict[str, str] = {}
     events: list[tuple[str, float, float, str]] = []
@@ -111,7 +115,8 @@ def read_meta(bundle: Bundle) -> tuple[dict[str, str], list[tuple[str, float, fl
         label = bundle.label(tname)
         dia = sniff(decode_head(raw[:HEAD_BYTES], label), label)
         cols = read_table(
-            io.BytesIO(raw), dia, label, n_columns=len(dia.header) if dia.header else None
+            io.BytesIO(raw), dia, label, n_columns=len(dia.header) if dia.header else None,
+            notes=notes,
         )
         if len(cols) < 3:
             raise RecordingError(
@@ -195,6 +200,7 @@ def _from_columns(
     events: list[tuple[str, float, float, str]],
     extra_gravity: tuple[np.ndarray, np.ndarray] | None,
     reader: str,
+    notes: list[str] | None = None,
 ) -> Recording:
     t_idx, groups, units = _axes(names, label)
     tcol = np.asarray(cols[t_idx], float)
@@ -232,6 +238,8 @@ def _from_columns(
                 pass
         meta["pauses"] = sum(1 for ev in events if ev[0] == "PAUSE")
     meta["columns"] = {"time": names[t_idx], "acceleration": [names[idx[a]] for a in "xyz"]}
+    if notes:
+        meta["notes"] = list(notes)
     unit = _unit_kind(units.get(key, ""))
     return build_recording(
         t,
@@ -254,13 +262,14 @@ def read_phyphox(path: str | Path) -> Recording:
     bundle = Bundle(path)
     device: dict[str, str] = {}
     events: list[tuple[str, float, float, str]] = []
+    notes: list[str] = []
     if bundle.kind != "file":
-        device, events = read_meta(bundle)
+        device, events = read_meta(bundle, notes)
     members = _pick_data_member(bundle) if bundle.kind != "file" else [bundle.names[0]]
     gravity = None
     gname = next((m for m in members if "gravity" in PurePosixPath(m).name.lower()), None)
     if gname is not None and len(members) > 1:
-        gd, gcols = parse_table_bytes(bundle.read(gname), bundle.label(gname))
+        gd, gcols = parse_table_bytes(bundle.read(gname), bundle.label(gname), notes)
         assert gd.header is not None
         gt, ggroups, _ = _axes(gd.header, bundle.label(gname))
         grp = next(iter(ggroups.values()))
@@ -270,9 +279,10 @@ def read_phyphox(path: str | Path) -> Recording:
         )
     data = members[0]
     label = bundle.label(data)
-    dialect, cols = parse_table_bytes(bundle.read(data), label)
+    dialect, cols = parse_table_bytes(bundle.read(data), label, notes)
     assert dialect.header is not None
-    return _from_columns(dialect.header, cols, label, str(path), device, events, gravity, "phyphox")
+    return _from_columns(dialect.header, cols, label, str(path), device, events, gravity, "phyphox",
+                         notes)
 
 
 def read_phyphox_xlsx(path: str | Path) -> Recording:

@@ -59,11 +59,11 @@ def is_sensor_logger_bundle(bundle: Bundle) -> bool:
 Stream = dict[str, np.ndarray]
 
 
-def _table(raw: bytes, label: str) -> Stream:
+def _table(raw: bytes, label: str, notes: list[str] | None = None) -> Stream:
     dialect = sniff(decode_head(raw[:HEAD_BYTES], label), label)
     if dialect.header is None:
         raise RecordingError(f"{label}: no header row; not a Sensor Logger file")
-    cols = read_table(io.BytesIO(raw), dialect, label, n_columns=len(dialect.header))
+    cols = read_table(io.BytesIO(raw), dialect, label, n_columns=len(dialect.header), notes=notes)
     return {n.strip().lower(): c for n, c in zip(dialect.header, cols, strict=True)}
 
 
@@ -157,7 +157,9 @@ def _json_streams(raw: bytes, label: str) -> tuple[dict[str, Stream], dict[str, 
     return streams, meta
 
 
-def _bundle_streams(bundle: Bundle) -> tuple[dict[str, Stream], dict[str, str], dict[str, str]]:
+def _bundle_streams(
+    bundle: Bundle, notes: list[str] | None = None
+) -> tuple[dict[str, Stream], dict[str, str], dict[str, str]]:
     streams: dict[str, Stream] = {}
     labels: dict[str, str] = {}
     meta_raw: dict[str, str] = {}
@@ -170,7 +172,7 @@ def _bundle_streams(bundle: Bundle) -> tuple[dict[str, Stream], dict[str, str], 
         if key == "metadata":
             meta_raw = _metadata_table(raw, labels[key])
         else:
-            streams[key] = _table(raw, labels[key])
+            streams[key] = _table(raw, labels[key], notes)
     return streams, labels, meta_raw
 
 
@@ -180,6 +182,7 @@ def read_sensor_logger(path: str | Path) -> Recording:
     streams: dict[str, Stream] = {}
     labels: dict[str, str] = {}
     meta_raw: dict[str, str] = {}
+    notes: list[str] = []
     if path.is_file() and path.suffix.lower() == ".json":
         streams, meta_raw = _json_streams(path.read_bytes(), str(path))
         labels = {k: str(path) for k in streams}
@@ -187,13 +190,13 @@ def read_sensor_logger(path: str | Path) -> Recording:
         stream_names = {n.lower() for names in STREAMS.values() for n in names}
         parent = Bundle(path.parent)
         if path.name.lower() in stream_names and is_sensor_logger_bundle(parent):
-            streams, labels, meta_raw = _bundle_streams(parent)
+            streams, labels, meta_raw = _bundle_streams(parent, notes)
         else:
             label = str(path)
-            streams = {"accelerometer": _table(path.read_bytes(), label)}
+            streams = {"accelerometer": _table(path.read_bytes(), label, notes)}
             labels = {"accelerometer": label}
     else:
-        streams, labels, meta_raw = _bundle_streams(Bundle(path))
+        streams, labels, meta_raw = _bundle_streams(Bundle(path), notes)
     if "total" not in streams and "accelerometer" not in streams:
         raise RecordingError(f"{path}: no Accelerometer.csv or TotalAcceleration.csv in the export")
 
@@ -229,6 +232,8 @@ def read_sensor_logger(path: str | Path) -> Recording:
         "ios_sign_flipped": flip < 0,
         "streams": sorted(streams),
     }
+    if notes:
+        meta["notes"] = notes
     if "samplerate ms" in meta_raw or "sampleratems" in meta_raw:
         meta["requested_sample_rate_ms"] = meta_raw.get(
             "sampleratems", meta_raw.get("samplerate ms")

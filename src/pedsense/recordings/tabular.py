@@ -10,9 +10,11 @@ names the file.
 from __future__ import annotations
 
 import io
+import os
 import re
 import warnings
 from dataclasses import dataclass
+from pathlib import PurePath
 from typing import IO
 
 import numpy as np
@@ -136,20 +138,175 @@ def sniff(text: str, name: str) -> Dialect:
     return Dialect(sep=sep, decimal=decimal, header=header, skip_rows=skip + (header is not None))
 
 
+@dataclass(frozen=True)
+class CutLine:
+    """A last line without a line ending: the file may have been cut off while it was written.
+
+    Attributes
+    ----------
+    offset
+        Byte offset where the line starts (the table is read up to there).
+    text
+        The line itself (decoded, stripped).
+    """
+
+    offset: int
+    text: str
+
+
+_EOL = (b"\n", b"\r")
+
+
+#: Longest stretch read back from the end to find the last two lines (a longer line is no row).
+_TAIL_LIMIT = 1 << 22
+
+
+def _last_eol(buf: bytes) -> int:
+    return max(buf.rfind(b"\n"), buf.rfind(b"\r"))
+
+
+def _tail(fh: IO[bytes], size: int) -> tuple[int, bytes, bytes | None] | None:
+    """Where the last line starts, that line, and the last non-blank line before it.
+
+    Read backwards from the end of a seekable file; ``None`` when the last line is longer
+    than :data:`_TAIL_LIMIT`, and ``None`` for the line before when that is.
+    """
+    lo, buf = size, b""
+    while True:
+        new_lo = max(0, lo - (1 << 16))
+        fh.seek(new_lo)
+        buf = fh.read(lo - new_lo) + buf
+        lo = new_lo
+        k = _last_eol(buf)
+        if k < 0:
+            if lo == 0:
+                return 0, buf, b""
+            if len(buf) > _TAIL_LIMIT:
+                return None
+            continue
+        start = lo + k + 1
+        before = buf[: k + 1].rstrip(b" \t\r\n")  # blank lines above do not count
+        j = _last_eol(before)
+        if j >= 0 or lo == 0:
+            return start, buf[k + 1 :], before[j + 1 :]
+        if len(buf) > 2 * _TAIL_LIMIT:
+            return start, buf[k + 1 :], None
+
+
+def unterminated_last_line(
+    source: str | os.PathLike | bytes, dialect: Dialect, name: str
+) -> CutLine | None:
+    """The last line of a table when it has no line ending, as a row to drop; else ``None``.
+
+    A writer that was interrupted (a full disk, an app killed, a copy or download cut
+    short, ``head -c``) leaves a last line without its line ending, and that line may
+    end in the middle of a number (``1.908025`` of ``1.908025909e-02``): it cannot be
+    told from a whole row, so it is not used. Only a line that could be the start of a
+    row is dropped: one with more fields than the row above it is no row of the table,
+    and raises :class:`RecordingError`. A whitespace-only last line, a file of one line
+    or a last line that is still part of the header give ``None``.
+    """
+    if isinstance(source, (bytes, bytearray, memoryview)):
+        raw = memoryview(source).cast("B")
+        if not raw or raw[-1] in (10, 13):
+            return None
+        tail = _tail(io.BytesIO(raw), len(raw))  # a copy only for a file that was cut
+        head = raw[: min(tail[0], HEAD_BYTES)].tobytes() if tail else b""
+    else:
+        with open(source, "rb") as fh:
+            size = fh.seek(0, os.SEEK_END)
+            if size == 0:
+                return None
+            fh.seek(size - 1)
+            if fh.read(1) in _EOL:
+                return None
+            tail = _tail(fh, size)
+            fh.seek(0)
+            head = fh.read(min(tail[0], HEAD_BYTES)) if tail else b""
+    if tail is None:
+        return None  # a last "line" this long is no row: the parser says what is wrong
+    start, last, prev = tail
+    text = last.decode("utf-8", errors="replace").strip()
+    if start == 0 or not text:
+        return None
+    lines_before = max(head.count(b"\n"), head.count(b"\r"))
+    if start <= len(head) and lines_before <= dialect.skip_rows - 1:
+        return None  # the last line is the header (or a comment above it)
+    if prev:  # (unknown when the line above is very long, or only blank lines are above)
+        fields = len(split_fields(text, dialect.sep))
+        above = len(split_fields(prev.decode("utf-8", errors="replace").strip(), dialect.sep))
+        if fields > above:
+            raise RecordingError(
+                f"{name}: the last line has no line ending and {fields} fields where the row "
+                f"above has {above} ({text[:40]!r}): it is no row of the table; the file is "
+                "damaged"
+            )
+    return CutLine(offset=start, text=text)
+
+
+def cut_line_note(cut: CutLine, name: str) -> str:
+    """The note a reader keeps for a dropped :class:`CutLine` (``metadata["notes"]``)."""
+    file = PurePath(name).name or name
+    return (f"the last line of {file} has no line ending, so the file may have been cut off "
+            f"while it was written: that line ({cut.text[:40]!r}) was dropped")
+
+
+class _Prefix(io.RawIOBase):
+    """The first ``limit`` bytes of a file, as a readable stream."""
+
+    def __init__(self, path: str | os.PathLike, limit: int) -> None:
+        super().__init__()
+        self._fh = open(path, "rb")  # noqa: SIM115 - closed by close()
+        self._left = limit
+
+    def readable(self) -> bool:
+        return True
+
+    def readinto(self, b) -> int:  # noqa: ANN001 - a writable buffer
+        n = min(len(b), self._left)
+        if n <= 0:
+            return 0
+        got = self._fh.readinto(memoryview(b)[:n]) or 0
+        self._left -= got
+        return got
+
+    def close(self) -> None:
+        self._fh.close()
+        super().close()
+
+
 def read_table(
-    source: str | IO[bytes], dialect: Dialect, name: str, n_columns: int | None = None
+    source: str | IO[bytes],
+    dialect: Dialect,
+    name: str,
+    n_columns: int | None = None,
+    notes: list[str] | None = None,
 ) -> list[np.ndarray]:
     """Parse the data rows of a table into one array per column.
 
     Integer columns stay ``int64`` (so nanosecond clocks keep their precision),
     numeric columns become ``float64``; a column that is not numeric is returned
     as an array of strings (ISO timestamps are parsed later). Blank lines are
-    skipped; a short last line (a truncated write) is dropped.
+    skipped. A last line without a line ending may have been cut off while the
+    file was written (:func:`unterminated_last_line`): it is dropped, and a note
+    saying so is appended to ``notes`` (the reader's ``metadata["notes"]``).
     """
     import pandas as pd
 
     if isinstance(source, (bytes, bytearray)):
         source = io.BytesIO(source)
+    elif not isinstance(source, (str, os.PathLike, io.BytesIO)):
+        source = io.BytesIO(source.read())
+    cut = unterminated_last_line(
+        source.getbuffer() if isinstance(source, io.BytesIO) else source, dialect, name
+    )
+    if cut is not None:
+        if notes is not None:
+            notes.append(cut_line_note(cut, name))
+        if isinstance(source, io.BytesIO):
+            source = io.BytesIO(source.getbuffer()[: cut.offset].tobytes())
+        else:
+            source = io.BufferedReader(_Prefix(source, cut.offset), 1 << 20)
     n = n_columns
     if n is None:
         n = len(dialect.header) if dialect.header is not None else None

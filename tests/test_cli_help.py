@@ -1,0 +1,112 @@
+"""--help says what the commands accept, and the commands accept what --help says.
+
+The CLI is built on typer, whose help showed a ``<bool>`` value for every flag (``--json
+true`` is refused) and ``<float,float>...`` for ``--band`` (which took ``1 10`` only).
+These tests hold every command to its help text, and check input errors that belong to
+the CLI (a position off the span).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+
+import numpy as np
+import pytest
+
+from pedsense.recordings.pedsense_csv import write_pedsense_csv
+
+COMMANDS = [(), ("identify",), ("inspect",), ("ingest",), ("simulate",), ("modes",),
+            ("reproduce",), ("sweep",), ("validate",), ("bridge",), ("bridge", "add"),
+            ("bridge", "set"), ("bridge", "list"), ("bridge", "status")]
+
+
+def _help(run_cli, *cmd: str) -> str:
+    res = run_cli(*cmd, "--help")
+    assert res.code == 0, res.err
+    return res.out
+
+
+def _walk(tmp_path, n_cols: int = 1):
+    t = np.arange(0, 20, 0.01)
+    rng = np.random.default_rng(0)
+    cols = [np.sin(2 * np.pi * 3.6 * t) * np.exp(-0.02 * t) + 0.01 * rng.standard_normal(t.size)
+            for _ in range(n_cols)]
+    path = tmp_path / "rec.csv"
+    write_pedsense_csv(path, t, cols)
+    return path
+
+
+@pytest.mark.parametrize("cmd", COMMANDS, ids=lambda c: " ".join(c) or "pedsense")
+def test_no_flag_is_shown_taking_a_value(run_cli, cmd):
+    out = _help(run_cli, *cmd)
+    assert "<bool>" not in out, out
+
+
+def test_json_flag_takes_no_value(run_cli, tmp_path):
+    res = run_cli("identify", _walk(tmp_path), "--json", "true")
+    assert res.code == 2 and "true" in res.err
+
+
+def test_band_help_shows_lo_hi_and_both_forms_work(run_cli, tmp_path):
+    out = _help(run_cli, "identify")
+    assert "<float,float>" not in out
+    assert re.search(r"--band\s+LO HI", out), out
+    p = _walk(tmp_path)
+    for args in (("--band", "1", "10"), ("--band", "1,10"), ("--band=1,10")):
+        res = run_cli("identify", p, "--json", *(args if isinstance(args, tuple) else (args,)))
+        assert res.code == 0, (args, res.err)
+        assert json.loads(res.out)["band_hz"] == [1.0, 10.0], args
+
+
+def test_band_with_three_values_is_an_error(run_cli, tmp_path):
+    res = run_cli("identify", _walk(tmp_path), "--band", "1,5,10")
+    assert res.code == 2 and res.err.startswith("error: ") and res.err.count("\n") == 1, res.err
+
+
+def test_column_by_short_pedestrian_name(run_cli, tmp_path):
+    """``--column pedestrian_2`` (what the help calls its name) picks that pedestrian."""
+    from clihelpers import one_line_error
+
+    p = _walk(tmp_path, n_cols=2)
+    full = run_cli("inspect", p, "--column", "pedestrian_2_acceleration_mps2", "--json")
+    short = run_cli("inspect", p, "--column", "pedestrian_2", "--json")
+    number = run_cli("inspect", p, "--column", "2", "--json")
+    assert full.code == short.code == number.code == 0, (short.err, number.err)
+    assert json.loads(short.out) == json.loads(full.out) == json.loads(number.out)
+    assert run_cli("identify", p, "--column", "pedestrian_1", "--json").code == 0
+    one_line_error(run_cli("inspect", p, "--column", "pedestrian"), "rec.csv", "'pedestrian'",
+                   "pedestrian_1_acceleration_mps2, pedestrian_2_acceleration_mps2")
+    one_line_error(run_cli("inspect", p, "--column", "pedestrian_3"), "rec.csv", "'pedestrian_3'")
+
+
+def test_column_short_name_is_not_a_prefix_of_a_longer_number(run_cli, tmp_path):
+    """``pedestrian_1`` is pedestrian 1, not also pedestrian 10, 11, ..."""
+    t = np.arange(0, 10, 0.01)
+    cols = [np.sin(2 * np.pi * (1 + 0.3 * i) * t) for i in range(11)]
+    p = tmp_path / "many.csv"
+    write_pedsense_csv(p, t, cols)
+    from pedsense.recordings import read_recording
+
+    assert read_recording(p, column="pedestrian_1").metadata["column"] == \
+        "pedestrian_1_acceleration_mps2"
+    assert read_recording(p, column="pedestrian_11").metadata["column"] == \
+        "pedestrian_11_acceleration_mps2"
+
+
+@pytest.mark.parametrize("args", [
+    ("--position", "100", "--span", "33"),
+    ("--position", "-1"),
+    ("--position", "100", "--span", "33", "--activity", "standing", "--pedestrian-mass", "70",
+     "--bridge-mass-per-length", "224"),
+])
+def test_position_off_the_span_is_an_input_error(run_cli, tmp_path, args):
+    from clihelpers import one_line_error
+
+    one_line_error(run_cli("identify", _walk(tmp_path), *args), "--position must lie on the span")
+
+
+def test_position_on_the_span_is_fine(run_cli, tmp_path):
+    for pos in ("0", "9.9", "33"):
+        res = run_cli("identify", _walk(tmp_path), "--position", pos, "--span", "33")
+        assert res.code == 0, (pos, res.err)
