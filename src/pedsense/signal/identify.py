@@ -70,6 +70,7 @@ from pedsense.signal.peaks import (
     resolve_band,
     skirt_peaks,
 )
+from pedsense.signal.resonance import fit_resonant_line
 from pedsense.signal.spectrum import spectrum
 from pedsense.signal.types import BridgeMode, Identification, Peak, Spectrum
 
@@ -101,6 +102,18 @@ MAX_LINE_REMOVAL_CELLS = 8_000_000
 LINE_EMPTIED_BINS = DEFAULT_ENVELOPE_TERMS / 2 + 0.5  # the envelope basis spans +-J/(2T)
 #: Pacing lines spreading more than this (bins, beyond a Hann tone) are not regressed out.
 MAX_LINE_SPREAD_BINS = 0.8
+#: A walker's narrow pacing line holds a bridge mode (step 5c, :mod:`pedsense.signal.resonance`)
+#: when a tone plus a crossing-modulated mode fits it this much better than the tone alone ...
+RESONANCE_GAIN_DB = 20.0
+#: ... with the fitted mode within this many bins of the line (a line far from every mode is
+#: fitted best at the grid's edge, where the modal response is quasi-static).
+RESONANCE_MAX_OFFSET_BINS = 1.0
+#: One sigma of a resonant line's mode, as a multiple of hypot(1/T, xi f) with the fit's
+#: damping: the resolution or the mode's half-bandwidth, whichever is wider (step 5c).
+RESONANCE_UNCERTAINTY_SCALE = 0.4
+#: Lowest pacing harmonic tried: at the fundamental, below the walking body's own resonance,
+#: the fit sat below f_b1 in 6 of the 7 validation walks where it fired, 2-5 % in 5 (step 5c).
+RESONANCE_MIN_HARMONIC = 2
 #: A hump pair's split fit narrower than this (bins) is a steady tone: its midpoint is kept.
 TONE_PAIR_BANDWIDTH_BINS = 0.1
 #: Two mode estimates of one record closer than this (bins) are one mode (unresolvable anyway
@@ -457,6 +470,51 @@ def _bridge_peaks(
     return mode_of, ripples_count, len(absorbed)
 
 
+def _resonant_line_modes(rec: Recording, lines: list[tuple[float, float]], pacing_hz: float,
+                         peaks: list[Peak], modes: list[BridgeMode], half: float, notes: list[str],
+                         body: tuple[float, float, float] | None = None) -> list[BridgeMode]:
+    """Bridge modes inside the blank of a walker's narrow pacing lines (step 5c).
+
+    Each line from the ``RESONANCE_MIN_HARMONIC``-th harmonic up with no reported mode
+    within its blank is fitted by a steady tone plus
+    one mode driven and sensed through sin(pi t / T) over the crossing
+    (:func:`pedsense.signal.resonance.fit_resonant_line`). A gain of at least
+    ``RESONANCE_GAIN_DB`` with the mode within ``RESONANCE_MAX_OFFSET_BINS`` of the
+    line is a resonant walker: the mode is reported at the fitted frequency, with
+    ``RESONANCE_UNCERTAINTY_SCALE`` x hypot(1/T, xi f) as its sigma and the line's SNR.
+    """
+    res = 1.0 / rec.duration_s
+    transfer = None
+    if body is not None:  # the phone rides on the body: H = (k + i w c) / (k - w^2 m + i w c)
+        bm, bc, bk = body
+
+        def transfer(f_hz: np.ndarray) -> np.ndarray:
+            w = 2.0 * np.pi * f_hz
+            return (bk + 1j * w * bc) / (bk - bm * w * w + 1j * w * bc)
+    found: list[BridgeMode] = []
+    for f_line, _ in lines:
+        if round(f_line / pacing_hz) < RESONANCE_MIN_HARMONIC:
+            continue
+        if any(abs(m_.frequency_hz - f_line) <= half for m_ in modes):
+            continue
+        try:
+            fit = fit_resonant_line(rec.acceleration_mps2, rec.sample_rate_hz, f_line,
+                                    transfer=transfer)
+        except InputError:
+            continue  # too close to 0 Hz or Nyquist for the fit's band
+        if fit.gain_db < RESONANCE_GAIN_DB or abs(fit.offset_bins) > RESONANCE_MAX_OFFSET_BINS:
+            continue
+        snr = min(peaks, key=lambda p: abs(p.frequency_hz - f_line)).snr if peaks else 0.0
+        found.append(BridgeMode(frequency_hz=fit.frequency_hz,
+                                uncertainty_hz=RESONANCE_UNCERTAINTY_SCALE * float(np.hypot(
+                                    res, fit.damping_ratio * fit.frequency_hz)), snr=snr,
+                                source="resonant-line", bin_frequency_hz=f_line))
+        notes.append(f"the pacing line at {f_line:.3f} Hz holds a bridge mode building up over "
+                     f"the crossing (resonant walker): {fit.frequency_hz:.3f} Hz, fit "
+                     f"{fit.gain_db:.0f} dB better than a steady tone")
+    return found
+
+
 def identify(
     recording: Recording,
     *,
@@ -644,6 +702,7 @@ def identify(
         )
 
     # --- regress the pacing lines out and look for the bridge in what is left ----------
+    lines: list[tuple[float, float]] = []
     if remove_pacing_lines and pacing is not None:
         lines = _pacing_lines(spec, peaks, labels, pacing, rec.duration_s)
         cells = rec.n_samples * len(lines) * 2 * (DEFAULT_ENVELOPE_TERMS + 1)
@@ -788,6 +847,21 @@ def identify(
         else:
             labelled.append(p)
     modes.extend(m_ for _, m_ in kept_pairs)
+    # a walker's record that is one crossing (the resonance model's envelope is sin(pi t / T))
+    crossing_record = (pacing is not None and activity not in FIXED_SENSOR
+                       and rec.duration_s <= MAX_BLIND_CROSSING_S
+                       and (speed is None or span is None
+                            or abs(span / speed - rec.duration_s) <= 0.1 * rec.duration_s))
+    if crossing_record and lines:
+        body = None
+        if body_filter:
+            try:
+                body = walking_pedestrian(mass if mass is not None else TYPICAL_BODY_MASS_KG,
+                                          pacing.pacing_hz)
+            except InputError:
+                body = None
+        modes.extend(_resonant_line_modes(rec, lines, pacing.pacing_hz, peaks, modes, half,
+                                          notes, body))
     n_band = band_bins(spec, band)
     modes = sorted((replace(m_, noise_p_value=false_alarm_probability(
         20.0 * np.log10(m_.snr) if m_.snr > 0 else float("-inf"), n_band,

@@ -139,7 +139,9 @@ class BridgeMode:
     ``source`` is ``"peak"`` (a single spectral peak, log-parabola),
     ``"response-fit"`` (a random-response cluster, single-mode envelope fitted to
     it) or ``"hump-pair"`` (the two camel humps f_n -+ n v/(2L) of a moving sensor: a
-    split single-mode fit around their midpoint, or the midpoint where that fit fails).
+    split single-mode fit around their midpoint, or the midpoint where that fit fails) or
+    ``"resonant-line"`` (a walker's pacing line in which a mode builds up over the crossing,
+    :mod:`pedsense.signal.resonance`; ``bin_frequency_hz`` is then the line's frequency).
     ``noise_p_value``: the probability that white noise at the local floor puts a
     peak as strong as this one (for a hump pair, its weaker hump) somewhere in the
     analysed band (:func:`pedsense.signal.peaks.false_alarm_probability`); ``None``
@@ -151,7 +153,7 @@ class BridgeMode:
     frequency_hz: float
     uncertainty_hz: float
     snr: float
-    source: Literal["peak", "response-fit", "hump-pair"]
+    source: Literal["peak", "response-fit", "hump-pair", "resonant-line"]
     bin_frequency_hz: float = float("nan")
     empty_bridge_frequency_hz: float | None = None
     noise_p_value: float | None = None
