@@ -90,3 +90,27 @@ def test_rigid_ground_walks_report_no_bridge(recordings_dir, name, bridge_allowe
     # 5.66 Hz (1.5 and 3.5 f_p, off the ideal comb by the wandering cadence)
     hinted = identify(rec, activity="walking")
     assert len(hinted.bridge_frequencies_hz) <= bridge_allowed, hinted.bridge_frequencies_hz
+
+
+@pytest.mark.parametrize("activity", ["standing", "deck"])
+@pytest.mark.parametrize("name", [
+    "optimisation/Samsung_Carmelo_Hard_FrontPocket_1/accelerometer.csv",
+    "validation/user2_frontpocket_1506422217391.csv",
+])
+def test_a_walk_declared_standing_or_deck_reports_no_gait_line_as_a_mode(recordings_dir, name,
+                                                                        activity):
+    """Two front-pocket walks told `standing` / `deck`. Before, the gait's lines came out as
+    bridge modes with p < 0.0001: 1.58, 2.38, 2.40, 3.23 and 5.64 Hz on the Samsung record,
+    whose comb only the stride search finds, and 1.5, 2.5, 3.5 and 4.5 f_p on user2's. Now
+    no identified frequency lies on the comb (k f_p / 2, within the blank), and a note says
+    the phone itself was walking."""
+    from pedsense.signal import identify
+
+    rec = read_recording(recordings_dir / OXFORD / name)
+    r = identify(rec, activity=activity)
+    assert r.pacing_hz is not None
+    half = max(0.12, 2.5 * r.resolution_hz)
+    for f in r.bridge_frequencies_hz:
+        k = round(2 * f / r.pacing_hz)
+        assert abs(f - k * r.pacing_hz / 2) > half, (f, r.pacing_hz)
+    assert any("phone itself was" in n and "walking" in n for n in r.notes), r.notes

@@ -646,10 +646,19 @@ def identify(
         # a person standing still (or a sensor on the deck) has no gait, but someone else
         # walking on the span puts their comb into the record through the bridge: the strict
         # test (f_p, 2 f_p and 3 f_p all seen) keeps those lines out of the bridge list
+        who = "a standing person's" if activity == "standing" else "a deck sensor's"
         if pacing is not None:
-            who = "a standing person's" if activity == "standing" else "a deck sensor's"
             notes.append(f"a gait comb at {pacing.pacing_hz:.3f} Hz in {who} "
                          "record: someone else walking on the span; its lines are labelled pacing")
+        else:
+            # a stride comb (odd multiples of f_p / 2) is a leg's swing, which does not reach
+            # the bridge: this phone itself was carried by a walker
+            pacing = find_stride_pacing(spec, floor, band_hz=band)
+            if pacing is not None:
+                notes.append(f"a stride comb (leg swing at {pacing.pacing_hz / 2:.3f} Hz) in {who} "
+                             "record: the phone itself was walking, not "
+                             f"{'standing' if activity == 'standing' else 'on the deck'}; "
+                             "its lines are labelled pacing (check --activity)")
     else:
         if pacing is None and activity == "walking":
             # the user says it is a walk: f_p and 2 f_p suffice
@@ -670,11 +679,18 @@ def identify(
                          f"{wander:.3f} Hz (sigma) and is blanked over "
                          f"{WANDER_SIGMAS:g} or more sigmas (pacing.wander_half_width_hz)")
         # after the wander: a wandering cadence spreads the stride lines too
-        if activity not in ("jumping", "standing", "deck") and not pacing.stride_lines_hz:
+        if activity != "jumping" and not pacing.stride_lines_hz:
             pacing = with_stride_lines(pacing, peaks, res, band_hz=band)
             if pacing.stride_lines_hz:
                 notes.append(f"{len(pacing.stride_lines_hz)} stride line(s) (odd multiples of "
                              f"f_p/2: a phone on the leg) labelled pacing")
+                if activity in ("standing", "deck"):
+                    # a leg's swing does not reach the bridge: not someone else's gait
+                    notes[:] = [n for n in notes if not n.startswith("a gait comb at")]
+                    notes.append(f"a gait comb at {pacing.pacing_hz:.3f} Hz with stride lines "
+                                 f"in a record declared {activity}: the phone itself was "
+                                 "probably walking (check --activity); its lines are "
+                                 "labelled pacing")
     base_lines: list[float] = []
     if baseline is not None:
         if not isinstance(baseline, Recording):
