@@ -104,6 +104,8 @@ def test_standing_pedestrian_lowers_first_frequency_as_guide_states():
 
 
 def test_walking_force_harmonics_and_mean():
+    """Eq. (4) with the paper's [42] values written out: alpha = 0.4, 0.1, 0.1 and
+    phi = 0, pi/2, pi/2, F = M g + sum_i M g alpha_i sin(2 pi i f_p t - phi_i)."""
     fs = 1000.0
     t = np.arange(0, 10, 1 / fs)
     f = walking_force(t, 60.0, 2.0)
@@ -112,16 +114,57 @@ def test_walking_force_harmonics_and_mean():
     freqs = np.fft.rfftfreq(t.size, 1 / fs)
     for k, alpha in ((1, 0.4), (2, 0.1), (3, 0.1)):
         assert spec[np.argmin(abs(freqs - 2 * k))] == pytest.approx(alpha * 60 * 9.81, rel=1e-3)
+    # the phases: sample by sample against Eq. (4) ...
+    mass, fp = 60.0, 2.0
+    w = mass * 9.81
+    paper = ((0.4, 0.0), (0.1, np.pi / 2), (0.1, np.pi / 2))
+    expected = w + sum(w * a * np.sin(2 * np.pi * i * fp * t - phi)
+                       for i, (a, phi) in enumerate(paper, start=1))
+    assert np.max(np.abs(f - expected)) < 1e-9 * w
+    # ... and read from the spectrum: a whole number of cycles, so i f_p sits on a bin and
+    # sin(w t - phi) has the rfft phase -pi/2 - phi (phi_2 = +pi/2 gives -pi, i.e. pi)
+    x = np.fft.rfft(f - w)
+    for i, (_, phi) in enumerate(paper, start=1):
+        k = int(np.argmin(abs(freqs - i * fp)))
+        dphase = np.angle(x[k] * np.exp(1j * (np.pi / 2 + phi)))  # 0 when the phase is right
+        assert abs(dphase) < 1e-6, (i, dphase)
 
 
 def test_jumping_force_single_jump_then_zero():
-    t = np.arange(0, 2, 1e-4)
+    """Eq. (2), A_i exp(-(t - t_i)^2 / (2 b_i^2)) with A_i = alpha_i M g, and Table 1:
+    (alpha, b, t) = (2.795, 0.07 s, 0.232 s) and (1.4588, 0.06 s, 0.306 s); the paper's single
+    jump is applied over 0-0.5 s (section 3.3), so T = 0.5 s."""
+    from math import erf, exp, pi, sqrt
+
+    mass, g, cycle = 60.0, 9.81, 0.5
+    table1 = ((2.795, 0.07, 0.232), (1.4588, 0.06, 0.306))
+
+    def eq2(tau):
+        return sum(a * mass * g * exp(-((tau - tc) ** 2) / (2 * b**2)) for a, b, tc in table1)
+
+    dt = 1e-4
+    t = np.arange(0, 2, dt)
     f = jumping_force(t, 60.0)
     assert np.all(f[t >= 0.5] == 0)
     assert t[np.argmax(f)] == pytest.approx(0.24, abs=0.02)
     assert f.max() > 2.795 * 60 * 9.81  # overlapping Gaussians
+    # F at the two centres: each peak's own height plus the other Gaussian's tail there
+    f1, f2 = jumping_force(np.array([0.232, 0.306]), mass)
+    assert f1 == pytest.approx(eq2(0.232), rel=1e-9)  # 2046.5 N
+    assert f2 == pytest.approx(eq2(0.306), rel=1e-9)  # 1799.5 N
+    # impulse of the cycle, closed form of Eq. (2) truncated to [0, T]:
+    # sum_i A_i b_i sqrt(pi/2) [erf((T - t_i)/(sqrt(2) b_i)) + erf(t_i/(sqrt(2) b_i))] = 417.57 N s
+    # (it would be 1/sqrt(2) of that with an exponent (t - t_i)^2 / b_i^2)
+    impulse = sum(a * mass * g * b * sqrt(pi / 2)
+                  * (erf((cycle - tc) / (sqrt(2) * b)) + erf(tc / (sqrt(2) * b)))
+                  for a, b, tc in table1)
+    assert f.sum() * dt == pytest.approx(impulse, rel=1e-4)
+    # and sample by sample over the cycle
+    on = t < cycle
+    assert np.max(np.abs(f[on] - np.array([eq2(x) for x in t[on]]))) < 1e-9 * eq2(0.232)
     rep = jumping_force(t, 60.0, jumps=3, jumping_hz=2.0)
     assert np.count_nonzero(rep[t >= 1.5]) == 0 and rep[(t > 1.0) & (t < 1.5)].max() > 0
+    assert rep.sum() * dt == pytest.approx(3 * impulse, rel=1e-4)
 
 
 @pytest.mark.parametrize("bad", [lambda: standing_sdof(-5), lambda: walking_sdof(60, 5.0),

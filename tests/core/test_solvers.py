@@ -35,7 +35,10 @@ def test_sprung_mass_matches_vbi2d_verification(solver):
 def test_biggs_sprung_mass_frequencies_and_static_deflection():
     bridge = Footbridge(25.0, 8.323e9, 2303.0, 10, 0.0)
     assert 2 * np.pi * bridge.frequencies_hz[0] == pytest.approx(30.02, abs=0.01)
-    assert np.sqrt(1595e3 / 5750) == pytest.approx(16.66, abs=0.01)
+    # the sprung mass (5750 kg on 1595 kN/m) as the model computes it: published w_v = 16.66 rad/s
+    vehicle = BiodynamicSDOF(5750.0, 0.0, 1595e3)
+    assert 2 * np.pi * vehicle.frequency_hz == pytest.approx(16.66, abs=0.01)
+    assert vehicle.damping_ratio == 0.0
     # static midspan deflection under the vehicle weight: solve K w = F at midspan
     k = bridge.stiffness_matrix
     lc, _ = bridge.location_vector(12.5)

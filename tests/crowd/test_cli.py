@@ -136,8 +136,14 @@ def test_deck_sensors_end_to_end(tmp_path, run_cli, monkeypatch):
     r = run_cli("identify", details, "--column", col, "--activity", "deck", "--json")
     assert r.code == 0, r.err
     d = json.loads(r.out)
-    f1 = 3.568  # the paper bridge's FE f_b1 (GUIDE.md section 4)
-    assert abs(d["bridge_frequencies_hz"][0] / f1 - 1) < 0.01
+    # the empty paper bridge's f_b1 from the 10-element Hermitian model with EI = 1.389e9
+    # (GUIDE.md section 4; the paper prints 3.593). 3.568 Hz would be the coupled value with a
+    # 60 kg person standing at 9.9 m, which a deck sensor does not carry. 0.3 % is about one
+    # output-only variance floor sqrt(xi / (2 pi f T)) = 0.27 % of this 30 s, 0.5 %-damped
+    # record, so it leans on the fixed seed (measured -0.03 %); a model with EI 1.3 % low
+    # (f_b1 -0.65 %) identifies -0.43 % here and fails
+    f1 = 3.5919
+    assert abs(d["bridge_frequencies_hz"][0] / f1 - 1) < 0.003
     assert d["empty_bridge_frequencies_hz"] == d["bridge_frequencies_hz"]
     r = run_cli("identify", details, "--column", col, "--activity", "sitting")
     assert r.code == 2 and "deck" in r.err and len(r.err.strip().splitlines()) == 1

@@ -109,9 +109,13 @@ def test_prior_estimate_against_coupled_eigenvalues_of_random_standing_people():
         est_ok.append(abs(est / f0 - 1) <= 0.01)
         z.append((est - f0) / sd)
     z = np.array(z)
-    # measured: 91 % uncorrected, 100 % corrected; |z| <= 2 in 100 %, median z +0.33
+    # measured: 91 % uncorrected, 100 % corrected; |z| <= 2 in 100 %, median z +0.33,
+    # std(z) 0.86, |z| < 1 in 65 % (68 % for a unit normal); a sd five times too wide would
+    # give std(z) ~0.17 and |z| < 1 in 100 %, one five times too narrow std(z) ~4
     assert np.mean(est_ok) >= 0.98 and np.mean(est_ok) > np.mean(raw_ok) + 0.05
     assert 0.9 <= np.mean(np.abs(z) <= 2.0) and abs(np.median(z)) < 0.6
+    assert 0.6 < np.std(z) < 1.3
+    assert 0.5 <= np.mean(np.abs(z) < 1.0) <= 0.85
 
 
 def test_the_load_prior_follows_the_mode_shape():

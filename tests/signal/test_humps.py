@@ -118,8 +118,13 @@ def test_a_damped_modes_humps_are_fitted_not_halved():
     (``fit_mode(split_hz=...)``) uses the whole pair. Measured on these 60 records (25 with
     a pair at mode 2): median |error| 0.62 bin against 1.89 for the humps' midpoint (the
     estimate before, which fails this test), and 92 % of the errors within +-1.96 u (the
-    midpoint's own uncertainty covered 48 % of 98 pairs on dev validation walks)."""
-    fit_err, mid_err, covered = [], [], []
+    midpoint's own uncertainty covered 48 % of 98 pairs on dev validation walks).
+
+    The uncertainty is also bounded from above: an honest sigma leaves some errors outside
+    +-1.96 u and puts the median |error| / u near 0.674 (half-normal median). Measured here:
+    23 of 25 covered, median |error| / u 0.42 (0.72 on the dev walks); an uncertainty five
+    times too wide gives 100 % and 0.08."""
+    fit_err, mid_err, covered, z = [], [], [], []
     for seed in range(60):
         rec, f_true, duration = _damped_crossing(seed)
         ident = identify(rec, activity="walking", speed_mps=SPEED, span_m=SPAN)
@@ -133,9 +138,11 @@ def test_a_damped_modes_humps_are_fitted_not_halved():
         fit_err.append(abs(err) * duration)
         mid_err.append(abs(np.mean(humps) - f_true) * duration)
         covered.append(abs(err) <= 1.96 * pair[0].uncertainty_hz)
+        z.append(abs(err) / pair[0].uncertainty_hz)
     assert len(fit_err) >= 15
     assert np.median(fit_err) < 0.7 * np.median(mid_err)
-    assert np.mean(covered) >= 0.85
+    assert 0.85 <= np.mean(covered) <= 0.98
+    assert 0.25 < np.median(z) < 1.2
 
 
 def test_one_mode_is_reported_once():

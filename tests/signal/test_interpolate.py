@@ -86,6 +86,7 @@ def test_mode_fit_on_ambient_response_near_the_variance_floor():
     f0, xi, duration = 5.0, 0.02, 30.0
     crb = np.sqrt(xi / (2 * np.pi * f0 * duration))  # GUIDE §4 output-only floor, relative
     errs = {"boxcar": [], "hann": []}
+    u_over_floor = {"boxcar": [], "hann": []}
     top = []
     for seed in range(40):
         x, f_true = ambient_mode(seed, f0, xi, duration)
@@ -95,6 +96,7 @@ def test_mode_fit_on_ambient_response_near_the_variance_floor():
             fit = fit_mode(s, k)
             assert fit is not None
             errs[window].append(fit.frequency_hz / f_true - 1)
+            u_over_floor[window].append(fit.uncertainty_hz / (crb * f0))
             if window == "hann":
                 top.append(s.frequency_hz[k] / f_true - 1)
                 assert fit.half_bandwidth_hz < 0.06 * fit.frequency_hz
@@ -104,6 +106,11 @@ def test_mode_fit_on_ambient_response_near_the_variance_floor():
     assert box.std() < 1.6 * crb
     assert box.std() < 0.8 * hann.std()
     assert box.std() < 0.6 * np.std(top)
+    # the reported sigma is the floor sqrt(xi f0 / (2 pi T)) (in Hz), read with the fitted
+    # half-bandwidth: median 0.85x (boxcar) and 0.78x (Hann) of the closed form over these 40
+    # seeds, as the fitted bandwidth runs somewhat low; a sigma inflated 3x would sit at ~2.5x
+    for window, ratio in u_over_floor.items():
+        assert 0.65 < np.median(ratio) < 1.6, window
 
 
 def test_mode_fit_with_the_body_gain_removes_the_tilt_bias():

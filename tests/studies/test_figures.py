@@ -90,12 +90,24 @@ def test_fig12_excitation_peaks_when_walker_at_node(outdir):
 
 
 def test_fig13_camel_humps_at_modes_2_and_3(outdir):
+    # Yang, Lin & Yau (GUIDE.md section 4): mode n seen from a sensor crossing at v is split to
+    # f_n -+ n v / (2 L); the paper's walker: v = 1.5 m/s (Table 2, normal walk), L = 33 m, so
+    # 1/22 Hz at n = 2 (one resolution bin of the 22 s crossing) and 1.5/22 Hz at n = 3.
+    speed, span = 1.5, 33.0
+    # The humps are read on an 8x zero-padded spectrum: each hump's maximum sits on a grid of
+    # (1/22)/8 Hz, and the Hann window's overlap of the two humps pulls them by a fraction of
+    # that; one padded bin, 1/176 Hz, is what that resolution allows for the half split
+    # (measured: +0.0028 Hz at n = 2, 0 at n = 3). The old tolerance, 1/22 Hz, was the whole
+    # mode-2 half split.
+    padded_bin = 1 / 22 / 8
     f = study("fig13", outdir).findings
     for n in (2, 3):
         h = f["humps"][n]
+        theory = n * speed / (2 * span)
         assert h is not None and h["straddles_mode"]
         assert h["trough_amplitude"] < min(h["left_amplitude"], h["right_amplitude"])
-        assert h["half_split_hz"] == pytest.approx(h["theory_half_split_hz"], abs=1 / 22)
+        assert h["theory_half_split_hz"] == pytest.approx(theory, rel=1e-9)
+        assert h["half_split_hz"] == pytest.approx(theory, abs=padded_bin)
     assert min(f["pedestrian_amplitude_at_pacing_mps2"]) > max(f["pedestrian_amplitude_at_modes_mps2"][1:])
 
 
