@@ -656,7 +656,7 @@ def test_a_known_modal_mass_removes_the_added_mass_bias_of_a_light_bridge():
     from pedsense.crowd.onesided import one_sided_ml
 
     rng = np.random.default_rng(11)
-    blind, known, covered = [], [], []
+    blind, known, covered, z = [], [], [], []
     for _ in range(120):
         mm = rng.uniform(1500.0, 3000.0)
         f, s, w = _physical_crowd(rng, mm)
@@ -664,6 +664,7 @@ def test_a_known_modal_mass_removes_the_added_mass_bias_of_a_light_bridge():
         mu, lo, hi = one_sided_ml(f, s, w, modal_mass_kg=mm)
         known.append(mu / 3.0 - 1)
         covered.append(lo <= 3.0 <= hi)
+        z.append((mu - 3.0) / ((hi - lo) / (2 * 1.96)))  # error in the interval's own sigmas
     blind, known = np.array(blind), np.array(known)
     # measured: blind median -0.40 %, 68 % within 0.5 %; known +0.11 %, 99 %, CI covers 90 %
     # (its priors, positions to 50 % of the span and a walker at 1.8 Hz pacing, carry a little
@@ -671,7 +672,11 @@ def test_a_known_modal_mass_removes_the_added_mass_bias_of_a_light_bridge():
     assert np.median(blind) < -0.003  # the blind reading stays low on such bridges
     assert abs(np.median(known)) < 0.0015
     assert np.mean(np.abs(known) <= 0.005) > 0.95 > 0.8 > np.mean(np.abs(blind) <= 0.005)
-    assert 0.85 <= np.mean(covered) <= 1.0
+    # a 95 % interval over 120 draws: binomial sd 2 %, so 99 % is beyond nominal + 2 sd.
+    # Measured 108 / 120 (90 %) and std(z) 0.94; a 4-sigma-wide interval covers 120 / 120
+    # with std(z) 0.46
+    assert 0.85 <= np.mean(covered) <= 0.99
+    assert 0.7 < np.std(z) < 1.4
 
 
 def test_known_mass_shifts_follow_the_body_models():
@@ -716,3 +721,26 @@ def test_a_far_member_cannot_pin_the_known_mass_likelihood():
     mu0, lo0, hi0 = one_sided_ml(f, s, w, modal_mass_kg=6000.0, outlier_fraction=0.0)
     assert np.isfinite(mu0) and hi0 - lo0 > 1e-4
     assert mu0 > 3.59 * 0.97  # pulled, as a Gaussian member would pull it, but not pinned
+
+
+def test_the_coincidence_test_holds_its_false_alarm_rate_on_pure_chance():
+    """Candidates scattered uniformly (no mode anywhere): the densest 2 tol window of each
+    field, a sliding-window maximum, must pass the chance test in at most ~alpha of the
+    fields. Priced as one fixed window (the test before the eleventh session) it passed in
+    far more: a newcomer's crowd of 12 walkers showed a 27 Hz "mode" of noise peaks."""
+    import importlib
+
+    agg = importlib.import_module("pedsense.crowd.aggregate")
+    rng = np.random.default_rng(5)
+    tol, alpha, background = 0.0084, 0.3, 0.2
+    passed = 0
+    fields = 300
+    for _ in range(fields):
+        x = np.sort(rng.uniform(np.log(20.0), np.log(45.0), 90))  # ~1.1 per 2 tol window
+        counts = np.searchsorted(x, x + 2 * tol, side="right") - np.arange(x.size)
+        i = int(np.argmax(counts))
+        centre = np.array([x[i] + tol])
+        ok = agg._beats_coincidence(x, centre, np.array([tol]), np.array([counts[i]]), tol,
+                                    alpha, background)
+        passed += bool(ok[0])
+    assert passed / fields <= alpha + 0.08

@@ -918,17 +918,26 @@ def _beats_coincidence(x: np.ndarray, centres: np.ndarray, windows: np.ndarray, 
 
     ``x``: every candidate's log frequency, sorted. Around each cluster centre the
     candidates within +-``background`` (log units) but outside the cluster's own window
-    give a density per log unit; a window of ``2 tol`` then holds Poisson(density x
-    2 tol) of them by chance. The cluster stays when P(at least ``core`` votes) times
-    the number of such windows over the candidates' range is below ``alpha``.
+    give a density per log unit; a window of ``2 tol`` then holds Poisson(lam = density x
+    2 tol) of them by chance. ``core`` is the most votes in any ``2 tol`` window
+    (:func:`_densest_count`), the maximum of a *sliding* window, so it is priced as a scan
+    statistic: over L = range / (2 tol) window lengths, P(max >= k) ~ 1 - F(k - 1; lam)
+    exp(-(k - lam)(L - 1) p(k; lam)) (Naus' approximation; F, p the Poisson cdf and pmf).
+    The cluster stays when that is below ``alpha``. A neighbourhood with no candidates
+    counts as one: a density estimated from none is not zero.
+
+    Eleventh session (a newcomer's 12-walker crowd showed a 27.2 Hz "mode" of noise peaks):
+    the test used to price the core as one fixed window, P(Poisson >= k) x L, which a
+    Monte Carlo of the same Poisson field put at 0.14 where the scan probability is 0.44;
+    and an empty neighbourhood (lam = 0) let any cluster pass.
     """
-    from scipy.special import gammainc
+    from scipy.stats import poisson
 
     lo = np.searchsorted(x, centres - background)
     hi = np.searchsorted(x, centres + background, side="right")
     w_lo = np.searchsorted(x, centres - windows)
     w_hi = np.searchsorted(x, centres + windows, side="right")
-    n_bg = np.maximum((hi - lo) - (w_hi - w_lo), 0)
+    n_bg = np.maximum((hi - lo) - (w_hi - w_lo), 1)
     # the neighbourhood and the window, both clipped to the candidates' range
     outer = np.minimum(centres + background, x[-1]) - np.maximum(centres - background, x[0])
     inner = np.minimum(centres + windows, x[-1]) - np.maximum(centres - windows, x[0])
@@ -936,8 +945,9 @@ def _beats_coincidence(x: np.ndarray, centres: np.ndarray, windows: np.ndarray, 
     lam = n_bg / np.maximum(span, 2.0 * tol) * 2.0 * tol
     n_windows = max((x[-1] - x[0]) / (2.0 * tol), 1.0)
     k = np.maximum(core, 1).astype(float)
-    p = np.where(lam > 0, gammainc(k, np.maximum(lam, 1e-300)), 0.0)  # P(Poisson(lam) >= k)
-    return p * n_windows < alpha
+    p = 1.0 - poisson.cdf(k - 1, lam) * np.exp(
+        -np.maximum(k - lam, 0.0) * (n_windows - 1.0) * poisson.pmf(k, lam))
+    return p < alpha
 
 
 def _densest_count(labels: np.ndarray, x: np.ndarray, n_clusters: int, tol: float) -> np.ndarray:

@@ -108,6 +108,11 @@ RESONANCE_GAIN_DB = 20.0
 #: ... with the fitted mode within this many bins of the line (a line far from every mode is
 #: fitted best at the grid's edge, where the modal response is quasi-static).
 RESONANCE_MAX_OFFSET_BINS = 1.0
+#: ... and no other identified mode within this fraction of it: a span's bending modes lie
+#: far apart (4x on a simply supported one), and a record that is not exactly one crossing
+#: (examples/two-pedestrians.toml: 2 s before the walker enters) can read the line's
+#: quasi-static modulation as a mode beside the real one (step 5c).
+RESONANCE_ISOLATION_REL = 0.25
 #: One sigma of a resonant line's mode, as a multiple of hypot(1/T, xi f) with the fit's
 #: damping: the resolution or the mode's half-bandwidth, whichever is wider (step 5c).
 RESONANCE_UNCERTAINTY_SCALE = 0.4
@@ -481,7 +486,8 @@ def _resonant_line_modes(rec: Recording, lines: list[tuple[float, float]], pacin
     (:func:`pedsense.signal.resonance.fit_resonant_line`). A gain of at least
     ``RESONANCE_GAIN_DB`` with the mode within ``RESONANCE_MAX_OFFSET_BINS`` of the
     line is a resonant walker: the mode is reported at the fitted frequency, with
-    ``RESONANCE_UNCERTAINTY_SCALE`` x hypot(1/T, xi f) as its sigma and the line's SNR.
+    ``RESONANCE_UNCERTAINTY_SCALE`` x hypot(1/T, xi f) as its sigma and the line's SNR,
+    unless another identified mode lies within ``RESONANCE_ISOLATION_REL`` of it.
     """
     res = 1.0 / rec.duration_s
     transfer = None
@@ -504,6 +510,13 @@ def _resonant_line_modes(rec: Recording, lines: list[tuple[float, float]], pacin
             continue  # too close to 0 Hz or Nyquist for the fit's band
         if fit.gain_db < RESONANCE_GAIN_DB or abs(fit.offset_bins) > RESONANCE_MAX_OFFSET_BINS:
             continue
+        beside = [m_.frequency_hz for m_ in modes
+                  if abs(m_.frequency_hz / fit.frequency_hz - 1.0) < RESONANCE_ISOLATION_REL]
+        if beside:
+            notes.append(f"the pacing line at {f_line:.3f} Hz looks like a mode building up "
+                         f"({fit.frequency_hz:.3f} Hz), but the mode at {beside[0]:.3f} Hz lies "
+                         f"within {100 * RESONANCE_ISOLATION_REL:g} %: not reported")
+            continue
         snr = min(peaks, key=lambda p: abs(p.frequency_hz - f_line)).snr if peaks else 0.0
         found.append(BridgeMode(frequency_hz=fit.frequency_hz,
                                 uncertainty_hz=RESONANCE_UNCERTAINTY_SCALE * float(np.hypot(
@@ -511,7 +524,7 @@ def _resonant_line_modes(rec: Recording, lines: list[tuple[float, float]], pacin
                                 source="resonant-line", bin_frequency_hz=f_line))
         notes.append(f"the pacing line at {f_line:.3f} Hz holds a bridge mode building up over "
                      f"the crossing (resonant walker): {fit.frequency_hz:.3f} Hz, fit "
-                     f"{fit.gain_db:.0f} dB better than a steady tone")
+                     f"{fit.gain_db:.0f} dB better than a steady tone (residual {fit.excess_db:.1f} dB over noise)")
     return found
 
 

@@ -273,9 +273,12 @@ def harmonic_of(frequency_hz: float, pacing: PacingEstimate, half_width_hz: floa
         if 1 <= k <= kmax and abs(frequency_hz - k * c) <= max(
                 half_width_hz, wander_half_width_hz(pacing, k)):
             return k
-    # an observed harmonic may sit off the ideal comb (pacing drift): check those directly
+    # an observed harmonic may sit off the ideal comb (pacing drift): check those directly,
+    # if it is near enough to k f_p to be that harmonic at all (a bridge mode's ripple
+    # 1.45 % off 7 f_p, accepted by the comb's tolerance, used to blank mode 2 beside it)
     for kk, fk, _ in pacing.harmonics:
-        if abs(frequency_hz - fk) <= half_width_hz:
+        if (abs(frequency_hz - fk) <= half_width_hz
+                and abs(fk - kk * fp) <= max(half_width_hz, wander_half_width_hz(pacing, kk))):
             return kk
     # k = 0 marks a stride line (an odd multiple of f_p / 2), see find_stride_pacing
     if any(abs(frequency_hz - f) <= half_width_hz for f in pacing.stride_lines_hz):

@@ -51,6 +51,7 @@ class ResonantLine:
     damping_ratio: float
     gain_db: float  # residual power of tone alone over tone + mode, in dB
     resolution_hz: float
+    excess_db: float = float("nan")  # residual of tone + mode over the noise expected there
 
     @property
     def offset_bins(self) -> float:
@@ -148,7 +149,13 @@ def fit_resonant_line(
     y = x - np.polyval(np.polyfit(t, x, 1), t)
     freqs = np.fft.rfftfreq(n, dt)
     bins = freqs[np.abs(freqs - line_hz) <= band_bins * res]
-    target = np.fft.rfft(np.hanning(n) * y)[np.abs(freqs - line_hz) <= band_bins * res]
+    spec = np.fft.rfft(np.hanning(n) * y)
+    dist = np.abs(freqs - line_hz) / res
+    target = spec[dist <= band_bins]
+    # the noise beside the band: median |Y|^2 of the next 30 bins each side (exponential:
+    # mean = median / ln 2), what the fit's residual would be if the model were exact
+    side = np.abs(spec[(dist > band_bins + 1) & (dist <= band_bins + 31)]) ** 2
+    noise_rss = target.size * float(np.median(side)) / np.log(2.0) if side.size else np.nan
     target = np.concatenate([target.real, target.imag])
     w = 2.0 * np.pi * line_hz
     # the tone: cos = (e^{iwt} + e^{-iwt}) / 2, sin = (e^{iwt} - e^{-iwt}) / 2i
@@ -184,5 +191,6 @@ def fit_resonant_line(
     fine = f0 + np.arange(-step_bins, step_bins + 1e-9, refine_step_bins) * res
     rss, f_best, xi_best = best_on(fine)
     gain = 10.0 * np.log10(rss_tone / rss) if rss > 0 else float("inf")
+    excess = 10.0 * np.log10(rss / noise_rss) if noise_rss > 0 and rss > 0 else float("nan")
     return ResonantLine(line_hz=float(line_hz), frequency_hz=f_best, damping_ratio=xi_best,
-                        gain_db=float(gain), resolution_hz=res)
+                        gain_db=float(gain), resolution_hz=res, excess_db=float(excess))
