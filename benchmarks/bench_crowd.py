@@ -11,8 +11,8 @@ Usage::
    noise) go through :func:`pedsense.crowd.pipeline.ingest_paths` with
    ``--workers`` local processes into a fresh SQLite store (``durable=False``).
    Run once with the default identification and once with
-   ``cluster_spread_bins=inf`` (no random-response cluster fit, which is the
-   expensive part of :func:`pedsense.signal.identify` at the moment).
+   ``QUICK_IDENTIFY_OPTIONS`` (``pedsense ingest --quick``: no random-response cluster
+   fit and no resonant-line fit, the expensive parts of :func:`pedsense.signal.identify`).
 2. **Consensus**: ``--recordings`` synthetic recordings of one bridge (16 peaks each:
    two modes seen with 80 % probability, pacing, noise) are bulk-inserted with
    ``Store.ingest_many``; then the time of ``peaks_frame`` (load) +
@@ -56,6 +56,7 @@ def write_files(folder: Path, n: int, n_base: int = 24, seed: int = 0) -> None:
 
 
 def bench_ingest(n_files: int, workers: int, modes: list[str]) -> None:
+    from pedsense.crowd.aggregate import QUICK_IDENTIFY_OPTIONS
     from pedsense.crowd.pipeline import ingest_paths
     from pedsense.store import Store
 
@@ -66,7 +67,7 @@ def bench_ingest(n_files: int, workers: int, modes: list[str]) -> None:
         write_files(folder, n_files)
         print(f"prepared {n_files} files (22 s, 100 Hz) in {time.perf_counter() - t:.1f} s")
         for mode in modes:
-            opts = {} if mode == "default" else {"cluster_spread_bins": float("inf")}
+            opts = {} if mode == "default" else dict(QUICK_IDENTIFY_OPTIONS)
             with Store(f"sqlite:///{tmp}/{mode}.db", raw_dir=Path(tmp) / f"raw-{mode}",
                        durable=False) as store:
                 store.add_bridge("bench", span_m=33.0)

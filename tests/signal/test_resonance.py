@@ -159,3 +159,14 @@ def test_two_pedestrians_example_reports_no_misread_line_and_keeps_mode_2():
     assert any("not reported" in n for n in r.notes)
     f2 = float(Footbridge(**d["bridge"]).frequencies_hz[1])
     assert any(abs(f / f2 - 1) < 0.015 for f in r.bridge_frequencies_hz), (f2, r.bridge_frequencies_hz)
+
+
+def test_the_resonant_line_fit_can_be_switched_off():
+    """`resonant_lines=False` (what `pedsense ingest --quick` passes) skips step 5c."""
+    from pedsense.crowd.aggregate import QUICK_IDENTIFY_OPTIONS
+
+    rec, _ = _walk(0.996, 1)
+    assert [m for m in identify.identify(rec, use_metadata=False).modes
+            if m.source == "resonant-line"]
+    r = identify.identify(rec, use_metadata=False, **QUICK_IDENTIFY_OPTIONS)
+    assert not [m for m in r.modes if m.source == "resonant-line"]

@@ -12,6 +12,7 @@ from typing import Annotated
 import typer
 
 from pedsense.cli import PedsenseTyper, app, check_activity, check_plot_path
+from pedsense.crowd.aggregate import QUICK_IDENTIFY_OPTIONS
 from pedsense.errors import InputError
 
 bridge = PedsenseTyper(help="Monitored bridges: add, set, list, status.", no_args_is_help=True)
@@ -195,7 +196,7 @@ def ingest_command(
     workers: Annotated[int | None, typer.Option("--workers", help="Local worker processes.")] = None,
     scheduler: Annotated[str | None, typer.Option("--scheduler", help="Dask scheduler address (tcp://host:8786).")] = None,
     skip_bad: Annotated[bool, typer.Option("--skip-bad", help="Store the good files even if some cannot be read.")] = False,
-    quick: Annotated[bool, typer.Option("--quick", help="Skip identification's random-response cluster fit (log-parabola peaks only; much faster).")] = False,
+    quick: Annotated[bool, typer.Option("--quick", help="Skip identification's random-response cluster fit and resonant-line fit (log-parabola peaks only; much faster).")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar, no per-file lines.")] = False,
 ) -> None:
     """Read, identify and store recordings of a bridge (a file already stored is skipped).
@@ -237,8 +238,7 @@ def ingest_command(
                                   activity=activity.lower() if activity else None,
                                   pedestrian_mass_kg=mass, workers=workers, scheduler=scheduler,
                                   skip_bad=skip_bad, progress=progress,
-                                  identify_options={"cluster_spread_bins": float("inf")}
-                                  if quick else None)
+                                  identify_options=dict(QUICK_IDENTIFY_OPTIONS) if quick else None)
     if not quiet:
         for o in report.outcomes:
             if o.error is None and not o.created:

@@ -73,6 +73,10 @@ from pedsense.errors import InputError
 #: are left to the vote's coincidence test (:func:`consensus`, ``coincidence_alpha``;
 #: docs/crowdsensing.md, section 1).
 CROWD_IDENTIFY_OPTIONS: Mapping[str, Any] = MappingProxyType({"min_bridge_snr_db": 10.0})
+#: ``pedsense ingest --quick``: no random-response cluster fit and no resonant-line fit, the
+#: two costly steps of :func:`pedsense.signal.identify` (log-parabola peaks only).
+QUICK_IDENTIFY_OPTIONS: Mapping[str, Any] = MappingProxyType(
+    {"cluster_spread_bins": float("inf"), "resonant_lines": False})
 
 
 def crowd_identify_options(options: Mapping[str, Any] | None = None) -> dict[str, Any]:

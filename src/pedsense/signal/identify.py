@@ -108,11 +108,14 @@ RESONANCE_GAIN_DB = 20.0
 #: ... with the fitted mode within this many bins of the line (a line far from every mode is
 #: fitted best at the grid's edge, where the modal response is quasi-static).
 RESONANCE_MAX_OFFSET_BINS = 1.0
-#: ... and no other identified mode within this fraction of it: a span's bending modes lie
-#: far apart (4x on a simply supported one), and a record that is not exactly one crossing
-#: (examples/two-pedestrians.toml: 2 s before the walker enters) can read the line's
-#: quasi-static modulation as a mode beside the real one (step 5c).
+#: ... and no other clearly identified mode (``RESONANCE_ISOLATION_SNR_DB``) within this
+#: fraction of it: a span's bending modes lie far apart (4x on a simply supported one), and
+#: a record that is not exactly one crossing (examples/two-pedestrians.toml: 2 s before the
+#: walker enters) can read the line's quasi-static modulation as a mode beside the real one
+#: (step 5c). Weaker neighbours (10-15 dB, mostly chance peaks) do not count: in crowd
+#: records they vetoed true resonant modes (16 of 400 N = 20 trials' detections).
 RESONANCE_ISOLATION_REL = 0.25
+RESONANCE_ISOLATION_SNR_DB = 20.0
 #: One sigma of a resonant line's mode, as a multiple of hypot(1/T, xi f) with the fit's
 #: damping: the resolution or the mode's half-bandwidth, whichever is wider (step 5c).
 RESONANCE_UNCERTAINTY_SCALE = 0.4
@@ -487,7 +490,8 @@ def _resonant_line_modes(rec: Recording, lines: list[tuple[float, float]], pacin
     ``RESONANCE_GAIN_DB`` with the mode within ``RESONANCE_MAX_OFFSET_BINS`` of the
     line is a resonant walker: the mode is reported at the fitted frequency, with
     ``RESONANCE_UNCERTAINTY_SCALE`` x hypot(1/T, xi f) as its sigma and the line's SNR,
-    unless another identified mode lies within ``RESONANCE_ISOLATION_REL`` of it.
+    unless another mode of at least ``RESONANCE_ISOLATION_SNR_DB`` lies within
+    ``RESONANCE_ISOLATION_REL`` of it.
     """
     res = 1.0 / rec.duration_s
     transfer = None
@@ -511,11 +515,12 @@ def _resonant_line_modes(rec: Recording, lines: list[tuple[float, float]], pacin
         if fit.gain_db < RESONANCE_GAIN_DB or abs(fit.offset_bins) > RESONANCE_MAX_OFFSET_BINS:
             continue
         beside = [m_.frequency_hz for m_ in modes
-                  if abs(m_.frequency_hz / fit.frequency_hz - 1.0) < RESONANCE_ISOLATION_REL]
+                  if abs(m_.frequency_hz / fit.frequency_hz - 1.0) < RESONANCE_ISOLATION_REL
+                  and 20.0 * np.log10(max(m_.snr, 1e-300)) >= RESONANCE_ISOLATION_SNR_DB]
         if beside:
             notes.append(f"the pacing line at {f_line:.3f} Hz looks like a mode building up "
-                         f"({fit.frequency_hz:.3f} Hz), but the mode at {beside[0]:.3f} Hz lies "
-                         f"within {100 * RESONANCE_ISOLATION_REL:g} %: not reported")
+                         f"({fit.frequency_hz:.3f} Hz), but a clear mode at {beside[0]:.3f} Hz "
+                         f"lies within {100 * RESONANCE_ISOLATION_REL:g} %: not reported")
             continue
         snr = min(peaks, key=lambda p: abs(p.frequency_hz - f_line)).snr if peaks else 0.0
         found.append(BridgeMode(frequency_hz=fit.frequency_hz,
@@ -548,6 +553,7 @@ def identify(
     cluster_spread_bins: float = 0.5,
     remove_pacing_lines: bool = True,
     find_humps: bool = True,
+    resonant_lines: bool = True,
     body_filter: bool = True,
     use_metadata: bool = True,
 ) -> Identification:
@@ -609,6 +615,10 @@ def identify(
     find_humps
         Pair camel humps on moving-sensor records (step 4); off, every such peak
         is judged on its own.
+    resonant_lines
+        On a walker's record of one crossing, look for a bridge mode inside the blank of
+        each narrow pacing line from its build-up over the crossing (step 5c,
+        :mod:`pedsense.signal.resonance`; ~10 ms a line); off, such modes are lost.
     body_filter
         The phone records the pedestrian's body, which the bridge drives through
         the body's transmissibility; where a pacing comb was found, the response
@@ -877,7 +887,7 @@ def identify(
             labelled.append(p)
     modes.extend(m_ for _, m_ in kept_pairs)
     # a walker's record that is one crossing (the resonance model's envelope is sin(pi t / T))
-    crossing_record = (pacing is not None and activity not in FIXED_SENSOR
+    crossing_record = (resonant_lines and pacing is not None and activity not in FIXED_SENSOR
                        and rec.duration_s <= MAX_BLIND_CROSSING_S
                        and (speed is None or span is None
                             or abs(span / speed - rec.duration_s) <= 0.1 * rec.duration_s))
