@@ -35,6 +35,15 @@ def run_cli(capsys):
     return _run
 
 
+@pytest.fixture
+def db(tmp_path, run_cli, monkeypatch):
+    """A fresh SQLite store (raw files under tmp_path) holding bridge "B" (33 m span)."""
+    monkeypatch.setenv("PEDSENSE_RAW_DIR", str(tmp_path / "raw"))
+    url = f"sqlite:///{tmp_path / 'mon.db'}"
+    assert run_cli("bridge", "add", "B", "--span", "33", "--db", url).code == 0
+    return url
+
+
 @pytest.fixture(scope="session")
 def recordings_dir() -> Path:
     """The real phone recordings shipped beside the project (CC BY 4.0, see their README)."""

@@ -9,17 +9,8 @@ from __future__ import annotations
 import json
 
 import numpy as np
-import pytest
 
 from pedsense.recordings.pedsense_csv import write_pedsense_csv
-
-
-@pytest.fixture
-def db(tmp_path, run_cli, monkeypatch):
-    monkeypatch.setenv("PEDSENSE_RAW_DIR", str(tmp_path / "raw"))
-    url = f"sqlite:///{tmp_path / 'mon.db'}"
-    assert run_cli("bridge", "add", "B", "--span", "33", "--db", url).code == 0
-    return url
 
 
 def _walk_csv(path):

@@ -22,14 +22,6 @@ from .conftest import FAST, write_variants
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
-@pytest.fixture
-def db(tmp_path, run_cli, monkeypatch):
-    monkeypatch.setenv("PEDSENSE_RAW_DIR", str(tmp_path / "raw"))
-    url = f"sqlite:///{tmp_path / 'mon.db'}"
-    assert run_cli("bridge", "add", "B", "--span", "33", "--db", url).code == 0
-    return url
-
-
 def _stored(run_cli, db) -> int:
     return json.loads(run_cli("bridge", "list", "--db", db, "--json").out)[0]["recordings"]
 
