@@ -46,6 +46,7 @@ from pedsense.signal.added_mass import (
     natural_frequency_hz,
     prior_empty_bridge_frequency_hz,
     standing_pedestrian,
+    transmissibility,
     uniform_modal_mass_kg,
     walking_pedestrian,
 )
@@ -113,7 +114,7 @@ RESONANCE_MAX_OFFSET_BINS = 1.0
 #: a record that is not exactly one crossing (examples/two-pedestrians.toml: 2 s before the
 #: walker enters) can read the line's quasi-static modulation as a mode beside the real one
 #: (step 5c). Weaker neighbours (10-15 dB, mostly chance peaks) do not count: in crowd
-#: records they vetoed true resonant modes (16 of 400 N = 20 trials' detections).
+#: records they vetoed 22 true resonant modes in 500 N = 20 trials.
 RESONANCE_ISOLATION_REL = 0.25
 RESONANCE_ISOLATION_SNR_DB = 20.0
 #: One sigma of a resonant line's mode, as a multiple of hypot(1/T, xi f) with the fit's
@@ -494,13 +495,8 @@ def _resonant_line_modes(rec: Recording, lines: list[tuple[float, float]], pacin
     ``RESONANCE_ISOLATION_REL`` of it.
     """
     res = 1.0 / rec.duration_s
-    transfer = None
-    if body is not None:  # the phone rides on the body: H = (k + i w c) / (k - w^2 m + i w c)
-        bm, bc, bk = body
-
-        def transfer(f_hz: np.ndarray) -> np.ndarray:
-            w = 2.0 * np.pi * f_hz
-            return (bk + 1j * w * bc) / (bk - bm * w * w + 1j * w * bc)
+    # the phone rides on the body, which the bridge drives through its transmissibility
+    transfer = None if body is None else (lambda f_hz: transmissibility(f_hz, *body))
     found: list[BridgeMode] = []
     for f_line, _ in lines:
         if round(f_line / pacing_hz) < RESONANCE_MIN_HARMONIC:
@@ -665,15 +661,14 @@ def identify(
 
     # --- pacing comb ----------------------------------------------------------------
     pacing: PacingEstimate | None = find_pacing(spec, peaks, floor, band_hz=band)
+    foreign_comb = False  # an ordinary gait comb in a standing person's or a deck record
     if activity in ("standing", "deck"):
         # a person standing still (or a sensor on the deck) has no gait, but someone else
         # walking on the span puts their comb into the record through the bridge: the strict
         # test (f_p, 2 f_p and 3 f_p all seen) keeps those lines out of the bridge list
         who = "a standing person's" if activity == "standing" else "a deck sensor's"
-        if pacing is not None:
-            notes.append(f"a gait comb at {pacing.pacing_hz:.3f} Hz in {who} "
-                         "record: someone else walking on the span; its lines are labelled pacing")
-        else:
+        foreign_comb = pacing is not None
+        if pacing is None:
             # a stride comb (odd multiples of f_p / 2) is a leg's swing, which does not reach
             # the bridge: this phone itself was carried by a walker
             pacing = find_stride_pacing(spec, floor, band_hz=band)
@@ -707,13 +702,14 @@ def identify(
             if pacing.stride_lines_hz:
                 notes.append(f"{len(pacing.stride_lines_hz)} stride line(s) (odd multiples of "
                              f"f_p/2: a phone on the leg) labelled pacing")
-                if activity in ("standing", "deck"):
-                    # a leg's swing does not reach the bridge: not someone else's gait
-                    notes[:] = [n for n in notes if not n.startswith("a gait comb at")]
-                    notes.append(f"a gait comb at {pacing.pacing_hz:.3f} Hz with stride lines "
-                                 f"in a record declared {activity}: the phone itself was "
-                                 "probably walking (check --activity); its lines are "
-                                 "labelled pacing")
+        if foreign_comb:
+            if pacing.stride_lines_hz:  # a leg's swing does not reach the bridge
+                notes.append(f"a gait comb at {pacing.pacing_hz:.3f} Hz with stride lines "
+                             f"in a record declared {activity}: the phone itself was "
+                             "probably walking (check --activity); its lines are labelled pacing")
+            else:
+                notes.append(f"a gait comb at {pacing.pacing_hz:.3f} Hz in {who} record: "
+                             "someone else walking on the span; its lines are labelled pacing")
     base_lines: list[float] = []
     if baseline is not None:
         if not isinstance(baseline, Recording):

@@ -95,7 +95,7 @@ def _response_dfts(n: int, dt: float, line_hz: float, freqs_hz: np.ndarray, xis:
         p = 1.0 / (om * om - nu * nu + 2j * xi * om * nu)
         a = p * (s2 - 1j * nu) / (s1 - s2)
         b = -p - a
-        for c, r in ((p, 1j * nu + 0.0 * om), (a, s1), (b, s2)):
+        for c, r in ((p, np.full(om.shape, 1j * nu)), (a, s1), (b, s2)):
             for env_sign in (1.0, -1.0):  # sin(pi t/T) = (e^{i pi t/T} - e^{-i pi t/T}) / 2i
                 coef.append(sign * env_sign * c / (2j * 2j))
                 rate.append(r + env_sign * 1j * np.pi / duration)
