@@ -240,3 +240,21 @@ def test_sensor_logger_folder_with_cut_accelerometer(tmp_path):
     rec = read_recording(d)
     note = _cut_note(rec, files["TotalAcceleration.csv"].splitlines()[-1])
     assert "TotalAcceleration.csv" in note
+
+
+def test_ingest_says_and_stores_what_the_reader_noted(tmp_path, run_cli, db):
+    """`pedsense ingest` of a cut-off file prints the reader's note and keeps it with the
+    stored recording (``metadata["reader_notes"]``); a whole file has none."""
+    from pedsense.store import Store
+
+    whole = _pedsense_walk(tmp_path)
+    cut = _cut(whole, tmp_path / "cut.csv", 20000)
+    res = run_cli("ingest", whole, cut, "--bridge", "B", "--db", db, "--quick")
+    assert res.code == 0, res.err
+    text = " ".join(res.out.split())
+    assert "cut.csv: note: the last line of cut.csv has no line ending" in text, res.out
+    assert "walk.csv: note" not in text
+    with Store(db) as store:
+        stored = {r.source_name: r for r in store.recordings("B")}
+    assert "no line ending" in stored["cut.csv"].metadata["reader_notes"][0]
+    assert "reader_notes" not in stored["walk.csv"].metadata

@@ -243,6 +243,8 @@ def ingest_command(
         for o in report.outcomes:
             if o.error is None and not o.created:
                 typer.echo(o.message)
+            for note in o.notes if o.created else ():
+                typer.echo(f"{o.name}: note: {note}")
     for o in report.failed:
         typer.echo(f"skipped: {o.error}", err=True)
     typer.echo(f"{report.stored} stored, {report.duplicates} already ingested, "

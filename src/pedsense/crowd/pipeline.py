@@ -216,6 +216,10 @@ def process_recording(task: RecordingTask) -> ProcessedRecording:
     stored_meta["min_bridge_snr_db"] = float(opts["min_bridge_snr_db"])
     stored_meta["resolution_hz"] = ident.resolution_hz
     stored_meta["identified_frequencies_hz"] = [float(f) for f in ident.bridge_frequencies_hz]
+    # what the reader said about the file (e.g. a cut-off last line it dropped)
+    reader_notes = [n for n in meta.get("notes", ()) if isinstance(n, str)]
+    if reader_notes:
+        stored_meta["reader_notes"] = reader_notes
     fmt = str(meta.get("format") or "unknown")[:40]
     device = meta.get("device")
     return ProcessedRecording(
@@ -426,6 +430,8 @@ class IngestOutcome:
     recording_id: int | None
     created: bool
     error: str | None = None
+    #: the reader's notes on the file (stored in the recording's metadata as ``reader_notes``)
+    notes: tuple[str, ...] = ()
 
     @property
     def message(self) -> str:
@@ -482,7 +488,8 @@ def ingest_processed(
         part = good[k : k + chunk_size]
         res = store.ingest_many(bridge, [it for _, it in part])
         for (i, _), r in zip(part, res, strict=True):
-            outcomes[i] = IngestOutcome(processed[i].name, r.recording_id, r.created)
+            outcomes[i] = IngestOutcome(processed[i].name, r.recording_id, r.created,
+                                        notes=tuple(processed[i].metadata.get("reader_notes", ())))
         if progress:
             progress(len(part))
     return [o for o in outcomes if o is not None]
