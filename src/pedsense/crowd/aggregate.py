@@ -931,9 +931,9 @@ def _beats_coincidence(x: np.ndarray, centres: np.ndarray, windows: np.ndarray, 
     counts as one: a density estimated from none is not zero.
 
     Eleventh session (a newcomer's 12-walker crowd showed a 27.2 Hz "mode" of noise peaks):
-    the test used to price the core as one fixed window, P(Poisson >= k) x L, which a
-    Monte Carlo of the same Poisson field put at 0.14 where the scan probability is 0.44;
-    and an empty neighbourhood (lam = 0) let any cluster pass.
+    the test used to price the core as one fixed window, P(Poisson >= k) x L, 0.14 there,
+    where a Monte Carlo of the same Poisson field gives P(max >= 6) = 0.44; and an empty
+    neighbourhood (lam = 0) let any cluster pass.
     """
     from scipy.stats import poisson
 
