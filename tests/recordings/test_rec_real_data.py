@@ -127,3 +127,17 @@ def test_ground_truth_cadences(recordings_dir):
     }
     for k, v in expected.items():
         assert got[k] == pytest.approx(v, abs=2e-3), k
+
+
+def test_a_folder_named_like_sensor_logger_but_without_its_header_says_what_to_read(
+        recordings_dir, run_cli):
+    """The Oxford Pixel folder holds `accelerometer.csv` (headerless) and `stepcounter.csv`:
+    its lower-case name made it a "Sensor Logger export" that then failed on a missing
+    header. It is no export; the one-line error names the files to read instead."""
+    folder = recordings_dir / "oxford-step-counter" / "optimisation" / "Pixel_Jamie_Hard_InHand_1"
+    res = run_cli("inspect", folder)
+    assert res.code == 2
+    assert res.err.count("\n") == 1, res.err
+    assert "accelerometer.csv has no Sensor Logger header" in res.err
+    assert "read one file itself: accelerometer.csv, stepcounter.csv" in res.err
+    assert run_cli("inspect", folder / "accelerometer.csv").code == 0

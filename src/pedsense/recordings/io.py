@@ -28,7 +28,7 @@ import json
 import os
 import zipfile
 import zlib
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 
 from pedsense.errors import RecordingError
 from pedsense.recordings.bundle import Bundle
@@ -60,6 +60,24 @@ def _contents(bundle: Bundle) -> str:
     return _count(n_csv, "CSV file") + (f" and {_count(other, 'other file')}" if other else "")
 
 
+def _sensor_logger_table(bundle: Bundle) -> str | None:
+    """The accelerometer member of a Sensor-Logger-named bundle whose header is not Sensor
+    Logger's (``time,seconds_elapsed,z,y,x``), or ``None`` when the headers are right.
+
+    Only CSV members are checked; a JSON export is left to its reader."""
+    from pedsense.recordings.sensor_logger import STREAMS, looks_like_sensor_logger_header
+
+    for key in ("total", "accelerometer"):
+        for n in STREAMS[key]:
+            name = bundle.find(n)
+            if name is None:
+                continue
+            label = bundle.label(name)
+            header = sniff(decode_head(bundle.read(name)[:HEAD_BYTES], label), label).header
+            return None if looks_like_sensor_logger_header(header) else name
+    return None
+
+
 def detect_format(path: str | os.PathLike) -> str:
     """The format of ``path`` (one of :data:`FORMATS` other than ``"auto"``)."""
     from pedsense.recordings.phyphox import looks_like_phyphox_header
@@ -75,14 +93,21 @@ def detect_format(path: str | os.PathLike) -> str:
         bundle = Bundle(path)
         if bundle.find("meta/time.csv", "meta/device.csv"):
             return "phyphox"
+        hint = ""
         if is_sensor_logger_bundle(bundle):
-            return "sensor-logger"
+            name = _sensor_logger_table(bundle)
+            if name is None:
+                return "sensor-logger"
+            # a file named like Sensor Logger's, without its header: some other app's folder
+            hint = f"; {PurePosixPath(name).name} has no Sensor Logger header"
         tables = [n for n in bundle.names if n.lower().endswith((".csv", ".txt"))]
         if bundle.kind == "zip" and len(tables) == 1:
             return "csv"
+        if hint and len(tables) <= 5:
+            hint += "; read one file itself: " + ", ".join(PurePosixPath(n).name for n in tables)
         raise RecordingError(
             f"{path}: not a recognised export ({_contents(bundle)}; "
-            "expected phyphox meta/ or Sensor Logger Accelerometer.csv)"
+            f"expected phyphox meta/ or Sensor Logger Accelerometer.csv{hint})"
         )
     suffix = path.suffix.lower()
     if suffix in (".xlsx", ".xlsm"):
