@@ -112,3 +112,25 @@ def test_table_lists_mode_estimates_with_uncertainty(run_cli, tmp_path):
     r = run_cli("identify", _csv(tmp_path))
     assert r.code == 0, r.err
     assert re.search(r"bridge frequencies \(Hz\): 3\.5\d+ ± 0\.\d+", r.out), r.out
+
+
+def test_plot_marks_one_pacing_peak_per_harmonic_and_reaches_the_cited_peak(recordings_dir):
+    """A real walk has dozens of weak pacing peaks around each line: the plot marks the
+    strongest per harmonic. Its range reaches the strongest unlabelled peak, which the
+    "no bridge mode" note cites (it stopped at 25 Hz while the band ran to 45 Hz)."""
+    from pedsense.cli.identify import _marked_peaks, _plot_top_hz
+    from pedsense.recordings import read_recording
+    from pedsense.signal import identify
+
+    rec = read_recording(recordings_dir / "oxford-step-counter" / "validation"
+                         / "user1_hand_1506421989895.csv")
+    r = identify(rec)
+    pacing = [p for p in r.peaks if p.label == "pacing"]
+    marked = [p for p in _marked_peaks(r) if p.label == "pacing"]
+    ks = [p.harmonic for p in marked]
+    assert len(pacing) > 2 * len(marked) and len(ks) == len(set(ks))
+    for p in marked:
+        assert p.amplitude == max(q.amplitude for q in pacing if q.harmonic == p.harmonic)
+    free = [p for p in r.peaks if p.label == "unknown"]
+    strongest = max(free, key=lambda p: p.snr).frequency_hz
+    assert _plot_top_hz(r) >= min(strongest, r.band_hz[1])

@@ -12,6 +12,35 @@ from pedsense.cli import app, check_activity, check_plot_path, check_position
 from pedsense.errors import InputError
 
 
+def _marked_peaks(ident) -> list:
+    """The labelled peaks worth a marker: every one but ``unknown``, and of the ``pacing`` and
+    ``hump`` peaks only the strongest per harmonic or order (a real walk has dozens of weak
+    pacing peaks around each line)."""
+    best: dict[tuple[str, int | None], object] = {}
+    marked = []
+    for p in ident.peaks:
+        if p.label == "unknown":
+            continue
+        if p.label in ("pacing", "hump") and p.harmonic is not None:
+            key = (p.label, p.harmonic if p.label == "pacing" else round(p.frequency_hz, 1))
+            if key not in best or p.amplitude > best[key].amplitude:
+                best[key] = p
+            continue
+        marked.append(p)
+    return sorted(marked + list(best.values()), key=lambda p: p.frequency_hz)
+
+
+def _plot_top_hz(ident) -> float:
+    """Right edge of the plot: at least 25 Hz (where footbridge modes live), and far enough to
+    show every bridge frequency and the strongest unlabelled peak (which the "no bridge mode"
+    note cites), within the analysed band."""
+    top = max([25.0, *(1.25 * f for f in ident.bridge_frequencies_hz)])
+    free = [p for p in ident.peaks if p.label == "unknown"]
+    if free:
+        top = max(top, 1.1 * max(free, key=lambda p: p.snr).frequency_hz)
+    return min(ident.spectrum.nyquist_hz, max(top, 0.0), ident.band_hz[1] * 1.05)
+
+
 def _plot(ident, out: Path, title: str) -> None:
     import matplotlib
 
@@ -21,25 +50,29 @@ def _plot(ident, out: Path, title: str) -> None:
     spec = ident.spectrum
     colors = {"bridge": "tab:red", "pacing": "tab:blue", "hump": "tab:orange",
               "pedestrian": "tab:green", "unknown": "0.6"}
+    # with the pacing lines regressed out, the curve is the residual and the pacing peaks keep
+    # their original amplitudes: mark those lines along the top instead of above the curve
+    regressed = any("regressed out" in n for n in ident.notes)
     fig, ax = plt.subplots(figsize=(10, 5))
-    ax.semilogy(spec.frequency_hz, spec.amplitude, lw=0.8, color="0.2", label="Hann FFT amplitude")
+    curve = "Hann FFT amplitude" + (" (pacing lines regressed out)" if regressed else "")
+    ax.semilogy(spec.frequency_hz, spec.amplitude, lw=0.8, color="0.2", label=curve)
     ax.axvspan(0, ident.band_hz[0], color="0.92", lw=0)
     ax.axvspan(ident.band_hz[1], spec.nyquist_hz, color="0.92", lw=0)
     shown: set[str] = set()
-    for p in ident.peaks:
-        if p.label == "unknown":
-            continue
+    for p in _marked_peaks(ident):
         lab = p.label if p.label not in shown else None
         shown.add(p.label)
-        ax.plot(p.frequency_hz, p.amplitude, "v", color=colors[p.label], ms=7, label=lab)
+        if regressed and p.label == "pacing":
+            ax.axvline(p.frequency_hz, ymin=0.93, ymax=1.0, color=colors["pacing"], lw=2.0,
+                       label="pacing line (regressed out)" if lab else None)
+        else:
+            ax.plot(p.frequency_hz, p.amplitude, "v", color=colors[p.label], ms=7, label=lab)
     for j, f in enumerate(ident.bridge_frequencies_hz):
         ax.axvline(f, color="tab:red", lw=0.6, ls="--",
                    label="bridge frequency (mode estimate)" if j == 0 else None)
-        ax.annotate(f"{f:.3f}", (f, 1.0 - 0.06 * (j % 2)), xycoords=("data", "axes fraction"),
+        ax.annotate(f"{f:.3f}", (f, 0.92 - 0.06 * (j % 2)), xycoords=("data", "axes fraction"),
                     rotation=90, va="top", ha="right", fontsize=8, color="tab:red")
-    # the band where footbridge modes live, not all the way to Nyquist
-    top = max([25.0, *(1.25 * f for f in ident.bridge_frequencies_hz)])
-    ax.set_xlim(0, min(spec.nyquist_hz, top))
+    ax.set_xlim(0, _plot_top_hz(ident))
     ax.set_xlabel("Frequency (Hz)")
     ax.set_ylabel("Amplitude (m/s²)")
     fb = ", ".join(f"{f:.3f}" for f in ident.bridge_frequencies_hz) or "none found"
