@@ -67,8 +67,8 @@ class Bundle:
             return str(self.path / name)
         return str(self.path)
 
-    def read(self, name: str) -> bytes:
-        """The bytes of one member."""
+    def read(self, name: str, limit: int | None = None) -> bytes:
+        """The bytes of one member (its first ``limit`` bytes when given)."""
         try:
             if self.kind == "zip":
                 with zipfile.ZipFile(self.path) as zf:
@@ -77,10 +77,10 @@ class Bundle:
                         raise RecordingError(
                             f"{self.label(name)}: member too large ({info.file_size} bytes)"
                         )
-                    return zf.read(name)
-            if self.kind == "folder":
-                return (self.path / name).read_bytes()
-            return self.path.read_bytes()
+                    with zf.open(info) as fh:
+                        return fh.read(-1 if limit is None else limit)
+            with open(self.path / name if self.kind == "folder" else self.path, "rb") as fh:
+                return fh.read(-1 if limit is None else limit)
         except RecordingError:
             raise
         except (

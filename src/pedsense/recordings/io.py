@@ -73,7 +73,7 @@ def _sensor_logger_table(bundle: Bundle) -> str | None:
             if name is None:
                 continue
             label = bundle.label(name)
-            header = sniff(decode_head(bundle.read(name)[:HEAD_BYTES], label), label).header
+            header = sniff(decode_head(bundle.read(name, HEAD_BYTES), label), label).header
             return None if looks_like_sensor_logger_header(header) else name
     return None
 

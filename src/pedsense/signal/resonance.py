@@ -148,10 +148,10 @@ def fit_resonant_line(
     t = np.arange(n) * dt
     y = x - np.polyval(np.polyfit(t, x, 1), t)
     freqs = np.fft.rfftfreq(n, dt)
-    bins = freqs[np.abs(freqs - line_hz) <= band_bins * res]
     spec = np.fft.rfft(np.hanning(n) * y)
     dist = np.abs(freqs - line_hz) / res
-    target = spec[dist <= band_bins]
+    near = dist <= band_bins
+    bins, target = freqs[near], spec[near]
     # the noise beside the band: median |Y|^2 of the next 30 bins each side (exponential:
     # mean = median / ln 2), what the fit's residual would be if the model were exact
     side = np.abs(spec[(dist > band_bins + 1) & (dist <= band_bins + 31)]) ** 2
