@@ -169,3 +169,58 @@ def test_one_mode_is_reported_once():
     kept, kept_pairs = _one_report_per_mode(singles, [pair], res)
     assert kept_pairs == [pair]
     assert sorted(kept) == [1, 3]
+
+
+def test_pair_p_value_is_calibrated_on_white_noise():
+    """A hump pair's noise p-value is that of a pair, not of its weaker hump alone.
+
+    On white noise (seeds other than the calibration's), the share of records whose most
+    significant gated pair (weaker >= 8 dB, stronger >= 10 dB: identify's default gates) has
+    p <= alpha is alpha. The earlier rule, the weaker hump's lone-peak p-value, gave p = 1 to
+    every such pair below 9 dB and over 0.5 to almost all of them.
+    """
+    from pedsense.signal.humps import pair_false_alarm_probability
+    from pedsense.signal.identify import band_bins
+    from pedsense.signal.peaks import resolve_band
+
+    duration = 12.0
+    rng = np.random.default_rng(20261215)
+    best = []
+    for _ in range(500):
+        x = rng.standard_normal(int(duration * FS))
+        s = spectrum(recording(x))
+        band = resolve_band(s, None)
+        peaks = find_peaks(s, band_hz=band, floor=noise_floor(s), min_snr_db=6.0)
+        pairs = [h for h in find_hump_pairs(s, peaks, crossing_s=duration)
+                 if min(h.left.snr_db, h.right.snr_db) >= 8.0
+                 and max(h.left.snr_db, h.right.snr_db) >= 10.0]
+        n = band_bins(s, band)
+        best.append(min((pair_false_alarm_probability(h, n, 1.0 / s.resolution_hz)
+                         for h in pairs), default=1.0))
+    best = np.array(best)
+    # measured on 1 000 records of 5-40 s: 0.6-1.2 % at 0.01, 4.1-5.5 % at 0.05, 7.9-10.3 % at
+    # 0.1 (5 s: the gates themselves stop at p ~ 0.08)
+    assert np.mean(best <= 0.01) <= 0.025
+    assert 0.025 <= np.mean(best <= 0.05) <= 0.085
+    assert 0.06 <= np.mean(best <= 0.1) <= 0.15
+
+
+def test_identify_gives_a_weak_pair_its_pair_p_value():
+    """identify's hump-pair modes carry the pair's p-value: on white noise called a walk, the
+    reported pairs' p-values are conservative (the order check drops some noise pairs) but
+    not the lone-peak 1 of the weaker hump."""
+    from pedsense.signal.peaks import false_alarm_probability
+
+    rng = np.random.default_rng(7)
+    pair_p, lone_p = [], []
+    for _ in range(150):
+        x = rng.standard_normal(int(22.0 * FS))
+        ident = identify(recording(x), activity="walking")
+        for m in ident.modes:
+            if m.source == "hump-pair":
+                pair_p.append(m.noise_p_value)
+                lone_p.append(false_alarm_probability(20 * np.log10(m.snr), 44.0 * 22.0, 22.0))
+    assert len(pair_p) >= 5
+    pair_p, lone_p = np.array(pair_p), np.array(lone_p)
+    assert np.all(pair_p < lone_p)
+    assert np.median(pair_p) < 0.35 < np.median(lone_p)

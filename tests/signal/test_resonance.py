@@ -94,6 +94,12 @@ def test_bad_input_is_an_error():
         fit_resonant_line(np.zeros(1000), FS, 49.9)
 
 
+def identify_module():
+    import importlib
+
+    return importlib.import_module("pedsense.signal.identify")
+
+
 def _walk(f1_over_2fp: float, seed: int):
     """A 75 kg walker (normal gait, 2 Hz, 1.5 m/s) crossing a 40 m span whose f_b1 is
     ``f1_over_2fp`` times the second pacing harmonic."""
@@ -127,6 +133,12 @@ def test_a_resonant_walker_reports_the_mode_in_its_line(seed):
     assert abs(m.frequency_hz - f1) <= 1.96 * m.uncertainty_hz
     assert m.bin_frequency_hz == pytest.approx(2 * r.pacing_hz, abs=1e-9)
     assert any("resonant walker" in n for n in r.notes)
+    # its noise p-value is the rule's measured false-alarm rate over the lines tried (at
+    # least this one, at most every harmonic from 2 f_p to the band's top), not the p-value
+    # of the line's own SNR (< 1e-10 here)
+    rate = identify_module().RESONANCE_FALSE_RATE
+    n_max = int(r.band_hz[1] / r.pacing_hz)
+    assert rate <= m.noise_p_value <= 1 - (1 - rate) ** n_max
     # the line itself stays a pacing peak
     line = min(r.peaks, key=lambda p: abs(p.frequency_hz - 2 * r.pacing_hz))
     assert line.label == "pacing"

@@ -126,7 +126,7 @@ def _table(ident, title: str, reader_notes: list[str]) -> None:
     console.print(f"bridge frequencies (Hz): [bold]{fb}[/bold]")
     if ident.modes:
         console.print("noise p-value: " + ", ".join(_p_text(m.noise_p_value) for m in ident.modes)
-                      + "   [dim](chance that noise alone makes a peak this strong in the band; "
+                      + "   [dim](chance that noise alone makes a peak, or a hump pair, this strong in the band; "
                       "weak modes in a walker's record are wrong more often than it says)[/dim]")
         console.print("[dim](mode estimates: a random-response cluster's or a camel-hump pair's "
                       "fitted centre may differ from its highest peak in the table)[/dim]")

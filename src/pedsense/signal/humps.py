@@ -77,6 +77,72 @@ def _order(n_real: float, min_order: int, max_order: int, tol: float) -> int | N
     return None
 
 
+#: White-noise calibration of hump pairs (:func:`find_hump_pairs` on the peaks of
+#: :func:`pedsense.signal.peaks.find_peaks`, split unit 1/T): pairs per independent bin whose
+#: weaker hump has at least :data:`PAIR_CALIBRATED_WEAKER_DB` and whose two SNRs (dB) sum to
+#: s or more, for records of T seconds: log10(rate) = c0 + c1 s + c2 s^2, rows
+#: ``(T, c0, c1, c2)``. Fitted (weighted by counts) to 10 million bins of white noise per
+#: length (100 Hz, band 1-45 Hz), within +-10 % of the measured rates at s = 18-23 dB
+#: (+-25 % where fewer than 20 pairs were counted). Two humps of 8.8 and 10.4 dB in a 24 s
+#: record: 1.7e-4 per bin, p = 0.16 over the 1 056 bins of a 1-45 Hz band, where the weaker
+#: hump alone, as a lone peak, gave p = 1.
+PAIR_NOISE_RATE_TABLE: tuple[tuple[float, float, float, float], ...] = (
+    (4.0, -1.0293, -0.05477, -0.003585),
+    (6.0, -2.4862, 0.13235, -0.009935),
+    (8.0, -2.3007, 0.13573, -0.010799),
+    (11.0, -4.3594, 0.35157, -0.016494),
+    (16.0, -4.1992, 0.32904, -0.015798),
+    (22.0, -6.6238, 0.61138, -0.024072),
+    (32.0, -5.2527, 0.47668, -0.020967),
+    (45.0, -8.6791, 0.84792, -0.031115),
+    (64.0, -8.9944, 0.91347, -0.033943),
+    (90.0, -9.8599, 1.01601, -0.037067),
+)
+#: The weaker hump's SNR the pair calibration counts from: ``identify``'s default gate
+#: (min_peak_snr_db 6 dB + 2 dB). A weaker hump below it gets no calibrated p-value.
+PAIR_CALIBRATED_WEAKER_DB = 8.0
+#: Lowest SNR sum of the calibration (8 dB + 10 dB); below it the rate at 18 dB is used.
+_PAIR_MIN_SUM_DB = 18.0
+
+
+def pair_noise_rate(weaker_db: float, stronger_db: float, duration_s: float) -> float:
+    """Expected white-noise hump pairs per independent bin at least this strong.
+
+    "At least this strong": a weaker hump of :data:`PAIR_CALIBRATED_WEAKER_DB` or more and an
+    SNR sum of ``weaker_db + stronger_db`` or more (:data:`PAIR_NOISE_RATE_TABLE`). Each row's
+    fitted log-rate is interpolated in log T (rows' coefficients trade off against each other,
+    their predictions do not); outside 4-90 s the nearest row is used. NaN gives 1.
+    """
+    if np.isnan(weaker_db) or np.isnan(stronger_db) or weaker_db < PAIR_CALIBRATED_WEAKER_DB:
+        return 1.0
+    s = max(float(weaker_db) + float(stronger_db), _PAIR_MIN_SUM_DB)
+    tab = np.asarray(PAIR_NOISE_RATE_TABLE)
+    log_rate = tab[:, 1] + tab[:, 2] * s + tab[:, 3] * s * s
+    lt = np.log(np.clip(float(duration_s), tab[0, 0], tab[-1, 0]))
+    return float(min(10.0 ** np.interp(lt, np.log(tab[:, 0]), log_rate), 1.0))
+
+
+def pair_false_alarm_probability(pair: HumpPair, n_bins: float, duration_s: float) -> float:
+    """Probability that white noise alone makes a hump pair at least as strong as ``pair``.
+
+    Poisson in :func:`pair_noise_rate` over ``n_bins`` independent bins of a ``duration_s``
+    record: ``1 - exp(-rate * n_bins)``. Calibrated with the split unit 1/T (a whole-record
+    crossing); a wider split unit (speed and span given, v/L > 1/T) widens every order's
+    window in bins, and the rate is scaled up by ``v T / L`` (a narrower one is not scaled
+    down). It is the honest counterpart of a lone peak's
+    :func:`pedsense.signal.peaks.false_alarm_probability`: two weak peaks at the right
+    spacing are much less likely than either alone, so the weaker hump's lone-peak p-value
+    (the earlier rule) said 1 for pairs that noise makes in one record in five.
+    """
+    weaker = min(pair.left.snr_db, pair.right.snr_db)
+    stronger = max(pair.left.snr_db, pair.right.snr_db)
+    if not np.isfinite(weaker + stronger):
+        return 0.0 if weaker == np.inf else 1.0
+    scale = max(1.0, pair.split_unit_hz * float(duration_s)) if pair.split_unit_hz > 0 else 1.0
+    rate = pair_noise_rate(weaker, stronger, duration_s)
+    return float(-np.expm1(-min(rate * scale, 1.0) * max(float(n_bins), 0.0)))
+
+
 def find_hump_pairs(
     spec: Spectrum,
     peaks: list[Peak],

@@ -51,7 +51,7 @@ from pedsense.signal.added_mass import (
     walking_pedestrian,
 )
 from pedsense.signal.harmonics import DEFAULT_ENVELOPE_TERMS, remove_lines
-from pedsense.signal.humps import find_hump_pairs
+from pedsense.signal.humps import find_hump_pairs, pair_false_alarm_probability
 from pedsense.signal.interpolate import excess_spread_bins, fit_mode
 from pedsense.signal.pacing import (
     WANDER_SIGMAS,
@@ -120,6 +120,10 @@ RESONANCE_ISOLATION_SNR_DB = 20.0
 #: One sigma of a resonant line's mode, as a multiple of hypot(1/T, xi f) with the fit's
 #: damping: the resolution or the mode's half-bandwidth, whichever is wider (step 5c).
 RESONANCE_UNCERTAINTY_SCALE = 0.4
+#: Chance per pacing line tried that a line with no mode in its blank passes the resonance
+#: rule (step 5c), the resonant-line mode's noise p-value per line: 1 of 1 885 such lines of
+#: dev validation walks did. One event: the rate's one-sided 95 % upper bound is 4.7 times it.
+RESONANCE_FALSE_RATE = 1.0 / 1885
 #: Lowest pacing harmonic tried: at the fundamental, below the walking body's own resonance,
 #: the fit sat below f_b1 in 6 of the 7 validation walks where it fired, 2-5 % in 5 (step 5c).
 RESONANCE_MIN_HARMONIC = 2
@@ -498,6 +502,7 @@ def _resonant_line_modes(rec: Recording, lines: list[tuple[float, float]], pacin
     # the phone rides on the body, which the bridge drives through its transmissibility
     transfer = None if body is None else (lambda f_hz: transmissibility(f_hz, *body))
     found: list[BridgeMode] = []
+    tried = 0
     for f_line, _ in lines:
         if round(f_line / pacing_hz) < RESONANCE_MIN_HARMONIC:
             continue
@@ -508,6 +513,7 @@ def _resonant_line_modes(rec: Recording, lines: list[tuple[float, float]], pacin
                                     transfer=transfer)
         except InputError:
             continue  # too close to 0 Hz or Nyquist for the fit's band
+        tried += 1
         if fit.gain_db < RESONANCE_GAIN_DB or abs(fit.offset_bins) > RESONANCE_MAX_OFFSET_BINS:
             continue
         beside = [m_.frequency_hz for m_ in modes
@@ -526,7 +532,10 @@ def _resonant_line_modes(rec: Recording, lines: list[tuple[float, float]], pacin
         notes.append(f"the pacing line at {f_line:.3f} Hz holds a bridge mode building up over "
                      f"the crossing (resonant walker): {fit.frequency_hz:.3f} Hz, fit "
                      f"{fit.gain_db:.0f} dB better than a steady tone (residual {fit.excess_db:.1f} dB over noise)")
-    return found
+    # the evidence is the fit's gain, not the line's SNR: the chance that a line with no mode
+    # in its blank passes the rule, over the lines tried in this record
+    p_value = float(-np.expm1(tried * np.log1p(-RESONANCE_FALSE_RATE)))
+    return [replace(m_, noise_p_value=p_value) for m_ in found]
 
 
 def identify(
@@ -859,7 +868,11 @@ def identify(
         if body_ripples:
             notes.append(f"{len(body_ripples)} weak peak(s) below a much stronger mode left "
                          "'unknown' (ripples of the pedestrian's own damped response)")
-    pair_modes = [(h, _hump_mode(h, fit_spec, sel["gain"])) for h in pairs]
+    n_band = band_bins(spec, band)
+    pair_modes = [(h, replace(_hump_mode(h, fit_spec, sel["gain"]),
+                              noise_p_value=pair_false_alarm_probability(
+                                  h, n_band, 1.0 / spec.resolution_hz)))
+                  for h in pairs]
     kept_singles, kept_pairs = _one_report_per_mode(mode_of, pair_modes, res)
     # a dropped estimate's peaks keep their labels (bridge, hump): they are the kept mode's
     duplicate_peaks = set(mode_of) - set(kept_singles)
@@ -897,10 +910,11 @@ def identify(
                 body = None
         modes.extend(_resonant_line_modes(rec, lines, pacing.pacing_hz, peaks, modes, half,
                                           notes, body))
-    n_band = band_bins(spec, band)
-    modes = sorted((replace(m_, noise_p_value=false_alarm_probability(
-        20.0 * np.log10(m_.snr) if m_.snr > 0 else float("-inf"), n_band,
-        1.0 / spec.resolution_hz)) for m_ in modes),
+    # a single peak's p-value from its SNR; a hump pair's and a resonant line's carry their own
+    modes = sorted((m_ if m_.noise_p_value is not None else replace(
+        m_, noise_p_value=false_alarm_probability(
+            20.0 * np.log10(m_.snr) if m_.snr > 0 else float("-inf"), n_band,
+            1.0 / spec.resolution_hz)) for m_ in modes),
         key=lambda m_: m_.frequency_hz)
     if ripples_count:
         notes.append(f"{ripples_count} peak(s) left 'unknown' as skirt ripples of a stronger peak")

@@ -143,9 +143,11 @@ class BridgeMode:
     ``"resonant-line"`` (a walker's pacing line in which a mode builds up over the crossing,
     :mod:`pedsense.signal.resonance`; ``bin_frequency_hz`` is then the line's frequency).
     ``noise_p_value``: the probability that white noise at the local floor puts a
-    peak as strong as this one (for a hump pair, its weaker hump) somewhere in the
-    analysed band (:func:`pedsense.signal.peaks.false_alarm_probability`); ``None``
-    where not computed. ``empty_bridge_uncertainty_hz``: one sigma of
+    peak as strong as this one somewhere in the analysed band
+    (:func:`pedsense.signal.peaks.false_alarm_probability`); for a hump pair, a pair as
+    strong (:func:`pedsense.signal.humps.pair_false_alarm_probability`); for a resonant
+    line, that the line fit's rule passes on a line with no mode in its blank, over the
+    lines tried (``identify.RESONANCE_FALSE_RATE``); ``None`` where not computed. ``empty_bridge_uncertainty_hz``: one sigma of
     ``empty_bridge_frequency_hz`` (the measurement's, scaled; where a prior stood in for
     the pedestrian's unknown mass or position, its spread added in quadrature).
     """
