@@ -85,7 +85,7 @@ def _order(n_real: float, min_order: int, max_order: int, tol: float) -> int | N
 #: length (100 Hz, band 1-45 Hz), within +-10 % of the measured rates at s = 18-23 dB
 #: (+-25 % where fewer than 20 pairs were counted). Two humps of 8.8 and 10.4 dB in a 24 s
 #: record: 1.7e-4 per bin, p = 0.16 over the 1 056 bins of a 1-45 Hz band, where the weaker
-#: hump alone, as a lone peak, gave p = 1.
+#: hump alone, as a lone peak, gave p = 1. Re-measured by ``scripts/calibrate_pair_noise.py``.
 PAIR_NOISE_RATE_TABLE: tuple[tuple[float, float, float, float], ...] = (
     (4.0, -1.0293, -0.05477, -0.003585),
     (6.0, -2.4862, 0.13235, -0.009935),

@@ -1,0 +1,68 @@
+"""Re-measure ``pedsense.signal.humps.PAIR_NOISE_RATE_TABLE`` on white noise.
+
+For each record length T, white-noise records (100 Hz) go through the peak picker and
+``find_hump_pairs`` (split unit 1/T) until ``--bins`` independent bins of the 1-45 Hz band
+are covered; the rate of pairs per bin whose weaker hump has >= 8 dB and whose SNR sum is
+>= s is fitted as log10(rate) = c0 + c1 s + c2 s^2 (weighted by counts). Prints the
+measured counts, the fit's deviation from them, and the table rows. The shipped table was
+made with the defaults (10 million bins per length; ~10 min on one core).
+
+    python scripts/calibrate_pair_noise.py [--bins 1e7] [--lengths 4,6,8,11,16,22,32,45,64,90]
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from pedsense.recordings import Recording
+from pedsense.signal.humps import PAIR_CALIBRATED_WEAKER_DB, find_hump_pairs
+from pedsense.signal.identify import band_bins
+from pedsense.signal.peaks import find_peaks, noise_floor, resolve_band
+from pedsense.signal.spectrum import spectrum
+
+FS = 100.0
+
+
+def pairs_of_noise(duration_s: float, n_bins: float, seed: int = 0):
+    """(weaker, stronger) SNRs of every white-noise pair, and the bins covered."""
+    rng = np.random.default_rng([int(duration_s * 1000), seed])
+    n = int(duration_s * FS)
+    out, covered = [], 0.0
+    while covered < n_bins:
+        rec = Recording(time_s=np.arange(n) / FS, acceleration_mps2=rng.standard_normal(n),
+                        sample_rate_hz=FS)
+        spec = spectrum(rec)
+        band = resolve_band(spec, None)
+        peaks = find_peaks(spec, band_hz=band, floor=noise_floor(spec), min_snr_db=6.0)
+        for h in find_hump_pairs(spec, peaks, crossing_s=rec.duration_s):
+            a, b = h.left.snr_db, h.right.snr_db
+            out.append((min(a, b), max(a, b)))
+        covered += band_bins(spec, band)
+    return np.array(out).reshape(-1, 2), covered
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--bins", type=float, default=1e7)
+    ap.add_argument("--lengths", default="4,6,8,11,16,22,32,45,64,90")
+    args = ap.parse_args()
+    grid = np.arange(18.0, 28.01, 0.5)
+    rows = []
+    for T in (float(t) for t in args.lengths.split(",")):
+        pairs, covered = pairs_of_noise(T, args.bins)
+        weaker, total = pairs[:, 0], pairs.sum(axis=1)
+        cnt = np.array([np.sum((weaker >= PAIR_CALIBRATED_WEAKER_DB) & (total >= g)) for g in grid])
+        ok = cnt >= 5
+        c = np.polyfit(grid[ok], np.log10(cnt[ok] / covered), 2, w=np.sqrt(cnt[ok]))
+        dev = 10 ** np.polyval(c, grid) / np.maximum(cnt / covered, 1e-300) - 1
+        print(f"T = {T:g} s, {covered:.3g} bins: " + " ".join(
+            f"{g:g}:{n}({d:+.0%})" for g, n, d, o in zip(grid, cnt, dev, ok, strict=True) if o))
+        rows.append((T, c[2], c[1], c[0]))
+    for T, c0, c1, c2 in rows:
+        print(f"    ({T:.1f}, {c0:.4f}, {c1:.5f}, {c2:.6f}),")
+
+
+if __name__ == "__main__":
+    main()
