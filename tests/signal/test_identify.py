@@ -1,5 +1,6 @@
 """identify(): blind and hinted runs on synthetic records; the JSON contract."""
 
+import importlib
 import json
 
 import numpy as np
@@ -137,3 +138,46 @@ def test_long_walking_record_reports_the_mode_and_no_noise():
     assert ident.bridge_frequencies_hz[0] == pytest.approx(4.4, rel=1e-4)
     assert any("long record" in n for n in ident.notes)
     assert any("no camel-hump pairing" in n for n in ident.notes)
+
+
+def test_exactly_still_ends_are_left_out():
+    """A record that reads exactly zero at its start or end (a simulated pedestrian not yet
+    or no longer on the span) is analysed without those samples; a short run, or a real
+    sensor's noise, is kept."""
+    idm = importlib.import_module("pedsense.signal.identify")
+    fs = 100.0
+    x = np.random.default_rng(3).standard_normal(2000)
+    x[:250] = 1e-19 * np.random.default_rng(4).standard_normal(250)  # round-off, not signal
+    x[-40:] = 0.0
+    rec = Recording(time_s=np.arange(x.size) / fs, acceleration_mps2=x, sample_rate_hz=fs)
+    out, lead, trail = idm._without_silent_ends(rec)
+    assert (lead, trail) == (2.5, 0.4)
+    assert out.n_samples == 2000 - 250 - 40 and out.time_s[0] == 2.5
+    short = x.copy()
+    short[:250] = np.random.default_rng(5).standard_normal(250)
+    short[:5] = 0.0  # fewer than SILENT_MIN_SAMPLES
+    short[-40:] = 1e-3  # small but real
+    rec2 = Recording(time_s=rec.time_s, acceleration_mps2=short, sample_rate_hz=fs)
+    assert idm._without_silent_ends(rec2)[0] is rec2
+    zero = Recording(time_s=rec.time_s, acceleration_mps2=np.zeros(2000), sample_rate_hz=fs)
+    assert idm._without_silent_ends(zero)[0] is zero
+
+
+@pytest.mark.parametrize("seed", [2, 3, 9])
+def test_a_walker_entering_late_is_analysed_from_entry(seed):
+    """`examples/two-pedestrians.toml` on ambient seeds where the walker's whole record gave
+    f_b1 1.7-2.6 % above 3.568 Hz, the coupled f_b1 with the 60 kg person standing at 9.9 m
+    (GUIDE §4; 3.647, 3.659, 3.628 Hz): its first 1.8 s are exactly zero, and analysed from
+    the walker's entry f_b1 lies within 1 % of it (measured 3.595, 3.561, 3.553 Hz), with a
+    note that says so."""
+    import tomllib
+    from pathlib import Path
+
+    from pedsense.simulate import Scenario, simulate
+
+    d = tomllib.loads((Path(__file__).parents[2] / "examples" / "two-pedestrians.toml").read_text())
+    d["ambient"]["seed"] = seed
+    sim = simulate(Scenario.from_dict(d))
+    r = identify(sim.recording(1), activity="walking", use_metadata=False)
+    assert abs(r.bridge_frequencies_hz[0] / 3.568 - 1) < 0.01, r.bridge_frequencies_hz
+    assert any("exactly still for its first" in n for n in r.notes)

@@ -151,12 +151,15 @@ def test_a_walker_off_resonance_reports_no_resonant_line():
     assert not [m for m in r.modes if m.source == "resonant-line"]
 
 
-def test_two_pedestrians_example_reports_no_misread_line_and_keeps_mode_2():
+@pytest.mark.parametrize("noise", [0.0, 0.01])
+def test_two_pedestrians_example_reports_no_misread_line_and_keeps_mode_2(noise):
     """`examples/two-pedestrians.toml`: the walker enters 2 s into the record, so the record
     is not one crossing, and the resonance model read its 2 f_p line as a mode at 3.97 Hz
-    beside the real f_b1 (3.53 Hz found); the isolation rule drops it. Mode 2 (FE 14.37 Hz)
-    used to be blanked by a ripple 1.45 % off 7 f_p that the comb accepted as harmonic 7;
-    an observed harmonic now counts only near k f_p."""
+    beside the real f_b1 (3.53 Hz found). Without measurement noise the phone reads exactly
+    zero until the walker enters, and identify now analyses only the rest (one crossing);
+    with noise it cannot know, and the isolation rule drops the misread mode. Mode 2 (FE
+    14.37 Hz) used to be blanked by a ripple 1.45 % off 7 f_p that the comb accepted as
+    harmonic 7; an observed harmonic now counts only near k f_p."""
     import tomllib
     from pathlib import Path
 
@@ -164,11 +167,15 @@ def test_two_pedestrians_example_reports_no_misread_line_and_keeps_mode_2():
     from pedsense.simulate import Scenario, simulate
 
     d = tomllib.loads((Path(__file__).parents[2] / "examples" / "two-pedestrians.toml").read_text())
+    if noise:
+        d["noise"] = {"level": noise, "seed": 5}
     sim = simulate(Scenario.from_dict(d))
     walker = [p["activity"] for p in d["pedestrians"]].index("walking")
     r = identify.identify(sim.recording(walker), use_metadata=False)
     assert not [m for m in r.modes if m.source == "resonant-line"]
-    assert any("not reported" in n for n in r.notes)
+    trimmed = any("exactly still for its first 1.8" in n for n in r.notes)
+    vetoed = any("not reported" in n for n in r.notes)
+    assert (trimmed, vetoed) == ((True, False) if not noise else (False, True)), r.notes
     f2 = float(Footbridge(**d["bridge"]).frequencies_hz[1])
     assert any(abs(f / f2 - 1) < 0.015 for f in r.bridge_frequencies_hz), (f2, r.bridge_frequencies_hz)
 

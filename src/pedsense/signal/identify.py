@@ -2,7 +2,8 @@
 
 Pipeline (docs/identification.md):
 
-1. Hann amplitude spectrum of the longest continuous segment (paper §3.2).
+1. Hann amplitude spectrum of the longest continuous segment (paper §3.2), without an
+   exactly still start or end (:func:`_without_silent_ends`).
 2. Running-median noise floor; every local maximum in the band >= 6 dB above it
    is a peak, located by log-parabolic interpolation with an uncertainty.
 3. Pacing comb (walkers, repeated jumps): f_p and its harmonics are labelled
@@ -18,7 +19,8 @@ Pipeline (docs/identification.md):
    the rest ``unknown``. A bridge peak wider than a Hann tone (random response)
    takes its frequency from a single-mode response fit, which also absorbs the
    weaker candidates inside its bandwidth (:func:`interpolate.fit_mode`). Each mode
-   carries its noise p-value (:func:`peaks.false_alarm_probability`).
+   carries its noise p-value (:func:`peaks.false_alarm_probability`; a hump pair's,
+   :func:`humps.pair_false_alarm_probability`).
 7. With pedestrian mass, fixed position (or a walker's pacing), span and bridge
    mass per length, the empty-bridge frequencies are estimated
    (:mod:`pedsense.signal.added_mass`).
@@ -232,6 +234,42 @@ def false_alarm_snr_db(spec: Spectrum, band: tuple[float, float], base_db: float
     if n <= FALSE_ALARM_REFERENCE_BINS:
         return float(base_db)
     return float(base_db + 10.0 * np.log10(np.log(n) / np.log(FALSE_ALARM_REFERENCE_BINS)))
+
+
+#: A leading or trailing run of samples this small against the record's largest is no signal
+#: (round-off: the simulator's walker off the span reads ~1e-19 m/s^2); trimmed when it lasts
+#: at least SILENT_MIN_SAMPLES samples.
+SILENT_REL = 1e-9
+SILENT_MIN_SAMPLES = 10
+
+
+def _without_silent_ends(rec: Recording) -> tuple[Recording, float, float]:
+    """``rec`` without its exactly still start and end, and how long (s) each was.
+
+    A walker who enters the span 2 s into a shared record (``examples/two-pedestrians.toml``)
+    has a phone that reads zero until then: kept in, those seconds stretch the crossing the
+    camel humps and the resonance model assume (T) and the pacing lines' envelope. Measured on
+    that example over ambient seeds 0-9: with them, f_b1 more than 1 % from the coupled value
+    on 5 seeds (-1.1 to +2.6 %) and 6 higher modes more than 1 % from every FE mode; without,
+    f_b1 within 0.9 % on all 10 and 2 such modes. A real sensor is never this still (its own
+    noise), so real records are untouched.
+    """
+    a = rec.acceleration_mps2
+    if a.size == 0:
+        return rec, 0.0, 0.0
+    peak = float(np.max(np.abs(a)))
+    if not np.isfinite(peak) or peak == 0.0:
+        return rec, 0.0, 0.0
+    live = np.flatnonzero(np.abs(a) > SILENT_REL * peak)
+    lo, hi = int(live[0]), int(live[-1]) + 1
+    lo = lo if lo >= SILENT_MIN_SAMPLES else 0
+    hi = hi if a.size - hi >= SILENT_MIN_SAMPLES else a.size
+    if lo == 0 and hi == a.size or hi - lo < 2:
+        return rec, 0.0, 0.0
+    dt = 1.0 / rec.sample_rate_hz
+    lead = lo * dt
+    trail = (a.size - hi) * dt
+    return replace(rec, time_s=rec.time_s[lo:hi], acceleration_mps2=a[lo:hi]), lead, trail
 
 
 def _stationary(rec: Recording, blocks: int = 8, max_ratio: float = 3.0) -> bool:
@@ -660,6 +698,12 @@ def identify(
     if len(segs) > 1:
         notes.append(f"record has {len(segs) - 1} gap(s); analysed the longest segment "
                      f"({rec.duration_s:.1f} s)")
+    rec, lead_s, trail_s = _without_silent_ends(rec)
+    if lead_s or trail_s:
+        still = " and ".join(w for w in (lead_s and f"its first {lead_s:.2f} s",
+                                          trail_s and f"its last {trail_s:.2f} s") if w)
+        notes.append(f"analysed {rec.time_s[0]:.2f}-{rec.time_s[-1]:.2f} s: the record is "
+                     f"exactly still for {still} (a pedestrian not yet or no longer on the span)")
     spec = spectrum(rec)
     analysed = rec  # the record behind ``spec`` (the residual once pacing lines are removed)
     band = resolve_band(spec, band_hz)
