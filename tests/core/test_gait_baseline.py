@@ -95,3 +95,28 @@ def test_real_gait_plus_strongly_excited_bridge_shows_the_higher_modes(recording
     fb = np.array(ident.bridge_frequencies_hz)
     for t in truth[1:]:
         assert fb.size and np.min(np.abs(fb - t)) / t < 0.005, fb
+
+
+def test_pacing_is_the_cadence_of_the_added_window(recordings_dir):
+    """user2's cadence drifts: 1.765 Hz over the whole file, 1.830 Hz in the 22 s from 17 s.
+    The simulated walker steps at the window's cadence, which identify then finds in the sum
+    (the whole file's rate put the force comb 3.7 % off the gait's, 0.26 Hz at 4 f_p)."""
+    from pedsense.recordings.recording import Recording
+    from pedsense.signal import estimate_pacing_hz
+
+    path = recordings_dir / OXFORD["user2 front pocket"]
+    d = {"pedestrians": [{"activity": "walking", "gait": "normal", "mass_kg": 60.0}]}
+    sim, recs, extra = simulate_with_baseline(Scenario.from_dict(d), path, offset_s=17.0)
+    g = extra["gait_baseline"]
+    assert g["pacing_from"] == "added window"
+    assert g["pacing_hz"] / g["recording_pacing_hz"] - 1 > 0.02
+    seg = read_recording(path).longest_segment()
+    t0 = seg.time_s[0] + 17.0
+    m = (seg.time_s >= t0) & (seg.time_s <= t0 + 33.0 / 1.5)  # the normal gait crosses 33 m
+    window = Recording(seg.time_s[m], seg.acceleration_mps2[m], seg.sample_rate_hz)
+    assert g["pacing_hz"] == pytest.approx(estimate_pacing_hz(window), rel=1e-9)
+    assert sim.scenario.pedestrians[0].pacing_hz == pytest.approx(g["pacing_hz"], abs=1e-4)
+    from pedsense.signal import identify
+
+    found = identify(recs[0], activity="walking", use_metadata=False).pacing_hz
+    assert found == pytest.approx(g["pacing_hz"], rel=0.01)

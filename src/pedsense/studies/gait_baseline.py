@@ -66,6 +66,12 @@ def simulate_with_baseline(
 ) -> tuple[Simulation, list[Recording], dict[str, Any]]:
     """Simulate ``scenario`` with each walker's pacing set to the baseline's, then add the baseline.
 
+    The pacing is the cadence of the part of the baseline that is added: the window from
+    ``offset_s`` as long as the simulation (a person's cadence drifts over a long walk, by
+    up to 4 % between 22 s windows of the Oxford recordings, and a simulated force comb off
+    the real gait's by more than the pacing blank doubles every line). Where that window
+    shows no cadence, the whole recording's is used and the sidecar says so.
+
     Returns the simulation, one recording per pedestrian (walkers with the
     baseline added, others unchanged) and sidecar entries describing it.
     """
@@ -74,10 +80,23 @@ def simulate_with_baseline(
     baseline = read_recording(baseline_path)
     extra: dict[str, Any] = {"gait_baseline": {"file": str(baseline_path), "offset_s": offset_s}}
     if match_pacing:
-        fp = estimate_pacing_hz(baseline.longest_segment())
+        seg = baseline.longest_segment()
+        file_fp = estimate_pacing_hz(seg)
+        t0 = seg.time_s[0] + offset_s
+        inside = (seg.time_s >= t0) & (seg.time_s <= t0 + scenario.resolved_duration_s())
+        fp = None
+        if inside.sum() >= 2:
+            fp = estimate_pacing_hz(Recording(seg.time_s[inside], seg.acceleration_mps2[inside],
+                                              seg.sample_rate_hz, seg.metadata, seg.provenance))
+        if fp is None:
+            fp = file_fp
+            extra["gait_baseline"]["pacing_from"] = "whole recording"
+        else:
+            extra["gait_baseline"]["pacing_from"] = "added window"
         if fp is None:
             raise InputError(f"{baseline_path}: no walking cadence found in the baseline recording")
         extra["gait_baseline"]["pacing_hz"] = fp
+        extra["gait_baseline"]["recording_pacing_hz"] = file_fp
         data = scenario.to_dict()
         for p in data["pedestrians"]:
             if p["activity"] == "walking":
