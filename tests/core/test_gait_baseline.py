@@ -120,3 +120,14 @@ def test_pacing_is_the_cadence_of_the_added_window(recordings_dir):
 
     found = identify(recs[0], activity="walking", use_metadata=False).pacing_hz
     assert found == pytest.approx(g["pacing_hz"], rel=0.01)
+
+
+def test_a_window_with_an_octave_error_falls_back_on_the_whole_recording(recordings_dir):
+    """The Samsung walk's 22 s window from 35 s shows a comb at twice the cadence (3.18 Hz,
+    where Eq. 3 has no walking body); the whole recording's 1.59 Hz is used instead."""
+    path = recordings_dir / OXFORD["Samsung front pocket"]
+    d = {"pedestrians": [{"activity": "walking", "gait": "normal", "mass_kg": 60.0}]}
+    sim, _, extra = simulate_with_baseline(Scenario.from_dict(d), path, offset_s=35.0)
+    g = extra["gait_baseline"]
+    assert g["pacing_from"] == "whole recording"
+    assert g["pacing_hz"] == pytest.approx(g["recording_pacing_hz"]) == pytest.approx(1.59, abs=0.02)

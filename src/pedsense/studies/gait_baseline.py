@@ -21,6 +21,11 @@ from pedsense.simulate import Scenario, Simulation, simulate
 from pedsense.simulate.scenario import WalkingConfig
 
 
+#: A window's cadence further than this from the whole recording's is taken for a comb error
+#: (an octave), not drift: drift between 22 s windows of the Oxford walks stayed within 7 %.
+WINDOW_PACING_REL = 0.15
+
+
 def resample_to(rec: Recording, fs_hz: float) -> np.ndarray:
     """``rec``'s longest continuous segment resampled (anti-aliased) to ``fs_hz``."""
     seg = rec.longest_segment()
@@ -68,9 +73,11 @@ def simulate_with_baseline(
 
     The pacing is the cadence of the part of the baseline that is added: the window from
     ``offset_s`` as long as the simulation (a person's cadence drifts over a long walk, by
-    up to 4 % between 22 s windows of the Oxford recordings, and a simulated force comb off
-    the real gait's by more than the pacing blank doubles every line). Where that window
-    shows no cadence, the whole recording's is used and the sidecar says so.
+    4-7 % between 22 s windows of the Oxford recordings, and a simulated force comb off the
+    real gait's by more than the pacing blank doubles the higher lines). Where that window
+    shows no cadence, or one more than :data:`WINDOW_PACING_REL` from the whole recording's
+    (twice it, in one of 26 windows of the Samsung walk), the whole recording's is used and
+    the sidecar says so.
 
     Returns the simulation, one recording per pedestrian (walkers with the
     baseline added, others unchanged) and sidecar entries describing it.
@@ -88,8 +95,8 @@ def simulate_with_baseline(
         if inside.sum() >= 2:
             fp = estimate_pacing_hz(Recording(seg.time_s[inside], seg.acceleration_mps2[inside],
                                               seg.sample_rate_hz, seg.metadata, seg.provenance))
-        if fp is None:
-            fp = file_fp
+        if fp is None or (file_fp is not None and abs(fp / file_fp - 1) > WINDOW_PACING_REL):
+            fp = file_fp  # no comb in the window, or a sub- or super-harmonic of the cadence
             extra["gait_baseline"]["pacing_from"] = "whole recording"
         else:
             extra["gait_baseline"]["pacing_from"] = "added window"
