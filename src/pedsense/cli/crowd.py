@@ -24,6 +24,10 @@ DbOption = Annotated[
 ]
 
 
+INGEST_PATHS_HELP = ("Recording files, folders or zips. Files found inside a folder or zip that "
+                     "are plainly no recording (notes, a step counter's log) are skipped with a "
+                     "line saying why; a file named here is always read.")
+
 MASS_HELP = ("Deck mass per length in kg/m, if known (drawings). The consensus then takes the "
              "modal mass as m L / 2 (a uniform simply supported span) and derives each "
              "pedestrian's added-mass shift from it: more accurate than blind.")
@@ -188,20 +192,22 @@ def bridge_status_command(
 
 @app.command("ingest")
 def ingest_command(
-    paths: Annotated[list[Path], typer.Argument(help="Recording files, folders or zips.")],
+    paths: Annotated[list[Path], typer.Argument(help=INGEST_PATHS_HELP)],
     bridge_name: Annotated[str, typer.Option("--bridge", help="Bridge the recordings were made on.")],
     db: DbOption = None,
     activity: Annotated[str | None, typer.Option("--activity", help="standing, jumping, walking or deck (a sensor on the bridge: no added mass); default: from the file, else blind.")] = None,
     mass: Annotated[float | None, typer.Option("--pedestrian-mass", help="Pedestrian mass in kg.")] = None,
     workers: Annotated[int | None, typer.Option("--workers", help="Local worker processes.")] = None,
     scheduler: Annotated[str | None, typer.Option("--scheduler", help="Dask scheduler address (tcp://host:8786).")] = None,
-    skip_bad: Annotated[bool, typer.Option("--skip-bad", help="Store the good files even if some cannot be read.")] = False,
+    skip_bad: Annotated[bool, typer.Option("--skip-bad", help="Store the good files even if some cannot be read (files found in folders or zips that are plainly no recording are skipped anyway).")] = False,
     quick: Annotated[bool, typer.Option("--quick", help="Skip identification's random-response cluster fit and resonant-line fit (log-parabola peaks only; much faster).")] = False,
-    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar, no per-file lines.")] = False,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar, no per-file lines (the summary still counts skipped files).")] = False,
 ) -> None:
     """Read, identify and store recordings of a bridge (a file already stored is skipped).
 
     Each recording is identified as one voice of a crowd: a bridge mode needs 10 dB over the noise floor instead of the 12 dB of `pedsense identify`; the consensus outvotes the extra noise peaks.
+
+    A file found by walking a folder or zip is skipped, with a line saying why, when it fails to read and is plainly no acceleration recording: text with no table of numbers (notes, a README), or a table whose values after the time column are only whole-number 0/1 flags or rising counts (a step counter's log), with no column named like an acceleration. Anything else that fails to read (a cut-off or damaged recording, a header with no rows) fails the ingest as before. A file named on the command line is always read.
     """
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeElapsedColumn
@@ -242,10 +248,12 @@ def ingest_command(
     if not quiet:
         for o in report.outcomes:
             if o.error is None and not o.created:
-                typer.echo(o.message)
+                typer.echo(o.message)  # already ingested, or not a recording
             for note in o.notes if o.created else ():
                 typer.echo(f"{o.name}: note: {note}")
     for o in report.failed:
         typer.echo(f"skipped: {o.error}", err=True)
+    n_skip = len(report.skipped)
     typer.echo(f"{report.stored} stored, {report.duplicates} already ingested, "
-               f"{len(report.failed)} failed")
+               f"{len(report.failed)} failed"
+               + (f", {n_skip} skipped (not recordings)" if n_skip else ""))

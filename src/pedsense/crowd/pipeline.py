@@ -11,7 +11,10 @@ Storing happens in the calling process, in chunks, through
 :func:`expand_paths` turns command-line paths into tasks: files, folders
 (recursively; a folder that is itself a phyphox/Sensor Logger export is one
 recording) and zips (a zip export is one recording; any other zip is opened and
-each recording file inside it becomes a task).
+each recording file inside it becomes a task). A file found by walking a folder or a
+zip that fails to read and is plainly no acceleration recording
+(:func:`pedsense.recordings.probe.not_a_recording`: notes, a step counter's log) is
+*skipped*, not failed; a file named on the command line is always read.
 """
 
 from __future__ import annotations
@@ -29,7 +32,8 @@ from typing import Any
 
 from pedsense.errors import InputError, PedsenseError
 
-#: File suffixes considered recordings when walking folders and zips.
+#: File suffixes considered recordings when walking folders and zips (a file among them that
+#: is plainly no recording is skipped: see :func:`process_recording`).
 RECORDING_SUFFIXES = (".csv", ".txt", ".tsv", ".json", ".zip", ".xlsx")
 #: Peaks kept per recording in the store (modes first, then by SNR).
 STORED_PEAKS = 16
@@ -48,6 +52,8 @@ class RecordingTask:
     file name and read from there. ``mtime`` (UTC seconds) stands in for the
     start time when the file carries no clock. ``error`` marks a task that
     failed before reading (an archive member with an unsafe or repeated name).
+    ``walked``: the file was found by walking a folder or a zip (not named by the
+    user), so if it fails to read and is plainly no recording it is skipped.
     """
 
     name: str
@@ -60,6 +66,7 @@ class RecordingTask:
     span_m: float | None = None
     identify_options: tuple[tuple[str, Any], ...] = ()
     error: str | None = None
+    walked: bool = False
 
     def with_bytes(self) -> RecordingTask:
         """A copy that carries the file's bytes (for workers without the file system)."""
@@ -80,7 +87,9 @@ class ProcessedRecording:
     """What :func:`process_recording` found (plain, picklable values).
 
     ``error`` is a one-line message when the file could not be read or
-    identified (then the other fields are empty). ``peaks`` rows are
+    identified (then the other fields are empty). ``skipped`` says why a file found
+    by walking a folder or zip is no recording (:func:`pedsense.recordings.probe.not_a_recording`;
+    neither stored nor a failure). ``peaks`` rows are
     ``(frequency_hz, amplitude, snr, uncertainty_hz, label)``.
     """
 
@@ -96,14 +105,17 @@ class ProcessedRecording:
     pedestrian_mass_kg: float | None = None
     metadata: dict[str, Any] = field(default_factory=dict)
     peaks: tuple[tuple[float, float, float, float, str], ...] = ()
+    skipped: str | None = None
 
     @property
     def ok(self) -> bool:
-        return self.error is None
+        """Read and identified (neither failed nor skipped)."""
+        return self.error is None and self.skipped is None
 
     def comparable(self) -> tuple[Any, ...]:
         """Everything but where it ran: for checking that backends agree."""
-        return (self.name, self.error, self.start_time, self.duration_s, self.sample_rate_hz,
+        return (self.name, self.error, self.skipped, self.start_time, self.duration_s,
+                self.sample_rate_hz,
                 self.format, self.device, self.activity, self.pedestrian_mass_kg,
                 json.dumps(self.metadata, sort_keys=True), self.peaks)
 
@@ -162,12 +174,24 @@ def _read(task: RecordingTask) -> Any:
             raise _FileFailure(_failure_message(exc, task.name, renames)) from exc
 
 
+def _not_a_recording(task: RecordingTask) -> str | None:
+    """Why a walked task's file is plainly no recording (``None``: it may be one)."""
+    from pedsense.recordings.probe import not_a_recording
+
+    if task.data is not None:
+        return not_a_recording(task.data, task.name)
+    return None if task.path is None else not_a_recording(task.path, task.name)
+
+
 def process_recording(task: RecordingTask) -> ProcessedRecording:
     """Read one recording, identify it, and return its peaks and what is known about it.
 
     Never raises for a bad file: the result's ``error`` holds the one-line reason.
     Any exception while reading or identifying is that file's failure; one that
     is not an input error (a bug) is reported as an internal error, with its type.
+    A file found by walking a folder or zip (``task.walked``) that fails to *read* and is
+    plainly no recording (:func:`pedsense.recordings.probe.not_a_recording`) is
+    ``skipped`` instead; the probe runs only on such failures, so costs good files nothing.
     Hints: ``task.activity``/``task.pedestrian_mass_kg`` override the file's
     metadata; ``task.span_m`` (the bridge's span) is passed to identification.
     """
@@ -179,6 +203,13 @@ def process_recording(task: RecordingTask) -> ProcessedRecording:
         return ProcessedRecording(task.name, task.path, error=task.error)
     try:
         rec = _read(task)
+    except Exception as exc:  # noqa: BLE001 - one file's failure must not stop the others
+        why = _not_a_recording(task) if task.walked else None
+        if why is not None:
+            return ProcessedRecording(task.name, task.path, skipped=why)
+        msg = str(exc) if isinstance(exc, _FileFailure) else _failure_message(exc, task.name)
+        return ProcessedRecording(task.name, task.path, error=msg)
+    try:
         meta = dict(rec.metadata)
         activity = task.activity or meta.get("activity")
         if activity is not None:
@@ -194,8 +225,6 @@ def process_recording(task: RecordingTask) -> ProcessedRecording:
             span_m=task.span_m,
             **opts,
         )
-    except _FileFailure as exc:
-        return ProcessedRecording(task.name, task.path, error=str(exc))
     except Exception as exc:  # noqa: BLE001 - one file's failure must not stop the others
         return ProcessedRecording(task.name, task.path, error=_failure_message(exc, task.name))
     stored_meta = {k: meta[k] for k in _META_KEYS if k in meta and _json_scalar(meta[k])}
@@ -285,7 +314,8 @@ def _zip_tasks(path: Path, hints: dict[str, Any]) -> list[RecordingTask]:
             data = zf.read(members[n])
             csv = n.lower().endswith(".csv")
             sidecar = zf.read(members[side]) if csv and side in members else None
-            tasks.append(RecordingTask(f"{path}/{n}", None, data, sidecar, mtime, **hints))
+            tasks.append(RecordingTask(f"{path}/{n}", None, data, sidecar, mtime, **hints,
+                                       walked=True))
         for n in unsafe:
             if n.lower().endswith(RECORDING_SUFFIXES):
                 why = "repeats another member's name" if _member_name(n) else "leaves the archive"
@@ -303,6 +333,8 @@ def expand_paths(
     identify_options: dict[str, Any] | None = None,
 ) -> list[RecordingTask]:
     """Tasks for files, folders (recursive) and zips; raises before any work for a bad path.
+
+    Files found inside a folder or a zip are marked ``walked`` (see :class:`RecordingTask`).
 
     Raises
     ------
@@ -327,7 +359,7 @@ def expand_paths(
                 if f.is_file() and f.suffix.lower() in RECORDING_SUFFIXES:
                     if f.suffix.lower() == ".json" and f.with_suffix(".csv").is_file():
                         continue  # a pedsense-CSV sidecar
-                    tasks.extend(_file_tasks(f, hints))
+                    tasks.extend(_file_tasks(f, hints, walked=True))
         else:
             tasks.extend(_file_tasks(p, hints))
     if not tasks:
@@ -335,10 +367,10 @@ def expand_paths(
     return tasks
 
 
-def _file_tasks(f: Path, hints: dict[str, Any]) -> list[RecordingTask]:
+def _file_tasks(f: Path, hints: dict[str, Any], walked: bool = False) -> list[RecordingTask]:
     if f.suffix.lower() != ".xlsx" and zipfile.is_zipfile(f) and not _is_export(f):
-        return _zip_tasks(f, hints)
-    return [RecordingTask(str(f), str(f), mtime=f.stat().st_mtime, **hints)]
+        return _zip_tasks(f, hints)  # its members are found by walking it
+    return [RecordingTask(str(f), str(f), mtime=f.stat().st_mtime, **hints, walked=walked)]
 
 
 # --- running tasks -------------------------------------------------------------------------
@@ -424,7 +456,8 @@ def _run_dask(
 
 @dataclass(frozen=True)
 class IngestOutcome:
-    """One recording's fate: stored, already stored, or failed (with the reason)."""
+    """One file's fate: stored, already stored, failed (with the reason) or skipped as no
+    recording (a file found by walking a folder or zip; ``skipped`` says why)."""
 
     name: str
     recording_id: int | None
@@ -432,11 +465,14 @@ class IngestOutcome:
     error: str | None = None
     #: the reader's notes on the file (stored in the recording's metadata as ``reader_notes``)
     notes: tuple[str, ...] = ()
+    skipped: str | None = None
 
     @property
     def message(self) -> str:
         if self.error is not None:
             return f"failed: {self.error}"
+        if self.skipped is not None:
+            return f"{self.name}: not a recording, skipped: {self.skipped}"
         if self.created:
             return f"{self.name}: stored as recording {self.recording_id}"
         return f"{self.name}: already ingested (recording {self.recording_id}); nothing to do"
@@ -450,7 +486,7 @@ def ingest_processed(
     chunk_size: int = 200,
     progress: Callable[[int], None] | None = None,
 ) -> list[IngestOutcome]:
-    """Store processed recordings (skipping failed ones) in chunks; outcomes in input order.
+    """Store processed recordings (not failed or skipped ones) in chunks; outcomes in input order.
 
     Each chunk is one :meth:`Store.ingest_many` transaction; a file already stored
     for the bridge is a no-op reported as such.
@@ -460,6 +496,9 @@ def ingest_processed(
     outcomes: list[IngestOutcome | None] = [None] * len(processed)
     good: list[tuple[int, Any]] = []
     for i, pr in enumerate(processed):
+        if pr.skipped is not None:
+            outcomes[i] = IngestOutcome(pr.name, None, False, skipped=pr.skipped)
+            continue
         if not pr.ok:
             outcomes[i] = IngestOutcome(pr.name, None, False, pr.error)
             continue
@@ -532,11 +571,17 @@ class IngestReport:
 
     @property
     def duplicates(self) -> int:
-        return sum(1 for o in self.outcomes if o.error is None and not o.created)
+        return sum(1 for o in self.outcomes
+                   if o.error is None and o.skipped is None and not o.created)
 
     @property
     def failed(self) -> tuple[IngestOutcome, ...]:
         return tuple(o for o in self.outcomes if o.error is not None)
+
+    @property
+    def skipped(self) -> tuple[IngestOutcome, ...]:
+        """Files found by walking a folder or zip that are plainly no recording."""
+        return tuple(o for o in self.outcomes if o.skipped is not None)
 
 
 def ingest_paths(
@@ -555,14 +600,17 @@ def ingest_paths(
     """Read, identify and store every recording under ``paths`` for ``bridge``.
 
     Without ``skip_bad``, a file that cannot be read or identified stops the
-    ingest before anything is stored (:class:`InputError` naming the file(s)).
+    ingest before anything is stored (:class:`InputError` naming the file(s)). A file
+    found by walking a folder or zip that is plainly no recording is skipped instead
+    (:attr:`IngestReport.skipped`); when every file is, that is an :class:`InputError`.
     ``progress(stage, n)`` is called with ``("total", n_files)`` first, then
     ``("process", 1)`` per processed file and ``("store", n)`` per stored chunk.
     ``identify_options``: extra keyword arguments of :func:`pedsense.signal.identify`, over
     :data:`pedsense.crowd.aggregate.CROWD_IDENTIFY_OPTIONS`.
     """
     b = store.get_bridge(bridge)
-    tasks = expand_paths(paths, activity=activity, pedestrian_mass_kg=pedestrian_mass_kg,
+    paths_list = list(paths)
+    tasks = expand_paths(paths_list, activity=activity, pedestrian_mass_kg=pedestrian_mass_kg,
                          span_m=b.span_m, identify_options=identify_options)
     if progress:
         progress("total", len(tasks))
@@ -570,7 +618,14 @@ def ingest_paths(
         tasks, workers=workers, scheduler=scheduler,
         progress=(lambda _r: progress("process", 1)) if progress else None,
     )
-    bad = [p for p in processed if not p.ok]
+    skipped = [p for p in processed if p.skipped is not None]
+    if skipped and len(skipped) == len(processed):
+        first = skipped[0]
+        what = (f"{first.name} is not a recording" if len(skipped) == 1 else
+                f"the {len(skipped)} files found are not recordings, e.g. {first.name}")
+        raise InputError("no recordings found in " + ", ".join(str(p) for p in paths_list)
+                         + f": {what}: {first.skipped}")
+    bad = [p for p in processed if p.error is not None]
     if bad and not skip_bad:
         more = f" (and {len(bad) - 1} more)" if len(bad) > 1 else ""
         raise InputError(f"{bad[0].error}{more}; nothing stored (use --skip-bad to store the rest)")
