@@ -72,3 +72,33 @@ def test_inspect_generic_zip(tmp_path, run_cli):
         zf.writestr("walk.csv", phyphox_table(w.time_s, w.total_mps2, sep="\t", decimal=","))
     rep = _json(run_cli("inspect", z, "--json"))
     assert rep["format"] == "csv" and rep["segments"] == 1
+
+
+def test_inspect_spectrogram_has_a_labelled_colour_bar(tmp_path, run_cli):
+    """The spectrogram's colours are 10 log10 of its PSD of the vertical acceleration in m/s²:
+    a colour bar says so (dB re 1 (m/s²)²/Hz), and its range is the plotted values'."""
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from pedsense.recordings import read_recording
+    from pedsense.recordings.plotting import SPECTROGRAM_COLORBAR_LABEL, inspection_figure
+
+    w = walk(duration_s=20)
+    p = tmp_path / "Raw Data.csv"
+    p.write_text(phyphox_table(w.time_s, w.total_mps2))
+    fig = inspection_figure(read_recording(p))
+    try:
+        spec_ax = fig.axes[0]
+        (mesh,) = spec_ax.collections
+        assert mesh.colorbar is not None
+        assert mesh.colorbar.ax.get_ylabel() == SPECTROGRAM_COLORBAR_LABEL
+        assert SPECTROGRAM_COLORBAR_LABEL == "PSD (dB re 1 (m/s²)²/Hz)"
+        values = np.asarray(mesh.get_array())
+        assert mesh.colorbar.vmin == pytest.approx(values.min())
+        assert mesh.colorbar.vmax == pytest.approx(values.max())
+        assert len(fig.axes) == 3  # spectrogram, its colour bar, the Welch spectrum
+    finally:
+        plt.close(fig)
+    png = tmp_path / "spec.png"
+    assert run_cli("inspect", p, "--plot", png).code == 0
+    assert png.read_bytes()[:4] == b"\x89PNG"

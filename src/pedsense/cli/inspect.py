@@ -34,7 +34,8 @@ def inspect_command(
     ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON.")] = False,
     plot: Annotated[
-        Path | None, typer.Option(help="Save a spectrogram and spectrum figure (PNG, PDF, ...).")
+        Path | None, typer.Option(help="Save a spectrogram (colour bar: PSD in dB re 1 (m/s²)²/Hz) and a Welch "
+            "spectrum figure (PNG, PDF, ...).")
     ] = None,
 ) -> None:
     """Format, device, duration, sample rate and jitter, gaps, and how the vertical was obtained."""

@@ -6,19 +6,27 @@ matplotlib is imported inside the function, so importing this module is cheap.
 from __future__ import annotations
 
 import os
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from pedsense.recordings.recording import Recording
 
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
-def plot_inspection(
-    recording: Recording, path: str | os.PathLike, max_frequency_hz: float | None = None
-) -> None:
-    """Save a two-panel figure (spectrogram over time, Welch spectrum) of the longest segment.
+#: Label of the spectrogram's colour bar: 10 log10 of scipy's one-sided PSD of the vertical
+#: acceleration in m/s^2, so decibels relative to 1 (m/s^2)^2/Hz.
+SPECTROGRAM_COLORBAR_LABEL = "PSD (dB re 1 (m/s²)²/Hz)"
 
-    The frequency axis stops at ``max_frequency_hz`` (default: the raw sensor's
-    Nyquist frequency, capped at 50 Hz).
+
+def inspection_figure(recording: Recording, max_frequency_hz: float | None = None) -> Figure:
+    """The two-panel figure of :func:`plot_inspection` (the caller closes it).
+
+    The spectrogram is scipy's one-sided power spectral density (``scaling="density"``) of
+    the vertical acceleration (mean removed, m/s^2) in 8 s segments (the whole record if
+    shorter) overlapping by 3/4, shown as 10 log10 of it: its colour bar reads dB re
+    1 (m/s²)²/Hz, the same quantity as the Welch spectrum below it, on a log scale.
     """
     import matplotlib
 
@@ -32,11 +40,14 @@ def plot_inspection(
     raw = float(recording.metadata.get("raw_sample_rate_hz", fs))
     fmax = max_frequency_hz if max_frequency_hz is not None else min(raw / 2.0, 50.0)
     nper = int(min(a.size, max(16, round(8 * fs))))
-    f, tt, sxx = signal.spectrogram(a, fs=fs, nperseg=nper, noverlap=nper * 3 // 4)
+    f, tt, sxx = signal.spectrogram(a, fs=fs, nperseg=nper, noverlap=nper * 3 // 4,
+                                    scaling="density", mode="psd")
     fw, pw = signal.welch(a, fs=fs, nperseg=int(min(a.size, max(16, round(20 * fs)))))
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6.5), constrained_layout=True)
     m = f <= fmax
-    ax1.pcolormesh(tt + seg.time_s[0], f[m], 10 * np.log10(sxx[m] + 1e-20), shading="auto")
+    mesh = ax1.pcolormesh(tt + seg.time_s[0], f[m], 10 * np.log10(sxx[m] + 1e-20),
+                          shading="auto")
+    fig.colorbar(mesh, ax=ax1, label=SPECTROGRAM_COLORBAR_LABEL)
     ax1.set_ylabel("frequency (Hz)")
     ax1.set_xlabel("time (s)")
     ax1.set_title(
@@ -48,5 +59,22 @@ def plot_inspection(
     ax2.set_xlabel("frequency (Hz)")
     ax2.set_ylabel("PSD ((m/s²)²/Hz)")
     ax2.grid(True, which="both", alpha=0.3)
-    fig.savefig(os.fspath(path), dpi=110)
-    plt.close(fig)
+    return fig
+
+
+def plot_inspection(
+    recording: Recording, path: str | os.PathLike, max_frequency_hz: float | None = None
+) -> None:
+    """Save a two-panel figure (spectrogram over time, Welch spectrum) of the longest segment.
+
+    The frequency axis stops at ``max_frequency_hz`` (default: the raw sensor's
+    Nyquist frequency, capped at 50 Hz). The spectrogram's colour bar is its PSD in dB re
+    1 (m/s²)²/Hz (:func:`inspection_figure`).
+    """
+    import matplotlib.pyplot as plt
+
+    fig = inspection_figure(recording, max_frequency_hz)
+    try:
+        fig.savefig(os.fspath(path), dpi=110)
+    finally:
+        plt.close(fig)
