@@ -157,6 +157,35 @@ def test_ingest_many(store: Store) -> None:
         assert store.peaks(rec.id) == list(make_item(i).peaks)
 
 
+def test_start_time_sources(store: Store) -> None:
+    """Recordings counted by metadata["start_time_source"] (one grouped JSON query), within
+    [since, until); "unknown" where the metadata does not say."""
+    from dataclasses import replace
+
+    store.add_bridge("B", 33.0)
+    store.add_bridge("Other", 20.0)
+    assert store.start_time_sources("B") == {}
+    sources = ["recording", "file modification time", None, "file modification time", ""]
+    items = []
+    for i, src in enumerate(sources):
+        it = make_item(i)
+        meta = dict(it.info.metadata)
+        if src is not None:
+            meta["start_time_source"] = src
+        items.append(IngestItem(it.raw, replace(it.info, metadata=meta), it.peaks))
+    store.ingest_many("B", items)
+    store.ingest_many("Other", [items[1]])
+    assert store.start_time_sources("B") == {"file modification time": 2, "recording": 1,
+                                             "unknown": 2}
+    assert store.start_time_sources("Other") == {"file modification time": 1}
+    # the same half-open window as the other reads (recording i starts at T0 + i minutes)
+    assert store.start_time_sources("B", since=T0 + timedelta(minutes=1),
+                                    until=T0 + timedelta(minutes=3)) == {
+        "file modification time": 1, "unknown": 1}
+    with pytest.raises(UnknownBridgeError):
+        store.start_time_sources("nope")
+
+
 def test_peaks_frame(store: Store) -> None:
     store.add_bridge("B", 33.0)
     store.add_bridge("Other", 20.0)

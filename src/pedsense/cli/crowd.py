@@ -141,7 +141,10 @@ def bridge_status_command(
     ignore_mass: Annotated[bool, typer.Option(
         "--ignore-mass", help="Blind consensus even where the bridge's mass per length is stored.")] = False,
 ) -> None:
-    """Consensus modes of a bridge, their history per window and change flags."""
+    """Consensus modes of a bridge, their history per window and change flags.
+
+    Also says how many recordings have a file's modification time for a start time (no clock of their own; JSON: start_times_from_file_mtime, start_time_sources): their day/week windows are only as right as those times.
+    """
     from pedsense.crowd.status import bridge_status, plot_history, save_tracking
     from pedsense.crowd.tracking import parse_scheme
 
@@ -173,6 +176,11 @@ def bridge_status_command(
     mm = status["modal_mass_kg"]
     typer.echo(f"{status['bridge']}: {status['recordings']} recording(s), span {status['span_m']:g} m"
                + (f", modal mass {mm:.6g} kg" if mm is not None else ""))
+    n_mtime = status["start_times_from_file_mtime"]
+    if n_mtime:
+        typer.echo(f"  start times: {n_mtime} of {status['recordings']} recording(s) have no clock "
+                   "of their own; their start times are file modification times, so their "
+                   "day/week windows may be wrong")
     if not status["modes"]:
         typer.echo("no consensus modes yet")
     for i, m in enumerate(status["modes"], 1):
@@ -201,13 +209,15 @@ def ingest_command(
     scheduler: Annotated[str | None, typer.Option("--scheduler", help="Dask scheduler address (tcp://host:8786).")] = None,
     skip_bad: Annotated[bool, typer.Option("--skip-bad", help="Store the good files even if some cannot be read (files found in folders or zips that are plainly no recording are skipped anyway).")] = False,
     quick: Annotated[bool, typer.Option("--quick", help="Skip identification's random-response cluster fit and resonant-line fit (log-parabola peaks only; much faster).")] = False,
-    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar, no per-file lines (the summary still counts skipped files).")] = False,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar, no per-file lines (the summary still counts skipped files and start times taken from file modification times).")] = False,
 ) -> None:
     """Read, identify and store recordings of a bridge (a file already stored is skipped).
 
     Each recording is identified as one voice of a crowd: a bridge mode needs 10 dB over the noise floor instead of the 12 dB of `pedsense identify`; the consensus outvotes the extra noise peaks.
 
     A file found by walking a folder or zip is skipped, with a line saying why, when it fails to read and is plainly no acceleration recording: text with no table of numbers (notes, a README), or a table whose values after the time column are only whole-number 0/1 flags or rising counts (a step counter's log), with no column named like an acceleration. Anything else that fails to read (a cut-off or damaged recording, a header with no rows) fails the ingest as before. A file named on the command line is always read.
+
+    A recording with no clock of its own gets its file's modification time (a zip member: the archive's) as start time; ingest says so per file and stores metadata start_time_source ("recording" or "file modification time"), and `bridge status` counts them, since day/week tracking depends on start times.
     """
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeElapsedColumn
@@ -251,9 +261,17 @@ def ingest_command(
                 typer.echo(o.message)  # already ingested, or not a recording
             for note in o.notes if o.created else ():
                 typer.echo(f"{o.name}: note: {note}")
+            if o.created and o.start_time_from_mtime:
+                typer.echo(f"{o.name}: start time {o.start_time} is the file's modification "
+                           "time (the recording has no clock of its own)")
     for o in report.failed:
         typer.echo(f"skipped: {o.error}", err=True)
     n_skip = len(report.skipped)
     typer.echo(f"{report.stored} stored, {report.duplicates} already ingested, "
                f"{len(report.failed)} failed"
                + (f", {n_skip} skipped (not recordings)" if n_skip else ""))
+    n_mtime = len(report.stored_with_mtime_start)
+    if n_mtime:
+        typer.echo(f"note: {n_mtime} of the {report.stored} stored recording(s) have no clock of "
+                   "their own: their start times are file modification times, which day/week "
+                   "tracking (`bridge status`) takes as when they were recorded")

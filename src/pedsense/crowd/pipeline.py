@@ -194,6 +194,9 @@ def process_recording(task: RecordingTask) -> ProcessedRecording:
     ``skipped`` instead; the probe runs only on such failures, so costs good files nothing.
     Hints: ``task.activity``/``task.pedestrian_mass_kg`` override the file's
     metadata; ``task.span_m`` (the bridge's span) is passed to identification.
+    ``metadata["start_time_source"]`` says where the start time came from: ``"recording"``
+    (the file's own clock) or ``"file modification time"`` (of the file, or of the zip
+    archive holding it).
     """
     from pedsense.crowd.aggregate import crowd_identify_options, peak_records
     from pedsense.recordings.recording import ACTIVITIES
@@ -466,6 +469,14 @@ class IngestOutcome:
     #: the reader's notes on the file (stored in the recording's metadata as ``reader_notes``)
     notes: tuple[str, ...] = ()
     skipped: str | None = None
+    #: the stored start time (ISO 8601, UTC) and where it came from (``metadata["start_time_source"]``)
+    start_time: str | None = None
+    start_time_source: str | None = None
+
+    @property
+    def start_time_from_mtime(self) -> bool:
+        """The recording has no clock of its own: its start time is a file modification time."""
+        return self.start_time_source == "file modification time"
 
     @property
     def message(self) -> str:
@@ -527,8 +538,11 @@ def ingest_processed(
         part = good[k : k + chunk_size]
         res = store.ingest_many(bridge, [it for _, it in part])
         for (i, _), r in zip(part, res, strict=True):
-            outcomes[i] = IngestOutcome(processed[i].name, r.recording_id, r.created,
-                                        notes=tuple(processed[i].metadata.get("reader_notes", ())))
+            pr = processed[i]
+            outcomes[i] = IngestOutcome(pr.name, r.recording_id, r.created,
+                                        notes=tuple(pr.metadata.get("reader_notes", ())),
+                                        start_time=pr.start_time,
+                                        start_time_source=pr.metadata.get("start_time_source"))
         if progress:
             progress(len(part))
     return [o for o in outcomes if o is not None]
@@ -582,6 +596,11 @@ class IngestReport:
     def skipped(self) -> tuple[IngestOutcome, ...]:
         """Files found by walking a folder or zip that are plainly no recording."""
         return tuple(o for o in self.outcomes if o.skipped is not None)
+
+    @property
+    def stored_with_mtime_start(self) -> tuple[IngestOutcome, ...]:
+        """Newly stored recordings whose start time is a file modification time."""
+        return tuple(o for o in self.outcomes if o.created and o.start_time_from_mtime)
 
 
 def ingest_paths(

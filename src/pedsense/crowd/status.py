@@ -17,6 +17,9 @@ from typing import Any
 from pedsense.crowd.aggregate import CrowdPeaks, consensus
 from pedsense.crowd.tracking import Tracking, check_flag_settings, parse_scheme, track
 
+#: ``metadata["start_time_source"]`` of a recording without a clock of its own.
+MTIME_SOURCE = "file modification time"
+
 
 def bridge_status(
     store: Any,
@@ -39,6 +42,10 @@ def bridge_status(
     bounds), as do the windows (see :func:`pedsense.crowd.tracking.track`).
     Where the bridge's mass per length is stored, its modal mass m L / 2 goes to the
     likelihood (``modal_mass_kg``; a caller's value, including ``None``, wins).
+    ``start_time_sources`` counts the recordings by where their start time came from
+    (:meth:`pedsense.store.Store.start_time_sources`), and ``start_times_from_file_mtime``
+    is how many of them have a file's modification time for a start time (no clock of their
+    own): their windows are only as right as those times.
     """
     parse_scheme(scheme)
     check_flag_settings(k_sigma, threshold_pct)
@@ -46,6 +53,7 @@ def bridge_status(
     if "modal_mass_kg" not in consensus_kwargs and b.modal_mass_kg is not None:
         consensus_kwargs["modal_mass_kg"] = b.modal_mass_kg
     frame = store.peaks_frame(b.name, since=since, until=until)
+    sources = store.start_time_sources(b.name, since=since, until=until)
     peaks = CrowdPeaks.from_frame(frame)
     cons = consensus(peaks, **consensus_kwargs)
     out: dict[str, Any] = {
@@ -57,6 +65,8 @@ def bridge_status(
                           if consensus_kwargs.get("estimator", "one-sided") == "one-sided"
                           else None),
         "recordings": int(frame.n_recordings),
+        "start_time_sources": sources,
+        "start_times_from_file_mtime": int(sources.get(MTIME_SOURCE, 0)),
         "modes": [m.to_dict() for m in cons.modes],
         "tolerance_rel": cons.tolerance_rel,
         "flags": [],

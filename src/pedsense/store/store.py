@@ -602,6 +602,29 @@ class Store:
             )
             return int(conn.execute(q).scalar_one())
 
+    def start_time_sources(
+        self, bridge: BridgeRef, since: datetime | None = None, until: datetime | None = None
+    ) -> dict[str, int]:
+        """How many recordings of a bridge started in ``[since, until)``, by where their start
+        time came from: ``metadata["start_time_source"]`` (``pedsense ingest`` writes
+        ``"recording"`` or ``"file modification time"``), ``"unknown"`` where it is not stated.
+
+        One grouped query on the JSON metadata (no rows are loaded)."""
+        r = S.recordings
+        source = r.c.metadata["start_time_source"].as_string()
+        with self._read() as conn:
+            bid = self._get_bridge(conn, bridge).id
+            q = (
+                sa.select(source, sa.func.count())
+                .where(r.c.bridge_id == bid, *self._time_filter(r.c.start_time, since, until))
+                .group_by(source)
+            )
+            out: dict[str, int] = {}
+            for name, n in conn.execute(q):
+                key = "unknown" if name is None or name == "" else str(name)
+                out[key] = out.get(key, 0) + int(n)
+        return dict(sorted(out.items()))
+
     def recordings(
         self, bridge: BridgeRef, since: datetime | None = None, until: datetime | None = None
     ) -> list[StoredRecording]:
