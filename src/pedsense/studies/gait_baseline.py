@@ -20,7 +20,6 @@ from pedsense.recordings.recording import Recording
 from pedsense.simulate import Scenario, Simulation, simulate
 from pedsense.simulate.scenario import WalkingConfig
 
-
 #: A window's cadence further than this from the whole recording's is taken for a comb error
 #: (an octave), not drift: drift between 22 s windows of the Oxford walks stayed within 7 %.
 WINDOW_PACING_REL = 0.15
