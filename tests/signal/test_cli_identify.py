@@ -4,6 +4,7 @@ import json
 import re
 
 import numpy as np
+import pytest
 from sigfixtures import damped_modes, time_axis
 
 from pedsense.recordings.pedsense_csv import write_pedsense_csv
@@ -134,3 +135,34 @@ def test_plot_marks_one_pacing_peak_per_harmonic_and_reaches_the_cited_peak(reco
     free = [p for p in r.peaks if p.label == "unknown"]
     strongest = max(free, key=lambda p: p.snr).frequency_hz
     assert _plot_top_hz(r) >= min(strongest, r.band_hz[1])
+
+
+def test_plot_shows_the_noise_floor_and_the_bridge_threshold():
+    """The plot draws what the peaks were judged against: the running-median floor of the
+    analysed spectrum and that floor raised by the bridge threshold. The peak identified as
+    the bridge mode stands above the threshold curve, and the JSON states the threshold."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from pedsense.cli.identify import identification_figure
+    from pedsense.recordings.recording import Recording
+    from pedsense.signal import identify
+
+    t = time_axis(22.0)
+    x = damped_modes(t, [(3.57, 0.01, 0.0), (14.32, 0.002, 0.0)])
+    x = x + 2e-4 * np.random.default_rng(0).standard_normal(t.size)
+    r = identify(Recording(t, x, 100.0), activity="standing")
+    assert r.bridge_threshold_db == pytest.approx(12.0)
+    assert r.to_dict()["bridge_threshold_db"] == pytest.approx(12.0)
+    assert r.noise_floor.shape == r.spectrum.amplitude.shape
+    fig = identification_figure(r, "test")
+    lines = {ln.get_label(): ln for ln in fig.axes[0].get_lines()}
+    plt.close(fig)
+    thr = lines["bridge threshold (floor + 12.0 dB)"]
+    np.testing.assert_allclose(lines["noise floor (running median)"].get_ydata(), r.noise_floor)
+    np.testing.assert_allclose(thr.get_ydata(), r.noise_floor * 10 ** 0.6)
+    top = max((p for p in r.peaks if p.label == "bridge"), key=lambda p: p.amplitude)
+    k = int(np.argmin(np.abs(r.spectrum.frequency_hz - top.frequency_hz)))
+    assert top.amplitude > thr.get_ydata()[k]

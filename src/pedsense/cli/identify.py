@@ -47,6 +47,18 @@ def _plot(ident, out: Path, title: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    fig = identification_figure(ident, title)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+
+
+def identification_figure(ident, title: str):
+    """The ``--plot`` figure: the analysed spectrum, its noise floor and the bridge threshold
+    the peaks were judged against, the labelled peaks and the bridge frequencies."""
+    import matplotlib.pyplot as plt
+    import numpy as np
+
     spec = ident.spectrum
     colors = {"bridge": "tab:red", "pacing": "tab:blue", "hump": "tab:orange",
               "pedestrian": "tab:green", "unknown": "0.6"}
@@ -56,6 +68,13 @@ def _plot(ident, out: Path, title: str) -> None:
     fig, ax = plt.subplots(figsize=(10, 5))
     curve = "Hann FFT amplitude" + (" (pacing lines regressed out)" if regressed else "")
     ax.semilogy(spec.frequency_hz, spec.amplitude, lw=0.8, color="0.2", label=curve)
+    if ident.noise_floor is not None and ident.bridge_threshold_db is not None:
+        floor = np.asarray(ident.noise_floor)
+        ax.semilogy(spec.frequency_hz, floor, lw=0.8, ls=":", color="tab:purple",
+                    label="noise floor (running median)")
+        ax.semilogy(spec.frequency_hz, floor * 10.0 ** (ident.bridge_threshold_db / 20.0),
+                    lw=0.8, ls="--", color="tab:purple",
+                    label=f"bridge threshold (floor + {ident.bridge_threshold_db:.1f} dB)")
     ax.axvspan(0, ident.band_hz[0], color="0.92", lw=0)
     ax.axvspan(ident.band_hz[1], spec.nyquist_hz, color="0.92", lw=0)
     shown: set[str] = set()
@@ -81,9 +100,7 @@ def _plot(ident, out: Path, title: str) -> None:
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(loc="lower left", fontsize=8)
     fig.tight_layout()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
+    return fig
 
 
 def _table(ident, title: str, reader_notes: list[str]) -> None:
@@ -163,7 +180,7 @@ def identify_command(
     baseline: Annotated[Path | None, typer.Option("--baseline", help="Rigid-ground recording of the same pedestrian.")] = None,
     band: Annotated[tuple[float, float] | None, typer.Option("--band", metavar="LO HI", help="Analysis band in Hz: --band 1 45 or --band 1,45.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
-    plot: Annotated[Path | None, typer.Option("--plot", help="Write the spectrum with the peaks to this image (.png, .pdf, .svg, .jpg or .jpeg).")] = None,
+    plot: Annotated[Path | None, typer.Option("--plot", help="Write the spectrum with its noise floor, the bridge threshold and the peaks to this image (.png, .pdf, .svg, .jpg or .jpeg).")] = None,
     no_metadata: Annotated[bool, typer.Option(
         "--no-metadata",
         help="Ignore the hints stored with the recording (a pedsense CSV's JSON sidecar holds "

@@ -1049,4 +1049,6 @@ def identify(
         band_hz=band,
         notes=tuple(notes),
         spectrum=spec,
+        noise_floor=np.asarray(floor),
+        bridge_threshold_db=float(bridge_snr_db),
     )

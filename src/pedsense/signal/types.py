@@ -207,6 +207,12 @@ class Identification:
         Human-readable remarks (what was assumed, what was skipped).
     spectrum
         The analysed spectrum (not serialised).
+    noise_floor
+        The running-median noise floor of ``spectrum`` that peaks were judged against (same
+        bins; not serialised).
+    bridge_threshold_db
+        The SNR over ``noise_floor`` a bridge peak needed (``min_bridge_snr_db``, raised for
+        long records); ``None`` where not computed.
     """
 
     bridge_frequencies_hz: tuple[float, ...]
@@ -218,9 +224,12 @@ class Identification:
     band_hz: tuple[float, float] = (float("nan"), float("nan"))
     notes: tuple[str, ...] = ()
     spectrum: Spectrum | None = field(default=None, repr=False, compare=False)
+    noise_floor: np.ndarray | None = field(default=None, repr=False, compare=False)
+    bridge_threshold_db: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON contract (plus extra keys ``empty_bridge_frequencies_hz``, ``modes``, ``band_hz``, ``notes``)."""
+        """The JSON contract (plus extra keys ``empty_bridge_frequencies_hz``, ``modes``, ``band_hz``,
+        ``notes``, ``bridge_threshold_db``)."""
         return {
             "bridge_frequencies_hz": [float(f) for f in self.bridge_frequencies_hz],
             "pacing_hz": None if self.pacing_hz is None else float(self.pacing_hz),
@@ -233,4 +242,6 @@ class Identification:
             "modes": [m.to_dict() for m in self.modes],
             "band_hz": [float(self.band_hz[0]), float(self.band_hz[1])],
             "notes": list(self.notes),
+            "bridge_threshold_db": (None if self.bridge_threshold_db is None
+                                    else float(self.bridge_threshold_db)),
         }
