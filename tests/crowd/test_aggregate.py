@@ -616,6 +616,7 @@ def test_coincidence_test_closed_form():
 
 
 @pytest.mark.parametrize("kw", [{"coincidence_alpha": 0.0}, {"coincidence_alpha": -1.0},
+                                {"coincidence_alpha_modes": 0.0},
                                 {"coincidence_background_rel": 0.0},
                                 {"strong_mode_snr_db": float("nan")}])
 def test_coincidence_settings_are_checked(kw):
@@ -744,3 +745,36 @@ def test_the_coincidence_test_holds_its_false_alarm_rate_on_pure_chance():
                                     alpha, background)
         passed += bool(ok[0])
     assert passed / fields <= alpha + 0.08
+
+
+def test_chance_coincidences_of_strong_modes_do_not_become_consensus_modes():
+    """Real gaits' records call several peaks of the gait or the phone "modes", strong ones
+    too (12 dB and more). Such a strong mode plus any other record's candidate near it used
+    to skip the coincidence test; now the cluster's identified modes must beat the density
+    of identified modes around them. Ten-record crowds whose records each carry three such
+    scattered strong modes, and the two true modes in 80 % of records."""
+    def gait_like(seed):
+        pk = synthetic_peaks(10, modes=(4.0, 16.0), seed=seed, n_noise=4)
+        rng = np.random.default_rng(1000 + seed)
+        n = 30
+        return CrowdPeaks(np.r_[pk.recording_id, np.repeat(np.arange(10), 3)],
+                          np.r_[pk.frequency_hz, np.exp(rng.uniform(np.log(1.2), np.log(40.0), n))],
+                          np.r_[pk.snr, rng.uniform(4.0, 30.0, n)],
+                          np.r_[pk.uncertainty_hz, np.full(n, 0.02)],
+                          np.r_[pk.label, np.full(n, "mode")], pk.recordings)
+
+    def spurious_and_missed(alpha):
+        spurious = missed = 0
+        for seed in range(30):
+            c = consensus(gait_like(seed), coincidence_alpha_modes=alpha)
+            spurious += sum(min(abs(f / 4.0 - 1), abs(f / 16.0 - 1)) > 0.03
+                            for f in c.frequencies_hz)
+            missed += sum(c.nearest(m, rel_tol=0.01) is None for m in (4.0, 16.0))
+        return spurious, missed
+
+    # measured: 167 spurious modes over the 30 crowds without the test, 17 with it; one
+    # true mode missed either way
+    before, missed_before = spurious_and_missed(None)
+    after, missed_after = spurious_and_missed(0.7)
+    assert before >= 100 and after <= 30
+    assert missed_after <= missed_before <= 2

@@ -509,6 +509,11 @@ def auto_tolerance(peaks: CrowdPeaks, cand: np.ndarray, factor: float = 3.0,
     return float(np.clip(factor * np.median(u), *bounds))
 
 
+#: Coincidence test of the identified modes of a cluster that has enough strong ones
+#: (:func:`consensus`, ``coincidence_alpha_modes``).
+COINCIDENCE_ALPHA_MODES = 0.7
+
+
 def consensus(
     peaks: CrowdPeaks | Any,
     *,
@@ -533,6 +538,7 @@ def consensus(
     split_gap_rel: float = 0.05,
     split_walker_ratio: float = 1.0 / 3.0,
     coincidence_alpha: float | None = 0.3,
+    coincidence_alpha_modes: float | None = COINCIDENCE_ALPHA_MODES,
     coincidence_background_rel: float = 0.2,
     strong_mode_snr_db: float = 12.0,
     modal_mass_kg: float | None = None,
@@ -621,6 +627,24 @@ def consensus(
         mode stored without an SNR counts as strong. The 12 dB is a single record's base
         threshold; records longer than ~45 s have a raised one
         (``identify.false_alarm_snr_db``), which this does not follow.
+    coincidence_alpha_modes
+        A cluster with enough strong modes skips that test, but its *identified modes* must
+        beat the chance coincidence of the identified modes around it: the same scan
+        statistic over the modes alone (the ripples and unclassified peaks that made true
+        modes' neighbourhoods dense are not modes), kept when below this (``None``: off).
+        Twelfth session: real rigid-ground walks (the four Oxford recordings, each crossing
+        time-warped to its own cadence, 0.88-1.30x) plus a simulated bridge call 1-4 peaks
+        of the gait or the phone "modes" per record, strong ones too, and a strong mode and
+        any other record's candidate near it made a consensus mode. Consensus modes more
+        than 3 % from every FE mode, before / with this test: 18 / 7 in 40 five-record
+        crowds and 43 / 7 in 20 ten-record crowds (seeds 0-4, where 0.7 was chosen);
+        29 / 10 and 49 / 13 on seeds 5-9; 0 / 0 and 5 / 5 in 10 twenty-record crowds
+        (``scripts/real_gait_crowd.py``). Only one of these crowds found a true mode (an
+        f_b3, lost with the test): the gait buries the bridge. On the simulated crowds of
+        ``validate --crowd`` (seven seeds, 100 trials each; two new seeds at N = 10) such
+        modes went 128 -> 55 (N = 5), 125 -> 18 (N = 10) and 58 -> 36 (N = 20); f_b1 within
+        0.5 % moved by 0, +3 and 0 trials, f_b2 by -33, -5 and 0 (at 0.5: -2, +3, +1 and
+        -44, -5, 0; at 0.3: -7, +3, +1 and -85, -9, -2).
     split_gap_rel, split_walker_ratio
         A mode at most ``split_gap_rel`` below the next kept one is dropped when at least
         ``min_walker_support`` light sensors (walkers, :meth:`CrowdPeaks.walker_recordings`,
@@ -663,6 +687,9 @@ def consensus(
         raise InputError(f"min_mode_fraction must be in [0, 1], got {min_mode_fraction}")
     if coincidence_alpha is not None and not coincidence_alpha > 0:
         raise InputError(f"coincidence_alpha must be positive or None, got {coincidence_alpha}")
+    if coincidence_alpha_modes is not None and not coincidence_alpha_modes > 0:
+        raise InputError("coincidence_alpha_modes must be positive or None, got "
+                         f"{coincidence_alpha_modes}")
     if (not max_tolerance_rel < coincidence_background_rel < 1.0
             or not np.isfinite(strong_mode_snr_db)):
         raise InputError(f"coincidence_background_rel must lie between max_tolerance_rel "
@@ -691,6 +718,8 @@ def consensus(
               "split_gap_rel": float(split_gap_rel),
               "split_walker_ratio": float(split_walker_ratio),
               "coincidence_alpha": None if coincidence_alpha is None else float(coincidence_alpha),
+              "coincidence_alpha_modes": (None if coincidence_alpha_modes is None
+                                          else float(coincidence_alpha_modes)),
               "coincidence_background_rel": float(coincidence_background_rel),
               "strong_mode_snr_db": float(strong_mode_snr_db),
               "modal_mass_kg": None if modal_mass_kg is None else float(modal_mass_kg)}
@@ -852,14 +881,26 @@ def consensus(
     # ones a crowd record is identified with (CROWD_IDENTIFY_OPTIONS)
     # (a mode stored without its SNR counts as strong, as every mode did before)
     strong = (prio[mm] == 0) & (~snr_known[mm] | (snr[mm] >= 10.0 ** (strong_mode_snr_db / 20.0)))
+    n_strong = np.add.reduceat(strong.astype(np.int64), st)
+    weak_only = keep & (n_strong < need_modes)
     if coincidence_alpha is not None:
         # a cluster that needs weak modes to qualify must also beat the chance coincidence
         # of the candidates around it
-        n_strong = np.add.reduceat(strong.astype(np.int64), st)
-        weak_only = keep & (n_strong < need_modes)
         chance = ~_beats_coincidence(x, cen[g[st]], tol_c[g[st]], core[g[st]], tol,
                                      coincidence_alpha, coincidence_background_rel)
         keep &= ~(weak_only & chance)
+    by_strong = keep & ~weak_only & (n_strong > 0)
+    if coincidence_alpha_modes is not None and np.any(by_strong):
+        # one that qualifies by strong modes: its identified modes must beat the chance
+        # coincidence of the identified modes around it (real gaits' records call several
+        # peaks of their own "modes", strong ones too)
+        votes = prio[mm] == 0
+        core_m = _densest_count(g[votes], x[mm][votes], cen.size, tol)
+        chance_m = ~_beats_coincidence(x[prio == 0], cen[g[st]], tol_c[g[st]], core_m[g[st]],
+                                       tol, coincidence_alpha_modes, coincidence_background_rel,
+                                       x_range=(float(x[0]) - coincidence_background_rel,
+                                                float(x[-1]) + coincidence_background_rel))
+        keep &= ~(by_strong & chance_m)
     if one_sided:
         # an unclassified peak inside the cluster is weak evidence: its interpolation error
         # locates a tone, not whether that tone is the mode
@@ -917,7 +958,8 @@ def consensus(
 
 
 def _beats_coincidence(x: np.ndarray, centres: np.ndarray, windows: np.ndarray, core: np.ndarray,
-                       tol: float, alpha: float, background: float) -> np.ndarray:
+                       tol: float, alpha: float, background: float,
+                       x_range: tuple[float, float] | None = None) -> np.ndarray:
     """Whether each cluster's densest votes beat what the candidates' local density gives by chance.
 
     ``x``: every candidate's log frequency, sorted. Around each cluster centre the
@@ -934,8 +976,15 @@ def _beats_coincidence(x: np.ndarray, centres: np.ndarray, windows: np.ndarray, 
     the test used to price the core as one fixed window, P(Poisson >= k) x L, 0.14 there,
     where a Monte Carlo of the same Poisson field gives P(max >= 6) = 0.44; and an empty
     neighbourhood (lam = 0) let any cluster pass.
+
+    ``x_range``: the log-frequency range the candidates could fall in (default: that of
+    ``x``); a sub-field (the identified modes alone) is priced over the whole field's range
+    widened by ``background`` each side, not over the few octaves (or, in a crowd of two
+    close modes and nothing else, the 4 %) its own members happen to span.
     """
     from scipy.stats import poisson
+
+    x0, x1 = (x[0], x[-1]) if x_range is None else x_range
 
     lo = np.searchsorted(x, centres - background)
     hi = np.searchsorted(x, centres + background, side="right")
@@ -943,11 +992,11 @@ def _beats_coincidence(x: np.ndarray, centres: np.ndarray, windows: np.ndarray, 
     w_hi = np.searchsorted(x, centres + windows, side="right")
     n_bg = np.maximum((hi - lo) - (w_hi - w_lo), 1)
     # the neighbourhood and the window, both clipped to the candidates' range
-    outer = np.minimum(centres + background, x[-1]) - np.maximum(centres - background, x[0])
-    inner = np.minimum(centres + windows, x[-1]) - np.maximum(centres - windows, x[0])
+    outer = np.minimum(centres + background, x1) - np.maximum(centres - background, x0)
+    inner = np.minimum(centres + windows, x1) - np.maximum(centres - windows, x0)
     span = outer - np.clip(inner, 0.0, None)
     lam = n_bg / np.maximum(span, 2.0 * tol) * 2.0 * tol
-    n_windows = max((x[-1] - x[0]) / (2.0 * tol), 1.0)
+    n_windows = max((x1 - x0) / (2.0 * tol), 1.0)
     k = np.maximum(core, 1).astype(float)
     p = 1.0 - poisson.cdf(k - 1, lam) * np.exp(
         -np.maximum(k - lam, 0.0) * (n_windows - 1.0) * poisson.pmf(k, lam))
