@@ -131,3 +131,23 @@ def test_a_window_with_an_octave_error_falls_back_on_the_whole_recording(recordi
     g = extra["gait_baseline"]
     assert g["pacing_from"] == "whole recording"
     assert g["pacing_hz"] == pytest.approx(g["recording_pacing_hz"]) == pytest.approx(1.59, abs=0.02)
+
+
+def test_a_record_dominated_by_the_walkers_own_gait_says_so(recordings_dir):
+    """A real walk over a simulated bridge: the pacing line reads metres per second squared,
+    the body's gait, and identify says its modes are mostly gait artefacts. The simulated
+    walker alone (the same crossing without the real gait) gets no such note."""
+    from pedsense.signal import identify
+
+    d = {"bridge": {"length_m": 33.0, "flexural_rigidity_Nm2": 1.389e9,
+                    "mass_per_length_kgm": 224.0, "elements": 10, "damping_ratio": 0.0},
+         "ambient": {"force_std_N": 1.0, "seed": 0}, "simulation": {"sample_rate_hz": 100.0},
+         "pedestrians": [{"activity": "walking", "gait": "normal", "mass_kg": 60.0}]}
+    sim, recs, _ = simulate_with_baseline(Scenario.from_dict(d),
+                                          recordings_dir / OXFORD["Samsung front pocket"],
+                                          offset_s=20.0)
+    real = identify(recs[0], activity="walking", use_metadata=False)
+    assert real.modes  # a stride line at 1.48 f_p, reported as a bridge mode
+    assert any("the walker's own gait motion" in n for n in real.notes)
+    alone = identify(sim.recording(0), activity="walking", use_metadata=False)
+    assert alone.modes and not any("gait motion" in n for n in alone.notes)

@@ -236,6 +236,12 @@ def false_alarm_snr_db(spec: Spectrum, band: tuple[float, float], base_db: float
     return float(base_db + 10.0 * np.log10(np.log(n) / np.log(FALSE_ALARM_REFERENCE_BINS)))
 
 
+#: A pacing line this strong (m/s^2, Hann amplitude) is the walker's own gait motion: real
+#: rigid-ground walks of the Oxford recordings put 1.4-6.3 m/s^2 (median 2.8) into their
+#: strongest pacing line in 77 of 80 22 s crossings (95 % at 1.5 or more); a simulated
+#: walker's phone, which feels only the bridge's response, 0.045 m/s^2 (median of 100 random
+#: walks; 99th percentile 0.52, the largest 1.28, a resonant walker on a light span).
+GAIT_MOTION_MPS2 = 1.5
 #: A leading or trailing run of samples this small against the record's largest is no signal
 #: (round-off: the simulator's walker off the span reads ~1e-19 m/s^2); trimmed when it lasts
 #: at least SILENT_MIN_SAMPLES samples.
@@ -1038,6 +1044,14 @@ def identify(
     if not modes:
         walker_comb = pacing is not None and activity not in FIXED_SENSOR
         notes.append(_why_no_mode(peaks, labels, bridge_snr_db, walker_comb))
+    gait = max((p.amplitude for i, p in enumerate(labelled) if p.label == "pacing"), default=0.0)
+    if modes and activity not in FIXED_SENSOR and gait >= GAIT_MOTION_MPS2:
+        notes.append(f"the strongest pacing line reads {gait:.1f} m/s2: the walker's own gait "
+                     "motion, not a bridge's forced response. Such records are dominated by the "
+                     "gait, and most modes reported from them are gait or phone artefacts "
+                     "(measured on real walks over a simulated bridge: 96 of 99); a record "
+                     "made standing, or many crossings combined (pedsense ingest, bridge "
+                     "status), can show the bridge")
 
     return Identification(
         bridge_frequencies_hz=tuple(m_.frequency_hz for m_ in modes),

@@ -112,11 +112,10 @@ def find_pacing(
         near1 = [c for c in cands if abs(c.frequency_hz - f0) <= tol1]
         if near1:
             centres.append((max(near1, key=lambda c: c.snr), f0))
-    best: PacingEstimate | None = None
-    for cand, f0 in centres:
+    def comb(cand: Peak, f0: float) -> PacingEstimate | None:
         kmax = int(min(max_harmonic, np.floor(min(hi, max_harmonic_hz) / f0)))
         if kmax < 2:
-            continue
+            return None
         score = 0.0
         found: list[tuple[int, float, float]] = [(1, cand.frequency_hz, cand.snr_db)]
         for k in range(1, kmax + 1):
@@ -142,7 +141,7 @@ def find_pacing(
         # f_p and 2 f_p are required, and 3 f_p where it lies in the band: a strong bridge mode
         # plus one random peak near its double must not pass as a walker
         if 2 not in seen or (require_third and kmax >= 3 and 3 not in seen):
-            continue
+            return None
         ks = np.array([k for k, _, _ in found], float)
         fs = np.array([f for _, f, _ in found], float)
         # least squares weighted by the lines' amplitude SNR: in a long record the +-1.5 %
@@ -150,9 +149,40 @@ def find_pacing(
         # not pull f_p (measured: 1.8095 Hz for an exact 1.8 Hz comb over 300 s, unweighted)
         w = 10.0 ** (np.array([sn for _, _, sn in found], float) / 20.0)
         fp = float(np.sum(w * ks * fs) / np.sum(w * ks**2))
-        est = PacingEstimate(pacing_hz=fp, harmonics=tuple(found), score_db=score)
-        if best is None or est.score_db > best.score_db:
+        return PacingEstimate(pacing_hz=fp, harmonics=tuple(found), score_db=score)
+
+    best: PacingEstimate | None = None
+    for cand, f0 in centres:
+        est = comb(cand, f0)
+        if est is not None and (best is None or est.score_db > best.score_db):
             best = est
+    if best is None:
+        return None
+    # a comb on a multiple of the cadence: 2 f_p (a window where the odd step harmonics are
+    # weak, the even ones strong: its 25 Hz span holds more strong lines than f_p's eight
+    # harmonics) or 1.5 f_p (a front pocket's stride lines 1.5, 3, 4.5 f_p). Then the two
+    # lines of the finer comb that the coarser one does not explain are there, strong: the
+    # cadence is the finer comb's (measured on real walks over a simulated bridge: the
+    # cadence itself and its odd multiples were reported as bridge modes)
+    f = best.pacing_hz
+
+    def strong_line(g: float) -> Peak | None:
+        tol = max(1.5 * res, 0.015 * g)
+        near = [p for p in peaks if abs(p.frequency_hz - g) <= tol
+                and p.snr_db >= min_harmonic_snr_db]
+        return max(near, key=lambda p: p.snr) if near else None
+
+    for ratio, off_comb in ((0.5, (1, 3)), (2.0 / 3.0, (1, 2))):
+        g = ratio * f
+        if not pacing_range_hz[0] <= g <= pacing_range_hz[1]:
+            continue
+        first = strong_line(g)
+        if first is None or first.snr_db < min_fundamental_snr_db:
+            continue
+        if all(strong_line(k * g) is not None for k in off_comb):
+            finer = comb(first, g)
+            if finer is not None:
+                return finer
     return best
 
 
@@ -286,8 +316,10 @@ def harmonic_of(frequency_hz: float, pacing: PacingEstimate, half_width_hz: floa
     if pacing.stride_lines_hz:
         # a phone on the leg: every odd multiple of f_p / 2 within the comb, widened likewise
         c = pacing.wander_centre_hz if (w > 0 and pacing.wander_centre_hz) else fp
+        # (the stride rate itself, m = 1/2, too: measured on 80 real walks over a simulated
+        # bridge, 11 of their 112 false modes sat there in records whose stride lines were seen)
         m = np.floor(frequency_hz / c) + 0.5
-        if 1.5 <= m <= kmax + 0.5 and abs(frequency_hz - m * c) <= max(
+        if 0.5 <= m <= kmax + 0.5 and abs(frequency_hz - m * c) <= max(
                 half_width_hz, m * w * WANDER_SIGMAS):
             return 0
     return None
@@ -407,9 +439,11 @@ def with_stride_lines(
     per step, so beside the step comb k f_p it records lines at (2j + 1) f_p / 2.
     Measured on the real Samsung front-pocket record with a simulated bridge
     added: 1.5, 2.5, 3.5 and 4.5 f_p at 23, 13, 15 and 13 dB, which became
-    "bridge" peaks once the step lines were regressed out. Required: the
-    1.5 f_p line at ``min_first_snr_db`` and at least ``min_more`` of the odd
-    multiples 2.5 ... ``max_multiple - 0.5`` f_p at ``min_snr_db``, each within
+    "bridge" peaks once the step lines were regressed out. Required: one of the stride
+    rate 0.5 f_p and its odd multiples 1.5 ... ``max_multiple - 0.5`` f_p at
+    ``min_first_snr_db`` and at least ``min_more`` more of them at ``min_snr_db`` (an arm
+    or a leg swings once per stride: the stride rate itself is a line; until the twelfth
+    session the 1.5 f_p line had to be the strong one and 0.5 f_p did not count), each within
     1.5 bins, or within m sigmas of a wandering cadence (``pacing.wander_hz``:
     line m spreads m times as far as the step rate; measured on the Samsung
     front-pocket walk, 3.5 f_p lay 0.017 Hz = 3 bins off the ideal comb), at most
@@ -433,12 +467,14 @@ def with_stride_lines(
         near = [p for p in peaks if abs(p.frequency_hz - f) <= tol and p.snr_db >= snr_db]
         return min(near, key=lambda p: abs(p.frequency_hz - f)).frequency_hz if near else None
 
-    first = line(1.5, min_first_snr_db)
-    if first is None:
+    multiples = [j + 0.5 for j in range(max_multiple)]
+    strong = [f for m in multiples if (f := line(m, min_first_snr_db)) is not None]
+    if not strong:
         return pacing
-    more = [f for j in range(2, max_multiple) if (f := line(j + 0.5, min_snr_db)) is not None]
-    if len(more) < min_more:
+    found = [f for m in multiples if (f := line(m, min_snr_db)) is not None]
+    if len(found) < min_more + 1:
         return pacing
+    first, more = strong[0], [f for f in found if f != strong[0]]
     from dataclasses import replace
 
     return replace(pacing, stride_lines_hz=(first, *more))
