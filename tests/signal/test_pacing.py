@@ -199,3 +199,39 @@ def test_a_comb_whose_fundamental_sits_a_bin_off_is_centred_on_its_second_harmon
     assert est is not None
     assert est.pacing_hz == pytest.approx(2.2495, abs=0.001)
     assert {k for k, _, _ in est.harmonics} >= {1, 2, 3}
+
+
+def test_the_stride_rate_is_a_stride_line_and_need_not_be_the_strong_one():
+    """An arm or a leg swings once per stride: the stride rate 0.5 f_p is a line too. Here
+    the strong stride line is 0.5 f_p (1.5 f_p only 12 dB): before the twelfth session no
+    stride comb was found (1.5 f_p had to reach 15 dB) and 0.5, 1.5, 2.5 f_p were reported
+    as bridge modes; now all three are pacing (harmonic 0) and the bridge mode stays."""
+    fp = 2.3
+    t = time_axis(22.0)
+    x = walker(t, fp) + sum(a * np.sin(2 * np.pi * m * fp * t + m)
+                            for m, a in ((0.5, 0.08), (1.5, 0.004), (2.5, 0.01)))
+    x += damped_modes(t, [(7.3, 0.004, 0.0)]) + RNG_NOISE * np.random.default_rng(2).standard_normal(t.size)
+    ident = identify(recording(x), activity="walking")
+    assert ident.pacing_hz == pytest.approx(fp, rel=2e-3)
+    stride = sorted(p.frequency_hz / fp for p in ident.peaks if p.label == "pacing" and p.harmonic == 0)
+    assert [round(m, 1) for m in stride] == [0.5, 1.5, 2.5], stride
+    assert all(min(abs(f - m * fp) for m in (0.5, 1.5, 2.5)) > 0.1 for f in ident.bridge_frequencies_hz)
+    assert any(abs(f - 7.3) < 0.01 for f in ident.bridge_frequencies_hz)
+
+
+def test_a_comb_on_twice_the_cadence_gives_way_to_the_cadence():
+    """Odd step harmonics weak, even ones strong, and the cadence's own line there: a comb on
+    2 f_p covers more strong lines within 25 Hz than f_p's eight harmonics, and used to win
+    (the cadence then reported as a bridge mode). The lines at f_p and 3 f_p, which 2 f_p
+    does not explain, make the finer comb the cadence. Its lines go on past the eight
+    harmonics the comb scores (a real gait's do): 9-12 f_p are pacing too, not bridge modes."""
+    fp = 1.7
+    t = time_axis(22.0)
+    amps = (0.05, 0.3, 0.004, 0.2, 0.003, 0.15, 0.003, 0.1, 0.002, 0.08, 0.002, 0.06)
+    x = sum(a * np.sin(2 * np.pi * (k + 1) * fp * t + 0.7 * k) for k, a in enumerate(amps))
+    x += RNG_NOISE * np.random.default_rng(3).standard_normal(t.size)
+    ident = identify(recording(x), activity="walking")
+    assert ident.pacing_hz == pytest.approx(fp, rel=2e-3)
+    assert not any(abs(f / fp - round(f / fp)) < 0.02 for f in ident.bridge_frequencies_hz)
+    high = {p.harmonic for p in ident.peaks if p.label == "pacing" and p.frequency_hz > 8.5 * fp}
+    assert {10, 12} <= high

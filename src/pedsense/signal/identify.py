@@ -1049,7 +1049,7 @@ def identify(
         notes.append(f"the strongest pacing line reads {gait:.1f} m/s2: the walker's own gait "
                      "motion, not a bridge's forced response. Such records are dominated by the "
                      "gait, and most modes reported from them are gait or phone artefacts "
-                     "(measured on real walks over a simulated bridge: 96 of 99); a record "
+                     "(measured on real walks over a simulated bridge: 90 of 93); a record "
                      "made standing, or many crossings combined (pedsense ingest, bridge "
                      "status), can show the bridge")
 

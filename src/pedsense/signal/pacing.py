@@ -51,6 +51,9 @@ class PacingEstimate:
     #: within 10 % of f_p, plus one bin): the blank of line 1 (the start and stop of a walk,
     #: where the step rate ramps, put its wings further out than the wander sigma suggests)
     wander_extent_hz: float = 0.0
+    #: the comb's lines ran up to the last harmonic its search scored (8, or 25 Hz), so it
+    #: may go on above: a real gait's does, to 20 f_p and more (:func:`harmonic_of`)
+    open_ended: bool = False
 
     @property
     def highest_harmonic(self) -> int:
@@ -149,7 +152,10 @@ def find_pacing(
         # not pull f_p (measured: 1.8095 Hz for an exact 1.8 Hz comb over 300 s, unweighted)
         w = 10.0 ** (np.array([sn for _, _, sn in found], float) / 20.0)
         fp = float(np.sum(w * ks * fs) / np.sum(w * ks**2))
-        return PacingEstimate(pacing_hz=fp, harmonics=tuple(found), score_db=score)
+        capped = kmax < np.floor(hi / f0)  # stopped by the search's cap, not by the band
+        top = max(k for k, _, _ in found)
+        return PacingEstimate(pacing_hz=fp, harmonics=tuple(found), score_db=score,
+                              open_ended=bool(capped and top == kmax and kmax - 1 in seen))
 
     best: PacingEstimate | None = None
     for cand, f0 in centres:
@@ -293,6 +299,10 @@ def harmonic_of(frequency_hz: float, pacing: PacingEstimate, half_width_hz: floa
     """The harmonic number k if ``frequency_hz`` lies within ``half_width_hz`` of k f_p (k up to the
     highest observed harmonic, at least 3), else ``None``."""
     kmax = max(3, pacing.highest_harmonic)
+    if pacing.open_ended:
+        # the comb's last two scored harmonics are there: its lines go on above (measured on
+        # real walks over a simulated bridge: 9-15 f_p reported as bridge modes)
+        kmax = 10**6
     fp, w = pacing.pacing_hz, pacing.wander_hz
     k = int(round(frequency_hz / fp))
     if 1 <= k <= kmax and abs(frequency_hz - k * fp) <= half_width_hz:
