@@ -130,3 +130,24 @@ def test_skipped_files_through_worker_processes(tmp_path, base_crowd, recordings
     assert rep.stored == 2 and not rep.failed
     assert sorted(o.name for o in rep.skipped) == [str(recs / "notes.txt"),
                                                    str(recs / "stepcounter.csv")]
+
+
+def test_a_folder_of_unzipped_exports_is_one_recording_per_export(tmp_path, run_cli, db):
+    """Two phyphox exports unzipped into subfolders of the folder given: each is one
+    recording. They used to be walked file by file, so meta/device.csv and meta/time.csv
+    were read alone (and failed the ingest)."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parents[1] / "recordings"))
+    from recfixtures import phyphox_zip, walk
+
+    top = tmp_path / "exports"
+    for name, seed in (("walk-1", 0), ("walk-2", 1)):
+        z = phyphox_zip(tmp_path / f"{name}.zip", walk(seed=seed))
+        zipfile.ZipFile(z).extractall(top / "day" / name)
+    res = run_cli("ingest", top, "--bridge", "B", "--db", db, "--quick")
+    assert res.code == 0, res.err
+    assert "2 stored, 0 already ingested, 0 failed" in res.out, res.out
+    assert "device.csv" not in res.out and "time.csv" not in res.out
+    assert _stored(run_cli, db) == 2

@@ -24,9 +24,11 @@ DbOption = Annotated[
 ]
 
 
-INGEST_PATHS_HELP = ("Recording files, folders or zips. Files found inside a folder or zip that "
-                     "are plainly no recording (notes, a step counter's log) are skipped with a "
-                     "line saying why; a file named here is always read.")
+INGEST_PATHS_HELP = ("Recording files, folders or zips. An app export (a phyphox or Sensor Logger "
+                     "folder or zip, also one unzipped inside a folder) is one recording. Files "
+                     "found inside a folder or zip that are plainly no recording (notes, a step "
+                     "counter's log) are skipped with a line saying why; a file named here is "
+                     "always read.")
 
 MASS_HELP = ("Deck mass per length in kg/m, if known (drawings). The consensus then takes the "
              "modal mass as m L / 2 (a uniform simply supported span) and derives each "

@@ -355,19 +355,35 @@ def expand_paths(
             raise InputError(f"{p}: no such file or folder")
     for p in plist:
         if p.is_dir():
-            if _is_export(p) and not any(c.is_dir() and c.name != "meta" for c in p.iterdir()):
+            if _is_folder_export(p):
                 tasks.append(RecordingTask(str(p), str(p), mtime=p.stat().st_mtime, **hints))
                 continue
-            for f in sorted(p.rglob("*")):
-                if f.is_file() and f.suffix.lower() in RECORDING_SUFFIXES:
-                    if f.suffix.lower() == ".json" and f.with_suffix(".csv").is_file():
-                        continue  # a pedsense-CSV sidecar
-                    tasks.extend(_file_tasks(f, hints, walked=True))
+            _walk_folder(p, hints, tasks)
         else:
             tasks.extend(_file_tasks(p, hints))
     if not tasks:
         raise InputError("no recordings found in " + ", ".join(str(p) for p in plist))
     return tasks
+
+
+def _is_folder_export(p: Path) -> bool:
+    """A folder that is one app export (phyphox, Sensor Logger): no subfolders but ``meta``."""
+    return _is_export(p) and not any(c.is_dir() and c.name != "meta" for c in p.iterdir())
+
+
+def _walk_folder(p: Path, hints: dict[str, Any], tasks: list[RecordingTask]) -> None:
+    """Tasks for everything under ``p``: an unzipped export inside it is one recording (its
+    ``meta/*.csv`` are not files to read alone), every other recording file one task."""
+    for c in sorted(p.iterdir()):
+        if c.is_dir():
+            if _is_folder_export(c):
+                tasks.append(RecordingTask(str(c), str(c), mtime=c.stat().st_mtime, **hints))
+            else:
+                _walk_folder(c, hints, tasks)
+        elif c.is_file() and c.suffix.lower() in RECORDING_SUFFIXES:
+            if c.suffix.lower() == ".json" and c.with_suffix(".csv").is_file():
+                continue  # a pedsense-CSV sidecar
+            tasks.extend(_file_tasks(c, hints, walked=True))
 
 
 def _file_tasks(f: Path, hints: dict[str, Any], walked: bool = False) -> list[RecordingTask]:
