@@ -571,6 +571,17 @@ def test_crowd_trial_20_reads_f_b1_not_the_standing_peoples_split():
     assert sum(abs(f / t.f1_hz - 1) <= 0.03 for f in t.consensus_hz) == 1, t.consensus_hz
 
 
+def _spurious_and_missed(crowd, n_crowds, modes=(4.0, 16.0), **vote):
+    """Over ``n_crowds`` crowds ``crowd(seed)``: consensus modes more than 3 % from every true
+    mode, and true modes with no consensus mode within 1 %."""
+    spurious = missed = 0
+    for seed in range(n_crowds):
+        c = consensus(crowd(seed), **vote)
+        spurious += sum(min(abs(f / m - 1) for m in modes) > 0.03 for f in c.frequencies_hz)
+        missed += sum(c.nearest(m, rel_tol=0.01) is None for m in modes)
+    return spurious, missed
+
+
 def test_chance_coincidences_of_weak_modes_do_not_become_consensus_modes():
     """Every record also calls six uniform noise peaks "modes" (a low bridge threshold):
     the relative vote window at 10-45 Hz collects chance coincidences of them; the
@@ -586,13 +597,7 @@ def test_chance_coincidences_of_weak_modes_do_not_become_consensus_modes():
                           pk.recordings)
 
     def spurious_and_missed(alpha):
-        spurious = missed = 0
-        for seed in range(20):
-            c = consensus(noisy_modes(seed), coincidence_alpha=alpha)
-            spurious += sum(min(abs(f / 4.0 - 1), abs(f / 16.0 - 1)) > 0.03
-                            for f in c.frequencies_hz)
-            missed += sum(c.nearest(m, rel_tol=0.01) is None for m in (4.0, 16.0))
-        return spurious, missed
+        return _spurious_and_missed(noisy_modes, 20, coincidence_alpha=alpha)
 
     # measured: 76 spurious modes over the 20 crowds without the test, 5 with it
     assert spurious_and_missed(None)[0] >= 40
@@ -764,13 +769,7 @@ def test_chance_coincidences_of_strong_modes_do_not_become_consensus_modes():
                           np.r_[pk.label, np.full(n, "mode")], pk.recordings)
 
     def spurious_and_missed(alpha):
-        spurious = missed = 0
-        for seed in range(30):
-            c = consensus(gait_like(seed), coincidence_alpha_modes=alpha)
-            spurious += sum(min(abs(f / 4.0 - 1), abs(f / 16.0 - 1)) > 0.03
-                            for f in c.frequencies_hz)
-            missed += sum(c.nearest(m, rel_tol=0.01) is None for m in (4.0, 16.0))
-        return spurious, missed
+        return _spurious_and_missed(gait_like, 30, coincidence_alpha_modes=alpha)
 
     # measured: 167 spurious modes over the 30 crowds without the test, 17 with it; one
     # true mode missed either way
