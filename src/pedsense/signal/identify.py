@@ -1044,7 +1044,7 @@ def identify(
     if not modes:
         walker_comb = pacing is not None and activity not in FIXED_SENSOR
         notes.append(_why_no_mode(peaks, labels, bridge_snr_db, walker_comb))
-    gait = max((p.amplitude for i, p in enumerate(labelled) if p.label == "pacing"), default=0.0)
+    gait = max((p.amplitude for p in labelled if p.label == "pacing"), default=0.0)
     if modes and activity not in FIXED_SENSOR and gait >= GAIT_MOTION_MPS2:
         notes.append(f"the strongest pacing line reads {gait:.1f} m/s2: the walker's own gait "
                      "motion, not a bridge's forced response. Such records are dominated by the "
