@@ -355,10 +355,7 @@ def expand_paths(
             raise InputError(f"{p}: no such file or folder")
     for p in plist:
         if p.is_dir():
-            if _is_folder_export(p):
-                tasks.append(RecordingTask(str(p), str(p), mtime=p.stat().st_mtime, **hints))
-                continue
-            _walk_folder(p, hints, tasks)
+            _folder_tasks(p, hints, tasks)
         else:
             tasks.extend(_file_tasks(p, hints))
     if not tasks:
@@ -371,15 +368,16 @@ def _is_folder_export(p: Path) -> bool:
     return _is_export(p) and not any(c.is_dir() and c.name != "meta" for c in p.iterdir())
 
 
-def _walk_folder(p: Path, hints: dict[str, Any], tasks: list[RecordingTask]) -> None:
-    """Tasks for everything under ``p``: an unzipped export inside it is one recording (its
-    ``meta/*.csv`` are not files to read alone), every other recording file one task."""
+def _folder_tasks(p: Path, hints: dict[str, Any], tasks: list[RecordingTask]) -> None:
+    """Tasks for a folder: an app export is one recording (its ``meta/*.csv`` are not files
+    to read alone), also where it lies unzipped inside another folder; else every recording
+    file under it is one task."""
+    if _is_folder_export(p):
+        tasks.append(RecordingTask(str(p), str(p), mtime=p.stat().st_mtime, **hints))
+        return
     for c in sorted(p.iterdir()):
         if c.is_dir():
-            if _is_folder_export(c):
-                tasks.append(RecordingTask(str(c), str(c), mtime=c.stat().st_mtime, **hints))
-            else:
-                _walk_folder(c, hints, tasks)
+            _folder_tasks(c, hints, tasks)
         elif c.is_file() and c.suffix.lower() in RECORDING_SUFFIXES:
             if c.suffix.lower() == ".json" and c.with_suffix(".csv").is_file():
                 continue  # a pedsense-CSV sidecar
