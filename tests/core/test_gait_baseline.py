@@ -135,8 +135,9 @@ def test_a_window_with_an_octave_error_falls_back_on_the_whole_recording(recordi
 
 def test_a_record_dominated_by_the_walkers_own_gait_says_so(recordings_dir):
     """A real walk over a simulated bridge: the pacing line reads metres per second squared,
-    the body's gait, and identify says its modes are mostly gait artefacts. The simulated
-    walker alone (the same crossing without the real gait) gets no such note."""
+    the body's gait. identify says so and blanks every multiple of f_p/2: the stride line at
+    1.48 f_p (2.45 Hz) was reported as a bridge mode before. The simulated walker alone (the
+    same crossing without the real gait) gets no such note."""
     from pedsense.signal import identify
 
     d = {"bridge": {"length_m": 33.0, "flexural_rigidity_Nm2": 1.389e9,
@@ -147,7 +148,10 @@ def test_a_record_dominated_by_the_walkers_own_gait_says_so(recordings_dir):
                                           recordings_dir / OXFORD["Samsung front pocket"],
                                           offset_s=20.0)
     real = identify(recs[0], activity="walking", use_metadata=False)
-    assert real.modes  # a stride line at 1.48 f_p, reported as a bridge mode
-    assert any("the walker's own gait motion" in n for n in real.notes)
+    assert any("the walker's own gait motion" in n and "f_p/2 was blanked" in n
+               for n in real.notes), real.notes
+    assert not any(abs(f / real.pacing_hz - 1.48) < 0.03 for f in real.bridge_frequencies_hz)
+    stride = [p for p in real.peaks if p.label == "pacing" and p.harmonic == 0]
+    assert any(abs(p.frequency_hz / real.pacing_hz - 1.48) < 0.03 for p in stride)
     alone = identify(sim.recording(0), activity="walking", use_metadata=False)
     assert alone.modes and not any("gait motion" in n for n in alone.notes)

@@ -639,8 +639,8 @@ def consensus(
         than 3 % from every FE mode, before / with this test: 18 / 7 in 40 five-record
         crowds and 43 / 7 in 20 ten-record crowds (seeds 0-4, where 0.7 was chosen);
         29 / 10 and 49 / 13 on seeds 5-9; 0 / 0 and 5 / 5 in 10 twenty-record crowds
-        (``scripts/real_gait_crowd.py``; with the same session's pacing rules, 7 / 7 became
-        5 / 3, 10 / 13 became 9 / 8 and 0 / 5 became 0 / 2). Only one of these crowds found a true mode (an
+        (``scripts/real_gait_crowd.py``; with the same session's pacing rules and gait blank,
+        7 / 7 became 5 / 4, 10 / 13 became 2 / 1 and 0 / 5 became 0 / 0). Only one of these crowds found a true mode (an
         f_b3, lost with the test): the gait buries the bridge. On the simulated crowds of
         ``validate --crowd`` (seven seeds, 100 trials each; two new seeds at N = 10) such
         modes went 128 -> 55 (N = 5), 125 -> 18 (N = 10) and 58 -> 36 (N = 20); f_b1 within

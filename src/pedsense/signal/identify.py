@@ -781,6 +781,19 @@ def identify(
             pacing = base_pacing
             notes.append(f"pacing taken from the baseline: {base_pacing.pacing_hz:.3f} Hz")
     half = blank_half_width_hz(res, blank_hz)
+    # the walker's own gait motion (a pacing line of metres per second squared, which no
+    # bridge's forced response reaches): a body's gait has lines at every multiple of f_p / 2
+    # up to 25 Hz (pacing.OPEN_COMB_TOP_HZ), so all of them are blanked there (measured on 80
+    # real walks over a simulated bridge: modes more than 3 % from every FE mode 90 -> 61 at
+    # 1 N ambient and 95 -> 66 at 30 N, true ones 3 and 4 either way; the 690 validate cases
+    # of seeds 2026 and 4242 are unchanged, no simulated walker reaching the level)
+    gait_mps2 = 0.0
+    if pacing is not None and activity not in FIXED_SENSOR:
+        gait_mps2 = max((p.amplitude for p in peaks
+                         if harmonic_of(p.frequency_hz, pacing, half) is not None), default=0.0)
+        if gait_mps2 >= GAIT_MOTION_MPS2:
+            pacing = replace(pacing, open_ended=True,
+                             stride_lines_hz=pacing.stride_lines_hz or (0.5 * pacing.pacing_hz,))
     for i, p in enumerate(peaks):
         if pacing is not None:
             k = harmonic_of(p.frequency_hz, pacing, half)
@@ -1044,14 +1057,14 @@ def identify(
     if not modes:
         walker_comb = pacing is not None and activity not in FIXED_SENSOR
         notes.append(_why_no_mode(peaks, labels, bridge_snr_db, walker_comb))
-    gait = max((p.amplitude for p in labelled if p.label == "pacing"), default=0.0)
-    if modes and activity not in FIXED_SENSOR and gait >= GAIT_MOTION_MPS2:
-        notes.append(f"the strongest pacing line reads {gait:.1f} m/s2: the walker's own gait "
-                     "motion, not a bridge's forced response. Such records are dominated by the "
-                     "gait, and most modes reported from them are gait or phone artefacts "
-                     "(measured on real walks over a simulated bridge: 90 of 93); a record "
-                     "made standing, or many crossings combined (pedsense ingest, bridge "
-                     "status), can show the bridge")
+    if gait_mps2 >= GAIT_MOTION_MPS2:
+        notes.append(f"the strongest pacing line reads {gait_mps2:.1f} m/s2: the walker's own "
+                     "gait motion, not a bridge's forced response; every multiple of f_p/2 was "
+                     "blanked"
+                     + (". Even so, most modes reported from such records are gait or phone "
+                        "artefacts (measured on real walks over a simulated bridge: 61 of 64); "
+                        "a record made standing, or many crossings combined (pedsense ingest, "
+                        "bridge status), can show the bridge" if modes else ""))
 
     return Identification(
         bridge_frequencies_hz=tuple(m_.frequency_hz for m_ in modes),

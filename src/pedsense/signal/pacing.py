@@ -24,6 +24,9 @@ from pedsense.signal.peaks import find_peaks, noise_floor, resolve_band, snr_db_
 from pedsense.signal.spectrum import spectrum
 from pedsense.signal.types import Peak, Spectrum
 
+#: An open-ended comb (:attr:`PacingEstimate.open_ended`) is blanked up to this frequency, the
+#: top of the comb's own scoring (``find_pacing``'s ``max_harmonic_hz``).
+OPEN_COMB_TOP_HZ = 25.0
 #: Search range for the pacing (or jumping) fundamental: slow walk .. running.
 PACING_RANGE_HZ = (1.2, 3.5)
 #: Half-width of the blanking around each pacing harmonic (GUIDE.md §6).
@@ -52,7 +55,8 @@ class PacingEstimate:
     #: where the step rate ramps, put its wings further out than the wander sigma suggests)
     wander_extent_hz: float = 0.0
     #: the comb's lines ran up to the last harmonic its search scored (8, or 25 Hz), so it
-    #: may go on above: a real gait's does, to 20 f_p and more (:func:`harmonic_of`)
+    #: may go on above: a real gait's does (:func:`harmonic_of` blanks it to
+    #: :data:`OPEN_COMB_TOP_HZ`)
     open_ended: bool = False
 
     @property
@@ -301,8 +305,10 @@ def harmonic_of(frequency_hz: float, pacing: PacingEstimate, half_width_hz: floa
     kmax = max(3, pacing.highest_harmonic)
     if pacing.open_ended:
         # the comb's last two scored harmonics are there: its lines go on above (measured on
-        # real walks over a simulated bridge: 9-15 f_p reported as bridge modes)
-        kmax = 10**6
+        # real walks over a simulated bridge: 9-15 f_p reported as bridge modes), up to where
+        # the comb is scored (above it a gait's lines are weak, and user1's walk with a
+        # strongly excited bridge shows f_b3 at 32.34 Hz = 19.0 f_p)
+        kmax = max(kmax, int(OPEN_COMB_TOP_HZ / pacing.pacing_hz))
     fp, w = pacing.pacing_hz, pacing.wander_hz
     k = int(round(frequency_hz / fp))
     if 1 <= k <= kmax and abs(frequency_hz - k * fp) <= half_width_hz:
