@@ -148,7 +148,7 @@ def test_a_record_dominated_by_the_walkers_own_gait_says_so(recordings_dir):
                                           recordings_dir / OXFORD["Samsung front pocket"],
                                           offset_s=20.0)
     real = identify(recs[0], activity="walking", use_metadata=False)
-    assert any("the walker's own gait motion" in n and "f_p/2 was blanked" in n
+    assert any("the walker's own gait motion" in n and "f_p/2 up to 25 Hz was blanked" in n
                for n in real.notes), real.notes
     assert not any(abs(f / real.pacing_hz - 1.48) < 0.03 for f in real.bridge_frequencies_hz)
     stride = [p for p in real.peaks if p.label == "pacing" and p.harmonic == 0]

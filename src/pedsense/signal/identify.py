@@ -1059,8 +1059,8 @@ def identify(
         notes.append(_why_no_mode(peaks, labels, bridge_snr_db, walker_comb))
     if gait_mps2 >= GAIT_MOTION_MPS2:
         notes.append(f"the strongest pacing line reads {gait_mps2:.1f} m/s2: the walker's own "
-                     "gait motion, not a bridge's forced response; every multiple of f_p/2 was "
-                     "blanked"
+                     "gait motion, not a bridge's forced response; every multiple of f_p/2 up "
+                     "to 25 Hz was blanked"
                      + (". Even so, most modes reported from such records are gait or phone "
                         "artefacts (measured on real walks over a simulated bridge: 61 of 64); "
                         "a record made standing, or many crossings combined (pedsense ingest, "

@@ -80,7 +80,7 @@ def find_pacing(
     min_harmonic_snr_db: float = 10.0,
     missing_penalty_db: float = 6.0,
     max_harmonic: int = 8,
-    max_harmonic_hz: float = 25.0,
+    max_harmonic_hz: float = OPEN_COMB_TOP_HZ,
     require_third: bool = True,
 ) -> PacingEstimate | None:
     """Best harmonic comb among the ``peaks``, or ``None`` when no candidate shows f_p, 2 f_p and 3 f_p.
