@@ -90,6 +90,10 @@ def test_rigid_ground_walks_report_no_bridge(recordings_dir, name, bridge_allowe
     # 5.66 Hz (1.5 and 3.5 f_p, off the ideal comb by the wandering cadence)
     hinted = identify(rec, activity="walking")
     assert len(hinted.bridge_frequencies_hz) <= bridge_allowed, hinted.bridge_frequencies_hz
+    # the body's own gait, recognised whatever the record's length: over 3 minutes the
+    # wandering cadence spreads the Samsung and Pixel walks' pacing line below 1.5 m/s2
+    # (no note before), their RMS (1.7-2.4 m/s2) stays
+    assert any("the walker's own gait motion" in n for n in hinted.notes), hinted.notes
 
 
 @pytest.mark.parametrize("activity", ["standing", "deck"])

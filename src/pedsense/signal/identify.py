@@ -242,6 +242,11 @@ def false_alarm_snr_db(spec: Spectrum, band: tuple[float, float], base_db: float
 #: walker's phone, which feels only the bridge's response, 0.045 m/s^2 (median of 100 random
 #: walks; 99th percentile 0.52, the largest 1.28, a resonant walker on a light span).
 GAIT_MOTION_MPS2 = 1.5
+#: ... or a walker's record this energetic (RMS, m/s^2): the line's amplitude falls with the
+#: record's length where the cadence wanders, its RMS does not. The 80 real crossings read
+#: 1.48-8.75 m/s^2 RMS (median 2.8), the four whole Oxford walks 1.67-5.18; 150 simulated
+#: walkers a median of 0.032 (99th percentile 0.80, the largest 1.13).
+GAIT_RMS_MPS2 = 1.4
 #: A leading or trailing run of samples this small against the record's largest is no signal
 #: (round-off: the simulator's walker off the span reads ~1e-19 m/s^2); trimmed when it lasts
 #: at least SILENT_MIN_SAMPLES samples.
@@ -787,11 +792,12 @@ def identify(
     # real walks over a simulated bridge: modes more than 3 % from every FE mode 90 -> 61 at
     # 1 N ambient and 95 -> 66 at 30 N, true ones 3 and 4 either way; the 690 validate cases
     # of seeds 2026 and 4242 are unchanged, no simulated walker reaching the level)
-    gait_mps2 = 0.0
+    gait_mps2 = rms_mps2 = 0.0
     if pacing is not None and activity not in FIXED_SENSOR:
         gait_mps2 = max((p.amplitude for p in peaks
                          if harmonic_of(p.frequency_hz, pacing, half) is not None), default=0.0)
-        if gait_mps2 >= GAIT_MOTION_MPS2:
+        rms_mps2 = float(np.std(rec.acceleration_mps2))
+        if gait_mps2 >= GAIT_MOTION_MPS2 or rms_mps2 >= GAIT_RMS_MPS2:
             pacing = replace(pacing, open_ended=True,
                              stride_lines_hz=pacing.stride_lines_hz or (0.5 * pacing.pacing_hz,))
     for i, p in enumerate(peaks):
@@ -1057,10 +1063,10 @@ def identify(
     if not modes:
         walker_comb = pacing is not None and activity not in FIXED_SENSOR
         notes.append(_why_no_mode(peaks, labels, bridge_snr_db, walker_comb))
-    if gait_mps2 >= GAIT_MOTION_MPS2:
-        notes.append(f"the strongest pacing line reads {gait_mps2:.1f} m/s2: the walker's own "
-                     "gait motion, not a bridge's forced response; every multiple of f_p/2 up "
-                     "to 25 Hz was blanked"
+    if gait_mps2 >= GAIT_MOTION_MPS2 or rms_mps2 >= GAIT_RMS_MPS2:
+        notes.append(f"the strongest pacing line reads {gait_mps2:.1f} m/s2 and the record "
+                     f"{rms_mps2:.1f} m/s2 RMS: the walker's own gait motion, not a bridge's "
+                     "forced response; every multiple of f_p/2 up to 25 Hz was blanked"
                      + (". Even so, most modes reported from such records are gait or phone "
                         "artefacts (measured on real walks over a simulated bridge: 61 of 64); "
                         "a record made standing, or many crossings combined (pedsense ingest, "
