@@ -793,11 +793,13 @@ def identify(
     # 1 N ambient and 95 -> 66 at 30 N, true ones 3 and 4 either way; the 690 validate cases
     # of seeds 2026 and 4242 are unchanged, no simulated walker reaching the level)
     gait_mps2 = rms_mps2 = 0.0
+    own_gait = False
     if pacing is not None and activity not in FIXED_SENSOR:
         gait_mps2 = max((p.amplitude for p in peaks
                          if harmonic_of(p.frequency_hz, pacing, half) is not None), default=0.0)
         rms_mps2 = float(np.std(rec.acceleration_mps2))
-        if gait_mps2 >= GAIT_MOTION_MPS2 or rms_mps2 >= GAIT_RMS_MPS2:
+        own_gait = gait_mps2 >= GAIT_MOTION_MPS2 or rms_mps2 >= GAIT_RMS_MPS2
+        if own_gait:
             pacing = replace(pacing, open_ended=True,
                              stride_lines_hz=pacing.stride_lines_hz or (0.5 * pacing.pacing_hz,))
     for i, p in enumerate(peaks):
@@ -1063,7 +1065,7 @@ def identify(
     if not modes:
         walker_comb = pacing is not None and activity not in FIXED_SENSOR
         notes.append(_why_no_mode(peaks, labels, bridge_snr_db, walker_comb))
-    if gait_mps2 >= GAIT_MOTION_MPS2 or rms_mps2 >= GAIT_RMS_MPS2:
+    if own_gait:
         notes.append(f"the strongest pacing line reads {gait_mps2:.1f} m/s2 and the record "
                      f"{rms_mps2:.1f} m/s2 RMS: the walker's own gait motion, not a bridge's "
                      "forced response; every multiple of f_p/2 up to 25 Hz was blanked"
