@@ -243,3 +243,53 @@ def test_an_in_memory_database_is_refused_by_the_cli(run_cli, url):
     for args in (("bridge", "add", "M", "--span", "3"), ("bridge", "list")):
         r = run_cli(*args, "--db", url)
         assert r.code == 2 and "in-memory database" in r.err and url in r.err, r.err
+
+
+def _leaf_commands():
+    """(command path words, click command) for every pedsense command, nested ones included."""
+    import typer.main
+
+    from pedsense.cli import app
+
+    def walk(cmd, path):
+        subs = getattr(cmd, "commands", None)
+        if subs is None:
+            yield path, cmd
+            return
+        for name, sub in sorted(subs.items()):
+            yield from walk(sub, [*path, name])
+
+    return list(walk(typer.main.get_command(app), []))
+
+
+def _value_option(cmd) -> str:
+    """An option of ``cmd`` that takes a value (its first)."""
+    return next(p.opts[0] for p in cmd.params if getattr(p, "param_type_name", "") == "option"
+                and not getattr(p, "is_flag", False) and p.opts[0] != "--help")
+
+
+@pytest.mark.parametrize("args, where", [
+    (("modes", "--count"), "pedsense modes --help"),                    # the bad-input audit
+    (("identify", "rec.csv", "--band", "1,2,3"), "pedsense identify --help"),
+    (("bridge", "add", "X", "--span"), "pedsense bridge add --help"),
+    (("bridge", "--nope"), "pedsense bridge --help"),
+    (("--nope",), "pedsense --help"),
+])
+def test_a_usage_error_points_at_its_own_commands_help(run_cli, args, where):
+    from clihelpers import one_line_error
+
+    r = run_cli(*args)
+    one_line_error(r)
+    assert r.err.rstrip().endswith(f"(see '{where}')"), r.err
+
+
+@pytest.mark.parametrize("path, cmd", [pytest.param(p, c, id=" ".join(p))
+                                       for p, c in _leaf_commands()])
+def test_an_option_missing_its_value_points_at_the_commands_help(run_cli, path, cmd):
+    """click raised these without a context: every one pointed at 'pedsense --help'."""
+    from clihelpers import one_line_error
+
+    opt = _value_option(cmd)
+    r = run_cli(*path, opt)
+    one_line_error(r, opt)
+    assert r.err.rstrip().endswith(f"(see 'pedsense {' '.join(path)} --help')"), r.err

@@ -7,6 +7,7 @@ on stderr and exit code 2.
 
 from __future__ import annotations
 
+import contextlib
 import sys
 import typing
 import warnings
@@ -117,7 +118,8 @@ class PedsenseCommand(TyperCommand):
         which = _empty_path(self.params, args)
         if which is not None:
             raise PedsenseError(f"{which} is an empty path; give a file or folder name")
-        return super().parse_args(ctx, args)
+        with _usage_errors_of(ctx):
+            return super().parse_args(ctx, args)
 
 
 class PedsenseGroup(TyperGroup):
@@ -125,6 +127,26 @@ class PedsenseGroup(TyperGroup):
 
     def get_params(self, ctx):  # noqa: ANN001, ANN201 - click's signature
         return _tidy_help(super().get_params(ctx))
+
+    def parse_args(self, ctx, args):  # noqa: ANN001, ANN201 - click's signature
+        with _usage_errors_of(ctx):
+            return super().parse_args(ctx, args)
+
+
+@contextlib.contextmanager
+def _usage_errors_of(ctx):  # noqa: ANN001, ANN202 - a click context
+    """Tie a usage error raised while parsing a command's arguments to that command.
+
+    click's parser raises some usage errors (an option given without its value: ``--count``
+    at the end, ``--band 1,2,3``) with no context, and :func:`run` then pointed at
+    ``pedsense --help`` instead of the command's own help.
+    """
+    try:
+        yield
+    except Exception as exc:
+        if hasattr(exc, "exit_code") and hasattr(exc, "ctx") and exc.ctx is None:
+            exc.ctx = ctx
+        raise
 
 
 class PedsenseTyper(typer.Typer):
