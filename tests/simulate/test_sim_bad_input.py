@@ -257,3 +257,14 @@ def test_a_scenario_whose_phone_records_nothing_is_refused(ped, fragment):
     with pytest.raises(InputError) as err:
         Scenario.from_dict({"simulation": {"duration_s": 5.0}, "pedestrians": [ped]})
     assert fragment in str(err.value) and "\n" not in str(err.value)
+
+
+def test_a_scenario_starting_with_a_byte_order_mark_is_read(tmp_path, run_cli):
+    """A Windows editor's UTF-8 BOM was 'invalid TOML (Invalid statement (at line 1, column 1))'."""
+    plain = scenario_file(tmp_path, simulation="duration_s = 2.0")
+    bom = tmp_path / "bom.toml"
+    bom.write_bytes(b"\xef\xbb\xbf" + plain.read_bytes())
+    assert Scenario.from_toml(bom) == Scenario.from_toml(plain)
+    r = run_cli("simulate", bom, "--out", tmp_path / "r.csv")
+    assert r.code == 0, r.err
+    assert (tmp_path / "r.csv").is_file()

@@ -164,3 +164,12 @@ def test_cli_reproduce_bad_arguments_exit_2(args, run_cli, tmp_path, monkeypatch
     monkeypatch.chdir(tmp_path)
     res = run_cli(*args)
     assert res.code == 2 and res.err.startswith("error:")
+
+
+def test_a_sweep_file_starting_with_a_byte_order_mark_is_read(tmp_path):
+    from pedsense.studies.sweep import load_sweep
+
+    plain = _write(tmp_path, "grid = { 'bridge.damping_ratio' = [0.0, 0.01] }\n")
+    bom = tmp_path / "bom.toml"
+    bom.write_bytes(b"\xef\xbb\xbf" + plain.read_bytes())
+    assert load_sweep(bom).cases == load_sweep(plain).cases

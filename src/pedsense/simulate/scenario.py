@@ -221,7 +221,8 @@ class Scenario(_Strict):
     def from_toml(cls, path: str | Path) -> Scenario:
         path = Path(path)
         try:
-            text = path.read_text(encoding="utf-8")
+            # utf-8-sig: a byte-order mark (Windows editors write one) is no TOML statement
+            text = path.read_text(encoding="utf-8-sig")
         except FileNotFoundError:
             raise InputError(f"{path}: no such scenario file") from None
         except UnicodeDecodeError:

@@ -210,7 +210,7 @@ def load_sweep(path: str | Path) -> SweepSpec:
     """Read and validate a sweep TOML file."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")  # a byte-order mark is no TOML statement
     except FileNotFoundError:
         raise InputError(f"{path}: no such sweep file") from None
     except (UnicodeDecodeError, IsADirectoryError):
