@@ -25,7 +25,8 @@ def test_migrations_ship_inside_the_package() -> None:
     assert (MIGRATIONS_DIR / "env.py").is_file()
     assert (MIGRATIONS_DIR / "versions" / "0001_initial.py").is_file()
     assert (MIGRATIONS_DIR / "versions" / "0002_bridge_mass.py").is_file()
-    assert head_revision() == "0002"
+    assert (MIGRATIONS_DIR / "versions" / "0003_signal_hash.py").is_file()
+    assert head_revision() == "0003"
 
 
 def test_a_revision_0001_database_upgrades_keeping_its_bridges(db_url: str, tmp_path: Path) -> None:
@@ -42,7 +43,7 @@ def test_a_revision_0001_database_upgrades_keeping_its_bridges(db_url: str, tmp_
     finally:
         engine.dispose()
     with Store(db_url, raw_dir=tmp_path / "raw") as s:
-        assert s.schema_revision == "0002"
+        assert s.schema_revision == head_revision()
         (b,) = s.list_bridges()
         assert (b.name, b.span_m, b.notes, b.mass_per_length_kgm) == ("Old", 30.0, "from 0001", None)
         assert b.modal_mass_kg is None
@@ -58,6 +59,53 @@ def test_a_revision_0001_database_upgrades_keeping_its_bridges(db_url: str, tmp_
     try:
         cols = {c["name"] for c in sa.inspect(engine).get_columns("bridges")}
         assert "mass_per_length_kgm" not in cols and "span_m" in cols
+    finally:
+        engine.dispose()
+
+
+def test_a_revision_0002_database_upgrades_keeping_its_recordings(
+    db_url: str, tmp_path: Path
+) -> None:
+    """0003 adds the recordings' optional sample hash; a recording stored at 0002 keeps its
+    row with no hash, a later one with a hash is stored beside it, and the same samples
+    again are then refused by the database's unique index itself."""
+    cfg = alembic_config(db_url)
+    command.upgrade(cfg, "0002")
+    engine = make_engine(parse_url(db_url))
+    row = ("'2026-12-01 00:00:00'", "20.0", "100.0", "'csv'", "'walking'", "'{}'", "'aa/bb'", "1")
+    try:
+        with engine.begin() as conn:
+            conn.exec_driver_sql(
+                "INSERT INTO bridges (name, span_m, notes, created_at) "
+                "VALUES ('Old', 30.0, '', '2026-12-01 00:00:00')")
+            conn.exec_driver_sql(
+                "INSERT INTO recordings (bridge_id, sha256, start_time, duration_s, "
+                "sample_rate_hz, format, activity, metadata, raw_path, size_bytes, ingested_at) "
+                f"VALUES (1, '{'a' * 64}', {', '.join(row)}, '2026-12-01 00:00:00')")
+    finally:
+        engine.dispose()
+    with Store(db_url, raw_dir=tmp_path / "raw") as s:
+        assert s.schema_revision == head_revision()
+        (old,) = s.recordings("Old")
+        assert old.sha256 == "a" * 64 and old.signal_sha256 is None
+    engine = make_engine(parse_url(db_url))
+    try:
+        assert _diff(engine) == []
+        insert = ("INSERT INTO recordings (bridge_id, sha256, signal_sha256, start_time, "
+                  "duration_s, sample_rate_hz, format, activity, metadata, raw_path, "
+                  "size_bytes, ingested_at) VALUES (1, 'FILE', 'SIG', " + ", ".join(row)
+                  + ", '2026-12-01 00:00:00')")
+        with engine.begin() as conn:
+            conn.exec_driver_sql(insert.replace("FILE", "b" * 64).replace("SIG", "c" * 64))
+        with pytest.raises(sa.exc.IntegrityError), engine.begin() as conn:
+            conn.exec_driver_sql(insert.replace("FILE", "d" * 64).replace("SIG", "c" * 64))
+    finally:
+        engine.dispose()
+    command.downgrade(cfg, "0002")
+    engine = make_engine(parse_url(db_url))
+    try:
+        cols = {c["name"] for c in sa.inspect(engine).get_columns("recordings")}
+        assert "signal_sha256" not in cols and "sha256" in cols
     finally:
         engine.dispose()
 

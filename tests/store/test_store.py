@@ -118,6 +118,44 @@ def test_ingest_roundtrip_and_duplicate_is_noop(store: Store, tmp_path: Path) ->
     assert store.check_raw(deep=True) == []
 
 
+def test_same_samples_from_another_file_are_stored_once(store: Store) -> None:
+    """A recording whose ``signal_sha256`` is stored for the bridge (from a different file),
+    or comes earlier in the same call, is a no-op that says so; its file is not kept. The
+    same samples on another bridge, and recordings with no hash, are stored as before."""
+    store.add_bridge("A", 30.0)
+    store.add_bridge("B", 30.0)
+    sig, other = "5" * 64, "6" * 64
+    a, b, c, d = (make_item(k) for k in (1, 2, 3, 4))
+
+    def with_sig(item: IngestItem, h: str | None) -> IngestItem:
+        info = RecordingInfo(**{**item.info.__dict__, "signal_sha256": h})
+        return IngestItem(item.raw, info, item.peaks)
+
+    first = store.ingest("A", a.raw, info=with_sig(a, sig).info, peaks=a.peaks)
+    assert first.created and not first.same_samples
+    (rec,) = store.recordings("A")
+    assert rec.signal_sha256 == sig
+    blobs = len(list(store.raw.iter_blobs()))
+    again = store.ingest("A", b.raw, info=with_sig(b, sig).info, peaks=b.peaks)
+    assert not again.created and again.same_samples
+    assert again.recording_id == first.recording_id and again.sha256 == sha256_of(b.raw)
+    assert "same samples as recording" in again.message
+    assert len(list(store.raw.iter_blobs())) == blobs  # the second file is not kept
+    # the same file again is an ordinary file duplicate, not "same samples"
+    same_file = store.ingest("A", a.raw, info=with_sig(a, sig).info, peaks=a.peaks)
+    assert not same_file.created and not same_file.same_samples
+    # within one call: the first of two files with the same samples is stored
+    res = store.ingest_many("A", [with_sig(c, other), with_sig(d, other), with_sig(d, None)])
+    assert [(r.created, r.same_samples) for r in res] == [(True, False), (False, True),
+                                                          (True, False)]
+    assert res[1].recording_id == res[0].recording_id
+    assert store.recording_count("A") == 3
+    # another bridge: stored
+    assert store.ingest("B", b.raw, info=with_sig(b, sig).info, peaks=b.peaks).created
+    with pytest.raises(InputError, match="signal_sha256"):
+        RecordingInfo(**{**a.info.__dict__, "signal_sha256": "XYZ"})
+
+
 def test_same_file_on_two_bridges_is_two_recordings_one_raw_file(store: Store) -> None:
     store.add_bridge("A", 30.0)
     store.add_bridge("B", 40.0)

@@ -16,6 +16,8 @@ each other recording file one more, ``__MACOSX/``, ``._*`` and ``.DS_Store`` non
 zip that fails to read and is plainly no acceleration recording
 (:func:`pedsense.recordings.probe.not_a_recording`: notes, a step counter's log) is
 *skipped*, not failed; a file named on the command line is always read.
+A file that decodes to the samples of a recording already stored for the bridge
+(:func:`signal_fingerprint`: a CSV and that CSV zipped) is stored once.
 """
 
 from __future__ import annotations
@@ -30,6 +32,8 @@ from dataclasses import dataclass, field, replace
 from datetime import UTC, datetime
 from pathlib import Path, PurePosixPath
 from typing import Any
+
+import numpy as np
 
 from pedsense.crowd.start_times import (
     FILE_TIME_SOURCES,
@@ -120,6 +124,8 @@ class ProcessedRecording:
     metadata: dict[str, Any] = field(default_factory=dict)
     peaks: tuple[tuple[float, float, float, float, str], ...] = ()
     skipped: str | None = None
+    #: :func:`signal_fingerprint` of the samples read
+    signal_sha256: str | None = None
 
     @property
     def ok(self) -> bool:
@@ -131,7 +137,39 @@ class ProcessedRecording:
         return (self.name, self.error, self.skipped, self.start_time, self.duration_s,
                 self.sample_rate_hz,
                 self.format, self.device, self.activity, self.pedestrian_mass_kg,
-                json.dumps(self.metadata, sort_keys=True), self.peaks)
+                json.dumps(self.metadata, sort_keys=True), self.peaks, self.signal_sha256)
+
+
+#: Grid (s for times, m/s^2 for accelerations) on which :func:`signal_fingerprint` compares
+#: samples: far below any phone's resolution (~1e-3 m/s^2), far above the last bits in which
+#: two machines' floating point may differ (~1e-15).
+FINGERPRINT_GRID = 1e-7
+#: Where on the grid the cells' edges lie (a fraction of a cell, irrational-looking): a
+#: value written with few decimals (0.0123) lies mid-cell, never on an edge, where the last
+#: bits would decide its cell.
+_FINGERPRINT_PHASE = 0.3183098861837907
+
+
+def signal_fingerprint(rec: Any) -> str:
+    """Hex SHA-256 of a recording's samples: its sample rate (to 1e-6 Hz: readers derive it
+    from the times in different ways, 100 Hz or 100.0000000000021 Hz), its times from the
+    first and its vertical accelerations, each as its cell of :data:`FINGERPRINT_GRID`.
+
+    Two files that decode to the same samples (a CSV, and that CSV zipped; an export folder
+    and its zip) are one recording, whatever their bytes, names, metadata or start-time
+    stand-ins: the store keeps one (:attr:`pedsense.store.RecordingInfo.signal_sha256`).
+    """
+    import hashlib
+
+    def cells(x: np.ndarray) -> bytes:
+        c = np.floor(x / FINGERPRINT_GRID + _FINGERPRINT_PHASE)
+        return np.clip(c, -(2.0**62), 2.0**62).astype("<i8").tobytes()  # no int64 overflow
+
+    h = hashlib.sha256(b"pedsense-signal-v1\0")
+    h.update(np.float64(round(rec.sample_rate_hz, 6)).tobytes())
+    h.update(cells(rec.time_s - rec.time_s[0]))
+    h.update(cells(rec.acceleration_mps2))
+    return h.hexdigest()
 
 
 def _json_scalar(v: Any) -> bool:
@@ -280,6 +318,7 @@ def process_recording(task: RecordingTask) -> ProcessedRecording:
         pedestrian_mass_kg=None if mass is None else float(mass),
         metadata=stored_meta,
         peaks=tuple(peak_records(ident, STORED_PEAKS)),
+        signal_sha256=signal_fingerprint(rec),
     )
 
 
@@ -450,9 +489,10 @@ def expand_paths(
     for p in plist:
         if not p.exists():
             raise InputError(f"{p}: no such file or folder")
+    seen: set[tuple[int, int]] = set()  # folders walked (a folder named twice: once)
     for p in plist:
         if p.is_dir():
-            _folder_tasks(p, hints, tasks)
+            _folder_tasks(p, hints, tasks, seen)
         else:
             tasks.extend(_file_tasks(p, hints))
     if not tasks:
@@ -465,16 +505,23 @@ def _is_folder_export(p: Path) -> bool:
     return _is_export(p) and not any(c.is_dir() and c.name != "meta" for c in p.iterdir())
 
 
-def _folder_tasks(p: Path, hints: dict[str, Any], tasks: list[RecordingTask]) -> None:
+def _folder_tasks(p: Path, hints: dict[str, Any], tasks: list[RecordingTask],
+                  seen: set[tuple[int, int]] | None = None) -> None:
     """Tasks for a folder: an app export is one recording (its ``meta/*.csv`` are not files
     to read alone), also where it lies unzipped inside another folder; else every recording
-    file under it is one task."""
+    file under it is one task. A folder reached again (a symbolic link back up the tree,
+    or to a folder walked already) is not walked again."""
+    seen = set() if seen is None else seen
+    st = p.stat()
+    if (st.st_dev, st.st_ino) in seen:
+        return
+    seen.add((st.st_dev, st.st_ino))
     if _is_folder_export(p):
-        tasks.append(RecordingTask(str(p), str(p), mtime=p.stat().st_mtime, **hints))
+        tasks.append(RecordingTask(str(p), str(p), mtime=st.st_mtime, **hints))
         return
     for c in sorted(p.iterdir()):
         if c.is_dir():
-            _folder_tasks(c, hints, tasks)
+            _folder_tasks(c, hints, tasks, seen)
         elif c.is_file() and c.suffix.lower() in RECORDING_SUFFIXES:
             if c.suffix.lower() == ".json" and c.with_suffix(".csv").is_file():
                 continue  # a pedsense-CSV sidecar
@@ -591,6 +638,8 @@ class IngestOutcome:
     #: the stored start time (ISO 8601, UTC) and where it came from (``metadata["start_time_source"]``)
     start_time: str | None = None
     start_time_source: str | None = None
+    #: not stored: the same samples are stored from another file (``recording_id``)
+    same_samples: bool = False
 
     @property
     def start_time_from_mtime(self) -> bool:
@@ -606,6 +655,9 @@ class IngestOutcome:
             return f"{self.name}: not a recording, skipped: {self.skipped}"
         if self.created:
             return f"{self.name}: stored as recording {self.recording_id}"
+        if self.same_samples:
+            return (f"{self.name}: the same samples as recording {self.recording_id}, already "
+                    "ingested from another file; nothing to do")
         return f"{self.name}: already ingested (recording {self.recording_id}); nothing to do"
 
 
@@ -620,7 +672,8 @@ def ingest_processed(
     """Store processed recordings (not failed or skipped ones) in chunks; outcomes in input order.
 
     Each chunk is one :meth:`Store.ingest_many` transaction; a file already stored
-    for the bridge is a no-op reported as such.
+    for the bridge, or the same samples from another file (:func:`signal_fingerprint`), is a
+    no-op reported as such.
     """
     from pedsense.store import IngestItem, PeakRow, RecordingInfo
 
@@ -643,6 +696,7 @@ def ingest_processed(
             pedestrian_mass_kg=pr.pedestrian_mass_kg,
             source_name=Path(pr.name).name[:500],
             metadata=pr.metadata,
+            signal_sha256=pr.signal_sha256,
         )
         peaks = [PeakRow(f, a if math.isfinite(a) else 0.0, s if math.isfinite(s) else None,
                          lab[:32], u if math.isfinite(u) and u >= 0 else None)
@@ -662,7 +716,8 @@ def ingest_processed(
             outcomes[i] = IngestOutcome(pr.name, r.recording_id, r.created,
                                         notes=tuple(pr.metadata.get("reader_notes", ())),
                                         start_time=pr.start_time,
-                                        start_time_source=pr.metadata.get("start_time_source"))
+                                        start_time_source=pr.metadata.get("start_time_source"),
+                                        same_samples=r.same_samples)
         if progress:
             progress(len(part))
     return [o for o in outcomes if o is not None]

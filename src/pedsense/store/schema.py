@@ -9,7 +9,10 @@ Tables
 ------
 ``bridges``            one row per monitored bridge (``name`` unique).
 ``recordings``         one row per ingested raw file and bridge; ``(bridge_id, sha256)``
-                       is unique, so the same file ingested twice for a bridge is a no-op.
+                       is unique, so the same file ingested twice for a bridge is a no-op;
+                       so is ``(bridge_id, signal_sha256)``, a hash of the decoded samples
+                       (NULL when not given), so the same samples from another file
+                       (a CSV, and that CSV zipped) are stored once.
 ``peaks``              the picked peaks of each recording: one row per recording holding
                        its peaks as packed columns (see below).
 ``consensus_windows``  one row per consensus computation over a time window.
@@ -102,6 +105,7 @@ recordings = sa.Table(
     sa.Column("id", sa.Integer, autoincrement=True, nullable=False),
     sa.Column("bridge_id", sa.Integer, nullable=False),
     sa.Column("sha256", sa.String(64), nullable=False),
+    sa.Column("signal_sha256", sa.String(64), nullable=True),
     sa.Column("source_name", sa.String(SOURCE_NAME_MAX), nullable=True),
     sa.Column("format", sa.String(FORMAT_MAX), nullable=False),
     sa.Column("device", sa.String(DEVICE_MAX), nullable=True),
@@ -121,6 +125,7 @@ recordings = sa.Table(
     sa.UniqueConstraint("bridge_id", "sha256", name="uq_recordings_bridge_sha256"),
     sa.Index("ix_recordings_bridge_start", "bridge_id", "start_time"),
     sa.Index("ix_recordings_sha256", "sha256"),
+    sa.Index("uq_recordings_bridge_signal", "bridge_id", "signal_sha256", unique=True),
 )
 
 peaks = sa.Table(

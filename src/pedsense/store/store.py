@@ -6,7 +6,10 @@ See ``docs/store.md`` for the design. In short:
 * Every ingest call is one transaction; the raw file is written first, atomically,
   into the content-addressed folder, so no row ever points at a missing file.
 * ``(bridge, sha256)`` is unique: ingesting the same file again for the same
-  bridge is a no-op whose :class:`IngestResult` says ``created=False``.
+  bridge is a no-op whose :class:`IngestResult` says ``created=False``. So is
+  ``(bridge, signal_sha256)`` when the caller gives a hash of the decoded samples
+  (:attr:`RecordingInfo.signal_sha256`): the same recording from another file (a CSV,
+  and that CSV zipped) is stored once (``same_samples=True``).
 * :meth:`Store.peaks_frame` is the fast column-wise read path for aggregation.
 
 A ``Store`` holds a connection pool and may be shared by threads. After
@@ -52,7 +55,7 @@ from pedsense.store.errors import (
     UnknownBridgeError,
 )
 from pedsense.store.migrate import ensure_schema
-from pedsense.store.raw import RawBlob, RawStore
+from pedsense.store.raw import RawBlob, RawStore, sha256_of
 from pedsense.store.types import (
     NAME_MAX,
     Bridge,
@@ -474,8 +477,9 @@ class Store:
         """Store one recording: its raw file (path or bytes), what is known about it, its peaks.
 
         One transaction: either the recording and all its peaks are stored, or
-        nothing is. If the same file (same SHA-256) is already stored for this
-        bridge, nothing changes and the result has ``created=False``.
+        nothing is. If the same file (same SHA-256), or a recording with the same
+        ``info.signal_sha256``, is already stored for this bridge, nothing changes and the
+        result has ``created=False``.
 
         Raises
         ------
@@ -494,38 +498,67 @@ class Store:
         ``items`` are :class:`IngestItem` (or ``(raw, info, peaks)`` tuples). All
         new recordings are stored, or none (on any error). Files already stored
         for the bridge, and repeats within ``items``, are no-ops
-        (``created=False``, the id of the stored one). Results come in input
+        (``created=False``, the id of the stored one); so are recordings whose
+        ``info.signal_sha256`` is stored for the bridge or comes earlier in ``items``
+        (``same_samples=True`` when their file differs; their file is not kept in the raw
+        folder). Results come in input
         order. For progress reporting over thousands of files, call it per
         chunk of a few hundred: each call is its own transaction.
         """
         checked = [_as_item(obj, i) for i, obj in enumerate(items)]
         if not checked:
             return []
+        sigs = [it.info.signal_sha256 for it in checked]
         with self._read() as conn:
             bridge_row = self._get_bridge(conn, bridge)
-        blobs: list[RawBlob] = [self.raw.put(it.raw) for it in checked]
+            stored_sig = self._existing_signals(conn, bridge_row.id,
+                                                sorted({s for s in sigs if s is not None}))
+        first_sig: dict[str, int] = {}
+        for i, sig in enumerate(sigs):
+            if sig is not None:
+                first_sig.setdefault(sig, i)
+        # Items whose samples are stored already, or come earlier in this call, are no-ops:
+        # hash their files, but do not store them.
+        sig_dup = [sig is not None and (sig in stored_sig or first_sig[sig] != i)
+                   for i, sig in enumerate(sigs)]
+        blobs: list[RawBlob | None] = [
+            None if dup else self.raw.put(it.raw) for it, dup in zip(checked, sig_dup, strict=True)
+        ]
         first: dict[str, int] = {}
         for i, blob in enumerate(blobs):
-            first.setdefault(blob.sha256, i)
+            if blob is not None:
+                first.setdefault(blob.sha256, i)
         # Sorted by hash: concurrent bulk ingests take index locks in the same
         # order on PostgreSQL, so they cannot deadlock each other.
         unique = sorted(first)
+        unique_sigs = sorted({s for s in (sigs[first[sha]] for sha in unique) if s is not None})
         now = utcnow()
 
-        def tx(conn: sa.Connection) -> dict[str, tuple[int, bool]]:
+        def tx(conn: sa.Connection) -> dict[str, tuple[int, bool, bool]]:
             existing = self._existing_ids(conn, bridge_row.id, unique)
             new = [sha for sha in unique if sha not in existing]
-            out = {sha: (rid, False) for sha, rid in existing.items()}
+            out = {sha: (rid, False, False) for sha, rid in existing.items()}
+            # samples stored from another file since the check above (another process)
+            raced = self._existing_signals(conn, bridge_row.id,
+                                           sorted({sigs[first[sha]] for sha in new} - {None}))
+            for sha in new:
+                sig = sigs[first[sha]]
+                if sig in raced:
+                    out[sha] = (raced[sig][0], False, True)
+            new = [sha for sha in new if sigs[first[sha]] not in raced]
             if not new:
                 return out
             rec_rows = []
             for sha in new:
                 i = first[sha]
                 info = checked[i].info
+                blob = blobs[i]
+                assert blob is not None
                 rec_rows.append(
                     {
                         "bridge_id": bridge_row.id,
                         "sha256": sha,
+                        "signal_sha256": info.signal_sha256,
                         "source_name": info.source_name or _raw_name(checked[i].raw),
                         "format": info.format,
                         "device": info.device,
@@ -535,8 +568,8 @@ class Store:
                         "activity": info.activity,
                         "pedestrian_mass_kg": info.pedestrian_mass_kg,
                         "ingested_at": now,
-                        "raw_path": blobs[i].relpath,
-                        "size_bytes": blobs[i].size_bytes,
+                        "raw_path": blob.relpath,
+                        "size_bytes": blob.size_bytes,
                         "metadata": info.metadata,
                     }
                 )
@@ -549,22 +582,39 @@ class Store:
                 row["recording_id"] = ids[sha]
                 peak_rows.append(row)
             _insert_peaks(conn, peak_rows)
-            out.update({sha: (ids[sha], True) for sha in new})
+            out.update({sha: (ids[sha], True, False) for sha in new})
             return out
 
-        outcome = self._ingest_with_race_retry(bridge_row.id, unique, tx)
-        results = []
+        outcome = self._ingest_with_race_retry(bridge_row.id, unique, unique_sigs, tx)
+        results: list[IngestResult] = []
         for i, blob in enumerate(blobs):
-            rid, created = outcome[blob.sha256]
-            results.append(IngestResult(rid, created and first[blob.sha256] == i, blob.sha256))
+            if blob is not None:
+                rid, created, same = outcome[blob.sha256]
+                results.append(IngestResult(rid, created and first[blob.sha256] == i,
+                                            blob.sha256, same))
+                continue
+            sig = sigs[i]
+            assert sig is not None
+            try:
+                sha = sha256_of(checked[i].raw)
+            except OSError as exc:
+                raise StoreError(f"cannot read raw file {checked[i].raw}: "
+                                 f"{exc.strerror or exc}") from None
+            if sig in stored_sig:
+                rid, stored_sha = stored_sig[sig]
+            else:  # the same samples come earlier in this call
+                earlier = results[first_sig[sig]]
+                rid, stored_sha = earlier.recording_id, earlier.sha256
+            results.append(IngestResult(rid, False, sha, sha != stored_sha))
         return results
 
     def _ingest_with_race_retry(
         self,
         bridge_id: int,
         shas: list[str],
-        tx: Callable[[sa.Connection], dict[str, tuple[int, bool]]],
-    ) -> dict[str, tuple[int, bool]]:
+        sigs: list[str],
+        tx: Callable[[sa.Connection], dict[str, tuple[int, bool, bool]]],
+    ) -> dict[str, tuple[int, bool, bool]]:
         """Run an ingest transaction; if it lost a unique race to another process, redo it.
 
         The redo sees the other process's committed rows and turns them into no-ops.
@@ -575,7 +625,8 @@ class Store:
                 return self._retrying(tx)
             except sa.exc.IntegrityError as exc:
                 with self._read() as conn:
-                    raced = bool(self._existing_ids(conn, bridge_id, shas))
+                    raced = bool(self._existing_ids(conn, bridge_id, shas)
+                                 or self._existing_signals(conn, bridge_id, sigs))
                 if not raced or attempt + 1 == _MAX_ATTEMPTS:
                     raise StoreError(
                         f"database refused the ingest (nothing stored): {_first_line(exc)}"
@@ -595,6 +646,21 @@ class Store:
                 r.c.bridge_id == bridge_id, r.c.sha256.in_(chunk)
             )
             out.update({sha: int(i) for sha, i in conn.execute(q)})
+        return out
+
+    @staticmethod
+    def _existing_signals(
+        conn: sa.Connection, bridge_id: int, sigs: Sequence[str]
+    ) -> dict[str, tuple[int, str]]:
+        """``{signal_sha256: (recording id, file sha256)}`` of the bridge's stored recordings
+        with one of these sample hashes."""
+        r = S.recordings
+        out: dict[str, tuple[int, str]] = {}
+        for chunk in _chunks(sigs, _IN_CHUNK):
+            q = sa.select(r.c.signal_sha256, r.c.id, r.c.sha256).where(
+                r.c.bridge_id == bridge_id, r.c.signal_sha256.in_(chunk)
+            )
+            out.update({sig: (int(i), sha) for sig, i, sha in conn.execute(q)})
         return out
 
     # --- reading recordings --------------------------------------------------------
@@ -695,6 +761,7 @@ class Store:
             raw_path=self.raw.root / m["raw_path"],
             size_bytes=int(m["size_bytes"]),
             metadata=dict(m["metadata"]),
+            signal_sha256=m["signal_sha256"],
         )
 
     def peaks(self, recording_id: int) -> list[PeakRow]:
@@ -923,8 +990,6 @@ class Store:
         Checks that every recording's raw file exists with the stored size;
         ``deep=True`` also re-hashes each file.
         """
-        from pedsense.store.raw import sha256_of
-
         r = S.recordings
         problems = []
         with self._read() as conn:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
@@ -28,6 +29,7 @@ ACTIVITY_MAX = 40
 DEVICE_MAX = 200
 NAME_MAX = 200
 SOURCE_NAME_MAX = 500
+_HEX64 = re.compile(r"^[0-9a-f]{64}$")
 
 
 def as_utc(value: datetime, what: str) -> datetime:
@@ -143,6 +145,11 @@ class RecordingInfo:
         Original file name (for people; the store keys the file by its hash).
     metadata
         Anything else, JSON-serialisable (dict of str to JSON values).
+    signal_sha256
+        Hex SHA-256 of the decoded samples (lowercase, 64 digits), or None. A recording of
+        the bridge with the same samples is the same recording, from another file: the
+        ingest is then a no-op (see :class:`IngestResult`). The caller defines the hash
+        (:func:`pedsense.crowd.pipeline.signal_fingerprint` for ``pedsense ingest``).
     """
 
     start_time: datetime
@@ -154,10 +161,18 @@ class RecordingInfo:
     pedestrian_mass_kg: float | None = None
     source_name: str | None = None
     metadata: Mapping[str, Any] = field(default_factory=dict)
+    signal_sha256: str | None = None
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
         set_(self, "start_time", as_utc(self.start_time, "RecordingInfo.start_time"))
+        if self.signal_sha256 is not None and not (
+            isinstance(self.signal_sha256, str) and _HEX64.match(self.signal_sha256)
+        ):
+            raise InputError(
+                "RecordingInfo.signal_sha256 must be a lowercase hex SHA-256 (64 digits) or "
+                f"None, got {self.signal_sha256!r}"
+            )
         d = _finite(self.duration_s, "RecordingInfo.duration_s")
         if d <= 0:
             raise InputError(f"RecordingInfo.duration_s must be > 0, got {self.duration_s!r}")
@@ -254,21 +269,31 @@ class IngestResult:
     recording_id
         Database key of the recording (the existing one for a duplicate).
     created
-        True if this call stored it; False if that file was already stored for
-        the bridge (nothing was changed).
+        True if this call stored it; False if that file, or a recording with the same
+        samples (:attr:`same_samples`), was already stored for the bridge (nothing was
+        changed).
     sha256
         Hex SHA-256 of the raw file.
+    same_samples
+        Not stored because a recording of the bridge from *another* file has the same
+        samples (:attr:`RecordingInfo.signal_sha256`); ``recording_id`` is that one.
     """
 
     recording_id: int
     created: bool
     sha256: str
+    same_samples: bool = False
 
     @property
     def message(self) -> str:
         """One line for people: what happened."""
         if self.created:
             return f"stored as recording {self.recording_id} (sha256 {self.sha256[:12]})"
+        if self.same_samples:
+            return (
+                f"the same samples as recording {self.recording_id}, stored from another "
+                "file: nothing to do"
+            )
         return (
             f"already stored as recording {self.recording_id} "
             f"(sha256 {self.sha256[:12]}): nothing to do"
@@ -299,6 +324,8 @@ class StoredRecording:
     raw_path: Path
     size_bytes: int
     metadata: dict[str, Any]
+    #: hash of the decoded samples (:attr:`RecordingInfo.signal_sha256`); None if not given
+    signal_sha256: str | None = None
 
 
 @dataclass(frozen=True)
