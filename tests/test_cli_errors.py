@@ -293,3 +293,130 @@ def test_an_option_missing_its_value_points_at_the_commands_help(run_cli, path, 
     r = run_cli(*path, opt)
     one_line_error(r, opt)
     assert r.err.rstrip().endswith(f"(see 'pedsense {' '.join(path)} --help')"), r.err
+
+
+STANDING = """
+[simulation]
+duration_s = 2.0
+[[pedestrians]]
+activity = "standing"
+"""
+
+
+def _output_inputs(tmp_path, monkeypatch):
+    """A scenario, a recording and a sweep file in ``tmp_path``, no work allowed (a command
+    that gets as far as simulating, sweeping or identifying fails the test)."""
+    from pathlib import Path
+
+    import numpy as np
+
+    import pedsense.signal
+    import pedsense.simulate
+    import pedsense.studies.sweep as sweep_mod
+    from pedsense.recordings.pedsense_csv import write_pedsense_csv
+
+    (tmp_path / "sc.toml").write_text(STANDING)
+    t = np.arange(0, 20, 0.01)
+    write_pedsense_csv(tmp_path / "rec.csv", t, [1e-3 * np.sin(2 * np.pi * 3.6 * t)])
+    (tmp_path / "s.toml").write_text((Path(sweep_mod.__file__).parent
+                                      / "example_sweep.toml").read_text())
+    for mod, name in ((pedsense.simulate, "simulate"), (sweep_mod, "run_sweep"),
+                      (pedsense.signal, "identify")):
+        monkeypatch.setattr(mod, name, lambda *a, **k: pytest.fail("the work ran"))
+    monkeypatch.chdir(tmp_path)
+
+
+@pytest.mark.parametrize("args, option", [
+    (("simulate", "sc.toml", "--out", "rv/outdir/"), "--out rv/outdir/"),   # the bad-input audit
+    (("simulate", "sc.toml", "-o", "rv/outdir/"), "--out rv/outdir/"),
+    (("simulate", "sc.toml", "--out=rv/outdir/"), "--out rv/outdir/"),
+    (("simulate", "sc.toml", "--out", "r.csv", "--details", "rv/d.csv/"), "--details rv/d.csv/"),
+    (("identify", "rec.csv", "--plot", "rv/p.png/"), "--plot rv/p.png/"),
+    (("inspect", "rec.csv", "--plot", "rv/"), "--plot rv/"),
+    (("sweep", "s.toml", "--out", "rv/x.csv/"), "--out rv/x.csv/"),
+])
+def test_an_output_file_typed_as_a_folder_is_refused_before_any_work(tmp_path, run_cli,
+                                                                     monkeypatch, args, option):
+    """`--out rv/outdir/` wrote a file named `outdir` (and `outdir.json`): typer drops the '/'."""
+    from clihelpers import files, one_line_error
+
+    _output_inputs(tmp_path, monkeypatch)
+    before = files(tmp_path)
+    one_line_error(run_cli(*args), f"{option} ends in '/', which names a folder")
+    assert files(tmp_path) == before
+
+
+def test_a_plot_typed_as_a_folder_is_refused_by_bridge_status(tmp_path, run_cli, db):
+    from clihelpers import files, one_line_error
+
+    before = files(tmp_path)
+    one_line_error(run_cli("bridge", "status", "B", "--db", db, "--plot", f"{tmp_path}/h.png/"),
+                   "--plot", "h.png/ ends in '/'")
+    assert files(tmp_path) == before
+
+
+@pytest.mark.skipif(not hasattr(__import__("os"), "mkfifo"), reason="needs FIFOs")
+@pytest.mark.parametrize("fifo, args, fragment", [
+    ("r.csv", ("simulate", "sc.toml", "--out", "r.csv"), "--out r.csv is a FIFO"),
+    ("r.json", ("simulate", "sc.toml", "--out", "r.csv"), "the --out sidecar r.json is a FIFO"),
+    ("d.csv", ("simulate", "sc.toml", "--details", "d.csv"), "--details d.csv is a FIFO"),
+    ("p.png", ("identify", "rec.csv", "--plot", "p.png"), "--plot p.png is a FIFO"),
+    ("p.png", ("inspect", "rec.csv", "--plot", "p.png"), "--plot p.png is a FIFO"),
+    ("x.csv", ("sweep", "s.toml", "--out", "x.csv"), "--out x.csv is a FIFO"),
+    # a folder is what reproduce's --out means: its trailing '/' is fine
+    ("table3.csv", ("reproduce", "table3", "--seeds", "0", "--out", "./"),
+     "table3.csv is a FIFO (named pipe), where reproduce writes a file"),
+])
+def test_an_output_that_is_not_a_regular_file_is_refused_and_left_alone(
+        tmp_path, run_cli, monkeypatch, fifo, args, fragment):
+    """`--out /dev/full` (as root) replaced the device node with a CSV: os.replace replaces
+    any target. A FIFO stands in for the device."""
+    import os
+    import stat
+
+    from clihelpers import files, one_line_error
+    from pedsense.studies import registry
+
+    _output_inputs(tmp_path, monkeypatch)
+    monkeypatch.setattr(registry, "run_study", lambda *a, **k: pytest.fail("the study ran"))
+    os.mkfifo(tmp_path / fifo)
+    before = files(tmp_path)
+    one_line_error(run_cli(*args), fragment)
+    assert files(tmp_path) == before
+    assert stat.S_ISFIFO(os.stat(tmp_path / fifo).st_mode)
+
+
+@pytest.mark.skipif(not hasattr(__import__("os"), "mkfifo"), reason="needs FIFOs")
+def test_bridge_status_refuses_a_fifo_plot(tmp_path, run_cli, db):
+    import os
+    import stat
+
+    from clihelpers import one_line_error
+
+    os.mkfifo(tmp_path / "h.png")
+    one_line_error(run_cli("bridge", "status", "B", "--db", db, "--plot", tmp_path / "h.png"),
+                   "h.png is a FIFO")
+    assert stat.S_ISFIFO(os.stat(tmp_path / "h.png").st_mode)
+
+
+@pytest.mark.skipif(not hasattr(__import__("os"), "mkfifo"), reason="needs FIFOs")
+def test_staged_files_are_never_moved_onto_a_fifo(tmp_path):
+    """The last line of defence, for targets only known once written (phyphox's
+    <stem>_pedestrian_<i>.csv): nothing is moved, the FIFO stays."""
+    import os
+    import stat
+
+    from clihelpers import files
+    from pedsense.cli._files import write_staged
+    from pedsense.errors import InputError
+
+    os.mkfifo(tmp_path / "b.csv")
+
+    def write(stage):
+        for name in ("a.csv", "b.csv"):
+            (stage / name).write_text("x")
+        return [stage / "a.csv", stage / "b.csv"]
+
+    with pytest.raises(InputError, match=r"b\.csv is a FIFO \(named pipe\), where --out writes"):
+        write_staged([("--out", tmp_path, write)])
+    assert files(tmp_path) == {"b.csv"} and stat.S_ISFIFO(os.stat(tmp_path / "b.csv").st_mode)

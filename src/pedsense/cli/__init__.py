@@ -75,49 +75,66 @@ def _is_path_param(p) -> bool:  # noqa: ANN001 - a click/typer parameter
     return type(getattr(p, "type", None)).__name__ == "Path"
 
 
-def _empty_path(params: list, args: list[str]) -> str | None:
-    """The parameter given an empty path (``--out ""``, ``--out=``, a ``""`` file argument), or
-    ``None``: typer turns "" into ``Path(".")``, the current folder, which the user never meant."""
+def _path_values(params: list, args: list[str]) -> list[tuple[str, object, str]]:
+    """The values given to path-valued options, as (option as typed, parameter, value), and,
+    when the command takes a path argument, its positional values (``"a file argument"``,
+    ``None``, value), in the order given."""
     opts = {name: p for p in params if getattr(p, "param_type_name", "") == "option"
             for name in p.opts}
     path_args = any(_is_path_param(p) for p in params
                     if getattr(p, "param_type_name", "") == "argument")
+    found: list[tuple[str, object, str]] = []
     i = 0
     while i < len(args):
         a = args[i]
         if a == "--":
-            rest = args[i + 1:]
-            return "a file argument" if path_args and "" in rest else None
+            if path_args:
+                found += [("a file argument", None, v) for v in args[i + 1:]]
+            break
         name, eq, value = a.partition("=")
         p = opts.get(name if eq else a)
         if p is not None and not getattr(p, "is_flag", False):
             if eq:
-                if value == "" and _is_path_param(p):
-                    return name
+                if _is_path_param(p):
+                    found.append((name, p, value))
             else:
                 n = max(int(getattr(p, "nargs", 1) or 1), 1)
-                if _is_path_param(p) and "" in args[i + 1:i + 1 + n]:
-                    return a
+                if _is_path_param(p):
+                    found += [(a, p, v) for v in args[i + 1:i + 1 + n]]
                 i += n
-        elif a == "" and path_args:
-            return "a file argument"
+        elif path_args and not a.startswith("-"):
+            found.append(("a file argument", None, a))
         i += 1
-    return None
+    return found
+
+
+def _empty_path(values: list[tuple[str, object, str]]) -> str | None:
+    """The option (or ``"a file argument"``) given an empty path (``--out ""``, ``--out=``, a
+    ``""`` file argument), or ``None``: typer turns "" into ``Path(".")``, the current folder,
+    which the user never meant. ``values`` as :func:`_path_values` returns them."""
+    return next((which for which, _, value in values if value == ""), None)
 
 
 class PedsenseCommand(TyperCommand):
     """Every pedsense command: help that shows what each option takes (:func:`_tidy_help`),
-    ``LO,HI`` accepted wherever ``LO HI`` is (:func:`_split_comma_values`), and an empty
-    path refused (:func:`_empty_path`)."""
+    ``LO,HI`` accepted wherever ``LO HI`` is (:func:`_split_comma_values`), an empty
+    path refused (:func:`_empty_path`), and path options kept as typed (see
+    :data:`pedsense.cli._files.TYPED_PATHS`)."""
 
     def get_params(self, ctx):  # noqa: ANN001, ANN201 - click's signature
         return _tidy_help(super().get_params(ctx))
 
     def parse_args(self, ctx, args):  # noqa: ANN001, ANN201 - click's signature
+        from pedsense.cli._files import TYPED_PATHS
+
         args = _split_comma_values(self.params, list(args))
-        which = _empty_path(self.params, args)
+        values = _path_values(self.params, args)
+        which = _empty_path(values)
         if which is not None:
             raise PedsenseError(f"{which} is an empty path; give a file or folder name")
+        # as typed: check_output_file refuses an output file spelt as a folder ("out/")
+        TYPED_PATHS.set({spelling: value for _, p, value in values if p is not None
+                         for spelling in p.opts})
         with _usage_errors_of(ctx):
             return super().parse_args(ctx, args)
 
@@ -203,17 +220,19 @@ PLOT_FORMATS = (".png", ".pdf", ".svg", ".jpg", ".jpeg")
 
 
 def check_plot_path(out) -> None:
-    """One-line error for a ``--plot`` path that cannot be written, before any work is done."""
+    """One-line error for a ``--plot`` path that cannot be written, before any work is done:
+    the checks of every output file (:func:`pedsense.cli._files.check_output_file`), then the
+    image format."""
     from pathlib import Path
 
+    from pedsense.cli._files import check_output_file
     from pedsense.errors import InputError
 
     out = Path(out)
+    check_output_file("--plot", out)
     if out.suffix.lower() not in PLOT_FORMATS:
         raise InputError(f"--plot {out}: unsupported image format {out.suffix or '(none)'!r}; "
                          f"use one of {', '.join(PLOT_FORMATS)}")
-    if out.is_dir():
-        raise InputError(f"--plot {out} is a folder, not an image file")
 
 
 #: Local worker processes per core that ``--workers`` may ask for (the work is CPU-bound: more

@@ -5,8 +5,10 @@ from __future__ import annotations
 import contextlib
 import os
 import shutil
+import stat
 import tempfile
 from collections.abc import Callable
+from contextvars import ContextVar
 from pathlib import Path
 
 from pedsense.errors import InputError
@@ -15,15 +17,47 @@ from pedsense.errors import InputError
 #: given a temporary folder inside that folder and returns the files it wrote there.
 StagedWrite = tuple[str, Path, Callable[[Path], list[Path]]]
 
+#: The running command's path-valued options as typed, by every spelling of the option
+#: (``--out`` and ``-o``): typer's ``Path`` drops a trailing separator, the one sign that a
+#: folder was meant. Set by :class:`pedsense.cli.PedsenseCommand` while parsing.
+TYPED_PATHS: ContextVar[dict[str, str] | None] = ContextVar("pedsense_typed_paths", default=None)
+
+_SEPARATORS = tuple(s for s in (os.sep, os.altsep) if s)
+
 
 def check_output_file(what: str, path: Path) -> None:
-    """One-line error, before any work, for an output file that is a folder or whose folder
-    cannot be made or written (the nearest existing ancestor is a file or read-only)."""
+    """One-line error, before any work, for an output file that is typed as a folder (ends in a
+    path separator), is a folder or something other than a regular file (a device, a FIFO, a
+    socket: moving the written file into place would replace it), or whose folder cannot be
+    made or written (the nearest existing ancestor is a file or read-only)."""
+    typed = (TYPED_PATHS.get() or {}).get(what)
+    if typed is not None and typed.endswith(_SEPARATORS):
+        raise InputError(f"{what} {typed} ends in {typed[-1]!r}, which names a folder; "
+                         f"{what} takes a file name")
     if path.is_dir():
         raise InputError(f"{what} {path} is a folder, not a file")
+    kind = not_a_regular_file(path)
+    if kind is not None:
+        raise InputError(f"{what} {path} is {kind}, not a regular file; give a file path")
     above = next(d for d in path.resolve().parents if d.exists())
     if not (above.is_dir() and os.access(above, os.W_OK)):
         raise InputError(f"{what} {path}: cannot create files in {above}")
+
+
+def not_a_regular_file(path: Path) -> str | None:
+    """What ``path`` is when it exists but is neither a regular file nor a folder (``"a
+    device"``, ``"a FIFO (named pipe)"``, ``"a socket"``), else ``None``. Follows symlinks."""
+    try:
+        mode = os.stat(path).st_mode
+    except (OSError, ValueError):  # missing, a dangling link, unreadable: nothing to replace
+        return None
+    if stat.S_ISREG(mode) or stat.S_ISDIR(mode):
+        return None
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        return "a device"
+    if stat.S_ISFIFO(mode):
+        return "a FIFO (named pipe)"
+    return "a socket" if stat.S_ISSOCK(mode) else "a special file"
 
 
 def write_figure(fig, out: Path, dpi: int, who: str = "--plot") -> None:  # noqa: ANN001 - a Figure
@@ -74,6 +108,9 @@ def write_staged(jobs: list[StagedWrite]) -> list[Path]:
                                      "choose distinct output paths")
                 if final.is_dir():
                     raise InputError(f"{final} is a folder, where {who} writes a file")
+                kind = not_a_regular_file(final)
+                if kind is not None:  # os.replace would replace a device node or a FIFO
+                    raise InputError(f"{final} is {kind}, where {who} writes a file")
                 moves[key] = (final, staged, who)
         for final, staged, who in moves.values():
             try:

@@ -35,14 +35,20 @@ STUDY_FILE_TYPES = (".png", ".csv", ".json")
 
 
 def _check_targets(out: Path, names: list[str], extra: tuple[str, ...] = ()) -> None:
-    """One-line error, before any work, for a folder in ``out`` where a study writes a file."""
+    """One-line error, before any work, for a folder (or a device, a FIFO, a socket) in ``out``
+    where a study writes a file."""
+    from pedsense.cli._files import not_a_regular_file
+
     if not out.is_dir():
         return
     for entry in sorted(out.iterdir()):
         study_file = entry.suffix in STUDY_FILE_TYPES and any(
             entry.name.startswith((f"{n}.", f"{n}_")) for n in names)
-        if entry.is_dir() and (study_file or entry.name in extra):
-            raise InputError(f"{entry} is a folder, where reproduce writes a file")
+        if not (study_file or entry.name in extra):
+            continue
+        kind = "a folder" if entry.is_dir() else not_a_regular_file(entry)
+        if kind is not None:
+            raise InputError(f"{entry} is {kind}, where reproduce writes a file")
 
 
 @app.command("reproduce")
