@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import hashlib
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any, Literal
 
@@ -31,7 +31,7 @@ def interpolate_stream(
 
     Used to bring a gravity or orientation stream onto the accelerometer's
     clock; the stream is sorted and de-duplicated first. Outside its time span
-    the end values are held.
+    the end values are held, so readers ask :func:`stream_coverage_problem` first.
     """
     t = np.asarray(time_s, float)
     v = np.asarray(values, float)
@@ -46,6 +46,57 @@ def interpolate_stream(
     if t.size == 0:
         return np.full((np.size(target_time_s), v.shape[1]), np.nan)
     return np.column_stack([np.interp(target_time_s, t, v[:, j]) for j in range(v.shape[1])])
+
+
+#: An auxiliary stream (gravity, orientation) stands for the accelerometer's vertical only when
+#: every accelerometer sample has one of the stream's samples within this many seconds: it must
+#: cover the accelerometer's span to within this at each end, with no longer hole inside.
+AUX_MAX_DISTANCE_S = 1.0
+#: ... and when it is sampled at least this fast (median step) where it overlaps the
+#: accelerometer: a slower stream cannot follow a phone that rocks at the pacing rate (about
+#: 2 Hz), so it is no better than the low-pass estimate.
+AUX_MIN_RATE_HZ = 5.0
+
+
+def stream_coverage_problem(
+    target_time_s: np.ndarray, time_s: np.ndarray, values: np.ndarray
+) -> str | None:
+    """Why a gravity or orientation stream cannot give the vertical at ``target_time_s`` (the
+    accelerometer's sample times), as a phrase, or ``None`` when it can.
+
+    Only the stream's rows with a finite time and finite values count. It must have a sample
+    within :data:`AUX_MAX_DISTANCE_S` of every (finite) accelerometer time, and a median step
+    over the overlap of at most ``1 / AUX_MIN_RATE_HZ``. Without this check
+    :func:`interpolate_stream` would hold a stream's end values over the rest of the record
+    (two rows of gravity standing for 20 s, a vertical labelled exact).
+    """
+    tt = np.asarray(target_time_s, float).ravel()
+    tt = tt[np.isfinite(tt)]
+    if tt.size == 0:
+        return None  # no accelerometer times: the timing checks refuse the file
+    t = np.asarray(time_s, float).ravel()
+    v = np.asarray(values, float)
+    if v.ndim == 1:
+        v = v[:, None]
+    ok = np.isfinite(t) & np.all(np.isfinite(v), axis=1)
+    ts = np.unique(t[ok])
+    a0, a1 = float(tt.min()), float(tt.max())
+    if ts.size < 2:
+        return (f"has {ts.size} usable sample(s) (a finite time and values) for the "
+                f"accelerometer's {a1 - a0:.3g} s")
+    i = np.clip(np.searchsorted(ts, tt), 1, ts.size - 1)
+    dist = np.minimum(np.abs(tt - ts[i - 1]), np.abs(ts[i] - tt))
+    far = dist > AUX_MAX_DISTANCE_S
+    if far.any():
+        return (f"({ts.size} samples, {ts[0]:.3g} to {ts[-1]:.3g} s) does not cover the "
+                f"accelerometer's {a0:.3g} to {a1:.3g} s: {far.mean():.0%} of the accelerometer "
+                f"samples have none of its samples within {AUX_MAX_DISTANCE_S:g} s")
+    inside = ts[(ts >= a0 - AUX_MAX_DISTANCE_S) & (ts <= a1 + AUX_MAX_DISTANCE_S)]
+    step = float(np.median(np.diff(inside))) if inside.size >= 2 else np.inf
+    if not step * AUX_MIN_RATE_HZ <= 1.0:
+        return (f"is sampled at only {1.0 / step:.3g} Hz, too slow to follow the phone's motion "
+                f"(it needs {AUX_MIN_RATE_HZ:g} Hz or more)")
+    return None
 
 
 def align_quaternions(q_xyzw: np.ndarray) -> np.ndarray:
@@ -120,6 +171,7 @@ def build_recording(
     drop_negative_times: bool = True,
     reader: str = "",
     digest: bool = True,
+    unused_streams: Sequence[str] = (),
 ) -> Recording:
     """Clean the clock, fix units, extract the vertical, and wrap it all in a :class:`Recording`.
 
@@ -138,6 +190,11 @@ def build_recording(
     units
         ``"g"`` or ``"mps2"``; ``None`` guesses from the magnitude (a median
         norm near 1 means g).
+    unused_streams
+        Why an auxiliary stream the file holds was not used (e.g. from
+        :func:`stream_coverage_problem`), one phrase naming the file each: each
+        becomes a ``metadata["notes"]`` entry that also says which method gave the
+        vertical instead.
     """
     src = str(source)
     acc = np.asarray(acceleration, float)
@@ -227,6 +284,10 @@ def build_recording(
         else:
             r = vert.vertical_from_principal_axis(a)
             out, method, approximate = r.acceleration_mps2, r.method, r.approximate
+    if unused_streams:
+        meta["notes"] = list(meta.get("notes") or []) + [
+            f"{why}; it was not used, and the vertical is the {method}" for why in unused_streams
+        ]
     meta["vertical_method"] = method
     meta["vertical_approximate"] = approximate
     meta["raw_sample_rate_hz"] = reg.timing["raw_sample_rate_hz"]

@@ -22,7 +22,11 @@ from typing import Any
 import numpy as np
 
 from pedsense.errors import RecordingError
-from pedsense.recordings.assemble import build_recording, interpolate_stream
+from pedsense.recordings.assemble import (
+    build_recording,
+    interpolate_stream,
+    stream_coverage_problem,
+)
 from pedsense.recordings.bundle import Bundle
 from pedsense.recordings.recording import Recording
 from pedsense.recordings.tabular import (
@@ -136,7 +140,65 @@ def read_meta(
                 )
             except (TypeError, ValueError) as exc:
                 raise RecordingError(f"{label}: row {k + 1} is not event, time, time") from exc
+        events = check_events(events, label, notes)
     return device, events
+
+
+#: The events of ``meta/time.csv`` that pedsense understands.
+EVENTS = ("START", "PAUSE")
+
+
+def _clock_time(system_s: float) -> bool:
+    """True for a system time that is a date: seconds after 1970, before the year 10000."""
+    if not (np.isfinite(system_s) and system_s > 0):
+        return False
+    try:
+        _dt.datetime.fromtimestamp(system_s, tz=_dt.UTC)
+    except (OverflowError, OSError, ValueError):
+        return False
+    return True
+
+
+def check_events(
+    events: list[tuple[str, float, float, str]], label: str, notes: list[str] | None
+) -> list[tuple[str, float, float, str]]:
+    """The clock events (``meta/time.csv`` rows) that can be trusted; a note for each problem.
+
+    A row whose event is neither START nor PAUSE is ignored. A START or PAUSE row whose
+    experiment time is not a finite number >= 0, or whose system time is not a date (a
+    positive number of seconds since 1970, e.g. not NaN, 1e300 or negative), makes the whole
+    clock untrustworthy: no event is kept, so the record keeps the experiment time, has no
+    start time, and its pauses (if any) are not shown as gaps. Without a START row the same
+    holds. The notes (appended to ``notes``, the reader's ``metadata["notes"]``) name
+    ``label`` and the row.
+    """
+    said: list[str] = []
+    kept: list[tuple[str, float, float, str]] = []
+    broken = None
+    for k, ev in enumerate(events):
+        name, exp_s, sys_s = ev[0], ev[1], ev[2]
+        if name not in EVENTS:
+            said.append(f"{label}: data row {k + 1} has the event {name[:20]!r}, not START or "
+                        "PAUSE: ignored")
+            continue
+        if broken is None and not (np.isfinite(exp_s) and exp_s >= 0):
+            broken = (k, name, "experiment time", exp_s, "not a time >= 0 s")
+        elif broken is None and not _clock_time(sys_s):
+            broken = (k, name, "system time", sys_s, "not a date (seconds since 1970)")
+        kept.append(ev)
+    lost = ("its clock is ignored: the record keeps the experiment time, has no start time, "
+            "and its pauses (if any) are not gaps")
+    if broken is not None:
+        k, name, what, value, why = broken
+        said.append(f"{label}: data row {k + 1} ({name}) has the {what} {value:.6g}, {why}; "
+                    f"{lost}")
+        kept = []
+    elif events and not any(ev[0] == "START" for ev in kept):
+        said.append(f"{label}: no START row; {lost}")
+        kept = []
+    if notes is not None:
+        notes.extend(said)
+    return kept
 
 
 def experiment_to_system_time(
@@ -191,6 +253,11 @@ def _pick_data_member(bundle: Bundle) -> list[str]:
     return sorted(cands, key=rank)
 
 
+def _time_scale(name: str) -> float:
+    """Seconds per unit of a time column named ``Time (s)`` or ``Time (ms)``."""
+    return 1e-3 if "ms" in name.lower().split("(")[-1] else 1.0
+
+
 def _from_columns(
     names: tuple[str, ...],
     cols: list[np.ndarray],
@@ -198,14 +265,12 @@ def _from_columns(
     source: str,
     device: dict[str, str],
     events: list[tuple[str, float, float, str]],
-    extra_gravity: tuple[np.ndarray, np.ndarray] | None,
+    extra_gravity: tuple[np.ndarray, np.ndarray, str] | None,
     reader: str,
     notes: list[str] | None = None,
 ) -> Recording:
     t_idx, groups, units = _axes(names, label)
-    tcol = np.asarray(cols[t_idx], float)
-    if "ms" in names[t_idx].lower().split("(")[-1]:
-        tcol = tcol * 1e-3
+    tcol = np.asarray(cols[t_idx], float) * _time_scale(names[t_idx])
     if "acceleration" in groups:
         kind, key = "total", "acceleration"
     elif "sensor" in groups:
@@ -220,8 +285,14 @@ def _from_columns(
     if "gravity" in groups:
         gi = groups["gravity"]
         gravity = np.column_stack([numeric_column(cols[gi[a]], label, names[gi[a]]) for a in "xyz"])
-    elif extra_gravity is not None:
-        gravity = interpolate_stream(tcol, extra_gravity[0], extra_gravity[1])
+    unused: list[str] = []
+    if "gravity" not in groups and extra_gravity is not None:
+        gt, gv, glabel = extra_gravity
+        why = stream_coverage_problem(tcol[tcol >= 0], gt, gv)
+        if why is None:
+            gravity = interpolate_stream(tcol, gt, gv)
+        else:
+            unused.append(f"{glabel}: the gravity stream {why}")
     meta: dict[str, Any] = {"format": "phyphox", "device": _device_name(device)}
     if device:
         meta["device_properties"] = dict(device)
@@ -251,6 +322,7 @@ def _from_columns(
         units=unit,
         drop_negative_times=True,
         reader=reader,
+        unused_streams=unused,
     )
 
 
@@ -274,8 +346,9 @@ def read_phyphox(path: str | Path) -> Recording:
         gt, ggroups, _ = _axes(gd.header, bundle.label(gname))
         grp = next(iter(ggroups.values()))
         gravity = (
-            np.asarray(gcols[gt], float),
+            np.asarray(gcols[gt], float) * _time_scale(gd.header[gt]),
             np.column_stack([np.asarray(gcols[grp[a]], float) for a in "xyz"]),
+            bundle.label(gname),
         )
     data = members[0]
     label = bundle.label(data)
@@ -304,6 +377,7 @@ def read_phyphox_xlsx(path: str | Path) -> Recording:
         data_sheet = None
         device: dict[str, str] = {}
         events: list[tuple[str, float, float, str]] = []
+        notes: list[str] = []
         for ws in wb.worksheets:
             rows = ws.iter_rows(values_only=True)
             first = next(rows, None)
@@ -318,17 +392,15 @@ def read_phyphox_xlsx(path: str | Path) -> Recording:
             elif "meta" in title and "time" in title:
                 for r in rows:
                     if r and len(r) >= 3 and r[0] is not None:
-                        try:
-                            events.append(
-                                (
-                                    str(r[0]).upper(),
-                                    float(r[1]),
-                                    float(r[2]),
-                                    str(r[3] if len(r) > 3 else ""),
-                                )
+                        events.append(
+                            (
+                                str(r[0]).strip().upper(),
+                                _cell_float(r[1]),
+                                _cell_float(r[2]),
+                                str(r[3] if len(r) > 3 else ""),
                             )
-                        except (TypeError, ValueError):
-                            continue
+                        )
+                events = check_events(events, f"{path}:{ws.title}", notes)
             elif data_sheet is None and looks_like_phyphox_header(header):
                 body = [r for r in rows if r is not None and any(c is not None for c in r)]
                 data_sheet = (header, body)
@@ -352,4 +424,15 @@ def read_phyphox_xlsx(path: str | Path) -> Recording:
         cols = [arr[:, j] for j in range(n)]
     finally:
         wb.close()
-    return _from_columns(header, cols, str(path), str(path), device, events, None, "phyphox")
+    return _from_columns(header, cols, str(path), str(path), device, events, None, "phyphox",
+                         notes)
+
+
+def _cell_float(c: Any) -> float:
+    """A workbook cell as a float (NaN when it is empty or not a number)."""
+    if isinstance(c, bool) or c is None:
+        return float("nan")
+    try:
+        return float(c)
+    except (TypeError, ValueError):
+        return float("nan")

@@ -20,7 +20,12 @@ from typing import Any
 import numpy as np
 
 from pedsense.errors import RecordingError
-from pedsense.recordings.assemble import align_quaternions, build_recording, interpolate_stream
+from pedsense.recordings.assemble import (
+    align_quaternions,
+    build_recording,
+    interpolate_stream,
+    stream_coverage_problem,
+)
 from pedsense.recordings.bundle import Bundle
 from pedsense.recordings.recording import Recording
 from pedsense.recordings.tabular import HEAD_BYTES, decode_head, numeric_column, read_table, sniff
@@ -212,15 +217,26 @@ def read_sensor_logger(path: str | Path) -> Recording:
     acc = _xyz(main, labels[main_key]) * flip
     kind = "total" if main_key == "total" else "linear"
     gravity = quat = None
+    unused: list[str] = []
+    used_t = t[t >= 0]  # the rows the timing checks keep (negative times are pre-start)
     if "gravity" in streams:
         gt, _ = _clock(streams["gravity"], labels["gravity"], origin)
-        gravity = interpolate_stream(t, gt, _xyz(streams["gravity"], labels["gravity"]) * flip)
+        g = _xyz(streams["gravity"], labels["gravity"]) * flip
+        why = stream_coverage_problem(used_t, gt, g)
+        if why is None:
+            gravity = interpolate_stream(t, gt, g)
+        else:
+            unused.append(f"{labels['gravity']}: the gravity stream {why}")
     if "orientation" in streams and gravity is None:
         ot, _ = _clock(streams["orientation"], labels["orientation"], origin)
         q = align_quaternions(
             _xyz(streams["orientation"], labels["orientation"], ("qx", "qy", "qz", "qw"))
         )
-        quat = interpolate_stream(t, ot, q)
+        why = stream_coverage_problem(used_t, ot, q)
+        if why is None:
+            quat = interpolate_stream(t, ot, q)
+        else:
+            unused.append(f"{labels['orientation']}: the orientation stream {why}")
     meta: dict[str, Any] = {
         "format": "sensor-logger",
         "device": meta_raw.get("device name")
@@ -253,4 +269,5 @@ def read_sensor_logger(path: str | Path) -> Recording:
         units=None,
         drop_negative_times=True,
         reader="sensor-logger",
+        unused_streams=unused,
     )
