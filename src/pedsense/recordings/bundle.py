@@ -21,6 +21,28 @@ from pedsense.errors import RecordingError
 MAX_MEMBER_BYTES = 2_000_000_000
 
 
+def special_file_kind(path: str | Path) -> str | None:
+    """What ``path`` is when it exists and is neither a regular file nor a folder (after
+    symbolic links): ``"a named pipe (FIFO)"``, ``"a socket"``, ``"a character device"``, ``"a
+    block device"``; ``None`` for a regular file, a folder or a path that does not exist.
+
+    Reading such a path can block for ever (a FIFO with no writer) or never end (a device), so
+    the readers refuse it before opening it."""
+    import stat
+
+    try:
+        mode = Path(path).stat().st_mode
+    except (OSError, ValueError):
+        return None
+    if stat.S_ISREG(mode) or stat.S_ISDIR(mode):
+        return None
+    for test, kind in ((stat.S_ISFIFO, "a named pipe (FIFO)"), (stat.S_ISSOCK, "a socket"),
+                       (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device")):
+        if test(mode):
+            return kind
+    return "a special file"
+
+
 def member_name(name: str) -> str | None:
     """A zip member's name without ``./`` and repeated separators (``\\`` counts as ``/``, as
     old Windows tools write it); ``None`` if absolute or with ``..``: such a member is unsafe."""

@@ -20,6 +20,7 @@ import numpy as np
 
 from pedsense.errors import RecordingError
 from pedsense.recordings.assemble import build_recording
+from pedsense.recordings.plausibility import MAX_SAMPLE_RATE_HZ, MIN_SAMPLE_RATE_HZ
 from pedsense.recordings.recording import Recording
 from pedsense.recordings.tabular import Dialect, numeric_column, read_table, text_cells
 
@@ -33,7 +34,7 @@ _AXIS_NAME = re.compile(
 _VERTICAL_NAME = re.compile(r"vert|^(a|acc|accel|acceleration|az_up|up)$")
 
 #: Plausible phone sample steps (s): 5 kHz down to 5 Hz.
-_STEP_RANGE_S = (2e-4, 0.2)
+_STEP_RANGE_S = (1.0 / MAX_SAMPLE_RATE_HZ, 1.0 / MIN_SAMPLE_RATE_HZ)
 _TIME_SCALES = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9}
 
 

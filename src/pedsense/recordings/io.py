@@ -31,7 +31,7 @@ import zlib
 from pathlib import Path, PurePosixPath
 
 from pedsense.errors import RecordingError
-from pedsense.recordings.bundle import Bundle
+from pedsense.recordings.bundle import Bundle, special_file_kind
 from pedsense.recordings.pedsense_csv import looks_like_pedsense_csv, read_pedsense_csv
 from pedsense.recordings.plausibility import check_analysable
 from pedsense.recordings.recording import Recording
@@ -271,6 +271,12 @@ def _check(path: Path, format: str) -> str:
         )
     if not path.exists():
         raise RecordingError(f"{path}: no such file or folder")
+    special = special_file_kind(path)
+    if special is not None:
+        raise RecordingError(
+            f"{path}: is {special}, not a regular file or a folder; a recording is read from a "
+            "file, a zip or an export folder"
+        )
     if path.is_file() and path.stat().st_size == 0:
         raise RecordingError(f"{path}: file is empty")
     if path.is_file() and _head(path)[:4] == b"PK\x03\x04" and not zipfile.is_zipfile(path):

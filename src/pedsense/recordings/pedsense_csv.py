@@ -21,6 +21,8 @@ from typing import Any
 import numpy as np
 
 from pedsense.errors import RecordingError
+from pedsense.recordings.bundle import special_file_kind
+from pedsense.recordings.plausibility import MAX_SAMPLE_RATE_HZ, MIN_SAMPLE_RATE_HZ
 from pedsense.recordings.recording import ACTIVITIES, Recording
 from pedsense.recordings.tabular import Dialect, cut_line_note, unterminated_last_line
 
@@ -78,7 +80,8 @@ def write_pedsense_csv(
 
 
 def looks_like_pedsense_csv(first_line: str) -> bool:
-    names = [c.strip().strip('"') for c in first_line.strip().split(",")]
+    """True for the header line of a pedsense CSV (a UTF-8 byte-order mark before it is allowed)."""
+    names = [c.strip().strip('"') for c in first_line.lstrip("\ufeff").strip().split(",")]
     return len(names) >= 2 and names[0] == TIME_COLUMN and all(
         COLUMN_PATTERN.match(n) for n in names[1:]
     )
@@ -159,8 +162,11 @@ def read_sidecar(sp: Path) -> dict[str, Any]:
     """
     if not sp.exists():
         return {}
+    if not sp.is_file():
+        what = "a folder" if sp.is_dir() else special_file_kind(sp) or "not a regular file"
+        raise RecordingError(f"{sp}: the sidecar is {what}, not a JSON file")
     try:
-        side = json.loads(sp.read_text(encoding="utf-8"))
+        side = json.loads(sp.read_text(encoding="utf-8-sig"))  # a byte-order mark is allowed
     except UnicodeDecodeError as exc:
         raise RecordingError(f"{sp}: sidecar is not UTF-8 text") from exc
     except json.JSONDecodeError as exc:
@@ -188,6 +194,24 @@ def read_sidecar(sp: Path) -> dict[str, Any]:
     return side
 
 
+#: Relative slack on the sample-rate limits: ``time_s`` is written with 6 decimals.
+_RATE_SLACK = 1e-6
+
+
+def check_sample_rate(fs: float, step_s: float, path: Path) -> None:
+    """Refuse a pedsense CSV whose ``time_s`` steps give no phone rate: outside
+    :data:`~pedsense.recordings.plausibility.MIN_SAMPLE_RATE_HZ` to
+    :data:`~pedsense.recordings.plausibility.MAX_SAMPLE_RATE_HZ` (the range generic CSVs use),
+    usually a time column in ns or ms instead of s."""
+    lo, hi = MIN_SAMPLE_RATE_HZ, MAX_SAMPLE_RATE_HZ
+    if lo * (1 - _RATE_SLACK) <= fs <= hi * (1 + _RATE_SLACK):
+        return
+    raise RecordingError(
+        f"{path}: time_s steps by {step_s:.4g} s (median), a sample rate of {fs:.4g} Hz; a "
+        f"recording must be sampled at {lo:g} Hz to {hi / 1000:g} kHz, with time_s in seconds"
+    )
+
+
 def read_pedsense_csv(path: str | os.PathLike) -> list[Recording]:
     """Read every pedestrian column of a ``pedsense simulate`` CSV as a :class:`Recording`.
 
@@ -198,7 +222,7 @@ def read_pedsense_csv(path: str | os.PathLike) -> list[Recording]:
     """
     path = Path(path)
     try:
-        with open(path, encoding="utf-8") as fh:
+        with open(path, encoding="utf-8-sig") as fh:  # a byte-order mark is no part of the header
             header = fh.readline()
     except UnicodeDecodeError as exc:
         raise RecordingError(f"{path}: not a text CSV file") from exc
@@ -226,7 +250,9 @@ def read_pedsense_csv(path: str | os.PathLike) -> list[Recording]:
     dt = np.diff(t)
     if np.any(~np.isfinite(t)) or np.any(dt <= 0):
         raise RecordingError(f"{path}: time_s is not strictly increasing")
-    fs = 1.0 / float(np.median(dt))
+    step = float(np.median(dt))
+    fs = 1.0 / step
+    check_sample_rate(fs, step, path)
     sp = sidecar_path(path)
     side = read_sidecar(sp)
     stated = stated_duration_s(sp, side)

@@ -21,6 +21,12 @@ from pedsense.recordings.vertical import STANDARD_GRAVITY_MPS2, median_norm
 #: example (pacing 2 Hz, first mode 3.59 Hz) the first mode is found from 8 s on
 #: and lost at 5 s.
 MIN_DURATION_S = 4.0
+#: Slowest and fastest plausible sample rates (Hz) of a recording: phone accelerometers run
+#: between these, and a file whose clock gives a rate outside them has its time in the wrong
+#: unit (ns or ms read as s) or is no accelerometer record. Generic CSVs guess the time unit
+#: from this range; pedsense CSVs are refused outside it.
+MIN_SAMPLE_RATE_HZ = 5.0
+MAX_SAMPLE_RATE_HZ = 5000.0
 #: Largest plausible |acceleration| (m/s^2), about 100 g. Phone accelerometers
 #: saturate at 2 to 16 g; anything far beyond is a wrong unit or corrupt data.
 MAX_ABS_ACCELERATION_MPS2 = 1000.0
