@@ -297,6 +297,7 @@ def read_table(
         source = io.BytesIO(source)
     elif not isinstance(source, (str, os.PathLike, io.BytesIO)):
         source = io.BytesIO(source.read())
+    whole = source
     cut = unterminated_last_line(
         source.getbuffer() if isinstance(source, io.BytesIO) else source, dialect, name
     )
@@ -335,6 +336,13 @@ def read_table(
     except pd.errors.EmptyDataError as exc:
         raise RecordingError(f"{name}: no data rows") from exc
     except pd.errors.ParserWarning as exc:
+        fields = _header_fields(whole, dialect)
+        if dialect.header is not None and fields is not None and fields > len(dialect.header):
+            # the header line did not fit in the head it was sniffed from
+            raise RecordingError(
+                f"{name}: the header line is longer than {HEAD_BYTES // 1024} KiB ({fields} "
+                "columns): too many columns for a recording"
+            ) from exc
         raise RecordingError(f"{name}: rows have more fields than the header") from exc
     except pd.errors.DtypeWarning as exc:
         raise RecordingError(f"{name}: a column mixes numbers and text") from exc
@@ -374,6 +382,29 @@ def read_table(
                     )
                 )
     return cols
+
+
+#: Longest header line :func:`_header_fields` reads (bytes).
+_HEADER_LINE_LIMIT = 1 << 26
+
+
+def _header_fields(source: str | os.PathLike | io.BytesIO, dialect: Dialect) -> int | None:
+    """Fields of the header line of ``source`` (its first line that is neither blank nor a
+    ``#`` comment), counted in full; ``None`` when it cannot be read or is longer than
+    :data:`_HEADER_LINE_LIMIT`."""
+    try:
+        fh = (io.BytesIO(source.getbuffer()) if isinstance(source, io.BytesIO)
+              else open(source, "rb"))  # noqa: SIM115 - closed below
+    except OSError:
+        return None
+    with fh:
+        while True:
+            line = fh.readline(_HEADER_LINE_LIMIT + 1)
+            if not line or len(line) > _HEADER_LINE_LIMIT:
+                return None
+            text = line.decode("utf-8", errors="replace").lstrip("\ufeff")
+            if text.strip() and not text.lstrip().startswith("#"):
+                return len(split_fields(text.strip(), dialect.sep))
 
 
 def _parse_cells(col: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
