@@ -268,3 +268,107 @@ def test_a_scenario_starting_with_a_byte_order_mark_is_read(tmp_path, run_cli):
     r = run_cli("simulate", bom, "--out", tmp_path / "r.csv")
     assert r.code == 0, r.err
     assert (tmp_path / "r.csv").is_file()
+
+
+# ------------------------------------------------------------------ strict types
+@pytest.mark.parametrize("data, fragment", [
+    ({"bridge": {"length_m": "33"}}, "bridge.length_m: Input should be a valid number, got the "
+                                     "string '33'"),                # the bad-input audit: accepted
+    ({"bridge": {"length_m": True}}, "bridge.length_m: Input should be a valid number, got true"),
+    ({"bridge": {"elements": True}}, "bridge.elements: Input should be a valid integer, got true"),
+    ({"bridge": {"elements": "10"}}, "bridge.elements"),
+    ({"bridge": {"damping_ratio": False}}, "bridge.damping_ratio"),
+    ({"ambient": {"seed": "1"}}, "ambient.seed"),
+    ({"ambient": {"force_std_N": True}}, "ambient.force_std_N"),
+    ({"noise": {"level": "0.05"}}, "noise.level"),
+    ({"simulation": {"duration_s": "5"}}, "simulation.duration_s"),
+    ({"simulation": {"anti_alias": 1}}, "simulation.anti_alias: Input should be a valid boolean"),
+    ({"simulation": {"stations_m": [True]}}, "simulation.stations_m[0]"),
+    ({"pedestrians": [{"activity": "walking", "mass_kg": "60"}]}, "pedestrians[0].mass_kg"),
+    ({"pedestrians": [{"activity": "walking", "direction": True}]},
+     "pedestrians[0].direction: Input should be 1 or -1, got true"),
+    ({"pedestrians": [{"activity": "walking", "force_harmonics": [[True, 0.0]]}]},
+     "pedestrians[0].force_harmonics[0][0]"),
+    ({"pedestrians": [{"activity": "jumping", "jumps": True}]}, "pedestrians[0].jumps"),
+])
+def test_scenario_values_of_the_wrong_type_are_refused_not_coerced(data, fragment):
+    data = {"simulation": {"duration_s": 5.0, **data.get("simulation", {})},
+            **{k: v for k, v in data.items() if k != "simulation"}}
+    data.setdefault("pedestrians", [{"activity": "standing"}])
+    with pytest.raises(InputError) as exc:
+        Scenario.from_dict(data)
+    assert fragment in str(exc.value)
+
+
+def test_a_string_length_in_a_toml_file_is_refused_in_one_line(tmp_path, run_cli):
+    sc = scenario_file(tmp_path, bridge='length_m = "33"')
+    before = files(tmp_path)
+    one_line_error(run_cli("simulate", sc, "--out", tmp_path / "r.csv"),
+                   "bridge.length_m: Input should be a valid number, got the string '33'")
+    assert files(tmp_path) == before
+
+
+def test_whole_numbers_are_still_fine_where_real_numbers_are_expected():
+    ints = Scenario.from_dict({
+        "bridge": {"length_m": 33, "flexural_rigidity_Nm2": 1389000000, "mass_per_length_kgm": 224,
+                   "damping_ratio": 0, "element_stiffness_factors": [1] * 10},
+        "ambient": {"force_std_N": 1}, "noise": {"level": 0},
+        "simulation": {"duration_s": 5, "sample_rate_hz": 100, "stations_m": [10]},
+        "pedestrians": [{"activity": "walking", "mass_kg": 60, "pacing_hz": 2, "speed_mps": 1,
+                         "force_harmonics": [[0, 0], [1, 2]], "direction": -1}],
+    })
+    assert ints.bridge.length_m == 33.0 and isinstance(ints.bridge.length_m, float)
+    assert ints.pedestrians[0].force_harmonics == [(0.0, 0.0), (1.0, 2.0)]
+    # and a scenario's own dump (lists for the harmonic pairs) validates again
+    assert Scenario.from_dict(ints.to_dict()) == ints
+
+
+def test_every_shipped_scenario_and_the_studies_own_still_load():
+    from pedsense.crowd.validate import draw_trial
+    from pedsense.signal.validate import draw_case
+    from pedsense.studies import sweep as sweep_mod
+    from pedsense.studies.scenarios import ACTIVITIES, paper_scenario
+    from pedsense.studies.table3 import table3_scenario
+
+    for path in EXAMPLES.glob("*.toml"):
+        Scenario.from_toml(path)
+    sweep = sweep_mod.load_sweep(Path(sweep_mod.__file__).parent / "example_sweep.toml")
+    for i in range(len(sweep.cases)):
+        Scenario.from_dict(sweep.scenario_dict(i))
+    for activity in ACTIVITIES:
+        paper_scenario(activity)
+        table3_scenario(activity)
+    for case in range(20):
+        Scenario.from_dict(draw_case(0, case))
+    for d in draw_trial(0, 0, 20)[1]:
+        Scenario.from_dict(d)
+
+
+# ------------------------------------------------------------------ sample rate
+@pytest.mark.parametrize("rate", [4.99, 1.0, 0.01, 5000.1])
+def test_a_sample_rate_pedsense_could_not_read_back_is_refused(rate):
+    """The pedsense CSV reader takes 5 Hz to 5 kHz: a 1 Hz simulation wrote a file that
+    pedsense then refused (or, before that, read as an implausible record)."""
+    with pytest.raises(InputError, match=r"^scenario: simulation\.sample_rate_hz: .* Hz is "
+                                         r"outside 5 to 5000 Hz"):
+        Scenario.from_dict({"simulation": {"duration_s": 10.0, "sample_rate_hz": rate},
+                            "pedestrians": [{"activity": "standing"}]})
+
+
+@pytest.mark.parametrize("rate, duration", [(5.0, 10.0), (5000.0, 0.5)])
+def test_the_sample_rate_limits_are_written_and_read_back(tmp_path, run_cli, rate, duration):
+    from pedsense.recordings.pedsense_csv import read_pedsense_csv
+
+    sc = tmp_path / "edge.toml"
+    sc.write_text(f"[simulation]\nduration_s = {duration}\nsample_rate_hz = {rate}\n"
+                  "[[pedestrians]]\nactivity = \"standing\"\n")
+    r = run_cli("simulate", sc, "--out", tmp_path / "edge.csv")
+    assert r.code == 0, r.err
+    rec, = read_pedsense_csv(tmp_path / "edge.csv")
+    assert rec.sample_rate_hz == pytest.approx(rate, rel=1e-6)
+
+
+def test_a_record_of_fewer_than_two_samples_is_still_refused():
+    with pytest.raises(InputError, match="cannot resolve a 0.3 s record"):
+        Scenario.from_dict({"simulation": {"duration_s": 0.3, "sample_rate_hz": 5.0},
+                            "pedestrians": [{"activity": "standing"}]})

@@ -8,7 +8,9 @@ The TOML layout is a contract other tools rely on::
     [simulation]  duration_s, sample_rate_hz, solver, time_step_s, ...
     [[pedestrians]] activity = standing | jumping | walking, mass_kg, ...
 
-Unknown keys and impossible values are errors that name the key.
+Unknown keys, impossible values and values of the wrong type are errors that name the key.
+Types are strict: ``length_m = "33"`` or ``length_m = true`` is refused, not read as 33 m or
+1 m; a whole number is fine where a real one is expected (``length_m = 33``), not the reverse.
 """
 
 from __future__ import annotations
@@ -18,7 +20,15 @@ import tomllib
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    Strict,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 from pedsense.errors import InputError
 from pedsense.model.bridge import MAX_ELEMENTS, Footbridge
@@ -33,10 +43,15 @@ NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 #: step, about 5 GB of memory.
 MAX_STEP_SAMPLES = 20_000_000
 DEFAULT_TIME_STEP_S = 5e-4
+#: Slowest and fastest output rates (Hz): the range of plausible phone rates that pedsense's
+#: own CSV reader accepts, so that every record ``simulate`` writes can be read back.
+MIN_SAMPLE_RATE_HZ = 5.0
+MAX_SAMPLE_RATE_HZ = 5000.0
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # strict: no "33" -> 33.0, true -> 1.0 or 1 -> true (an int is still a valid float)
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
 
 
 class BridgeConfig(_Strict):
@@ -76,7 +91,7 @@ class NoiseConfig(_Strict):
 
 class SimulationConfig(_Strict):
     duration_s: Positive | None = None
-    sample_rate_hz: Annotated[float, Field(gt=0, le=5000, allow_inf_nan=False)] = 100.0
+    sample_rate_hz: Annotated[float, Field(allow_inf_nan=False)] = 100.0
     solver: Literal["coupled", "iterative"] = "coupled"
     time_step_s: Positive | None = None
     newmark_beta: Annotated[float, Field(gt=0, le=0.5)] = 0.25
@@ -87,6 +102,14 @@ class SimulationConfig(_Strict):
     stations_m: list[NonNegative] = Field(default_factory=list)
     # low-pass before sampling at the phone rate (True), or point-sample (False, as the paper)
     anti_alias: bool = True
+
+    @field_validator("sample_rate_hz")
+    @classmethod
+    def _phone_rate(cls, v: float) -> float:
+        if not MIN_SAMPLE_RATE_HZ <= v <= MAX_SAMPLE_RATE_HZ:
+            raise ValueError(f"{v:g} Hz is outside {MIN_SAMPLE_RATE_HZ:g} to "
+                             f"{MAX_SAMPLE_RATE_HZ:g} Hz, the phone rates pedsense reads back")
+        return v
 
 
 class _PedestrianBase(_Strict):
@@ -116,9 +139,18 @@ class WalkingConfig(_PedestrianBase):
     start_m: NonNegative | None = None
     direction: Literal[1, -1] = 1
     # Eq. (4) harmonics as [alpha_i, phi_i] pairs; [] leaves only the static weight M g
-    force_harmonics: list[tuple[Annotated[float, Field(ge=0, le=2)], float]] = Field(
+    # (a pair may be a list, as TOML and JSON give it; its numbers are still strict)
+    force_harmonics: list[Annotated[tuple[Annotated[float, Field(ge=0, le=2)], float],
+                                    Strict(False)]] = Field(
         default_factory=lambda: [tuple(h) for h in WALKING_HARMONICS]
     )
+
+    @field_validator("direction", mode="before")
+    @classmethod
+    def _direction_not_bool(cls, v: Any) -> Any:
+        if isinstance(v, bool):  # a Literal[1, -1] takes true for 1, even when strict
+            raise ValueError(f"Input should be 1 or -1, got {_toml_repr(v)}")
+        return v
 
     @model_validator(mode="after")
     def _gait_or_rates(self) -> WalkingConfig:
@@ -278,6 +310,8 @@ def _first_error(exc: ValidationError) -> str:
             parts.append(str(x))
     loc = ".".join(parts)
     msg = err["msg"]
+    if err["type"] in _TYPE_ERRORS:
+        msg = f"{msg}, got {_toml_repr(err['input'])}"
     if err["type"] == "extra_forbidden":
         msg = "unknown key"
     if err["type"] == "union_tag_invalid" and isinstance(err.get("input"), dict):
@@ -288,3 +322,21 @@ def _first_error(exc: ValidationError) -> str:
     if not loc or msg.startswith(f"{loc}.") or msg.startswith(f"{loc}:"):
         return msg  # the message names the key itself
     return f"{loc}: {msg}"
+
+
+#: pydantic's errors for a value of the wrong type (strict mode: no coercion)
+_TYPE_ERRORS = {"float_type", "int_type", "bool_type", "string_type", "list_type",
+                "tuple_type", "model_type", "dict_type"}
+
+
+def _toml_repr(value: Any) -> str:
+    """A value as the scenario file spells it (``true``, ``the string '33'``, ``a table``)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return f"the string {value!r}"
+    if isinstance(value, dict):
+        return "a table"
+    if isinstance(value, list | tuple):
+        return "a list"
+    return repr(value)
