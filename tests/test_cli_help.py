@@ -110,3 +110,25 @@ def test_position_on_the_span_is_fine(run_cli, tmp_path):
     for pos in ("0", "9.9", "33"):
         res = run_cli("identify", _walk(tmp_path), "--position", pos, "--span", "33")
         assert res.code == 0, (pos, res.err)
+
+
+def test_a_baseline_with_several_pedestrians_is_chosen_with_baseline_column(run_cli, tmp_path):
+    """The bad-input audit (L9): the advice was "choose one with --column", but --column picks
+    FILE's column, so a two-pedestrian baseline could not be used at all."""
+    from clihelpers import one_line_error
+
+    base = _walk(tmp_path, n_cols=2).rename(tmp_path / "two.csv")
+    main = _walk(tmp_path)
+    r = run_cli("identify", main, "--baseline", base)
+    one_line_error(r, "two.csv: several pedestrian columns", "choose one with --baseline-column")
+    assert "with --column" not in r.err
+    one_line_error(run_cli("identify", main, "--baseline", base, "--baseline-column", "3"),
+                   "two.csv", "'3'")
+    for col in ("2", "pedestrian_1"):
+        r = run_cli("identify", main, "--baseline", base, "--baseline-column", col, "--json")
+        assert r.code == 0, r.err
+    # FILE's own columns are still --column's
+    one_line_error(run_cli("identify", base), "choose one with --column")
+    one_line_error(run_cli("identify", main, "--baseline-column", "2"),
+                   "--baseline-column applies to --baseline")
+    assert "--baseline-column" in _help(run_cli, "identify")

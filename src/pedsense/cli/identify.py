@@ -163,6 +163,26 @@ def _p_text(p: float | None) -> str:
     return "<0.0001" if p < 1e-4 else f"{p:.2g}"
 
 
+def _read_baseline(path: Path, format: str, column: str | None):  # noqa: ANN202 - a Recording
+    """The ``--baseline`` recording, read with ``--baseline-column``.
+
+    The readers' advice names ``--column``, which picks FILE's column, not the baseline's: in
+    an error about the baseline it is given as ``--baseline-column``.
+    """
+    import re
+
+    from pedsense.errors import PedsenseError
+    from pedsense.recordings.io import read_recording
+
+    try:
+        return read_recording(path, format=format, column=column)
+    except PedsenseError as exc:
+        text = re.sub(r"(?<![\w-])--column\b", "--baseline-column", str(exc))
+        if text == str(exc):
+            raise
+        raise type(exc)(text) from None
+
+
 @app.command("identify")
 def identify_command(
     file: Annotated[Path, typer.Argument(help="Recording file (pedsense CSV, phone export, ...).")],
@@ -175,6 +195,7 @@ def identify_command(
     position: Annotated[float | None, typer.Option("--position", help="Fixed position from the left support, m.")] = None,
     bridge_mass: Annotated[float | None, typer.Option("--bridge-mass-per-length", help="Bridge mass per length, kg/m (for the empty-bridge estimate; with --span and a standing or jumping --activity, --pedestrian-mass and --position may be left out: a prior of 45-100 kg at 15-50 % of the span stands in, its spread in the uncertainty).")] = None,
     baseline: Annotated[Path | None, typer.Option("--baseline", help="Rigid-ground recording of the same pedestrian.")] = None,
+    baseline_column: Annotated[str | None, typer.Option("--baseline-column", help="Column of the --baseline file to read, as --column does for FILE (e.g. 2 or pedestrian_2 for a pedsense CSV with several pedestrians).")] = None,
     band: Annotated[tuple[float, float] | None, typer.Option("--band", metavar="LO HI", help="Analysis band in Hz: --band 1 45 or --band 1,45.")] = None,
     window: Annotated[tuple[float, float] | None, typer.Option("--window", metavar="START END", help="Analyse only START <= t < END, seconds on the record's own clock (the time axis of inspect --plot): --window 12 47 or --window 12,47. A standing or deck record's moving seconds are left out anyway.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
@@ -202,7 +223,9 @@ def identify_command(
     rec = read_recording(file, format=format, column=column)
     if window is not None:
         rec = rec.window(*window)
-    base = read_recording(baseline, format=format) if baseline is not None else None
+    if baseline_column is not None and baseline is None:
+        raise InputError("--baseline-column applies to --baseline: give the baseline recording")
+    base = _read_baseline(baseline, format, baseline_column) if baseline is not None else None
     if band is not None:
         from pedsense.recordings import require_bandwidth
 
