@@ -60,6 +60,35 @@ def test_a_standing_record_is_analysed_where_the_phone_was_still(mixed):
     assert any(n.startswith("analysed the still part") for n in r.notes), r.notes
 
 
+def test_a_jumping_record_between_walks_is_analysed_where_the_phone_was_still(recordings_dir):
+    """A jumper (three jumps from 2 s, then free vibration) between the same two real walks:
+    the part without the walks gives the jumping record's own f_b1. On this light span the
+    jumps shake the deck, and so the phone, by 0.6-0.7 m/s^2 RMS: the jumping record alone
+    is analysed from its free vibration after them too (6-30 s), and so is the mixed one."""
+    d = {**SCENARIO, "pedestrians": [{"activity": "jumping", "mass_kg": 70.0,
+                                      "position_m": 16.5, "jump_start_s": 2.0,
+                                      "jumps": 3}]}
+    sim = simulate(Scenario.from_dict(d))
+    jumping = sim.recording(0)
+    walk = read_recording(recordings_dir / "oxford-step-counter" / "validation"
+                          / "user1_hand_1506421989895.csv")
+    fs = jumping.sample_rate_hz
+    w = walk.acceleration_mps2
+    a = np.concatenate([w[2000:2000 + int(ON_S * fs)], jumping.acceleration_mps2,
+                        w[6000:6000 + int(OFF_S * fs)]])
+    rec = Recording(np.arange(a.size) / fs, a, fs, provenance={"source": "walk-jump-walk"})
+    pure = identify(jumping, activity="jumping", use_metadata=False)
+    r = identify(rec, activity="jumping")
+    assert pure.bridge_frequencies_hz and r.bridge_frequencies_hz, r.notes
+    assert abs(r.bridge_frequencies_hz[0] - pure.bridge_frequencies_hz[0]) < 0.5 * r.resolution_hz \
+        + 2 * pure.modes[0].uncertainty_hz, (r.bridge_frequencies_hz, pure.bridge_frequencies_hz)
+    assert pure.analysed_s[0] == pytest.approx(6.0) and r.analysed_s[0] == pytest.approx(ON_S + 6.0)
+    assert ON_S + 28.0 <= r.analysed_s[1] < ON_S + 30.0
+    assert any("or the jumps themselves" in n for n in r.notes), r.notes
+    assert abs(r.bridge_frequencies_hz[0] / float(sim.truth["coupled_frequencies_hz"][0]) - 1) \
+        < 0.003
+
+
 def test_a_blind_record_only_gets_a_note(mixed):
     rec, _, _ = mixed
     r = identify(rec)

@@ -285,27 +285,33 @@ def _without_silent_ends(rec: Recording) -> tuple[Recording, float, float]:
 
 
 def _still_part(rec: Recording, activity: str | None, notes: list[str]) -> Recording:
-    """A standing person's or a deck sensor's record without the seconds the phone moved.
+    """A standing or jumping person's, or a deck sensor's, record without the seconds the
+    phone moved.
 
     Such a record usually starts while its carrier walks onto the span and ends as they walk
     off (:mod:`pedsense.recordings.motion`): the gait's lines would be read as a walker's, or
     as bridge modes. The longest still part (at least ``motion.MIN_STILL_S``) is analysed,
-    with a note. A blind record with a still part and gait-level motion (1 s RMS of
-    :data:`GAIT_RMS_MPS2` or more) only gets a note saying how to analyse the still part.
+    with a note. For a jumper that is the bridge's free vibration after the jumps where the
+    jumps move the phone (a phone on a jumping body does, by several m/s^2), else the
+    jumping itself (the paper's model: the phone feels the deck). A blind record with a still
+    part and gait-level motion (1 s RMS of :data:`GAIT_RMS_MPS2` or more) only gets a note
+    saying how to analyse the still part.
     """
     motion = motion_summary(rec)
     if motion.moving_s == 0.0:
         return rec
     moved = (f"the phone moved (1 s RMS {STILL_RMS_MPS2:g} m/s^2 or more) for "
              f"{motion.moving_s:.0f} s of {motion.duration_s:.0f} s")
-    if activity in ("standing", "deck"):
+    if activity in ("standing", "deck", "jumping"):
         if motion.still is None:
             notes.append(f"{moved} and stood still for no 8 s at a stretch: the spectrum holds "
                          "that motion (check --activity, or choose the still part with --window)")
             return rec
         a, b = motion.still
-        notes.append(f"analysed the still part {a:.1f}-{b:.1f} s: {moved} (walking on or off "
-                     "the span; --window chooses another part)")
+        why = ("walking on or off the span, or the jumps themselves"
+               if activity == "jumping" else "walking on or off the span")
+        notes.append(f"analysed the still part {a:.1f}-{b:.1f} s: {moved} ({why}; --window "
+                     "chooses another part)")
         return rec.window(a, b)
     if (activity is None and motion.mixed and motion.moving_s >= 3.0
             and motion.peak_rms_mps2 >= GAIT_RMS_MPS2):

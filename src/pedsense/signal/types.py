@@ -215,8 +215,8 @@ class Identification:
         long records); ``None`` where not computed.
     analysed_s
         ``(first, last)`` sample time (s, on the record's clock) of the part analysed: the
-        longest segment, without exactly still ends or, for a standing or deck record, the
-        seconds the phone moved; ``None`` where not computed.
+        longest segment, without exactly still ends or, for a standing, jumping or deck record,
+        the seconds the phone moved; ``None`` where not computed.
     """
 
     bridge_frequencies_hz: tuple[float, ...]
