@@ -34,6 +34,10 @@ from pedsense.errors import InputError
 from pedsense.model.bridge import MAX_ELEMENTS, Footbridge
 from pedsense.model.pedestrians import GAITS, JUMP_CYCLE_S, WALKING_HARMONICS
 
+# the output rate's range (Hz) is the phone rates pedsense's CSV reader accepts, so that every
+# record ``simulate`` writes can be read back
+from pedsense.recordings.plausibility import MAX_SAMPLE_RATE_HZ, MIN_SAMPLE_RATE_HZ
+
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 
@@ -43,10 +47,6 @@ NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 #: step, about 5 GB of memory.
 MAX_STEP_SAMPLES = 20_000_000
 DEFAULT_TIME_STEP_S = 5e-4
-#: Slowest and fastest output rates (Hz): the range of plausible phone rates that pedsense's
-#: own CSV reader accepts, so that every record ``simulate`` writes can be read back.
-MIN_SAMPLE_RATE_HZ = 5.0
-MAX_SAMPLE_RATE_HZ = 5000.0
 
 
 class _Strict(BaseModel):
