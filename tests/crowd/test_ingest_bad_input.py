@@ -7,6 +7,7 @@ bad file is listed and the rest are stored.
 from __future__ import annotations
 
 import json
+import os
 import zipfile
 from pathlib import Path
 
@@ -206,3 +207,29 @@ def test_bridge_list_on_a_fresh_machine_says_no_bridges(tmp_path, run_cli, monke
     from clihelpers import one_line_error
 
     one_line_error(run_cli("bridge", "status", "B"), "no pedsense database at")
+
+
+def test_a_symbolic_link_loop_in_a_folder_is_walked_once(tmp_path, run_cli, db, base_crowd):
+    """``ln -s $PWD/recs recs/loop`` used to be followed about 40 levels deep (until the
+    path was too long): each file became 41 tasks, reported as 40 "already ingested"."""
+    paths = write_variants(tmp_path / "recs", base_crowd, 2)
+    (tmp_path / "recs" / "loop").symlink_to(tmp_path / "recs", target_is_directory=True)
+    (tmp_path / "recs" / "sub").mkdir()
+    (tmp_path / "recs" / "sub" / "up").symlink_to(tmp_path / "recs", target_is_directory=True)
+    res = run_cli("ingest", tmp_path / "recs", tmp_path / "recs" / "loop", "--bridge", "B",
+                  "--db", db, "--quick")
+    assert res.code == 0, res.err
+    assert "2 stored, 0 already ingested, 0 failed" in " ".join(res.out.split()), res.out
+    with Store(db) as store:
+        assert sorted(r.source_name for r in store.recordings("B")) == [p.name for p in paths]
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="needs FIFOs")
+def test_a_fifo_named_on_the_command_line_is_refused_unopened(tmp_path, run_cli, db):
+    """It used to hang for ever: zipfile.is_zipfile opened it, waiting for a writer."""
+    fifo = tmp_path / "f.csv"
+    os.mkfifo(fifo)
+    res = run_cli("ingest", fifo, "--bridge", "B", "--db", db)
+    assert res.code == 2 and "named pipe (FIFO)" in res.err, res.err
+    assert len(res.err.strip().splitlines()) == 1
+    assert _stored(run_cli, db) == 0

@@ -100,15 +100,3 @@ def test_the_fingerprint_keys_samples_not_bytes_or_clock(tmp_path, base_crowd):
     assert signal_fingerprint(Recording(rec.time_s[:-1], rec.acceleration_mps2[:-1],
                                         rec.sample_rate_hz)) != fp
 
-
-def test_a_symbolic_link_loop_in_a_folder_is_walked_once(tmp_path, run_cli, db, base_crowd):
-    """``ln -s $PWD/recs recs/loop`` used to be followed about 40 levels deep (until the
-    path was too long): each file became 41 tasks, reported as 40 "already ingested"."""
-    paths = write_variants(tmp_path / "recs", base_crowd, 2)
-    (tmp_path / "recs" / "loop").symlink_to(tmp_path / "recs", target_is_directory=True)
-    (tmp_path / "recs" / "sub").mkdir()
-    (tmp_path / "recs" / "sub" / "up").symlink_to(tmp_path / "recs", target_is_directory=True)
-    text = _ingest(run_cli, db, tmp_path / "recs", tmp_path / "recs" / "loop")
-    assert "2 stored, 0 already ingested, 0 failed" in text, text
-    with Store(db) as store:
-        assert sorted(r.source_name for r in store.recordings("B")) == [p.name for p in paths]

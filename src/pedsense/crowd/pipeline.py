@@ -44,7 +44,7 @@ from pedsense.crowd.start_times import (
     zip_member_time,
 )
 from pedsense.errors import InputError, PedsenseError
-from pedsense.recordings.bundle import is_junk
+from pedsense.recordings.bundle import is_junk, special_file_kind
 from pedsense.recordings.bundle import member_name as _member_name
 
 #: File suffixes considered recordings when walking folders and zips (a file among them that
@@ -478,7 +478,8 @@ def expand_paths(
     Raises
     ------
     InputError
-        A path that does not exist, or paths holding no recording at all.
+        A path that does not exist or is no regular file or folder (a FIFO, a device), or
+        paths holding no recording at all.
     """
     from pedsense.crowd.aggregate import crowd_identify_options
 
@@ -489,6 +490,10 @@ def expand_paths(
     for p in plist:
         if not p.exists():
             raise InputError(f"{p}: no such file or folder")
+        special = special_file_kind(p)
+        if special is not None:  # opening a FIFO with no writer would block for ever
+            raise InputError(f"{p}: is {special}, not a regular file or a folder; a recording "
+                             "is read from a file, a zip or an export folder")
     seen: set[tuple[int, int]] = set()  # folders walked (a folder named twice: once)
     for p in plist:
         if p.is_dir():
