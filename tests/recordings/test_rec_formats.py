@@ -317,6 +317,42 @@ def test_generic_csv_in_zip(tmp_path):
     _match(read_recording(z), w, tol=0.03)
 
 
+def test_a_zipped_pedsense_csv_is_read_as_one_with_its_sidecar(tmp_path):
+    """A pedsense CSV zipped (with its JSON sidecar, or alone) is read as a pedsense CSV: the
+    sidecar's activity, mass and start time are kept. It used to be read as a generic CSV
+    that ignored the sidecar (activity and mass unknown, the start time lost)."""
+    t = np.arange(1000) / 100.0
+    a1, a2 = np.sin(2 * np.pi * 3.5 * t), np.cos(2 * np.pi * 3.5 * t)
+    peds = [{"activity": "standing", "pedestrian_mass_kg": 71.0,
+             "start_time_utc": "2026-03-02T07:00:00+00:00"}, {"activity": "jumping"}]
+    csv = tmp_path / "sim.csv"
+    write_pedsense_csv(csv, t, [a1, a2], sidecar={"pedestrians": peds})
+    z = tmp_path / "sim.zip"
+    with zipfile.ZipFile(z, "w") as zf:
+        zf.write(csv, "sim.csv")
+        zf.write(csv.with_suffix(".json"), "sim.json")
+    assert detect_format(z) == "pedsense-csv"
+    recs = read_recordings(z)
+    assert [r.metadata["activity"] for r in recs] == ["standing", "jumping"]
+    assert recs[0].metadata["pedestrian_mass_kg"] == 71.0
+    assert recs[0].metadata["start_time_utc"] == "2026-03-02T07:00:00+00:00"
+    assert recs[0].provenance["source"] == f"{z}:sim.csv"
+    np.testing.assert_array_equal(recs[1].acceleration_mps2, read_recordings(csv)[1].acceleration_mps2)
+    assert read_recording(z, column="2").metadata["activity"] == "jumping"
+    alone = tmp_path / "alone.zip"
+    with zipfile.ZipFile(alone, "w") as zf:
+        zf.write(csv, "folder/sim.csv")
+    assert [r.metadata.get("activity") for r in read_recordings(alone)] == [None, None]
+    assert read_recordings(alone)[0].metadata["format"] == "pedsense-csv"
+    bad = tmp_path / "bad.zip"
+    with zipfile.ZipFile(bad, "w") as zf:
+        zf.write(csv, "sim.csv")
+        zf.writestr("sim.json", "{not json")
+    with pytest.raises(RecordingError, match=r"bad\.zip:sim\.json: sidecar is not valid JSON") as e:
+        read_recordings(bad)
+    assert "pedsense-" not in str(e.value)  # the temporary copy is not named
+
+
 # ---------------------------------------------------------------- pedsense CSV and dispatch
 
 

@@ -197,7 +197,7 @@ def identify_command(
     baseline: Annotated[Path | None, typer.Option("--baseline", help="Rigid-ground recording of the same pedestrian.")] = None,
     baseline_column: Annotated[str | None, typer.Option("--baseline-column", help="Column of the --baseline file to read, as --column does for FILE (e.g. 2 or pedestrian_2 for a pedsense CSV with several pedestrians).")] = None,
     band: Annotated[tuple[float, float] | None, typer.Option("--band", metavar="LO HI", help="Analysis band in Hz: --band 1 45 or --band 1,45.")] = None,
-    window: Annotated[tuple[float, float] | None, typer.Option("--window", metavar="START END", help="Analyse only START <= t < END, seconds on the record's own clock (the time axis of inspect --plot): --window 12 47 or --window 12,47. A standing or deck record's moving seconds are left out anyway.")] = None,
+    window: Annotated[tuple[float, float] | None, typer.Option("--window", metavar="START END", help="Analyse only START <= t < END, seconds on the record's own clock (the time axis of inspect --plot): --window 12 47 or --window 12,47. A standing, jumping or deck record's moving seconds are left out anyway.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
     plot: Annotated[Path | None, typer.Option("--plot", help="Write the spectrum with its noise floor, the bridge threshold and the peaks to this image (.png, .pdf, .svg, .jpg or .jpeg).")] = None,
     no_metadata: Annotated[bool, typer.Option(

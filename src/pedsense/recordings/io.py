@@ -28,6 +28,7 @@ import json
 import os
 import zipfile
 import zlib
+from dataclasses import replace
 from pathlib import Path, PurePosixPath
 
 from pedsense.errors import RecordingError
@@ -163,7 +164,9 @@ def detect_format(path: str | os.PathLike) -> str:
             hint = f"; {PurePosixPath(name).name} has no Sensor Logger header"
         tables = [n for n in bundle.names if n.lower().endswith((".csv", ".txt"))]
         if bundle.kind == "zip" and len(tables) == 1 and not bundle.unsafe:
-            return "csv"
+            head = decode_head(bundle.read(tables[0], HEAD_BYTES), bundle.label(tables[0]))
+            first = next((ln for ln in head.splitlines() if ln.strip()), "")
+            return "pedsense-csv" if looks_like_pedsense_csv(first) else "csv"
         if hint and len(tables) <= 5:
             hint += "; read one file itself: " + ", ".join(PurePosixPath(n).name for n in tables)
         if exports:  # a phyphox export beside other files
@@ -260,8 +263,35 @@ def read_recordings(path: str | os.PathLike, format: str = "auto") -> list[Recor
     path = Path(path)
     fmt = _check(path, format)
     if fmt == "pedsense-csv":
-        return [check_analysable(r) for r in _guard(path, lambda: read_pedsense_csv(path))]
+        return [check_analysable(r) for r in _guard(path, lambda: _read_pedsense(path))]
     return [read_recording(path, format=fmt)]
+
+
+def _read_pedsense(path: Path) -> list[Recording]:
+    """A pedsense CSV, also one zipped (the zip's one table, with its JSON sidecar when the
+    zip holds one beside it): every pedestrian column."""
+    if not (path.is_file() and zipfile.is_zipfile(path)):
+        return read_pedsense_csv(path)
+    import tempfile
+
+    bundle = Bundle(path)
+    tables = [n for n in bundle.names if n.lower().endswith((".csv", ".txt"))]
+    if len(tables) != 1 or bundle.unsafe:
+        raise RecordingError(f"{path}: expected one pedsense CSV in the zip, found {len(tables)}")
+    name = tables[0]
+    side = str(PurePosixPath(name).with_suffix(".json"))
+    label, side_label = bundle.label(name), bundle.label(side)
+    with tempfile.TemporaryDirectory(prefix="pedsense-") as tmp:
+        p = Path(tmp) / (PurePosixPath(name).name or "recording.csv")
+        p.write_bytes(bundle.read(name))
+        if side in bundle.names:
+            p.with_suffix(".json").write_bytes(bundle.read(side))
+        try:
+            recs = read_pedsense_csv(p)
+        except RecordingError as exc:  # name the members, not the temporary copies
+            text = str(exc).replace(str(p.with_suffix(".json")), side_label)
+            raise RecordingError(text.replace(str(p), label)) from None
+    return [replace(r, provenance={**r.provenance, "source": label}) for r in recs]
 
 
 def _check(path: Path, format: str) -> str:
@@ -339,7 +369,7 @@ def read_recording(
 def _read_one(path: Path, format: str, column: str | None) -> Recording:
     fmt = _check(path, format)
     if fmt == "pedsense-csv":
-        return _pick_column(_guard(path, lambda: read_pedsense_csv(path)), path, column)
+        return _pick_column(_guard(path, lambda: _read_pedsense(path)), path, column)
     if column is not None and fmt != "csv":
         raise RecordingError(
             f"{path}: --column applies to pedsense and generic CSV files, not to {fmt} exports "
