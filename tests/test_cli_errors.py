@@ -357,15 +357,15 @@ def test_a_plot_typed_as_a_folder_is_refused_by_bridge_status(tmp_path, run_cli,
 
 @pytest.mark.skipif(not hasattr(__import__("os"), "mkfifo"), reason="needs FIFOs")
 @pytest.mark.parametrize("fifo, args, fragment", [
-    ("r.csv", ("simulate", "sc.toml", "--out", "r.csv"), "--out r.csv is a FIFO"),
-    ("r.json", ("simulate", "sc.toml", "--out", "r.csv"), "the --out sidecar r.json is a FIFO"),
-    ("d.csv", ("simulate", "sc.toml", "--details", "d.csv"), "--details d.csv is a FIFO"),
-    ("p.png", ("identify", "rec.csv", "--plot", "p.png"), "--plot p.png is a FIFO"),
-    ("p.png", ("inspect", "rec.csv", "--plot", "p.png"), "--plot p.png is a FIFO"),
-    ("x.csv", ("sweep", "s.toml", "--out", "x.csv"), "--out x.csv is a FIFO"),
+    ("r.csv", ("simulate", "sc.toml", "--out", "r.csv"), "--out r.csv is a named pipe (FIFO)"),
+    ("r.json", ("simulate", "sc.toml", "--out", "r.csv"), "the --out sidecar r.json is a named pipe (FIFO)"),
+    ("d.csv", ("simulate", "sc.toml", "--details", "d.csv"), "--details d.csv is a named pipe (FIFO)"),
+    ("p.png", ("identify", "rec.csv", "--plot", "p.png"), "--plot p.png is a named pipe (FIFO)"),
+    ("p.png", ("inspect", "rec.csv", "--plot", "p.png"), "--plot p.png is a named pipe (FIFO)"),
+    ("x.csv", ("sweep", "s.toml", "--out", "x.csv"), "--out x.csv is a named pipe (FIFO)"),
     # a folder is what reproduce's --out means: its trailing '/' is fine
     ("table3.csv", ("reproduce", "table3", "--seeds", "0", "--out", "./"),
-     "table3.csv is a FIFO (named pipe), where reproduce writes a file"),
+     "table3.csv is a named pipe (FIFO), where reproduce writes a file"),
 ])
 def test_an_output_that_is_not_a_regular_file_is_refused_and_left_alone(
         tmp_path, run_cli, monkeypatch, fifo, args, fragment):
@@ -395,7 +395,7 @@ def test_bridge_status_refuses_a_fifo_plot(tmp_path, run_cli, db):
 
     os.mkfifo(tmp_path / "h.png")
     one_line_error(run_cli("bridge", "status", "B", "--db", db, "--plot", tmp_path / "h.png"),
-                   "h.png is a FIFO")
+                   "h.png is a named pipe (FIFO)")
     assert stat.S_ISFIFO(os.stat(tmp_path / "h.png").st_mode)
 
 
@@ -417,6 +417,6 @@ def test_staged_files_are_never_moved_onto_a_fifo(tmp_path):
             (stage / name).write_text("x")
         return [stage / "a.csv", stage / "b.csv"]
 
-    with pytest.raises(InputError, match=r"b\.csv is a FIFO \(named pipe\), where --out writes"):
+    with pytest.raises(InputError, match=r"b\.csv is a named pipe \(FIFO\), where --out writes"):
         write_staged([("--out", tmp_path, write)])
     assert files(tmp_path) == {"b.csv"} and stat.S_ISFIFO(os.stat(tmp_path / "b.csv").st_mode)

@@ -5,13 +5,13 @@ from __future__ import annotations
 import contextlib
 import os
 import shutil
-import stat
 import tempfile
 from collections.abc import Callable
 from contextvars import ContextVar
 from pathlib import Path
 
 from pedsense.errors import InputError
+from pedsense.recordings.bundle import special_file_kind as not_a_regular_file
 
 #: A staged write: (what asked for it, the folder its files go to, writer). The writer is
 #: given a temporary folder inside that folder and returns the files it wrote there.
@@ -42,22 +42,6 @@ def check_output_file(what: str, path: Path) -> None:
     above = next(d for d in path.resolve().parents if d.exists())
     if not (above.is_dir() and os.access(above, os.W_OK)):
         raise InputError(f"{what} {path}: cannot create files in {above}")
-
-
-def not_a_regular_file(path: Path) -> str | None:
-    """What ``path`` is when it exists but is neither a regular file nor a folder (``"a
-    device"``, ``"a FIFO (named pipe)"``, ``"a socket"``), else ``None``. Follows symlinks."""
-    try:
-        mode = os.stat(path).st_mode
-    except (OSError, ValueError):  # missing, a dangling link, unreadable: nothing to replace
-        return None
-    if stat.S_ISREG(mode) or stat.S_ISDIR(mode):
-        return None
-    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
-        return "a device"
-    if stat.S_ISFIFO(mode):
-        return "a FIFO (named pipe)"
-    return "a socket" if stat.S_ISSOCK(mode) else "a special file"
 
 
 def write_figure(fig, out: Path, dpi: int, who: str = "--plot") -> None:  # noqa: ANN001 - a Figure
