@@ -275,6 +275,29 @@ def test_unknown_event_beside_a_good_clock_keeps_the_clock(tmp_path):
     assert "'LAP'" in note
 
 
+def _with_time_bytes(path, data: bytes):
+    src = phyphox_zip(path.with_name("src_" + path.name), walk(duration_s=20))
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(path, "w") as zout:
+        for info in zin.infolist():
+            zout.writestr(info.filename, data if info.filename == "meta/time.csv"
+                          else zin.read(info))
+    return path
+
+
+@pytest.mark.parametrize("data", [b"", b"\x00\x01\x02\xff" * 50,
+                                  b'"event","experiment time"\n"START",0\n',
+                                  b'"event","experiment time","system time"\n"START",x,y\n'])
+def test_an_unreadable_phyphox_clock_table_costs_the_clock_only(tmp_path, data):
+    """An empty, binary, two-column or non-numeric meta/time.csv used to refuse the whole
+    recording; like a clock with a bad value, it is now ignored with a note."""
+    z = _with_time_bytes(tmp_path / "u.zip", data)
+    rec = read_recording(z)
+    assert "start_time_utc" not in rec.metadata
+    notes = _notes(rec)
+    assert any("u.zip:meta/time.csv" in n and "its clock is ignored" in n for n in notes), notes
+    assert rec.duration_s == pytest.approx(20.0)
+
+
 def test_good_phyphox_clock_gives_no_note(tmp_path):
     rec = read_recording(phyphox_zip(tmp_path / "ok.zip", walk(duration_s=20)))
     assert rec.metadata["start_time_utc"].startswith("2023-11-14T22:13:20")

@@ -115,33 +115,42 @@ def read_meta(
                 device[parts[0].strip()] = parts[1].strip()
     tname = bundle.find("meta/time.csv")
     if tname:
-        raw = bundle.read(tname)
         label = bundle.label(tname)
-        dia = sniff(decode_head(raw[:HEAD_BYTES], label), label)
-        cols = read_table(
-            io.BytesIO(raw), dia, label, n_columns=len(dia.header) if dia.header else None,
-            notes=notes,
-        )
-        if len(cols) < 3:
-            raise RecordingError(
-                f"{label}: expected event, experiment time and system time columns"
-            )
-        ev = cols[0]
-        texts = cols[3] if len(cols) > 3 else np.array([""] * len(ev), dtype=object)
-        for k in range(len(ev)):
-            try:
-                events.append(
-                    (
-                        str(ev[k]).strip().upper(),
-                        float(cols[1][k]),
-                        float(cols[2][k]),
-                        str(texts[k]),
-                    )
-                )
-            except (TypeError, ValueError) as exc:
-                raise RecordingError(f"{label}: row {k + 1} is not event, time, time") from exc
-        events = check_events(events, label, notes)
+        try:
+            events = check_events(_time_events(bundle.read(tname), label, notes), label, notes)
+        except RecordingError as exc:  # an empty, binary or cut table: the clock alone is lost
+            if notes is not None:
+                notes.append(f"{exc}; its clock is ignored: {CLOCK_LOST}")
+            events = []
     return device, events
+
+
+#: What a record whose phyphox clock (``meta/time.csv``) cannot be trusted keeps and loses.
+CLOCK_LOST = ("the record keeps the experiment time, has no start time, and its pauses (if "
+              "any) are not gaps")
+
+
+def _time_events(raw: bytes, label: str,
+                 notes: list[str] | None) -> list[tuple[str, float, float, str]]:
+    """The rows of ``meta/time.csv`` as (event, experiment s, system s, text); a table that is
+    not one raises :class:`RecordingError` naming ``label``."""
+    dia = sniff(decode_head(raw[:HEAD_BYTES], label), label)
+    cols = read_table(
+        io.BytesIO(raw), dia, label, n_columns=len(dia.header) if dia.header else None,
+        notes=notes,
+    )
+    if len(cols) < 3:
+        raise RecordingError(f"{label}: expected event, experiment time and system time columns")
+    ev = cols[0]
+    texts = cols[3] if len(cols) > 3 else np.array([""] * len(ev), dtype=object)
+    events = []
+    for k in range(len(ev)):
+        try:
+            events.append((str(ev[k]).strip().upper(), float(cols[1][k]), float(cols[2][k]),
+                           str(texts[k])))
+        except (TypeError, ValueError) as exc:
+            raise RecordingError(f"{label}: row {k + 1} is not event, time, time") from exc
+    return events
 
 
 #: The events of ``meta/time.csv`` that pedsense understands.
@@ -186,8 +195,7 @@ def check_events(
         elif broken is None and not _clock_time(sys_s):
             broken = (k, name, "system time", sys_s, "not a date (seconds since 1970)")
         kept.append(ev)
-    lost = ("its clock is ignored: the record keeps the experiment time, has no start time, "
-            "and its pauses (if any) are not gaps")
+    lost = f"its clock is ignored: {CLOCK_LOST}"
     if broken is not None:
         k, name, what, value, why = broken
         said.append(f"{label}: data row {k + 1} ({name}) has the {what} {value:.6g}, {why}; "
