@@ -226,3 +226,65 @@ def test_split_mode_fit_recovers_the_centre_of_an_exact_two_hump_spectrum(split_
     assert plain.half_bandwidth_hz > 1.02 * g0
     floor = np.sqrt(fit.half_bandwidth_hz / (2 * np.pi * duration))
     assert fit.uncertainty_hz == pytest.approx(SPLIT_FIT_UNCERTAINTY_FACTOR * floor, rel=1e-9)
+
+
+def test_the_compiled_box_bfgs_finds_what_scipys_lbfgsb_finds(monkeypatch):
+    """``fit_mode`` minimises its likelihood with a compiled active-set BFGS (9x faster than
+    scipy's L-BFGS-B there, whose Python bookkeeping cost 8x the likelihood per evaluation).
+    On 30 ambient single-mode records at three dampings both keep or refuse the same fits
+    and 28 centres agree within 5e-4 of their uncertainty; the other two (measured 0.13 and
+    0.5 sigma) are likelihoods with two basins, where the two searches' paths part."""
+    from scipy.optimize import minimize
+
+    import pedsense.signal.interpolate as ip
+
+    def lbfgsb(th0, f_lo, f_hi, res, ff, pw, lnf, gn, split):
+        def nll(th):
+            grad = np.empty(5)
+            return ip._whittle_nll(np.asarray(th, float), ff, pw, lnf, gn, grad, split), grad
+
+        bounds = [(f_lo, f_hi), (np.log(1e-3 * res), np.log(50 * res)), (None, None),
+                  (None, None), (-4.0, 4.0)]
+        r = minimize(nll, th0, method="L-BFGS-B", jac=True, bounds=bounds,
+                     options={"maxiter": 400})
+        return ip._FitResult(r.x, float(r.fun))
+
+    ratios = []
+    for seed in range(30):
+        xi = (0.003, 0.01, 0.02)[seed % 3]
+        x, _ = ambient_mode(seed, 5.0, xi, 30.0)
+        s = spectrum(x, FS)
+        k = _top_bin(s, 5.0, 1.0)
+        new = ip.fit_mode(s, k)
+        with monkeypatch.context() as m:
+            m.setattr(ip, "_fit", lbfgsb)
+            ref = ip.fit_mode(s, k)
+        assert (new is None) == (ref is None), seed
+        if new is not None:
+            ratios.append(abs(new.frequency_hz - ref.frequency_hz) / ref.uncertainty_hz)
+    ratios = np.array(ratios)
+    assert ratios.size >= 25
+    assert np.median(ratios) < 1e-3
+    assert np.mean(ratios < 0.01) >= 0.9 and ratios.max() < 1.0, ratios
+
+
+def test_the_box_bfgs_stays_in_its_box():
+    """A mode centred beyond the window's edge: the centre stops on its bound, the slope
+    of the background on its own (+-4), and the value is the box's least."""
+    import pedsense.signal.interpolate as ip
+
+    ff = np.linspace(4.0, 5.0, 41)
+    fc, g = 5.3, 0.05
+    mode = (ff / fc) ** 4 / ((fc**2 - ff**2) ** 2 / (4 * fc**2) + g**2)
+    pw = mode / mode.max() + 1e-3 * (ff / 4.5) ** 6  # a steep background: slope 6 > 4
+    lnf, gn = np.log(ff / 4.5), np.ones_like(ff)
+    th0 = np.array([4.5, np.log(0.03), np.log(1e-3), np.log(1e-3), 0.0])
+    r = ip._fit(th0, float(ff[1]), float(ff[-2]), 0.025, ff, pw, lnf, gn, 0.0)
+    assert float(ff[1]) <= r.x[0] <= float(ff[-2]) and -4.0 <= r.x[4] <= 4.0
+    assert r.x[0] == pytest.approx(float(ff[-2]))  # pressed against the window's edge
+    grad = np.empty(5)
+    assert ip._whittle_nll(r.x, ff, pw, lnf, gn, grad, 0.0) == pytest.approx(r.fun)
+    for dx in np.eye(5) * 1e-4:  # no feasible nudge improves it
+        x = np.clip(r.x + dx, [ff[1], -np.inf, -np.inf, -np.inf, -4], [ff[-2], np.inf, np.inf,
+                                                                         np.inf, 4])
+        assert ip._whittle_nll(x, ff, pw, lnf, gn, grad, 0.0) >= r.fun - 1e-6

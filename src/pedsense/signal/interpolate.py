@@ -14,7 +14,6 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from pedsense.signal._blas import single_thread_blas
 from pedsense.signal.types import Spectrum
 
 #: Largest bias of the log-parabola on a Hann-windowed pure tone, in bins.
@@ -225,12 +224,6 @@ def fit_mode(
             return None
         gn = gn / float(np.interp(fk, ff, gn))
 
-    def nll(th: np.ndarray) -> tuple[float, np.ndarray]:
-        """Whittle negative log-likelihood and its analytic gradient."""
-        grad = np.empty(5)
-        val = _whittle_nll(np.asarray(th, dtype=float), ff, pw, lnf, gn, grad, split_hz)
-        return val, grad
-
     # two starts: the top ripple with a narrow peak, and the cluster's power centroid with
     # the cluster's spread as bandwidth (the ripple likelihood has local minima)
     ln0 = np.log(max(float(np.median(pw)) * 0.3, 1e-12))
@@ -242,14 +235,12 @@ def fit_mode(
     starts = [np.array([fk, np.log(res), np.log(res**2), ln0, 0.0]),
               np.array([cen, np.log(g1), np.log(g1**2 * float(np.max(pw))), ln0, 0.0])]
     best = None
-    try:
-        # tiny vectors: OpenBLAS's thread pool only adds synchronisation (13x slower on 2 cores)
-        with single_thread_blas():
-            for th0 in starts:
-                r = _fit(nll, th0, float(ff[1]), float(ff[-2]), res)
-                if best is None or r.fun < best.fun:
-                    best = r
-    except (ValueError, FloatingPointError):
+    ff, pw, lnf, gn = (np.ascontiguousarray(a, dtype=float) for a in (ff, pw, lnf, gn))
+    for th0 in starts:
+        r = _fit(th0, float(ff[1]), float(ff[-2]), res, ff, pw, lnf, gn, float(split_hz))
+        if best is None or r.fun < best.fun:
+            best = r
+    if best is None or not best.fun < 1e30:
         return None
     r = best
     fc, g = float(r.x[0]), float(np.exp(r.x[1]))
@@ -331,14 +322,143 @@ def _whittle_nll(th: np.ndarray, ff: np.ndarray, pw: np.ndarray, lnf: np.ndarray
     return val
 
 
-def _fit(nll, th0: np.ndarray, f_lo: float, f_hi: float, res: float):
-    """Bounded L-BFGS-B minimisation of the Whittle likelihood ``nll`` (returns value and gradient)."""
-    from scipy.optimize import minimize
+#: L-BFGS-B's default stopping rules, kept by :func:`_box_bfgs`: the projected gradient's
+#: largest component (``pgtol``) and the relative decrease of the objective in a step
+#: (``factr`` 1e7 times the machine epsilon).
+_PGTOL = 1e-5
+_FTOL = 1e7 * np.finfo(float).eps
+_MAXITER = 400
 
-    return minimize(
-        nll, th0, method="L-BFGS-B", jac=True,
-        bounds=[(f_lo, f_hi),
-                (np.log(1e-3 * res), np.log(50 * res)), (None, None),
-                (None, None), (-4.0, 4.0)],
-        options={"maxiter": 400},
-    )
+
+class _FitResult:
+    """What :func:`_fit` returns: the minimiser ``x`` and its value ``fun``."""
+
+    __slots__ = ("fun", "x")
+
+    def __init__(self, x: np.ndarray, fun: float) -> None:
+        self.x, self.fun = x, fun
+
+
+def _fit(th0: np.ndarray, f_lo: float, f_hi: float, res: float, ff: np.ndarray,
+         pw: np.ndarray, lnf: np.ndarray, gn: np.ndarray, split: float) -> _FitResult:
+    """Minimise the Whittle likelihood of :func:`fit_mode` from ``th0`` within its bounds
+    (the centre inside the window, the half-bandwidth between 1e-3 and 50 bins, the
+    background's slope within +-4), with :func:`_box_bfgs`."""
+    inf = np.inf
+    lo = np.array([f_lo, np.log(1e-3 * res), -inf, -inf, -4.0])
+    hi = np.array([f_hi, np.log(50 * res), inf, inf, 4.0])
+    x, fun = _box_bfgs(np.asarray(th0, dtype=float), lo, hi, ff, pw, lnf, gn, split,
+                       _MAXITER, _PGTOL, _FTOL)
+    return _FitResult(x, fun)
+
+
+@njit(cache=True, error_model="numpy")
+def _box_bfgs(x0: np.ndarray, lo: np.ndarray, hi: np.ndarray, ff: np.ndarray, pw: np.ndarray,
+              lnf: np.ndarray, gn: np.ndarray, split: float, maxiter: int, pgtol: float,
+              ftol: float) -> tuple[np.ndarray, float]:
+    """Minimise :func:`_whittle_nll` over the box ``lo <= x <= hi``: an active-set BFGS.
+
+    A dense BFGS inverse Hessian (the problem has five parameters) steers the variables
+    that the gradient does not press against a bound; a step never leaves the box (it is cut
+    where the first variable meets its bound, which then joins the active set); the line
+    search backtracks to the Armijo condition and extrapolates, up to the box, while the
+    slope stays steep (the curvature half of the Wolfe conditions); L-BFGS-B's stopping rules
+    (projected gradient below ``pgtol``, or a relative decrease below ``ftol`` after a full
+    step). It runs entirely compiled: scipy's ``minimize`` spent ~8x the likelihood's own
+    cost per evaluation in Python bookkeeping.
+    """
+    n = x0.size
+    x = np.minimum(np.maximum(x0, lo), hi)
+    g = np.empty(n)
+    f = _whittle_nll(x, ff, pw, lnf, gn, g, split)
+    h = np.eye(n)
+    scaled = False
+    g1 = np.empty(n)
+    x1 = np.empty(n)
+    x2 = np.empty(n)
+    g2 = np.empty(n)
+    d = np.empty(n)
+    free = np.empty(n, dtype=np.bool_)
+    for _it in range(maxiter):
+        # projected gradient (L-BFGS-B's): how far a unit gradient step moves inside the box
+        pg = 0.0
+        for i in range(n):
+            pg = max(pg, abs(min(max(x[i] - g[i], lo[i]), hi[i]) - x[i]))
+        if pg <= pgtol or f >= 1e30:
+            break
+        for i in range(n):
+            free[i] = not ((x[i] <= lo[i] and g[i] > 0.0) or (x[i] >= hi[i] and g[i] < 0.0))
+        slope = 0.0
+        for i in range(n):
+            d[i] = 0.0
+            if free[i]:
+                for j in range(n):
+                    if free[j]:
+                        d[i] -= h[i, j] * g[j]
+            slope += d[i] * g[i]
+        if not slope < 0.0:  # not a descent direction: restart from steepest descent
+            h[:, :] = np.eye(n)
+            scaled = False
+            slope = 0.0
+            for i in range(n):
+                d[i] = -g[i] if free[i] else 0.0
+                slope += d[i] * g[i]
+            if not slope < 0.0:
+                break
+        # first step (or after a restart): as L-BFGS-B, at most a unit length
+        t0 = t = 1.0 if scaled else min(1.0, 1.0 / np.sqrt(np.sum(d * d)))
+        accepted = False
+        fn = f
+        for _ls in range(60):
+            for i in range(n):
+                x1[i] = min(max(x[i] + t * d[i], lo[i]), hi[i])
+            fn = _whittle_nll(x1, ff, pw, lnf, gn, g1, split)
+            if fn < 1e30 and fn <= f + 1e-4 * t * slope:
+                accepted = True
+                break
+            t *= 0.5
+        if not accepted:
+            break
+        if t == t0:  # extrapolate while the end of the step is still steeply downhill
+            for _ex in range(30):
+                dphi = 0.0
+                for i in range(n):
+                    dphi += g1[i] * d[i]
+                if not dphi < 0.9 * slope:
+                    break
+                t2 = 2.0 * t
+                for i in range(n):
+                    x2[i] = min(max(x[i] + t2 * d[i], lo[i]), hi[i])
+                f2 = _whittle_nll(x2, ff, pw, lnf, gn, g2, split)
+                if not (f2 < fn and f2 <= f + 1e-4 * t2 * slope):
+                    break
+                t = t0 = t2
+                x1[:] = x2
+                g1[:] = g2
+                fn = f2
+        s = x1 - x
+        y = g1 - g
+        # a small decrease ends the search only after a full step: one cut short by the
+        # backtracking says the direction was poor, not that the minimum is reached
+        done = t == t0 and (f - fn) <= ftol * max(abs(f), abs(fn), 1.0)
+        x[:] = x1
+        g[:] = g1
+        f = fn
+        if done:
+            break
+        sy = np.sum(s * y)
+        if sy > 1e-10 * np.sqrt(np.sum(s * s) * np.sum(y * y)):
+            if not scaled:  # the usual initial scaling of the inverse Hessian
+                h[:, :] = np.eye(n) * (sy / np.sum(y * y))
+                scaled = True
+            rho = 1.0 / sy
+            hy = np.zeros(n)
+            for i in range(n):
+                for j in range(n):
+                    hy[i] += h[i, j] * y[j]
+            yhy = np.sum(y * hy)
+            for i in range(n):
+                for j in range(n):
+                    h[i, j] += (rho * rho * yhy + rho) * s[i] * s[j] \
+                        - rho * (hy[i] * s[j] + s[i] * hy[j])
+    return x, f
