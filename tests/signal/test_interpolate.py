@@ -288,3 +288,54 @@ def test_the_box_bfgs_stays_in_its_box():
         x = np.clip(r.x + dx, [ff[1], -np.inf, -np.inf, -np.inf, -4], [ff[-2], np.inf, np.inf,
                                                                          np.inf, 4])
         assert ip._whittle_nll(x, ff, pw, lnf, gn, grad, 0.0) >= r.fun - 1e-6
+
+
+def _log_parabola_reference(s, k, floor):
+    """The one-bin formulas written out (the code before ``log_parabola_many``)."""
+    from pedsense.signal.interpolate import (
+        CLUSTER_SIGMA_PER_EXCESS_BIN,
+        HANN_TONE_SPREAD_BINS,
+    )
+
+    a, df = s.amplitude, s.bin_spacing_hz
+    if k <= 0 or k >= a.size - 1:
+        return s.frequency_hz[k], a[k], 0.5 * df
+    al, be, ga = np.log(a[k - 1:k + 2])
+    den = al - 2 * be + ga
+    if not den < 0:
+        return s.frequency_hz[k], a[k], 0.5 * df
+    p = float(np.clip(0.5 * (al - ga) / den, -0.5, 0.5))
+    lo, hi = max(k - 5, 0), min(k + 6, a.size)
+    w = a[lo:hi] ** (2 if s.kind == "amplitude" else 1)
+    i = np.arange(lo, hi)
+    mu = np.sum(w * i) / np.sum(w)
+    spread = np.sqrt(max(np.sum(w * (i - mu) ** 2) / np.sum(w) - HANN_TONE_SPREAD_BINS**2, 0))
+    var = HANN_LOG_PARABOLA_BIAS_BINS**2 + (CLUSTER_SIGMA_PER_EXCESS_BIN * spread) ** 2
+    snr = a[k - 1:k + 2] / floor[k - 1:k + 2]
+    sig = 1 / (np.sqrt(2 * np.log(2)) * snr) if s.kind == "amplitude" \
+        else 2 / (np.sqrt(2 * np.log(2)) * np.sqrt(snr))
+    var += np.sum((np.array([0.5 - p, 2 * p, -(0.5 + p)]) / den * sig) ** 2)
+    return s.frequency_hz[k] + p * df, np.exp(be - 0.25 * (al - ga) * p), np.sqrt(var) * df
+
+
+def test_the_array_forms_match_the_one_bin_formulas():
+    """``find_peaks`` interpolates all peaks of a spectrum at once (``log_parabola_many``,
+    ``excess_spread_bins_many``): each peak and every bin, the spectrum's ends included,
+    agree with the one-bin formulas written out, for amplitude and PSD spectra."""
+    from pedsense.signal.interpolate import log_parabola_many
+    from pedsense.signal.peaks import find_peaks
+
+    t = time_axis(20.0)
+    x = np.random.default_rng(3).standard_normal(t.size) + np.sin(2 * np.pi * 4.2 * t)
+    for s in (spectrum(x, FS), spectrum(x, FS, kind="psd")):
+        floor = noise_floor(s)
+        ks = np.arange(s.amplitude.size)
+        got = np.column_stack(log_parabola_many(s, ks, floor)[:3])
+        want = np.array([_log_parabola_reference(s, int(k), floor) for k in ks])
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=0)
+        peaks = find_peaks(s, floor=floor, min_snr_db=0.0)
+        assert len(peaks) > 10
+        for p in peaks:
+            k = int(np.argmin(np.abs(s.frequency_hz - p.bin_frequency_hz)))
+            np.testing.assert_allclose((p.frequency_hz, p.amplitude, p.uncertainty_hz),
+                                       _log_parabola_reference(s, k, floor), rtol=1e-12)

@@ -50,16 +50,40 @@ def excess_spread_bins(spec: Spectrum, index: int, half_width_bins: int = 5) -> 
     clean main lobe; its excess spread measures how much the ripples can move the
     maximum (zero for a stationary sinusoid).
     """
-    k = int(index)
-    lo, hi = max(k - half_width_bins, 0), min(k + half_width_bins + 1, spec.amplitude.size)
-    w = spec.amplitude[lo:hi] ** (2 if spec.kind == "amplitude" else 1)
-    idx = np.arange(lo, hi, dtype=float)
-    tot = float(np.sum(w))
-    if tot <= 0:
-        return 0.0
-    mu = float(np.sum(w * idx) / tot)
-    var = float(np.sum(w * (idx - mu) ** 2) / tot)
-    return float(np.sqrt(max(var - HANN_TONE_SPREAD_BINS**2, 0.0)))
+    return float(excess_spread_bins_many(spec, np.array([int(index)]), half_width_bins)[0])
+
+
+def excess_spread_bins_many(spec: Spectrum, indices: np.ndarray,
+                            half_width_bins: int = 5) -> np.ndarray:
+    """:func:`excess_spread_bins` at each of ``indices`` (one array operation for the bins whose
+    window lies inside the spectrum, a loop for the few at its ends)."""
+    k = np.asarray(indices, dtype=np.intp)
+    w_all = spec.amplitude ** (2 if spec.kind == "amplitude" else 1)
+    n, h = w_all.size, int(half_width_bins)
+    out = np.empty(k.size)
+    inner = (k - h >= 0) & (k + h + 1 <= n)
+    if inner.any():
+        ki = k[inner]
+        w = np.lib.stride_tricks.sliding_window_view(w_all, 2 * h + 1)[ki - h]
+        idx = (ki - h)[:, None] + np.arange(2 * h + 1, dtype=float)
+        out[inner] = _spread(w, idx)
+    for j in np.flatnonzero(~inner):
+        lo, hi = max(k[j] - h, 0), min(k[j] + h + 1, n)
+        out[j] = _spread(w_all[lo:hi][None, :], np.arange(lo, hi, dtype=float)[None, :])[0]
+    return out
+
+
+def _spread(w: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """Excess spread (bins) of each row of weights ``w`` at bin numbers ``idx``."""
+    tot = np.sum(w, axis=1)
+    out = np.zeros(w.shape[0])
+    ok = tot > 0
+    if ok.any():
+        w, idx, tot = w[ok], idx[ok], tot[ok]
+        mu = np.sum(w * idx, axis=1) / tot
+        var = np.sum(w * (idx - mu[:, None]) ** 2, axis=1) / tot
+        out[ok] = np.sqrt(np.maximum(var - HANN_TONE_SPREAD_BINS**2, 0.0))
+    return out
 
 
 def log_parabola(
@@ -79,43 +103,55 @@ def log_parabola(
     Without ``floor`` the noise term is left out. For a PSD, log(PSD) = 2 log(amplitude) gives the same
     vertex; the noise term is halved accordingly.
     """
+    f, a, u, p = log_parabola_many(spec, np.array([int(index)]), floor)
+    return SubBin(float(f[0]), float(a[0]), float(u[0]), float(p[0]))
+
+
+def log_parabola_many(
+    spec: Spectrum, indices: np.ndarray, floor: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`log_parabola` at each of ``indices`` as arrays: frequency (Hz), amplitude,
+    uncertainty (Hz) and offset (bins). One array operation: :func:`pedsense.signal.peaks.find_peaks`
+    interpolates every peak of a spectrum at once."""
     a_all = spec.amplitude
     df = spec.bin_spacing_hz
-    k = int(index)
-    if k <= 0 or k >= a_all.size - 1:
-        return SubBin(float(spec.frequency_hz[k]), float(a_all[k]),
-                      0.5 * df, 0.0)
+    k = np.asarray(indices, dtype=np.intp)
+    freq = np.asarray(spec.frequency_hz[k], dtype=float).copy()
+    amp = np.asarray(a_all[k], dtype=float).copy()
+    unc = np.full(k.size, 0.5 * df)
+    off = np.zeros(k.size)
     tiny = np.finfo(float).tiny
-    y = np.log(np.maximum(a_all[k - 1:k + 2], tiny))
-    al, be, ga = float(y[0]), float(y[1]), float(y[2])
+    # the end bins, and bins that are no local maximum in log (flat or convex), keep the bin
+    inner = np.flatnonzero((k > 0) & (k < a_all.size - 1))
+    ki = k[inner]
+    al, be, ga = (np.log(np.maximum(a_all[ki + j], tiny)) for j in (-1, 0, 1))
     den = al - 2.0 * be + ga
-    if not den < 0.0:  # not a local maximum in log (flat or convex): no refinement
-        return SubBin(float(spec.frequency_hz[k]), float(a_all[k]), 0.5 * df, 0.0)
-    p = 0.5 * (al - ga) / den
-    p = float(np.clip(p, -0.5, 0.5))
-    ln_peak = be - 0.25 * (al - ga) * p
-    amp = float(np.exp(ln_peak))
+    peak = den < 0.0
+    inner, ki, al, be, ga, den = inner[peak], ki[peak], al[peak], be[peak], ga[peak], den[peak]
+    p = np.clip(0.5 * (al - ga) / den, -0.5, 0.5)
+    amp[inner] = np.exp(be - 0.25 * (al - ga) * p)
     # bias bound only holds for Hann; other windows get a conservative 0.05 bin
-    bias = HANN_LOG_PARABOLA_BIAS_BINS if spec.window in ("hann", "hanning") else 0.05
-    var = bias**2
-    if spec.window in ("hann", "hanning"):
-        var += (CLUSTER_SIGMA_PER_EXCESS_BIN * excess_spread_bins(spec, k)) ** 2
+    hann = spec.window in ("hann", "hanning")
+    bias = HANN_LOG_PARABOLA_BIAS_BINS if hann else 0.05
+    var = np.full(ki.size, bias**2)
+    if hann:
+        var += (CLUSTER_SIGMA_PER_EXCESS_BIN * excess_spread_bins_many(spec, ki)) ** 2
     if floor is not None:
-        fl = np.asarray(floor, float)[k - 1:k + 2]
-        snr = np.maximum(a_all[k - 1:k + 2], tiny) / np.maximum(fl, tiny)
-        sig_ln = 1.0 / (_RAYLEIGH_MEDIAN * snr)
-        if spec.kind == "psd":
-            # the floor of a PSD is a power; ln PSD noise is about 2 sigma_ln of amplitude at
-            # amplitude SNR sqrt(snr), i.e. 2 / (1.18 sqrt(snr)); vertex unaffected by the factor 2
-            sig_ln = 2.0 / (_RAYLEIGH_MEDIAN * np.sqrt(snr))
-        grads = np.array([(0.5 - p) / den, 2.0 * p / den, -(0.5 + p) / den])
-        var += float(np.sum((grads * sig_ln) ** 2))
-    return SubBin(
-        frequency_hz=float(spec.frequency_hz[k] + p * df),
-        amplitude=amp,
-        uncertainty_hz=float(np.sqrt(var) * df),
-        offset_bins=p,
-    )
+        fl = np.asarray(floor, float)
+        terms = []
+        for j, grad in ((-1, (0.5 - p) / den), (0, 2.0 * p / den), (1, -(0.5 + p) / den)):
+            snr = np.maximum(a_all[ki + j], tiny) / np.maximum(fl[ki + j], tiny)
+            sig_ln = 1.0 / (_RAYLEIGH_MEDIAN * snr)
+            if spec.kind == "psd":
+                # the floor of a PSD is a power; ln PSD noise is about 2 sigma_ln of amplitude at
+                # amplitude SNR sqrt(snr), i.e. 2 / (1.18 sqrt(snr)); vertex unaffected by the 2
+                sig_ln = 2.0 / (_RAYLEIGH_MEDIAN * np.sqrt(snr))
+            terms.append((grad * sig_ln) ** 2)
+        var += (terms[0] + terms[1]) + terms[2]  # numpy's order for a sum of three
+    freq[inner] = spec.frequency_hz[ki] + p * df
+    unc[inner] = np.sqrt(var) * df
+    off[inner] = p
+    return freq, amp, unc, off
 
 
 @dataclass(frozen=True)

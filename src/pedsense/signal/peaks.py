@@ -7,7 +7,7 @@ import scipy.ndimage
 import scipy.signal
 
 from pedsense.errors import InputError
-from pedsense.signal.interpolate import log_parabola
+from pedsense.signal.interpolate import log_parabola_many
 from pedsense.signal.types import Peak, Spectrum
 
 #: Default analysis band lower edge (Hz): below it lie the quasi-static and drift content.
@@ -164,29 +164,28 @@ def find_peaks(
     db = _db(spec, spec.amplitude)
     idx, props = scipy.signal.find_peaks(db, prominence=min_prominence_db)
     f = spec.frequency_hz
-    out: list[Peak] = []
-    for k, prom in zip(idx, props["prominences"], strict=True):
-        if not (lo <= f[k] <= hi):
-            continue
-        ratio = spec.amplitude[k] / max(floor[k], np.finfo(float).tiny)
-        snr = float(ratio if spec.kind == "amplitude" else np.sqrt(ratio))
-        if 20.0 * np.log10(snr) < min_snr_db:
-            continue
-        sub = log_parabola(spec, int(k), floor)
-        fl = max(float(floor[k]), np.finfo(float).tiny)
-        snr_i = sub.amplitude / fl if spec.kind == "amplitude" else np.sqrt(sub.amplitude / fl)
-        out.append(
-            Peak(
-                frequency_hz=sub.frequency_hz,
-                amplitude=sub.amplitude,
-                snr=float(snr_i),
-                label="unknown",
-                uncertainty_hz=sub.uncertainty_hz,
-                prominence_db=float(prom),
-                bin_frequency_hz=float(f[k]),
-            )
+    tiny = np.finfo(float).tiny
+    prom = props["prominences"]
+    ratio = spec.amplitude[idx] / np.maximum(floor[idx], tiny)
+    snr = ratio if spec.kind == "amplitude" else np.sqrt(ratio)
+    with np.errstate(divide="ignore"):
+        keep = (lo <= f[idx]) & (f[idx] <= hi) & ~(20.0 * np.log10(snr) < min_snr_db)
+    idx, prom = idx[keep], prom[keep]
+    fs, amps, uncs, _ = log_parabola_many(spec, idx, floor)
+    fl = np.maximum(floor[idx], tiny)
+    snr_i = amps / fl if spec.kind == "amplitude" else np.sqrt(amps / fl)
+    return [
+        Peak(
+            frequency_hz=float(fs[j]),
+            amplitude=float(amps[j]),
+            snr=float(snr_i[j]),
+            label="unknown",
+            uncertainty_hz=float(uncs[j]),
+            prominence_db=float(prom[j]),
+            bin_frequency_hz=float(f[idx[j]]),
         )
-    return out
+        for j in range(idx.size)
+    ]
 
 
 def snr_db_at(spec: Spectrum, floor: np.ndarray, frequency_hz: float, half_width_hz: float) -> float:
