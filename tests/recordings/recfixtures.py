@@ -355,3 +355,30 @@ def phyphox_folder(path: Path, w: Walk, start_epoch_s: float = 1_700_000_000.0) 
         zf.extractall(path)
     (path / "export.zip").unlink()
     return path
+
+
+def phyphox_workbook(path: Path, w: Walk, time_rows: list[list], *, absolute: bool = False,
+                     device: list[list[str]] | None = None) -> Path:
+    """A phyphox xlsx export of ``w``: a "Raw Data" sheet (with an absolute-acceleration
+    column if ``absolute``), "Metadata Device" rows if given, and "Metadata Time" rows."""
+    import openpyxl
+
+    wb = openpyxl.Workbook()
+    ws = wb.active
+    ws.title = "Raw Data"
+    ws.append(["Time (s)"] + [f"Acceleration {a} (m/s^2)" for a in "xyz"]
+              + (["Absolute acceleration (m/s^2)"] if absolute else []))
+    for t, (x, y, z) in zip(w.time_s, w.total_mps2, strict=True):
+        ws.append([float(t), float(x), float(y), float(z)]
+                  + ([float(np.sqrt(x * x + y * y + z * z))] if absolute else []))
+    if device is not None:
+        md = wb.create_sheet("Metadata Device")
+        md.append(["property", "value"])
+        for row in device:
+            md.append(row)
+    mt = wb.create_sheet("Metadata Time")
+    mt.append(["event", "experiment time", "system time", "system time text"])
+    for row in time_rows:
+        mt.append(row)
+    wb.save(path)
+    return path

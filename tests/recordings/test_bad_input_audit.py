@@ -20,24 +20,22 @@ import zipfile
 
 import numpy as np
 import pytest
-from recfixtures import phyphox_table, phyphox_zip, sensor_logger_files, walk, write_zip
+from recfixtures import (
+    phyphox_table,
+    phyphox_workbook,
+    phyphox_zip,
+    sensor_logger_files,
+    walk,
+    write_zip,
+)
 
+from clihelpers import one_error_line
 from pedsense.errors import RecordingError
 from pedsense.recordings import read_recording
 from pedsense.recordings.bundle import Bundle
 from pedsense.recordings.io import detect_format, read_recordings
 from pedsense.recordings.pedsense_csv import looks_like_pedsense_csv, write_pedsense_csv
 from pedsense.recordings.vertical import METHOD_GRAVITY, METHOD_LOWPASS, METHOD_QUATERNION
-
-
-def _one_error_line(res, *needles: str) -> str:
-    assert res.code == 2, (res.code, res.out, res.err)
-    assert "Traceback" not in res.err and "Warning" not in res.err, res.err
-    lines = res.err.strip().splitlines()
-    assert len(lines) == 1, res.err
-    for n in needles:
-        assert n.lower() in lines[0].lower(), (n, lines[0])
-    return lines[0]
 
 
 def _notes(rec) -> list[str]:
@@ -194,7 +192,7 @@ def _pedsense_csv(path, time_s, sidecar=None):
 def test_pedsense_csv_with_an_impossible_rate_is_refused(tmp_path, run_cli, scale, rate):
     """time_s in ns (or 0.1 Hz): refused naming the file, not later as a band with no file."""
     p = _pedsense_csv(tmp_path / "slow.csv", np.arange(2000) / 100.0 * scale)
-    _one_error_line(run_cli("inspect", p), str(p), rate, "5 Hz to 5 kHz")
+    one_error_line(run_cli("inspect", p), str(p), rate, "5 Hz to 5 kHz")
     with pytest.raises(RecordingError, match="sample rate"):
         read_recordings(p)
 
@@ -202,12 +200,12 @@ def test_pedsense_csv_with_an_impossible_rate_is_refused(tmp_path, run_cli, scal
 def test_too_slow_pedsense_baseline_is_named(tmp_path, run_cli):
     good = _pedsense_csv(tmp_path / "good.csv", np.arange(2000) / 100.0)
     bad = _pedsense_csv(tmp_path / "ns.csv", np.arange(2000) / 100.0 * 1e9)
-    _one_error_line(run_cli("identify", good, "--baseline", bad), str(bad), "1e-07 Hz")
+    one_error_line(run_cli("identify", good, "--baseline", bad), str(bad), "1e-07 Hz")
 
 
 def test_too_fast_pedsense_csv_is_refused(tmp_path, run_cli):
     p = _pedsense_csv(tmp_path / "fast.csv", np.arange(50_000) / 10_000.0)
-    _one_error_line(run_cli("inspect", p), str(p), "1e+04 Hz", "5 Hz to 5 kHz")
+    one_error_line(run_cli("inspect", p), str(p), "1e+04 Hz", "5 Hz to 5 kHz")
 
 
 @pytest.mark.parametrize("rate, n", [(5.0, 100), (5000.0, 25_000)])
@@ -305,19 +303,9 @@ def test_good_phyphox_clock_gives_no_note(tmp_path):
 
 
 def test_broken_clock_sheet_in_a_phyphox_xlsx_gives_a_note(tmp_path):
-    openpyxl = pytest.importorskip("openpyxl")
-    w = walk(duration_s=20)
-    wb = openpyxl.Workbook()
-    ws = wb.active
-    ws.title = "Raw Data"
-    ws.append(["Time (s)"] + [f"Acceleration {a} (m/s^2)" for a in "xyz"])
-    for t, (x, y, z) in zip(w.time_s, w.total_mps2, strict=True):
-        ws.append([float(t), float(x), float(y), float(z)])
-    mt = wb.create_sheet("Metadata Time")
-    mt.append(["event", "experiment time", "system time", "system time text"])
-    mt.append(["START", 0.0, "yesterday", ""])
-    p = tmp_path / "walk.xlsx"
-    wb.save(p)
+    pytest.importorskip("openpyxl")
+    p = phyphox_workbook(tmp_path / "walk.xlsx", walk(duration_s=20),
+                         [["START", 0.0, "yesterday", ""]])
     rec = read_recording(p)
     assert "start_time_utc" not in rec.metadata
     (note,) = _notes(rec)
@@ -367,7 +355,7 @@ def test_table_too_wide_to_sniff_says_too_many_columns(tmp_path, run_cli):
     rows = [",".join([f"{k / 100:.2f}"] + ["0.1"] * (n - 1)) for k in range(5)]
     p = tmp_path / "wide.csv"
     p.write_text("\n".join([header, *rows]) + "\n")
-    line = _one_error_line(run_cli("inspect", p), str(p), "too many columns", "100001")
+    line = one_error_line(run_cli("inspect", p), str(p), "too many columns", "100001")
     assert "more fields than the header" not in line
 
 
@@ -375,7 +363,7 @@ def test_rows_longer_than_the_header_keep_their_message(tmp_path, run_cli):
     rows = [f"{k / 100:.2f},0.1,0.2,9.8,7" for k in range(2000)]
     p = tmp_path / "long_rows.csv"
     p.write_text("\n".join(["time (s),ax,ay,az", *rows]) + "\n")
-    _one_error_line(run_cli("inspect", p), str(p), "rows have more fields than the header")
+    one_error_line(run_cli("inspect", p), str(p), "rows have more fields than the header")
 
 
 # ---------------------------------------------------------------- L12: FIFOs, devices, sockets
@@ -420,14 +408,14 @@ def test_fifo_as_file_or_baseline_gives_one_line_in_the_cli(tmp_path):
 
 
 def test_character_device_is_refused(run_cli):
-    _one_error_line(run_cli("inspect", os.devnull), os.devnull, "character device")
+    one_error_line(run_cli("inspect", os.devnull), os.devnull, "character device")
 
 
 def test_socket_is_refused(tmp_path, run_cli):
     path = tmp_path / "s.csv"
     with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as s:
         s.bind(str(path))
-        _one_error_line(run_cli("inspect", path), str(path), "is a socket")
+        one_error_line(run_cli("inspect", path), str(path), "is a socket")
 
 
 @pytest.mark.timeout(30)
@@ -435,7 +423,7 @@ def test_fifo_sidecar_is_refused(tmp_path, run_cli):
     p = _pedsense_csv(tmp_path / "r.csv", np.arange(2000) / 100.0)
     os.mkfifo(p.with_suffix(".json"))
     try:
-        _one_error_line(run_cli("inspect", p), "r.json", "sidecar", "FIFO")
+        one_error_line(run_cli("inspect", p), "r.json", "sidecar", "FIFO")
     finally:
         _release(p.with_suffix(".json"))
 
@@ -443,7 +431,7 @@ def test_fifo_sidecar_is_refused(tmp_path, run_cli):
 def test_folder_sidecar_is_refused(tmp_path, run_cli):
     p = _pedsense_csv(tmp_path / "d.csv", np.arange(2000) / 100.0)
     p.with_suffix(".json").mkdir()
-    _one_error_line(run_cli("inspect", p), "d.json", "sidecar is a folder")
+    one_error_line(run_cli("inspect", p), "d.json", "sidecar is a folder")
 
 
 @pytest.mark.timeout(30)

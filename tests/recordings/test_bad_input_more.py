@@ -18,21 +18,12 @@ import numpy as np
 import pytest
 from recfixtures import G, phyphox_table, sensor_logger_files, walk, write_zip
 
+from clihelpers import one_error_line
 from pedsense.errors import RecordingError
 from pedsense.recordings import read_recording
 from pedsense.recordings.pedsense_csv import write_pedsense_csv
 
 USER1 = "oxford-step-counter/validation/user1_hand_1506421989895.csv"
-
-
-def _one_error_line(res, *needles: str) -> str:
-    assert res.code == 2, (res.code, res.out, res.err)
-    assert "Traceback" not in res.err and "Warning" not in res.err, res.err
-    lines = res.err.strip().splitlines()
-    assert len(lines) == 1, res.err
-    for n in needles:
-        assert n.lower() in lines[0].lower(), (n, lines[0])
-    return lines[0]
 
 
 def _pedsense_csv(path, duration_s=20.0, rate=100.0, sidecar=None):
@@ -81,7 +72,7 @@ def test_sidecar_of_the_wrong_shape_or_value_names_the_sidecar(
     p = _pedsense_csv(tmp_path / "walk.csv")
     p.with_suffix(".json").write_text(json.dumps(sidecar))
     res = run_cli(command, p)
-    _one_error_line(res, str(p.with_suffix(".json")), needle)
+    one_error_line(res, str(p.with_suffix(".json")), needle)
 
 
 def test_sidecar_cannot_overwrite_what_the_reader_knows(tmp_path):
@@ -109,7 +100,7 @@ def test_header_only_pedsense_csv_gives_no_warning(tmp_path, run_cli):
         warnings.simplefilter("error")  # numpy's "input contained no data" would raise here
         with pytest.raises(RecordingError, match="data rows"):
             read_recording(p)
-    _one_error_line(run_cli("inspect", p), str(p), "data rows")
+    one_error_line(run_cli("inspect", p), str(p), "data rows")
 
 
 # ---------------------------------------------------------------- time units
@@ -120,7 +111,7 @@ def test_time_unit_guess_that_gives_an_implausible_record_is_refused(tmp_path, r
                                                                      rate):
     # 1 s steps: ten minutes at 1 Hz, not 0.6 s at 1000 Hz; 10 s steps: 50 min, not 3 s
     p = _table(tmp_path / "slow.csv", "time,ax,ay,az", np.arange(n) * step, _axes(n))
-    line = _one_error_line(run_cli("inspect", p), str(p), "time unit not given", rate, "time (s)")
+    line = one_error_line(run_cli("inspect", p), str(p), "time unit not given", rate, "time (s)")
     assert "ms" in line
 
 
@@ -149,7 +140,7 @@ def test_three_axes_in_mm_per_s2_are_named(tmp_path, run_cli):
     ax, ay, az = _axes(n)
     p = _table(tmp_path / "mm.csv", "time (s),ax,ay,az", np.arange(n) / 100,
                [ax * 1000 + 10, ay * 1000 + 20, az * 1000])
-    _one_error_line(run_cli("inspect", p), str(p), "mm/s^2", "1000 x g")
+    one_error_line(run_cli("inspect", p), str(p), "mm/s^2", "1000 x g")
 
 
 def test_three_axes_in_milli_g_are_named(tmp_path, run_cli):
@@ -157,7 +148,7 @@ def test_three_axes_in_milli_g_are_named(tmp_path, run_cli):
     ax, ay, az = _axes(n)
     p = _table(tmp_path / "mg.csv", "time (s),ax,ay,az", np.arange(n) / 100,
                [ax / G * 1000, ay / G * 1000, az / G * 1000])
-    _one_error_line(run_cli("inspect", p), str(p), "milli-g")
+    one_error_line(run_cli("inspect", p), str(p), "milli-g")
 
 
 @pytest.mark.parametrize(
@@ -170,14 +161,14 @@ def test_values_no_phone_can_measure_are_refused(tmp_path, run_cli, header, scal
     cols = [c * scale for c in cols] if "ax" in header else [cols[0] * scale + scale]
     p = _table(tmp_path / "huge.csv", header, np.arange(n) / 100, cols)
     for args in ((), ("--json",)):
-        _one_error_line(run_cli("inspect", p, *args), str(p), "16 g")
+        one_error_line(run_cli("inspect", p, *args), str(p), "16 g")
 
 
 def test_huge_values_in_a_pedsense_csv_are_refused(tmp_path, run_cli):
     t = np.arange(2000) / 100
     p = tmp_path / "sim.csv"
     write_pedsense_csv(p, t, [1e300 * np.sin(t)])
-    _one_error_line(run_cli("inspect", p, "--json"), str(p), "16 g")
+    one_error_line(run_cli("inspect", p, "--json"), str(p), "16 g")
 
 
 def test_inspect_json_is_strict_json(tmp_path, run_cli):
@@ -220,29 +211,29 @@ def _sensor_logger_zip(path, streams, blank):
 
 def test_zero_gravity_stream_is_refused(tmp_path, run_cli):
     z = _sensor_logger_zip(tmp_path / "zg.zip", ("TotalAcceleration", "Gravity"), "Gravity.csv")
-    _one_error_line(run_cli("inspect", z), str(z), "gravity stream", "9.81")
+    one_error_line(run_cli("inspect", z), str(z), "gravity stream", "9.81")
 
 
 def test_zero_orientation_quaternion_is_refused(tmp_path, run_cli):
     z = _sensor_logger_zip(tmp_path / "zq.zip", ("TotalAcceleration", "Orientation"),
                            "Orientation.csv")
-    _one_error_line(run_cli("inspect", z), str(z), "quaternion")
+    one_error_line(run_cli("inspect", z), str(z), "quaternion")
 
 
 def test_constant_record_is_refused(tmp_path, run_cli):
     n = 2000
     p = _table(tmp_path / "const.csv", "time (s),ax,ay,az", np.arange(n) / 100,
                [np.full(n, 0.1), np.full(n, 0.2), np.full(n, 9.8)])
-    _one_error_line(run_cli("inspect", p), str(p), "constant")
+    one_error_line(run_cli("inspect", p), str(p), "constant")
 
 
 def test_short_records_are_refused(tmp_path, run_cli):
     from pedsense.recordings.plausibility import MIN_DURATION_S
 
     p = _table(tmp_path / "short.csv", "time (s),ax,ay,az", np.arange(20) / 100, _axes(20))
-    _one_error_line(run_cli("inspect", p), str(p), "too short", "0.2 s", f"{MIN_DURATION_S:g} s")
+    one_error_line(run_cli("inspect", p), str(p), "too short", "0.2 s", f"{MIN_DURATION_S:g} s")
     p = _pedsense_csv(tmp_path / "sim.csv", duration_s=0.2)
-    _one_error_line(run_cli("identify", p), str(p), "too short")
+    one_error_line(run_cli("identify", p), str(p), "too short")
 
 
 def test_a_record_split_by_gaps_needs_one_long_enough_stretch(tmp_path):
@@ -263,7 +254,7 @@ def test_text_in_a_numeric_column_is_named_with_its_row(tmp_path, run_cli):
     parts[3] = "abc"
     lines[101] = ",".join(parts)
     p.write_text("\n".join(lines) + "\n")
-    _one_error_line(run_cli("inspect", p), str(p), "non-numeric value 'abc' at data row 101",
+    one_error_line(run_cli("inspect", p), str(p), "non-numeric value 'abc' at data row 101",
                     "column az")
 
 
@@ -275,7 +266,7 @@ def test_text_in_phyphox_and_sensor_logger_axes_is_named(tmp_path, run_cli):
     lines[60] = ",".join(parts)
     p = tmp_path / "phyphox.csv"
     p.write_text("\n".join(lines) + "\n")
-    _one_error_line(run_cli("inspect", p), str(p), "'abc' at data row 60",
+    one_error_line(run_cli("inspect", p), str(p), "'abc' at data row 60",
                     "column Acceleration y")
     files = sensor_logger_files(w)
     lines = files["TotalAcceleration.csv"].splitlines()
@@ -284,7 +275,7 @@ def test_text_in_phyphox_and_sensor_logger_axes_is_named(tmp_path, run_cli):
     lines[50] = ",".join(parts)
     files["TotalAcceleration.csv"] = "\n".join(lines) + "\n"
     z = write_zip(tmp_path / "sl.zip", files)
-    _one_error_line(run_cli("inspect", z), str(z), "TotalAcceleration.csv",
+    one_error_line(run_cli("inspect", z), str(z), "TotalAcceleration.csv",
                     "'abc' at data row 50 of column z")
 
 
@@ -294,21 +285,21 @@ def test_missing_time_column_is_named(tmp_path, run_cli):
     p = tmp_path / "notime.csv"
     p.write_text("ax,ay,az\n" + "\n".join(f"{x:.5f},{y:.5f},{z:.5f}" for x, y, z in
                                          zip(ax, ay, az, strict=True)) + "\n")
-    _one_error_line(run_cli("inspect", p), str(p), "no time column")
+    one_error_line(run_cli("inspect", p), str(p), "no time column")
 
 
 def test_column_option_cannot_choose_the_time_column(tmp_path, run_cli):
     n = 2000
     p = _table(tmp_path / "acc.csv", "time (s),ax,ay,az", np.arange(n) / 100, _axes(n))
     for col in ("1", "time (s)", "1,3,4"):
-        _one_error_line(run_cli("inspect", p, "--column", col), str(p), "is the time column")
+        one_error_line(run_cli("inspect", p, "--column", col), str(p), "is the time column")
     assert run_cli("inspect", p, "--column", "4").code == 0
 
 
 def test_column_option_on_oxford_file(run_cli, recordings_dir):
     p = recordings_dir / USER1
-    _one_error_line(run_cli("inspect", p, "--column", "1"), "column 1", "time column")
-    _one_error_line(run_cli("inspect", p, "--column", "6"), "column 6", "a count")
+    one_error_line(run_cli("inspect", p, "--column", "1"), "column 1", "time column")
+    one_error_line(run_cli("inspect", p, "--column", "6"), "column 6", "a count")
     res = run_cli("inspect", p, "--column", "2,3,4", "--json")
     assert res.code == 0, res.err
     assert json.loads(res.out)["rms_acceleration_mps2"] < 10
@@ -319,7 +310,7 @@ def test_truncated_zip_is_called_so(tmp_path, run_cli):
     cut = tmp_path / "cut.zip"
     cut.write_bytes(z.read_bytes()[:300])
     assert not zipfile.is_zipfile(cut)
-    _one_error_line(run_cli("inspect", cut), str(cut), "corrupt or truncated zip")
+    one_error_line(run_cli("inspect", cut), str(cut), "corrupt or truncated zip")
 
 
 def test_a_sidecar_may_declare_a_deck_sensor(tmp_path):

@@ -10,6 +10,7 @@ from recfixtures import (
     G,
     generic_csv,
     phyphox_table,
+    phyphox_workbook,
     phyphox_zip,
     sensor_logger_files,
     sensor_logger_json,
@@ -125,33 +126,12 @@ def test_phyphox_export_folder(tmp_path):
 
 
 def test_phyphox_xlsx(tmp_path):
-    openpyxl = pytest.importorskip("openpyxl")
+    pytest.importorskip("openpyxl")
     w = walk(duration_s=20)
-    wb = openpyxl.Workbook()
-    ws = wb.active
-    ws.title = "Raw Data"
-    ws.append(
-        [
-            "Time (s)",
-            "Acceleration x (m/s^2)",
-            "Acceleration y (m/s^2)",
-            "Acceleration z (m/s^2)",
-            "Absolute acceleration (m/s^2)",
-        ]
-    )
-    for t, (x, y, z) in zip(w.time_s, w.total_mps2, strict=True):
-        ws.append([float(t), float(x), float(y), float(z), float(np.sqrt(x * x + y * y + z * z))])
-    md = wb.create_sheet("Metadata Device")
-    md.append(["property", "value"])
-    md.append(["deviceModel", "iPhone 13"])
-    md.append(["deviceBrand", "Apple"])
-    mt = wb.create_sheet("Metadata Time")
-    mt.append(["event", "experiment time", "system time", "system time text"])
-    mt.append(["START", 0.0, 1_700_000_000.0, ""])
-    mt.append(["PAUSE", 10.0, 1_700_000_010.0, ""])
-    mt.append(["START", 10.0, 1_700_000_016.0, ""])
-    p = tmp_path / "walk.xlsx"
-    wb.save(p)
+    p = phyphox_workbook(tmp_path / "walk.xlsx", w, [
+        ["START", 0.0, 1_700_000_000.0, ""], ["PAUSE", 10.0, 1_700_000_010.0, ""],
+        ["START", 10.0, 1_700_000_016.0, ""]],
+        absolute=True, device=[["deviceModel", "iPhone 13"], ["deviceBrand", "Apple"]])
     assert detect_format(p) == "xlsx"
     rec = read_recording(p)
     assert rec.metadata["format"] == "phyphox"
