@@ -420,3 +420,33 @@ def test_staged_files_are_never_moved_onto_a_fifo(tmp_path):
     with pytest.raises(InputError, match=r"b\.csv is a named pipe \(FIFO\), where --out writes"):
         write_staged([("--out", tmp_path, write)])
     assert files(tmp_path) == {"b.csv"} and stat.S_ISFIFO(os.stat(tmp_path / "b.csv").st_mode)
+
+
+@pytest.mark.parametrize("args, named", [
+    (("identify", "rec.csv/"), "rec.csv/ ends in '/'"),
+    (("identify", "rec.csv", "--baseline", "rec.csv/"), "--baseline rec.csv/ ends in '/'"),
+    (("identify", "rec.csv", "--baseline=rec.csv/"), "--baseline rec.csv/ ends in '/'"),
+    (("simulate", "scenario.toml/", "--out", "o.csv"), "scenario.toml/ ends in '/'"),
+    (("ingest", "rec.csv/", "--bridge", "B"), "rec.csv/ ends in '/'"),
+])
+def test_a_file_typed_as_a_folder_is_refused(tmp_path, run_cli, monkeypatch, args, named):
+    """typer's Path dropped the trailing '/', and the file was read where the OS says 'Not a
+    directory'."""
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("PEDSENSE_RAW_DIR", str(tmp_path / "raw"))
+    (tmp_path / "scenario.toml").write_text("")
+    (tmp_path / "rec.csv").write_text("time,acc\n0,0\n")
+    before = sorted(p.name for p in tmp_path.iterdir())
+    r = run_cli(*args)
+    assert r.code == 2, r.err
+    lines = r.err.strip().splitlines()
+    assert len(lines) == 1 and named in lines[0] and lines[0].endswith(" is a file"), r.err
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+def test_a_folder_typed_with_a_trailing_separator_is_still_a_folder(tmp_path, run_cli,
+                                                                      monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "recs").mkdir()
+    r = run_cli("identify", "recs/")
+    assert "ends in '/'" not in r.err, r.err

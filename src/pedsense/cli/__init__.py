@@ -8,6 +8,7 @@ on stderr and exit code 2.
 from __future__ import annotations
 
 import contextlib
+import os
 import sys
 import typing
 import warnings
@@ -115,10 +116,26 @@ def _empty_path(values: list[tuple[str, object, str]]) -> str | None:
     return next((which for which, _, value in values if value == ""), None)
 
 
+def _file_typed_as_folder(values: list[tuple[str, object, str]]) -> str | None:
+    """A one-line message for a path typed with a trailing separator (``rec.csv/``) that names
+    an existing file, or ``None``: typer's ``Path`` drops the separator and the file was read,
+    where the shell and the OS refuse it (``Not a directory``). ``values`` as
+    :func:`_path_values` returns them."""
+    seps = tuple(s for s in (os.sep, os.altsep) if s)
+    for which, param, value in values:
+        bare = value.rstrip("".join(seps))
+        if value.endswith(seps) and bare and not os.path.isdir(value) and os.path.lexists(bare):
+            option = "" if param is None else f"{which} "
+            return (f"{option}{value} ends in {value[-1]!r}, which names a folder, but {bare} "
+                    f"is a file")
+    return None
+
+
 class PedsenseCommand(TyperCommand):
     """Every pedsense command: help that shows what each option takes (:func:`_tidy_help`),
     ``LO,HI`` accepted wherever ``LO HI`` is (:func:`_split_comma_values`), an empty
-    path refused (:func:`_empty_path`), and path options kept as typed (see
+    path refused (:func:`_empty_path`), a file typed as a folder refused
+    (:func:`_file_typed_as_folder`), and path options kept as typed (see
     :data:`pedsense.cli._files.TYPED_PATHS`)."""
 
     def get_params(self, ctx):  # noqa: ANN001, ANN201 - click's signature
@@ -132,6 +149,9 @@ class PedsenseCommand(TyperCommand):
         which = _empty_path(values)
         if which is not None:
             raise PedsenseError(f"{which} is an empty path; give a file or folder name")
+        typed_as_folder = _file_typed_as_folder(values)
+        if typed_as_folder is not None:
+            raise PedsenseError(typed_as_folder)
         # as typed: check_output_file refuses an output file spelt as a folder ("out/")
         TYPED_PATHS.set({spelling: value for _, p, value in values if p is not None
                          for spelling in p.opts})
