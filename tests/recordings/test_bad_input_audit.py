@@ -447,3 +447,25 @@ def test_fifo_inside_an_export_folder_is_skipped(tmp_path):
         assert rec.metadata["format"] == "phyphox"
     finally:
         _release(folder / "Extra.csv")
+
+
+@pytest.mark.parametrize("back_s, kept", [(5.0, False), (0.0005, True)])
+def test_a_phyphox_clock_set_back_in_a_pause_costs_the_clock_only(tmp_path, back_s, kept):
+    """A START whose system time lies before the previous START's plus the experiment time
+    since (the phone's clock set back during a pause) ran the mapped samples backwards and
+    refused the whole recording ('clock is not monotonic'); now the clock is ignored with a
+    note. phyphox's millisecond rounding is within the tolerance."""
+    s0 = 1.7e9
+    z = _with_time_csv(tmp_path / "b.zip", [
+        f'"START",0.0E+00,{s0!r},{_TEXT}', f'"PAUSE",1.0E+01,{s0 + 10.0!r},{_TEXT}',
+        f'"START",1.0E+01,{s0 + 10.0 - back_s!r},{_TEXT}', _PAUSE])
+    rec = read_recording(z)
+    assert rec.duration_s == pytest.approx(20.0, abs=0.02)
+    assert ("start_time_utc" in rec.metadata) is kept
+    notes = _notes(rec)
+    if kept:
+        assert notes == []
+    else:
+        (note,) = notes
+        assert "b.zip:meta/time.csv" in note and "(START)" in note and "set back" in note
+        assert "5 s earlier" in note and "its clock is ignored" in note

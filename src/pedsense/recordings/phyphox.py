@@ -175,8 +175,10 @@ def check_events(
 
     A row whose event is neither START nor PAUSE is ignored. A START or PAUSE row whose
     experiment time is not a finite number >= 0, or whose system time is not a date (a
-    positive number of seconds since 1970, e.g. not NaN, 1e300 or negative), makes the whole
-    clock untrustworthy: no event is kept, so the record keeps the experiment time, has no
+    positive number of seconds since 1970, e.g. not NaN, 1e300 or negative), or a START whose
+    system time is earlier than the previous START's plus the experiment time since it (the
+    phone's clock was set back during a pause: the samples would run backwards), makes the
+    whole clock untrustworthy: no event is kept, so the record keeps the experiment time, has no
     start time, and its pauses (if any) are not shown as gaps. Without a START row the same
     holds. The notes (appended to ``notes``, the reader's ``metadata["notes"]``) name
     ``label`` and the row.
@@ -195,6 +197,8 @@ def check_events(
         elif broken is None and not _clock_time(sys_s):
             broken = (k, name, "system time", sys_s, "not a date (seconds since 1970)")
         kept.append(ev)
+    if broken is None:
+        broken = _clock_going_back(events)
     lost = f"its clock is ignored: {CLOCK_LOST}"
     if broken is not None:
         k, name, what, value, why = broken
@@ -207,6 +211,26 @@ def check_events(
     if notes is not None:
         notes.extend(said)
     return kept
+
+
+#: How far (s) a START's system time may lie before the previous START's plus the experiment
+#: time since it: phyphox writes system times to the millisecond.
+CLOCK_BACK_TOLERANCE_S = 1e-3
+
+
+def _clock_going_back(
+    events: list[tuple[str, float, float, str]],
+) -> tuple[int, str, str, float, str] | None:
+    """The first START row (index, then as :func:`check_events`'s ``broken``) that sets the
+    system clock back against the START before it in experiment time, or ``None``."""
+    starts = sorted((e, k, s) for k, (name, e, s, _) in enumerate(events) if name == "START")
+    for (e0, _, s0), (e1, k, s1) in zip(starts, starts[1:], strict=False):
+        back = (s0 + (e1 - e0)) - s1
+        if back > CLOCK_BACK_TOLERANCE_S:
+            return (k, "START", "system time", s1,
+                    f"{back:.3g} s earlier than the START before it plus the experiment time "
+                    "since (the phone's clock was set back)")
+    return None
 
 
 def experiment_to_system_time(
