@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.ndimage
 import scipy.signal
+from numba import njit
 
 from pedsense.errors import InputError
 from pedsense.signal.interpolate import log_parabola_many
@@ -223,34 +224,50 @@ def skirt_peaks(
     ``max_bins``. Only peaks in ``candidates`` act as dominators (pacing lines
     have clean, window-limited skirts and are left out).
     """
-    out: set[int] = set()
     # only candidates within reach can dominate: |f_p - f_q| <= max_bins * max(res, rel f_q),
     # so f_q lies in [min(f_p - B res, f_p / (1 + B rel)), max(f_p + B res, f_p / (1 - B rel))]
-    # (B = max_bins); searched in the candidates sorted by frequency, vectorised per peak
-    # (a 5 kHz, 2 min record has 23 000 peaks: skirt_peaks took 58 s over all pairs, 4.9 s
-    # with the window alone, well under 1 s so; identify of 10 min at 5 kHz: 434 s -> 23 s)
-    order = np.array(sorted(candidates, key=lambda j: peaks[j].frequency_hz), dtype=int)
+    # (B = max_bins); searched in the candidates sorted by frequency, compiled, stopping at the
+    # first dominating neighbour (a 5 kHz, 2 min record has 23 000 peaks: skirt_peaks took 58 s
+    # over all pairs, 4.9 s with the window alone; 10 min at 5 kHz, 58 000 peaks: 8.9 s with
+    # the window searched per peak in numpy, a fraction of a second compiled)
+    if not peaks or not candidates:
+        return set()
+    order = np.array(sorted(candidates, key=lambda j: peaks[j].frequency_hz), dtype=np.int64)
     cand_f = np.array([peaks[j].frequency_hz for j in order], dtype=float)
     cand_a = np.array([peaks[j].amplitude for j in order], dtype=float)
-    cand_unit = np.maximum(resolution_hz, relative_width * cand_f)
-    reach_rel = max_bins * relative_width
-    for i, p in enumerate(peaks):
-        f = p.frequency_hz
-        lo_f = min(f - max_bins * resolution_hz, f / (1.0 + reach_rel)) * (1.0 - 1e-9)
-        hi_f = (max(f + max_bins * resolution_hz, f / (1.0 - reach_rel)) * (1.0 + 1e-9)
+    hits = _skirt_hits(
+        np.array([p.frequency_hz for p in peaks], dtype=float),
+        np.array([p.amplitude for p in peaks], dtype=float),
+        order, cand_f, cand_a, np.maximum(resolution_hz, relative_width * cand_f),
+        float(resolution_hz), float(core_bins), float(slope_db_per_bin), float(max_bins),
+        float(max_bins * relative_width))
+    return {int(i) for i in np.flatnonzero(hits)}
+
+
+@njit(cache=True, error_model="numpy")
+def _skirt_hits(f: np.ndarray, amp: np.ndarray, order: np.ndarray, cand_f: np.ndarray,
+                cand_a: np.ndarray, cand_unit: np.ndarray, resolution_hz: float,
+                core_bins: float, slope_db_per_bin: float, max_bins: float,
+                reach_rel: float) -> np.ndarray:  # pragma: no cover - compiled
+    """:func:`skirt_peaks`' rule for every peak (frequencies ``f``, amplitudes ``amp``)
+    against the candidates (indices ``order`` into the peaks, sorted by frequency ``cand_f``;
+    amplitudes ``cand_a``; distance units ``cand_unit``): True where one dominates."""
+    out = np.zeros(f.size, dtype=np.bool_)
+    for i in range(f.size):
+        fi = f[i]
+        lo_f = min(fi - max_bins * resolution_hz, fi / (1.0 + reach_rel)) * (1.0 - 1e-9)
+        hi_f = (max(fi + max_bins * resolution_hz, fi / (1.0 - reach_rel)) * (1.0 + 1e-9)
                 if reach_rel < 1.0 else np.inf)
-        lo = int(np.searchsorted(cand_f, lo_f, side="left"))
-        hi = int(np.searchsorted(cand_f, hi_f, side="right"))
-        if lo == hi:
-            continue
-        a = cand_a[lo:hi]
-        stronger = (a > p.amplitude) & (order[lo:hi] != i)
-        if not stronger.any():
-            continue
-        d = np.abs(f - cand_f[lo:hi]) / cand_unit[lo:hi]
-        with np.errstate(divide="ignore"):
-            level = 20.0 * np.log10(a / p.amplitude)
-        hit = stronger & (d <= max_bins) & ((d <= core_bins) | (level >= slope_db_per_bin * (d - core_bins)))
-        if hit.any():
-            out.add(i)
+        lo = np.searchsorted(cand_f, lo_f, side="left")
+        hi = np.searchsorted(cand_f, hi_f, side="right")
+        for j in range(lo, hi):
+            a = cand_a[j]
+            if not (a > amp[i]) or order[j] == i:
+                continue
+            d = abs(fi - cand_f[j]) / cand_unit[j]
+            if d > max_bins:
+                continue
+            if d <= core_bins or 20.0 * np.log10(a / amp[i]) >= slope_db_per_bin * (d - core_bins):
+                out[i] = True
+                break
     return out
