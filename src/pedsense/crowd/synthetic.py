@@ -1,18 +1,14 @@
-"""Simulated crowds for tests, benchmarks and the damage demonstration.
+"""Simulated crowds for the crowd tests and the crowd benchmark.
 
 A crowd is a list of independent single-pedestrian crossings of one bridge
 (random activity, mass, pace, noise; see :mod:`pedsense.crowd.validate`), each
-simulated with :func:`pedsense.simulate.simulate`. :func:`write_crowd` writes
-them as pedsense CSVs (with a sidecar giving the start time and what a phone app
-would know: activity and mass, never the truth).
+simulated with :func:`pedsense.simulate.simulate`. (The damage demonstration,
+:mod:`pedsense.crowd.demo`, simulates its own crowds.)
 """
 
 from __future__ import annotations
 
-import os
 from collections.abc import Sequence
-from datetime import datetime, timedelta
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -39,30 +35,3 @@ def simulate_crowd(
         out.append((d, sim.recording(0)))
     return out
 
-
-def write_crowd(
-    folder: str | os.PathLike[str],
-    crowd: Sequence[tuple[dict[str, Any], Any]],
-    start_times: Sequence[datetime],
-    *,
-    prefix: str = "crossing",
-) -> list[Path]:
-    """Write each recording as ``<prefix>-<i>.csv`` (+ sidecar) in ``folder``; return the paths."""
-    from pedsense.recordings.pedsense_csv import write_pedsense_csv
-
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for i, ((d, rec), t0) in enumerate(zip(crowd, start_times, strict=True)):
-        ped = d["pedestrians"][0]
-        side = {"pedestrians": [{"activity": ped["activity"], "pedestrian_mass_kg": ped["mass_kg"],
-                                 "start_time_utc": t0.isoformat()}]}
-        p = folder / f"{prefix}-{i:05d}.csv"
-        write_pedsense_csv(p, rec.time_s, [rec.acceleration_mps2], side)
-        paths.append(p)
-    return paths
-
-
-def start_times(t0: datetime, n: int, every: timedelta) -> list[datetime]:
-    """``n`` start times from ``t0`` spaced by ``every``."""
-    return [t0 + k * every for k in range(n)]
