@@ -5,7 +5,6 @@ matplotlib is imported inside the function, so importing this module is cheap.
 
 from __future__ import annotations
 
-import os
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -22,7 +21,11 @@ SPECTROGRAM_COLORBAR_LABEL = "PSD (dB re 1 (m/s²)²/Hz)"
 
 
 def inspection_figure(recording: Recording, max_frequency_hz: float | None = None) -> Figure:
-    """The three-panel figure of :func:`plot_inspection` (the caller closes it).
+    """A three-panel figure (1 s RMS, spectrogram over time, Welch spectrum) of the longest segment.
+
+    The caller saves and closes it (``pedsense inspect --plot`` uses
+    :func:`pedsense.cli._files.write_figure`). The frequency axes stop at
+    ``max_frequency_hz`` (default: the raw sensor's Nyquist frequency, capped at 50 Hz).
 
     On top, the 1 s RMS over time with the "moving" level of :mod:`pedsense.recordings.motion`
     and the longest still part shaded (what ``identify --activity standing`` analyses, and
@@ -82,20 +85,3 @@ def inspection_figure(recording: Recording, max_frequency_hz: float | None = Non
     ax2.grid(True, which="both", alpha=0.3)
     return fig
 
-
-def plot_inspection(
-    recording: Recording, path: str | os.PathLike, max_frequency_hz: float | None = None
-) -> None:
-    """Save a three-panel figure (1 s RMS, spectrogram over time, Welch spectrum) of the longest segment.
-
-    The frequency axis stops at ``max_frequency_hz`` (default: the raw sensor's
-    Nyquist frequency, capped at 50 Hz). The spectrogram's colour bar is its PSD in dB re
-    1 (m/s²)²/Hz (:func:`inspection_figure`).
-    """
-    import matplotlib.pyplot as plt
-
-    fig = inspection_figure(recording, max_frequency_hz)
-    try:
-        fig.savefig(os.fspath(path), dpi=110)
-    finally:
-        plt.close(fig)
