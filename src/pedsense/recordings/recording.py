@@ -146,9 +146,3 @@ class Recording:
         prov["window_s"] = [a, b]
         return replace(self, time_s=self.time_s[keep], acceleration_mps2=self.acceleration_mps2[keep],
                        provenance=prov)
-
-    def with_metadata(self, **updates: Any) -> Recording:
-        """A copy with metadata entries added or replaced."""
-        meta = dict(self.metadata)
-        meta.update(updates)
-        return replace(self, metadata=meta)
