@@ -12,7 +12,6 @@ from typing import Any, Literal
 import numpy as np
 
 PeakLabel = Literal["bridge", "pacing", "hump", "pedestrian", "unknown"]
-PEAK_LABELS: tuple[str, ...] = ("bridge", "pacing", "hump", "pedestrian", "unknown")
 SpectrumKind = Literal["amplitude", "psd"]
 
 
@@ -61,14 +60,6 @@ class Spectrum:
     @property
     def nyquist_hz(self) -> float:
         return 0.5 * self.sample_rate_hz
-
-    @property
-    def log_amplitude(self) -> np.ndarray:
-        """``log10`` of the amplitude (floored at the smallest positive value), for log-scale plots."""
-        a = self.amplitude
-        pos = a[a > 0]
-        tiny = pos.min() if pos.size else 1e-300
-        return np.log10(np.maximum(a, tiny))
 
     def __repr__(self) -> str:
         return (
