@@ -134,16 +134,6 @@ def prominence_db(spec: Spectrum, f_hz: float, half_width_hz: float = 0.3,
     return float(20.0 * np.log10(centre / np.sqrt(left * right)))
 
 
-def highest_peak_hz(spec: Spectrum, lo_hz: float, hi_hz: float) -> float | None:
-    """Frequency of the highest local maximum in [lo, hi]."""
-    f = spec.frequency_hz
-    pk = local_maxima(spec.amplitude)
-    pk = pk[(f[pk] >= lo_hz) & (f[pk] <= hi_hz)]
-    if pk.size == 0:
-        return None
-    return float(f[pk[np.argmax(spec.amplitude[pk])]])
-
-
 def hump_pair(spec: Spectrum, f_hz: float, split_hz: float) -> dict[str, Any] | None:
     """The two highest local maxima within ``f ± (split + 2 Δf)`` and the trough between them."""
     f, a = spec.frequency_hz, spec.amplitude

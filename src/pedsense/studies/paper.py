@@ -24,9 +24,6 @@ SAMPLE_RATE_HZ = 100.0
 DURATION_S = 22.0
 AMBIENT_STD_N = 1.0
 
-#: §3.1 first three footbridge frequencies (Hz)
-TRUE_HZ: tuple[float, float, float] = (3.593, 14.373, 32.353)
-
 #: Table 3: identified frequencies (Hz) per scenario
 TABLE3_HZ: dict[str, tuple[float, float, float]] = {
     "standing": (3.545, 14.318, 32.227),
@@ -40,9 +37,8 @@ TABLE3_ERROR_PCT: dict[str, tuple[float, float, float]] = {
     "walking": (1.36, 0.11, 0.36),
 }
 
-#: §3.1 pedestrian natural frequencies (Hz)
+#: §3.1 standing pedestrian natural frequency (Hz)
 STANDING_PEDESTRIAN_HZ = 5.741
-WALKING_PEDESTRIAN_HZ = 2.845
 
 #: §4.4 stiffness cases: EI, activity, the paper's f_b1..f_b3
 STIFFNESS_CASES: dict[int, dict[str, Any]] = {
