@@ -228,11 +228,7 @@ def _register() -> None:
     import importlib
 
     for name in ("simulate", "identify", "inspect", "reproduce", "crowd", "validate"):
-        try:
-            importlib.import_module(f"pedsense.cli.{name}")
-        except ModuleNotFoundError as exc:  # a command group not built yet
-            if exc.name != f"pedsense.cli.{name}":
-                raise
+        importlib.import_module(f"pedsense.cli.{name}")
 
 
 #: Image formats a ``--plot`` option writes (matplotlib's, chosen by the file's extension).

@@ -50,16 +50,16 @@ def _check_mass(mass_kg: float) -> None:
         raise InputError(f"pedestrian mass_kg must be between {lo:g} and {hi:g} kg, got {mass_kg}")
 
 
-def standing_sdof(mass_kg: float) -> BiodynamicSDOF:
-    """Eq. (1): m = 1.03 M, k = 1340 M, c = 51.6 M (M the static body mass)."""
-    _check_mass(mass_kg)
-    return BiodynamicSDOF(1.03 * mass_kg, 51.6 * mass_kg, 1340.0 * mass_kg)
+def standing_coefficients(mass_kg: float) -> tuple[float, float, float]:
+    """Eq. (1)'s (m, c, k): m = 1.03 M, c = 51.6 M, k = 1340 M (M the static body mass), with
+    no range check on M (:func:`standing_sdof` checks it)."""
+    return 1.03 * mass_kg, 51.6 * mass_kg, 1340.0 * mass_kg
 
 
-def walking_sdof(mass_kg: float, pacing_hz: float) -> BiodynamicSDOF:
-    """Eq. (3): the walking/running SDOF as a function of body mass and pacing rate."""
-    _check_mass(mass_kg)
-    check_pacing(pacing_hz)
+def walking_coefficients(mass_kg: float, pacing_hz: float) -> tuple[float, float, float]:
+    """Eq. (3)'s (m, c, k) for body mass ``mass_kg`` at ``pacing_hz``, with no range check on
+    either (:func:`walking_sdof` checks them); a non-positive m or k raises
+    :class:`InputError`."""
     m = 97.082 + 0.275 * mass_kg - 37.518 * pacing_hz
     if m <= 0:
         raise InputError(
@@ -69,7 +69,20 @@ def walking_sdof(mass_kg: float, pacing_hz: float) -> BiodynamicSDOF:
     k = 30351.744 - 50.261 * c + 0.035 * c**2
     if k <= 0:
         raise InputError(f"Eq. (3) gives a non-positive stiffness for {mass_kg} kg at {pacing_hz} Hz")
-    return BiodynamicSDOF(m, c, k)
+    return m, c, k
+
+
+def standing_sdof(mass_kg: float) -> BiodynamicSDOF:
+    """Eq. (1): m = 1.03 M, k = 1340 M, c = 51.6 M (M the static body mass)."""
+    _check_mass(mass_kg)
+    return BiodynamicSDOF(*standing_coefficients(mass_kg))
+
+
+def walking_sdof(mass_kg: float, pacing_hz: float) -> BiodynamicSDOF:
+    """Eq. (3): the walking/running SDOF as a function of body mass and pacing rate."""
+    _check_mass(mass_kg)
+    check_pacing(pacing_hz)
+    return BiodynamicSDOF(*walking_coefficients(mass_kg, pacing_hz))
 
 
 @dataclass(frozen=True)

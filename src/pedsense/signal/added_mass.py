@@ -28,35 +28,29 @@ from __future__ import annotations
 import numpy as np
 
 from pedsense.errors import InputError
+from pedsense.model.pedestrians import standing_coefficients, walking_coefficients
 
 #: A walker over a whole crossing: phi_n^2 averaged with weight phi_n^2 (the mode's energy
 #: at the walker's position), int sin^4 / int sin^2 = 3/4 for every mode n.
 CROSSING_PHI_SQUARED = 0.75
 
-#: Standing pedestrian (paper Eq. 1): m = 1.03 M, k = 1340 M, c = 51.6 M.
-STANDING_MASS_FACTOR = 1.03
-STANDING_STIFFNESS_PER_KG = 1340.0
-STANDING_DAMPING_PER_KG = 51.6
-
-
 def standing_pedestrian(mass_kg: float) -> tuple[float, float, float]:
-    """(m, c, k) of the paper's standing/jumping biodynamic model (Eq. 1) for body mass ``mass_kg``."""
+    """(m, c, k) of the paper's standing/jumping biodynamic model (Eq. 1,
+    :func:`pedsense.model.pedestrians.standing_coefficients`) for body mass ``mass_kg``; any
+    positive mass (an estimate need not lie in the simulator's range)."""
     if not mass_kg > 0:
         raise InputError(f"pedestrian mass must be positive, got {mass_kg}")
-    return (STANDING_MASS_FACTOR * mass_kg, STANDING_DAMPING_PER_KG * mass_kg,
-            STANDING_STIFFNESS_PER_KG * mass_kg)
+    return standing_coefficients(mass_kg)
 
 
 def walking_pedestrian(mass_kg: float, pacing_hz: float) -> tuple[float, float, float]:
-    """(m, c, k) of the paper's walking biodynamic model (Eq. 3)."""
+    """(m, c, k) of the paper's walking biodynamic model (Eq. 3,
+    :func:`pedsense.model.pedestrians.walking_coefficients`); any positive mass and any
+    pacing rate at which Eq. 3 gives a positive mass (an identified pacing rate need not lie
+    in the simulator's range)."""
     if not mass_kg > 0:
         raise InputError(f"pedestrian mass must be positive, got {mass_kg}")
-    m = 97.082 + 0.275 * mass_kg - 37.518 * pacing_hz
-    if m <= 0:
-        raise InputError(f"walking model gives a non-positive mass at pacing {pacing_hz} Hz")
-    c = 29.041 * m**0.883
-    k = 30351.744 - 50.261 * c + 0.035 * c**2
-    return m, c, k
+    return walking_coefficients(mass_kg, pacing_hz)
 
 
 #: Body mass assumed for a pedestrian's transmissibility when none is given (the

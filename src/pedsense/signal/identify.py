@@ -904,7 +904,7 @@ def identify(
     # --- pedestrian body resonance ---------------------------------------------------
     ped_hz: float | None = None
     if activity in ("standing", "jumping"):
-        m, c, k = standing_pedestrian(mass or 60.0)
+        m, c, k = standing_pedestrian(mass or TYPICAL_BODY_MASS_KG)  # f_ped does not depend on it
         ped_hz = natural_frequency_hz(m, k)
     elif activity == "walking" and mass is not None and pacing is not None:
         try:
