@@ -170,7 +170,6 @@ class IntegrationResult:
 
     modal_displacement: np.ndarray  # (n_out, modes)
     modal_velocity: np.ndarray
-    modal_acceleration: np.ndarray
     pedestrian_displacement_m: np.ndarray  # (P, n_out)
     pedestrian_velocity_mps: np.ndarray
     pedestrian_acceleration: np.ndarray
@@ -322,7 +321,6 @@ def integrate(
     return IntegrationResult(
         modal_displacement=out_eta,
         modal_velocity=out_etad,
-        modal_acceleration=out_etadd,
         pedestrian_displacement_m=out_z,
         pedestrian_velocity_mps=out_zd,
         pedestrian_acceleration=out_zdd,
