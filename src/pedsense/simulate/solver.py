@@ -43,7 +43,17 @@ N_TRUTH_MODES = 5
 
 @dataclass(frozen=True, eq=False)
 class Simulation:
-    """What came out of a run. Accelerations and displacements are **upward positive**.
+    """What came out of a run. Sign conventions differ by field (SI units throughout):
+
+    **Upward positive**: ``pedestrian_acceleration_mps2``,
+    ``pedestrian_acceleration_clean_mps2``, ``bridge_displacement_m`` and
+    ``bridge_acceleration_mps2`` (what a phone or a sensor on the deck would read).
+
+    **Downward positive** (the solver's own convention, passed through unflipped):
+    ``contact_force_N`` (the force on the bridge), ``modal_displacement`` and
+    ``modal_velocity`` (mass-normalised modal coordinates), and
+    ``pedestrian_displacement_m`` and ``pedestrian_velocity_mps`` (the body mass,
+    from static equilibrium).
 
     ``pedestrian_acceleration_mps2[i]`` is what pedestrian ``i``'s phone would
     record (absolute vertical acceleration of the body mass, gravity removed,
@@ -57,12 +67,12 @@ class Simulation:
     pedestrian_position_m: np.ndarray  # (P, n); NaN while off the span
     contact_force_N: np.ndarray  # (P, n), force on the bridge, downward positive
     stations_m: np.ndarray  # (S,)
-    bridge_displacement_m: np.ndarray  # (S, n)
-    bridge_acceleration_mps2: np.ndarray  # (S, n)
+    bridge_displacement_m: np.ndarray  # (S, n), upward positive
+    bridge_acceleration_mps2: np.ndarray  # (S, n), upward positive
     modal_displacement: np.ndarray  # (n, modes), downward positive, mass-normalised
-    modal_velocity: np.ndarray  # (n, modes)
+    modal_velocity: np.ndarray  # (n, modes), downward positive
     pedestrian_displacement_m: np.ndarray  # (P, n), downward positive, from static equilibrium
-    pedestrian_velocity_mps: np.ndarray  # (P, n)
+    pedestrian_velocity_mps: np.ndarray  # (P, n), downward positive
     pedestrian_models: tuple[BiodynamicSDOF, ...]
     truth: dict[str, Any] = field(default_factory=dict)
     solver_info: dict[str, Any] = field(default_factory=dict)
