@@ -108,7 +108,6 @@ class PedsenseEstimate:
     bridge_frequencies_hz: list[float]  # everything identify() called a bridge frequency
     pacing_hz: float | None
     resolution_hz: float
-    empty_bridge_hz: list[float | None] | None
 
 
 def match(found: Sequence[float], true_hz: Sequence[float],
@@ -145,11 +144,7 @@ def pedsense_estimate(
     """Run :func:`pedsense.signal.identify` blind (no metadata) plus the given hints."""
     idn = blind_identify(recording, activity=activity, **hints)
     found = [float(f) for f in idn.bridge_frequencies_hz]
-    matched = match(found, true_hz)
-    empty = None
-    if idn.empty_bridge_frequencies_hz is not None:
-        empty = match([float(f) for f in idn.empty_bridge_frequencies_hz], true_hz)
-    return PedsenseEstimate(matched, found, idn.pacing_hz, float(idn.resolution_hz), empty)
+    return PedsenseEstimate(match(found, true_hz), found, idn.pacing_hz, float(idn.resolution_hz))
 
 
 def error_pct(estimate: float | None, truth: float | None) -> float | None:
