@@ -61,6 +61,25 @@ def test_finds_the_bridge_modes_and_not_the_pacing():
     assert len(c.modes) == 2, f
 
 
+@pytest.mark.parametrize("label, votes", [("unknown", True), ("", True), ("mode", True),
+                                          ("harmonic", False), ("pacing", False),
+                                          ("hump", False), ("pedestrian", False)])
+def test_only_mode_and_unclassified_labels_vote(label, votes):
+    """A peak at 7 Hz in all 40 recordings, called a bridge mode in 20 of them and ``label`` in
+    the others: the others support the mode only when their label may vote (a label pedsense
+    does not know, another tool's "harmonic", voted as a bridge candidate)."""
+    pk = synthetic_peaks(40)
+    extra = np.arange(40)
+    labels = np.where(extra < 20, "bridge", label)
+    pk = CrowdPeaks(np.r_[pk.recording_id, extra],
+                    np.r_[pk.frequency_hz, 7.0 * (1 + 0.001 * np.sin(extra))],
+                    np.r_[pk.snr, np.full(40, 30.0)], np.r_[pk.uncertainty_hz, np.full(40, 0.01)],
+                    np.r_[pk.label, labels], np.arange(40))
+    mode = consensus(pk).nearest(7.0, rel_tol=0.01)
+    assert mode is not None
+    assert mode.support == (40 if votes else 20)
+
+
 def test_one_vote_per_recording_per_cluster():
     pk = synthetic_peaks(10, modes=(5.0,), p_detect=1.0, pacing=False, n_noise=0)
     # every recording reports the mode twice (e.g. two ripples)

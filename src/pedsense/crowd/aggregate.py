@@ -86,10 +86,10 @@ def crowd_identify_options(options: Mapping[str, Any] | None = None) -> dict[str
 
 #: Labels of peaks that an identification called a bridge mode.
 MODE_LABELS: tuple[str, ...] = ("mode", "bridge")
-#: Labels of peaks that may vote when there are not ``K`` modes (unclassified).
+#: Labels of peaks that may vote when there are not ``K`` modes (unclassified). No other label
+#: votes: not identification's ``pacing``, ``pedestrian`` or ``hump``, and not a peak some
+#: other tool called ``"harmonic"``.
 OPEN_LABELS: tuple[str, ...] = ("unknown", "")
-#: Labels that never vote.
-EXCLUDED_LABELS: tuple[str, ...] = ("pacing", "pedestrian", "hump")
 
 _Z95 = 1.959963984540054
 
@@ -444,13 +444,15 @@ def _label_in(labels: np.ndarray, values: Sequence[str]) -> np.ndarray:
 
 
 def select_candidates(peaks: CrowdPeaks, top_k: int = 8) -> np.ndarray:
-    """Indices of each recording's top-``top_k`` voting candidates (modes first, then by SNR)."""
+    """Indices of each recording's top-``top_k`` voting candidates (modes first, then by SNR):
+    peaks labelled as in :data:`MODE_LABELS` or :data:`OPEN_LABELS`; any other label never
+    votes."""
     if top_k < 1:
         raise InputError(f"top_k must be at least 1, got {top_k}")
     lab = peaks.label
     is_mode = _label_in(lab, MODE_LABELS)
-    excluded = _label_in(lab, EXCLUDED_LABELS)
-    ok = ~excluded & np.isfinite(peaks.frequency_hz) & (peaks.frequency_hz > 0)
+    votes = is_mode | _label_in(lab, OPEN_LABELS)
+    ok = votes & np.isfinite(peaks.frequency_hz) & (peaks.frequency_hz > 0)
     idx = np.flatnonzero(ok)
     if idx.size == 0:
         return idx

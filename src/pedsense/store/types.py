@@ -220,8 +220,11 @@ class PeakRow:
         3.98; :attr:`pedsense.signal.Peak.snr`), or None if not computed. The consensus
         compares modes' SNR with a single record's 12 dB threshold.
     label
-        Classification such as ``"mode"``, ``"pacing"``, ``"harmonic"``; ``""`` if none
-        (at most 32 characters).
+        Classification: ``"mode"`` (a recording's bridge mode) or one of identification's
+        peak labels (``"bridge"``, ``"pacing"``, ``"hump"``, ``"pedestrian"``, ``"unknown"``);
+        ``""`` if none (at most 32 characters). The consensus lets ``"mode"``, ``"bridge"``,
+        ``"unknown"`` and ``""`` vote, no other label
+        (:func:`pedsense.crowd.aggregate.select_candidates`).
     uncertainty_hz
         Standard uncertainty of ``frequency_hz`` (>= 0), or None.
     """
