@@ -73,7 +73,7 @@ def test_mass_matrix_integrates_total_mass():
     k_g, m_g = b._global_matrices
     u = np.zeros(b.n_global_dofs)
     u[0::2] = 1.0
-    assert u @ m_g @ u == pytest.approx(b.total_mass_kg)
+    assert u @ m_g @ u == pytest.approx(b.mass_per_length_kgm * b.length_m)
 
 
 def test_rayleigh_damping_equal_on_modes_1_and_2_and_grows_above():
@@ -90,7 +90,7 @@ def test_shape_functions_interpolate_mode_shape_and_slope():
     x = np.linspace(0, b.length_m, 37)
     phi1 = np.array([b.modal_shape(xx)[0][0] for xx in x])
     dphi1 = np.array([b.modal_shape(xx)[1][0] for xx in x])
-    amp = np.sqrt(2 / b.total_mass_kg)  # mass-normalised sine mode
+    amp = np.sqrt(2 / (b.mass_per_length_kgm * b.length_m))  # mass-normalised sine mode
     np.testing.assert_allclose(phi1, amp * np.sin(np.pi * x / b.length_m), atol=1e-5 * amp)
     np.testing.assert_allclose(
         dphi1, amp * np.pi / b.length_m * np.cos(np.pi * x / b.length_m), atol=1e-3 * amp)

@@ -168,10 +168,6 @@ class Footbridge:
         mask[[0, 2 * self.elements]] = False
         return np.flatnonzero(mask)
 
-    @property
-    def total_mass_kg(self) -> float:
-        return self.mass_per_length_kgm * self.length_m
-
     # ------------------------------------------------------------------ matrices
     @cached_property
     def _global_matrices(self) -> tuple[np.ndarray, np.ndarray]:
