@@ -31,7 +31,7 @@ def test_hump_pair_found_at_the_closed_form_positions(f, n):
     assert abs(h.midpoint_hz - f) < 0.1 * s.resolution_hz
     assert h.left.frequency_hz < f < h.right.frequency_hz
     half = n * SPEED / (2 * SPAN)
-    assert h.separation_hz / 2 == pytest.approx(half, rel=0.45 if n == 2 else 0.05)
+    assert (h.right.frequency_hz - h.left.frequency_hz) / 2 == pytest.approx(half, rel=0.45 if n == 2 else 0.05)
     assert h.trough_depth_db > 3
 
 

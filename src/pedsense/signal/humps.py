@@ -42,10 +42,6 @@ class HumpPair:
     def uncertainty_hz(self) -> float:
         return 0.5 * float(np.hypot(self.left.uncertainty_hz, self.right.uncertainty_hz))
 
-    @property
-    def separation_hz(self) -> float:
-        return self.right.frequency_hz - self.left.frequency_hz
-
 
 def _trough_depth_db(spec: Spectrum, left: Peak, right: Peak) -> float:
     """How far (dB) the lowest bin strictly between the two peak bins lies below the smaller peak."""
