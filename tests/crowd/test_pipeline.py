@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import zipfile
 from pathlib import Path
 
@@ -18,6 +20,14 @@ from pedsense.errors import InputError
 from pedsense.store import Store
 
 from .conftest import FAST, write_variants
+
+
+def comparable(r) -> dict:
+    """A ProcessedRecording without where it ran (its path): for checking that backends agree."""
+    d = dataclasses.asdict(r)
+    del d["path"]
+    d["metadata"] = json.dumps(d["metadata"], sort_keys=True)  # NaN == NaN once written out
+    return d
 
 
 def test_process_recording_reads_identifies_and_reports_errors(tmp_path, base_crowd):
@@ -83,7 +93,7 @@ def test_dask_local_cluster_matches_local_path(tmp_path, base_crowd, run_cli, mo
     out2 = ingest_processed(s2, "B", remote)
     assert sum(o.created for o in out1) == sum(o.created for o in out2) == n
     assert all(r.ok for r in local)
-    assert [a.comparable() for a in local] == [b.comparable() for b in remote]
+    assert [comparable(a) for a in local] == [comparable(b) for b in remote]
     f1, f2 = s1.peaks_frame("B"), s2.peaks_frame("B")
     for col in ("recording_id", "frequency_hz", "snr", "uncertainty_hz", "label", "start_time"):
         assert (f1[col] == f2[col]).all(), col

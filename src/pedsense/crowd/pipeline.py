@@ -22,7 +22,6 @@ A file that decodes to the samples of a recording already stored for the bridge
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import tempfile
@@ -131,13 +130,6 @@ class ProcessedRecording:
     def ok(self) -> bool:
         """Read and identified (neither failed nor skipped)."""
         return self.error is None and self.skipped is None
-
-    def comparable(self) -> tuple[Any, ...]:
-        """Everything but where it ran: for checking that backends agree."""
-        return (self.name, self.error, self.skipped, self.start_time, self.duration_s,
-                self.sample_rate_hz,
-                self.format, self.device, self.activity, self.pedestrian_mass_kg,
-                json.dumps(self.metadata, sort_keys=True), self.peaks, self.signal_sha256)
 
 
 #: Grid (s for times, m/s^2 for accelerations) on which :func:`signal_fingerprint` compares
