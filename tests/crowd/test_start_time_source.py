@@ -94,3 +94,18 @@ def test_a_zip_member_without_a_clock_or_a_time_of_its_own_takes_the_archives_mt
     st = json.loads(run_cli("bridge", "status", "B", "--db", db, "--json").out)
     assert st["start_times_from_file_mtime"] == 1
     assert st["start_time_sources"] == {"file modification time": 1, "recording": 1}
+
+
+def test_bytes_with_no_clock_and_no_file_time_start_when_processed(tmp_path, base_crowd):
+    """A RecordingTask built by hand from bytes (no mtime) and no clock in the file was stored
+    at 1970-01-01, and day/week tracking then ran from 1970 to today."""
+    from pedsense.crowd.pipeline import RecordingTask, process_recording
+    from pedsense.crowd.start_times import FILE_TIME_SOURCES, INGEST_TIME_SOURCE
+
+    (path,) = write_variants(tmp_path / "recs", base_crowd, 1)
+    path.with_suffix(".json").unlink()  # the sidecar holds the clock
+    before = datetime.now(UTC)
+    r = process_recording(RecordingTask(path.name, data=path.read_bytes()))
+    assert r.ok, r.error
+    assert r.metadata["start_time_source"] == INGEST_TIME_SOURCE in FILE_TIME_SOURCES
+    assert before <= datetime.fromisoformat(r.start_time) <= datetime.now(UTC)

@@ -14,6 +14,7 @@ import typer
 from pedsense.cli import PedsenseTyper, app, check_activity, check_plot_path, check_workers
 from pedsense.crowd.aggregate import QUICK_IDENTIFY_OPTIONS
 from pedsense.crowd.start_times import (
+    INGEST_TIME_SOURCE,
     MTIME_SOURCE,
     ZIP_MEMBER_LOCAL_SOURCE,
     ZIP_MEMBER_SOURCE,
@@ -303,6 +304,7 @@ _FILE_TIME_WORDS = {
     ZIP_MEMBER_SOURCE: "a zip member's own modification time (UTC)",
     ZIP_MEMBER_LOCAL_SOURCE: "a zip member's own modification time, the archiving machine's "
                              "local time with no time zone, taken as UTC",
+    INGEST_TIME_SOURCE: "the time it was ingested",
 }
 
 

@@ -36,6 +36,7 @@ import numpy as np
 
 from pedsense.crowd.start_times import (
     FILE_TIME_SOURCES,
+    INGEST_TIME_SOURCE,
     MTIME_SOURCE,
     RECORDING_SOURCE,
     earliest_member_time,
@@ -66,7 +67,9 @@ class RecordingTask:
     file name and read from there. ``mtime`` (UTC seconds) stands in for the
     start time when the file carries no clock; ``mtime_source`` says what time it is
     (:data:`pedsense.crowd.start_times.FILE_TIME_SOURCES`: the file's modification time, or a
-    zip member's own time, see :func:`expand_paths`). ``error`` marks a task that
+    zip member's own time, see :func:`expand_paths`). With neither a clock nor ``mtime`` the
+    start time is when the recording is processed
+    (:data:`~pedsense.crowd.start_times.INGEST_TIME_SOURCE`). ``error`` marks a task that
     failed before reading (an archive member with an unsafe or repeated name).
     ``walked``: the file was found by walking a folder or a zip (not named by the
     user), so if it fails to read and is plainly no recording it is skipped.
@@ -285,9 +288,12 @@ def process_recording(task: RecordingTask) -> ProcessedRecording:
             stored_meta["start_time_source"] = RECORDING_SOURCE
         except ValueError:
             start_dt = None
-    if start_dt is None:
-        start_dt = datetime.fromtimestamp(task.mtime if task.mtime is not None else 0.0, tz=UTC)
+    if start_dt is None and task.mtime is not None:
+        start_dt = datetime.fromtimestamp(task.mtime, tz=UTC)
         stored_meta["start_time_source"] = task.mtime_source
+    elif start_dt is None:  # bytes with no clock and no file time: not 1970, but now
+        start_dt = datetime.now(UTC)
+        stored_meta["start_time_source"] = INGEST_TIME_SOURCE
     stored_meta["pacing_hz"] = ident.pacing_hz
     stored_meta["min_bridge_snr_db"] = float(opts["min_bridge_snr_db"])
     stored_meta["resolution_hz"] = ident.resolution_hz
@@ -684,7 +690,7 @@ def ingest_processed(
             outcomes[i] = IngestOutcome(pr.name, None, False, pr.error)
             continue
         info = RecordingInfo(
-            start_time=datetime.fromisoformat(pr.start_time or "1970-01-01T00:00:00+00:00"),
+            start_time=datetime.fromisoformat(pr.start_time),  # set for every processed one
             duration_s=pr.duration_s,
             sample_rate_hz=pr.sample_rate_hz,
             format=pr.format,

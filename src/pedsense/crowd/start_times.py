@@ -14,7 +14,9 @@ timestamps, a sidecar), else one of the :data:`FILE_TIME_SOURCES`, a file's time
   *taken as UTC* (so off by that machine's UTC offset, a few hours, not the days or
   weeks between recording and zipping that the archive's own modification time can be).
 
-A file time is no clock in the recording: all three count as "no clock of its own".
+A recording handed over as bytes with neither a clock nor a file time gets
+:data:`INGEST_TIME_SOURCE`, the time it was processed. None of these is a clock in the
+recording: all four count as "no clock of its own".
 """
 
 from __future__ import annotations
@@ -32,8 +34,13 @@ MTIME_SOURCE = "file modification time"
 ZIP_MEMBER_SOURCE = "zip member modification time"
 #: a zip member's MS-DOS time: local time of the archiving machine, no time zone, taken as UTC
 ZIP_MEMBER_LOCAL_SOURCE = "zip member modification time (no time zone)"
-#: sources that are a file's time, not a clock in the recording
-FILE_TIME_SOURCES = (MTIME_SOURCE, ZIP_MEMBER_SOURCE, ZIP_MEMBER_LOCAL_SOURCE)
+#: when the recording was processed: its bytes came with no clock and no file time
+#: (a :class:`pedsense.crowd.pipeline.RecordingTask` built by hand with ``data`` and no
+#: ``mtime``)
+INGEST_TIME_SOURCE = "ingest time"
+#: sources that stand in for a clock in the recording: a file's time, or the ingest time
+FILE_TIME_SOURCES = (MTIME_SOURCE, ZIP_MEMBER_SOURCE, ZIP_MEMBER_LOCAL_SOURCE,
+                     INGEST_TIME_SOURCE)
 
 _UT = 0x5455  # Info-ZIP extended timestamp
 _NTFS = 0x000A
