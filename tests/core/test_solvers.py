@@ -1,5 +1,7 @@
 """Solvers against published solutions (GUIDE §4), closed forms and each other."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -176,3 +178,27 @@ def test_modal_kernel_matches_dense_physical_dof_solver():
     ref = dense_single_walker(sc)
     # independent assembly in physical DOFs, incl. the convective term at a high speed
     assert np.sqrt(np.mean((ours - ref) ** 2)) / np.sqrt(np.mean(ref**2)) < 1e-8
+
+
+@pytest.mark.parametrize(("change", "named"), [
+    ({"simulation": {"newmark_beta": 1 / 6}}, "simulation.newmark_beta"),
+    ({"simulation": {"newmark_gamma": 0.6}}, "simulation.newmark_gamma"),
+    ({"simulation": {"duration_s": 4.0}}, "simulation.duration_s"),
+    ({"noise": {"level": 0.05}}, "noise.level"),
+    ({"walker": {"start_time_s": 0.5}}, "pedestrians[0].start_time_s"),
+    ({"walker": {"direction": -1}}, "pedestrians[0].direction"),
+    ({"walker": {"start_m": 3.0}}, "pedestrians[0].start_m"),
+    ({"walker": {"force_harmonics": [[0.4, 0.0]]}}, "pedestrians[0].force_harmonics"),
+    ({"pedestrians": [{"activity": "standing"}]}, "activity = 'standing'"),
+    ({"pedestrians": [{"activity": "walking"}, {"activity": "walking"}]}, "2 pedestrians"),
+])
+def test_dense_reference_refuses_what_it_does_not_simulate(change, named):
+    from pedsense.errors import InputError
+    from pedsense.simulate.reference import dense_single_walker
+
+    walker = {"activity": "walking", "pacing_hz": 2.0, "speed_mps": 10.0, **change.get("walker", {})}
+    d = {"simulation": {"duration_s": 3.0, "anti_alias": False, **change.get("simulation", {})},
+         "noise": change.get("noise", {}),
+         "pedestrians": change.get("pedestrians", [walker])}
+    with pytest.raises(InputError, match=f"does not support .*{re.escape(named)}"):
+        dense_single_walker(Scenario.from_dict(d))
