@@ -1,4 +1,4 @@
-"""``pedsense bridge add/list/status`` and ``pedsense ingest``: the crowdsensing commands.
+"""``pedsense bridge add/set/list/status`` and ``pedsense ingest``: the crowdsensing commands.
 
 Thin: parse, call :mod:`pedsense.store` / :mod:`pedsense.crowd`, print.
 """
