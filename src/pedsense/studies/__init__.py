@@ -9,6 +9,9 @@ Modules
 ``standing``, ``jumping``, ``walking``, ``parametric``   the figure studies (Figs. 4-19)
 ``registry``    every study by name; ``report`` runs them all and writes the report
 ``sweep``       grids / random draws over scenario parameters, in parallel
+``gait_baseline``   a real walking recording added to a simulated crossing (``simulate --gait-baseline``)
+``common``      shared by the studies: the result type, spectral measures, data writers
+``plotting``    matplotlib helpers of the studies (Agg backend)
 
 Heavy imports (matplotlib, pandas) happen inside the functions that need them.
 The main entry points are available lazily from this package.
