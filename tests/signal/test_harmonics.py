@@ -42,8 +42,12 @@ def test_identify_finds_the_mode_beside_a_harmonic_only_with_removal():
     assert with_removal.pacing_hz == pytest.approx(2.0, abs=0.01)
     assert any(abs(f - F_MODE) / F_MODE < 0.005 for f in with_removal.bridge_frequencies_hz)
     assert any("regressed out" in n for n in with_removal.notes)
+    # which lines, for the --plot figure and the JSON (not read from the note's wording)
+    assert with_removal.regressed_pacing_hz == pytest.approx((2.0, 4.0, 6.0), abs=0.01)
+    assert with_removal.to_dict()["regressed_pacing_hz"] == list(with_removal.regressed_pacing_hz)
     # blanking alone: the mode is a bump on the harmonic's Hann skirt and never becomes a peak
     without = identify(rec, remove_pacing_lines=False)
+    assert without.regressed_pacing_hz == ()
     assert not any(abs(f - F_MODE) / F_MODE < 0.01 for f in without.bridge_frequencies_hz)
     # the pacing peaks are reported from the original spectrum either way
     pac = [p for p in with_removal.peaks if p.label == "pacing"]

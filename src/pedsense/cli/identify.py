@@ -61,7 +61,7 @@ def identification_figure(ident, title: str):
               "pedestrian": "tab:green", "unknown": "0.6"}
     # with the pacing lines regressed out, the curve is the residual and the pacing peaks keep
     # their original amplitudes: mark those lines along the top instead of above the curve
-    regressed = any("regressed out" in n for n in ident.notes)
+    regressed = bool(ident.regressed_pacing_hz)
     fig, ax = plt.subplots(figsize=(10, 5))
     curve = "Hann FFT amplitude" + (" (pacing lines regressed out)" if regressed else "")
     ax.semilogy(spec.frequency_hz, spec.amplitude, lw=0.8, color="0.2", label=curve)

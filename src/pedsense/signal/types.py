@@ -208,6 +208,10 @@ class Identification:
         ``(first, last)`` sample time (s, on the record's clock) of the part analysed: the
         longest segment, without exactly still ends or, for a standing, jumping or deck record,
         the seconds the phone moved; ``None`` where not computed.
+    regressed_pacing_hz
+        The pacing lines regressed out of the record before the bridge search (Hz; empty if
+        none): ``spectrum`` is then the residual's, and the pacing peaks keep the original
+        spectrum's amplitudes.
     """
 
     bridge_frequencies_hz: tuple[float, ...]
@@ -222,10 +226,11 @@ class Identification:
     noise_floor: np.ndarray | None = field(default=None, repr=False, compare=False)
     bridge_threshold_db: float | None = None
     analysed_s: tuple[float, float] | None = None
+    regressed_pacing_hz: tuple[float, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON contract (plus extra keys ``empty_bridge_frequencies_hz``, ``modes``, ``band_hz``,
-        ``notes``, ``bridge_threshold_db``, ``analysed_s``)."""
+        ``notes``, ``bridge_threshold_db``, ``analysed_s``, ``regressed_pacing_hz``)."""
         return {
             "bridge_frequencies_hz": [float(f) for f in self.bridge_frequencies_hz],
             "pacing_hz": None if self.pacing_hz is None else float(self.pacing_hz),
@@ -242,4 +247,5 @@ class Identification:
                                     else float(self.bridge_threshold_db)),
             "analysed_s": (None if self.analysed_s is None
                            else [float(self.analysed_s[0]), float(self.analysed_s[1])]),
+            "regressed_pacing_hz": [float(f) for f in self.regressed_pacing_hz],
         }
