@@ -11,7 +11,6 @@ import json
 import math
 import os
 import re
-import secrets
 import warnings
 from collections.abc import Sequence
 from datetime import datetime
@@ -25,6 +24,7 @@ from pedsense.recordings.bundle import special_file_kind
 from pedsense.recordings.plausibility import MAX_SAMPLE_RATE_HZ, MIN_SAMPLE_RATE_HZ
 from pedsense.recordings.recording import ACTIVITIES, Recording
 from pedsense.recordings.tabular import Dialect, cut_line_note, unterminated_last_line
+from pedsense.recordings.writers import atomic_write_text
 
 TIME_COLUMN = "time_s"
 COLUMN_PATTERN = re.compile(r"^pedestrian_(\d+)_acceleration_mps2$")
@@ -37,22 +37,6 @@ def column_name(index: int) -> str:
 
 def sidecar_path(csv_path: str | os.PathLike) -> Path:
     return Path(csv_path).with_suffix(".json")
-
-
-def _atomic_write_text(path: Path, text: str) -> None:
-    """Write via a temporary file in the same folder, then rename: never a half-written file."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    # a unique name, created with the user's umask: mkstemp would make the result private
-    # (0600), unlike the other output files
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
-    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
-    try:
-        with os.fdopen(fd, "w", newline="") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def write_pedsense_csv(
@@ -75,8 +59,8 @@ def write_pedsense_csv(
     lines.append(buf.getvalue().rstrip("\n"))
     text = "\n".join(lines) + "\n"
     if sidecar is not None:
-        _atomic_write_text(sidecar_path(path), json.dumps(sidecar, indent=2) + "\n")
-    _atomic_write_text(path, text)
+        atomic_write_text(sidecar_path(path), json.dumps(sidecar, indent=2) + "\n")
+    atomic_write_text(path, text)
 
 
 def looks_like_pedsense_csv(first_line: str) -> bool:

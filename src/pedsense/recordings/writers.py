@@ -1,17 +1,50 @@
-"""Writers that export a :class:`Recording` in phone-app formats (for end-to-end tests and demos)."""
+"""Writers that export a :class:`Recording` in phone-app formats (for end-to-end tests and demos),
+and :func:`atomic_write_text`, which every text file pedsense writes goes through.
+"""
 
 from __future__ import annotations
 
 import io
 import os
+import secrets
 from pathlib import Path
 
 import numpy as np
 
-from pedsense.recordings.pedsense_csv import _atomic_write_text
 from pedsense.recordings.recording import Recording
 
 G = 9.81
+
+
+def atomic_write_text(path: str | os.PathLike, text: str) -> None:
+    """Write ``text`` (UTF-8, newlines as given) to ``path``, atomically: never a half-written file.
+
+    The text goes to a new temporary file beside ``path`` (its folders are made first), which
+    then replaces ``path`` in one rename. The temporary name is unique to the call (process id
+    and a random token, created exclusively), so threads or processes writing the same path at
+    once never share one; the last rename wins. On any failure the temporary file is removed and
+    an existing ``path`` is left as it was. Not fsynced: a crash of the machine may lose the
+    new file, but never leaves a torn one in its place.
+
+    The file is created with mode 0o666 less the umask, like any other output file
+    (:func:`tempfile.mkstemp` would make it private, 0o600).
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    while True:
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(8)}.tmp")
+        try:
+            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+        except FileExistsError:  # another writer drew the same token: draw again
+            continue
+        break
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
 
 PHYPHOX_WITH_G_HEADER = (
     '"Time (s)","Acceleration x (m/s^2)","Acceleration y (m/s^2)",'
@@ -40,7 +73,7 @@ def phyphox_with_g_text(rec: Recording, tilt_deg: float = 0.0) -> str:
 
 def write_phyphox_csv(path: str | os.PathLike, rec: Recording, tilt_deg: float = 0.0) -> None:
     """Write ``rec`` as a phyphox "Acceleration with g" CSV, atomically."""
-    _atomic_write_text(Path(path), phyphox_with_g_text(rec, tilt_deg))
+    atomic_write_text(path, phyphox_with_g_text(rec, tilt_deg))
 
 
 def export_simulation(
@@ -77,8 +110,8 @@ def export_simulation(
     for p, r in zip(paths, recordings, strict=True):
         write_phyphox_csv(p, r, tilt_deg)
     side = sidecar_path(out)
-    _atomic_write_text(side, json.dumps({**sidecar, "files": [str(p.name) for p in paths]},
-                                        indent=2) + "\n")
+    atomic_write_text(side, json.dumps({**sidecar, "files": [str(p.name) for p in paths]},
+                                       indent=2) + "\n")
     return [*paths, side]
 
 
@@ -96,4 +129,4 @@ def details_text(
 def write_details_csv(path: str | os.PathLike, time_s: np.ndarray,
                       columns: dict[str, np.ndarray]) -> None:
     """Write positions, contact forces and bridge responses of a simulation, atomically."""
-    _atomic_write_text(Path(path), details_text(time_s, columns))
+    atomic_write_text(path, details_text(time_s, columns))

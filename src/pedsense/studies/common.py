@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from pedsense.recordings.writers import atomic_write_text  # studies.report imports it here
 from pedsense.signal.types import Spectrum
 from pedsense.simulate import Simulation
 from pedsense.studies.methods import hann_spectrum, local_maxima
@@ -156,18 +157,6 @@ def hump_pair(spec: Spectrum, f_hz: float, split_hz: float) -> dict[str, Any] | 
 
 
 # ------------------------------------------------------------------ writers
-def atomic_write_text(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` via a temporary file and rename (never a half file)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-
-
 def write_json(path: Path, data: Any) -> Path:
     atomic_write_text(path, json.dumps(_jsonable(data), indent=2) + "\n")
     return path
