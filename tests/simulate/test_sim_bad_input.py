@@ -71,7 +71,8 @@ def test_modes_count_still_caps_at_the_model_size(run_cli):
 @pytest.mark.parametrize("data, asked", [
     ({"simulation": {"time_step_s": 1e-12}, "pedestrians": [{"activity": "walking"}]}, "2.2e+13"),
     ({"simulation": {"duration_s": 1e9}, "pedestrians": [{"activity": "walking"}]}, "2e+12"),
-    ({"pedestrians": [{"activity": "walking", "speed_mps": 1e-6, "pacing_hz": 2.0}]}, "6.6e+10"),
+    ({"simulation": {"time_step_s": 1e-5},  # the slowest walker at a fine step
+      "pedestrians": [{"activity": "walking", "speed_mps": 0.1, "pacing_hz": 2.0}]}, "3.3e+07"),
     ({"pedestrians": [{"activity": "walking", "start_time_s": 1e7}]}, "2e+10"),
     ({"simulation": {"duration_s": 1e300}, "pedestrians": [{"activity": "standing"}]}, "2e+303"),
 ])
@@ -80,6 +81,17 @@ def test_records_too_big_for_memory_are_refused_with_what_was_asked(data, asked)
         Scenario.from_dict(data)
     msg = str(exc.value)
     assert f"is {asked} step samples, more than the limit of 20,000,000" in msg, msg
+
+
+@pytest.mark.parametrize("walker, named", [
+    ({"speed_mps": 1e-6, "pacing_hz": 2.0}, "speed_mps: Input should be greater than or equal to 0.1"),
+    ({"speed_mps": 13.0, "pacing_hz": 2.0}, "speed_mps: Input should be less than or equal to 12"),
+    ({"speed_mps": 1.5, "pacing_hz": 3.6}, "pacing_hz: Input should be less than or equal to 3.5"),
+])
+def test_a_walker_outside_the_model_ranges_is_refused(walker, named):
+    """The scenario's ranges are the model's (model.limits, model.pedestrians), not copies."""
+    with pytest.raises(InputError, match=named):
+        Scenario.from_dict({"pedestrians": [{"activity": "walking", **walker}]})
 
 
 def test_the_step_limit_is_at_the_documented_size():

@@ -104,9 +104,14 @@ GAITS: dict[str, Gait] = {
 WALKING_HARMONICS: tuple[tuple[float, float], ...] = ((0.4, 0.0), (0.1, np.pi / 2), (0.1, np.pi / 2))
 
 
+#: Pacing rates of Eq. (3) and (4) (Hz): slow walking to running.
+PACING_RANGE_HZ = (1.0, 3.5)
+
+
 def check_pacing(pacing_hz: float) -> None:
-    if not (np.isfinite(pacing_hz) and 1.0 <= pacing_hz <= 3.5):
-        raise InputError(f"pacing_hz must be between 1.0 and 3.5 Hz, got {pacing_hz}")
+    lo, hi = PACING_RANGE_HZ
+    if not (np.isfinite(pacing_hz) and lo <= pacing_hz <= hi):
+        raise InputError(f"pacing_hz must be between {lo} and {hi} Hz, got {pacing_hz}")
 
 
 def walking_force(
@@ -127,6 +132,8 @@ def walking_force(
 # Table 1: (alpha_i, b_i [s], t_i [s]) of the two Gaussian peaks
 JUMP_PEAKS: tuple[tuple[float, float, float], ...] = ((2.795, 0.07, 0.232), (1.4588, 0.06, 0.306))
 JUMP_CYCLE_S = 0.5  # the paper applies one jump over 0-0.5 s
+#: Jumping rates (Hz): one Eq. (2) cycle lasts :data:`JUMP_CYCLE_S`, so at most 2 Hz.
+JUMPING_RANGE_HZ = (0.2, 1.0 / JUMP_CYCLE_S)
 
 
 def jumping_cycle_force(tau_s: np.ndarray, mass_kg: float) -> np.ndarray:
@@ -152,9 +159,10 @@ def jumping_force(
     """
     if jumps < 0:
         raise InputError(f"jumps must be >= 0, got {jumps}")
-    if not (0.2 <= jumping_hz <= 1.0 / JUMP_CYCLE_S + 1e-12):
+    lo, hi = JUMPING_RANGE_HZ
+    if not (lo <= jumping_hz <= hi + 1e-12):
         raise InputError(
-            f"jumping_hz must be between 0.2 and {1 / JUMP_CYCLE_S:g} Hz "
+            f"jumping_hz must be between {lo:g} and {hi:g} Hz "
             f"(one Eq. (2) cycle lasts {JUMP_CYCLE_S} s), got {jumping_hz}"
         )
     t = np.asarray(t_s, dtype=float)

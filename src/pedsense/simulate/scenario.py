@@ -32,7 +32,14 @@ from pydantic import (
 
 from pedsense.errors import InputError
 from pedsense.model.bridge import MAX_ELEMENTS, Footbridge
-from pedsense.model.pedestrians import GAITS, JUMP_CYCLE_S, WALKING_HARMONICS
+from pedsense.model.limits import PEDESTRIAN_MASS_RANGE_KG, SPEED_RANGE_MPS
+from pedsense.model.pedestrians import (
+    GAITS,
+    JUMP_CYCLE_S,
+    JUMPING_RANGE_HZ,
+    PACING_RANGE_HZ,
+    WALKING_HARMONICS,
+)
 
 # the output rate's range (Hz) is the phone rates pedsense's CSV reader accepts, so that every
 # record ``simulate`` writes can be read back
@@ -113,7 +120,8 @@ class SimulationConfig(_Strict):
 
 
 class _PedestrianBase(_Strict):
-    mass_kg: Annotated[float, Field(ge=20, le=250, allow_inf_nan=False)] = 60.0
+    mass_kg: Annotated[float, Field(ge=PEDESTRIAN_MASS_RANGE_KG[0], le=PEDESTRIAN_MASS_RANGE_KG[1],
+                                    allow_inf_nan=False)] = 60.0
     label: str | None = None
 
 
@@ -127,14 +135,15 @@ class JumpingConfig(_PedestrianBase):
     position_m: NonNegative = 9.9
     jump_start_s: NonNegative = 0.0
     jumps: Annotated[int, Field(ge=0, le=100000)] = 1
-    jumping_hz: Annotated[float, Field(ge=0.2, le=1 / JUMP_CYCLE_S)] = 1 / JUMP_CYCLE_S
+    jumping_hz: Annotated[float, Field(ge=JUMPING_RANGE_HZ[0], le=JUMPING_RANGE_HZ[1])] = \
+        1 / JUMP_CYCLE_S
 
 
 class WalkingConfig(_PedestrianBase):
     activity: Literal["walking"]
     gait: Literal["slow", "normal", "fast", "jog"] | None = None
-    pacing_hz: Annotated[float, Field(ge=1.0, le=3.5)] | None = None
-    speed_mps: Annotated[float, Field(gt=0, le=10)] | None = None
+    pacing_hz: Annotated[float, Field(ge=PACING_RANGE_HZ[0], le=PACING_RANGE_HZ[1])] | None = None
+    speed_mps: Annotated[float, Field(ge=SPEED_RANGE_MPS[0], le=SPEED_RANGE_MPS[1])] | None = None
     start_time_s: NonNegative = 0.0
     start_m: NonNegative | None = None
     direction: Literal[1, -1] = 1
