@@ -53,6 +53,21 @@ def test_bridge_ingest_status_roundtrip(tmp_path, run_cli, base_crowd, monkeypat
 
     r = run_cli("bridge", "status", "Millbrook", "--db", db)
     assert r.code == 0 and "mode 1:" in r.out
+    # three recordings a day: the day windows are listed, not compared, and it says so (it
+    # said "no flags: every mode within its baseline band")
+    assert {c["status"] for w in st["windows"] for c in w["comparisons"]} == {"too few recordings"}
+    r = run_cli("bridge", "status", "Millbrook", "--db", db, "--window", "day")
+    assert r.code == 0, r.err
+    assert "every mode within its baseline band" not in r.out
+    assert "no flags where compared in 1 window(s) after the baseline; 1 of them not compared " \
+           "(fewer than 5 recordings; --min-window-recordings)" in r.out, r.out
+    r = run_cli("bridge", "status", "Millbrook", "--db", db, "--json", "--window", "day",
+                "--min-window-recordings", "1")
+    assert r.code == 0, r.err
+    assert "too few recordings" not in {c["status"] for w in json.loads(r.out)["windows"]
+                                        for c in w["comparisons"]}
+    r = run_cli("bridge", "status", "Millbrook", "--db", db, "--min-window-recordings", "0")
+    assert r.code == 2 and "--min-window-recordings must be at least 1" in r.err
     # sensors that add no mass: the symmetric estimator, same votes, other refinement
     r = run_cli("bridge", "status", "Millbrook", "--db", db, "--json", "--estimator", "trimmed-mean")
     assert r.code == 0, r.err

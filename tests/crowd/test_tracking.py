@@ -98,3 +98,38 @@ def test_explicit_baseline_period():
     assert tr.baseline_window.end == T0 + timedelta(days=14)
     with pytest.raises(InputError):
         track(pk, baseline=(T0 + timedelta(days=3), T0))
+
+
+def test_flags_a_five_percent_drop_which_was_reported_missing():
+    """A 10 % loss of the whole span's stiffness (f1 -5 %, here -6 %) matched no baseline mode within the
+    old 5 % and was reported 'missing', never flagged: the bigger the damage, the less alarm."""
+    pk = timed_peaks(6, 20, lambda w: 3.59 if w < 4 else 3.59 * 0.94, seed=5)
+    tr = track(pk, scheme="week", baseline=4)
+    flagged_weeks = sorted({(f.window.start - T0).days // 7 for f in tr.flags if f.mode_index == 0})
+    assert flagged_weeks == [4, 5]
+    assert all(f.shift_pct == pytest.approx(-6.0, abs=0.5) for f in tr.flags)
+    old = track(pk, scheme="week", baseline=4, match_rel=0.05)
+    assert old.flags == ()
+    assert {c.status for w in old.windows[4:] for c in w.comparisons[:1]} == {"not found"}
+
+
+def test_a_mode_is_compared_with_its_own_baseline_mode_only():
+    """A window mode 19 % above f1 is nearer to f1 than to f2 = 4 f1: matched to mode 1; the
+    window's f2 is matched to mode 2, not stolen by mode 1's wide match."""
+    pk = timed_peaks(6, 20, lambda w: 3.59 if w < 4 else 3.59 * 1.19, seed=6)
+    tr = track(pk, scheme="week", baseline=4)
+    last = tr.windows[-1].comparisons
+    assert last[0].status == "compared" and last[0].frequency_hz == pytest.approx(4.27, rel=0.01)
+    assert last[1].status == "compared" and last[1].frequency_hz == pytest.approx(14.37, rel=0.01)
+    assert [f.mode_index for f in tr.flags] == [0, 0]
+
+
+def test_windows_with_too_few_recordings_say_so():
+    pk = timed_peaks(6, 4, lambda w: 3.59, seed=7)  # four recordings a week
+    tr = track(pk, scheme="week", baseline=4)
+    statuses = {c.status for w in tr.windows for c in w.comparisons}
+    assert statuses == {"too few recordings"}
+    d = tr.to_dict()["windows"][0]["comparisons"][0]
+    assert d["status"] == "too few recordings" and d["missing"] is True
+    assert {c.status for w in track(pk, scheme="week", baseline=4, min_window_recordings=4).windows
+            for c in w.comparisons} == {"compared"}

@@ -148,6 +148,7 @@ def bridge_status_command(
     baseline_windows: Annotated[int | None, typer.Option("--baseline-windows", help="Leading windows forming the baseline (default 4, or all but the last when fewer windows have data).")] = None,
     k_sigma: Annotated[float, typer.Option("--k-sigma", help="Flag when a shift exceeds k sigma ...")] = 3.0,
     threshold: Annotated[float, typer.Option("--threshold-pct", help="... and this many percent.")] = 0.5,
+    min_window: Annotated[int, typer.Option("--min-window-recordings", help="Windows with fewer recordings are listed but not compared with the baseline.")] = 5,
     save: Annotated[bool, typer.Option("--save", help="Store the per-window consensus in the history tables.")] = False,
     estimator: Annotated[str, typer.Option(
         "--estimator",
@@ -174,9 +175,12 @@ def bridge_status_command(
         check_plot_path(plot)
     if baseline_windows is not None and baseline_windows < 1:
         raise InputError("--baseline-windows must be at least 1")
+    if min_window < 1:
+        raise InputError(f"--min-window-recordings must be at least 1, got {min_window}")
     with _open(db) as store:
         status, tracking = bridge_status(store, name, scheme=window, baseline=baseline_windows,
                                          k_sigma=k_sigma, threshold_pct=threshold,
+                                         min_window_recordings=min_window,
                                          estimator=estimator,
                                          **({"modal_mass_kg": None} if ignore_mass else {}))
         # the plot first: a plot that cannot be written must not leave saved windows behind
@@ -200,18 +204,20 @@ def bridge_status_command(
                    + _no_zone_note(status["start_time_sources"].get(ZIP_MEMBER_LOCAL_SOURCE, 0))
                    + ", so their day/week windows may be wrong")
     if not status["modes"]:
-        typer.echo("no consensus modes yet")
+        typer.echo("  no consensus modes yet")
     for i, m in enumerate(status["modes"], 1):
         lo, hi = m["ci_hz"]
         typer.echo(f"  mode {i}: {m['frequency_hz']:.4f} Hz  (95 % CI {lo:.4f}-{hi:.4f}, "
                    f"spread {m['spread_hz']:.4f} Hz, {m['support']} recordings)")
     if status["windows"]:
         typer.echo(f"  {len(status['windows'])} {status.get('scheme', window)} window(s) tracked")
+    for f in status["flags"]:
+        typer.echo(f"  FLAG: {f['message']}")
     if status["flags"]:
-        for f in status["flags"]:
-            typer.echo(f"  FLAG: {f['message']}")
-    elif status["windows"] and status["baseline"] and status["baseline"]["modes"]:
-        typer.echo("  no flags: every mode within its baseline band")
+        typer.echo("  (the modes listed above pool every recording, before and after a shift: a "
+                   "shifted mode can show twice)")
+    if status["windows"] and status["baseline"] and status["baseline"]["modes"]:
+        typer.echo(f"  {_comparison_summary(status, min_window)}")
     if plot is not None:
         typer.echo(f"  history plot: {plot}")
 
@@ -296,6 +302,30 @@ def ingest_command(
                    "their own: their start times are file modification times"
                    + _no_zone_note(n_zone)
                    + ", which day/week tracking (`bridge status`) takes as when they were recorded")
+
+
+def _comparison_summary(status: dict, min_window: int) -> str:
+    """One line on what the windows after the baseline were compared with: flags, modes not
+    found, windows with too few recordings (``status`` as :func:`bridge_status` gives it)."""
+    after = [w for w in status["windows"] if not w["in_baseline"]]
+    if not after:
+        return (f"no flags: no window after the baseline yet (all {len(status['windows'])} "
+                "window(s) form it)")
+    few = sum(1 for w in after if any(c["status"] == "too few recordings" for c in w["comparisons"]))
+    lost = sum(1 for w in after for c in w["comparisons"] if c["status"] == "not found")
+    head = (f"{len(status['flags'])} flag(s)" if status["flags"] else
+            "no flags: every mode within its baseline band" if not (few or lost) else
+            "no flags where compared")
+    parts = [head + f" in {len(after)} window(s) after the baseline"]
+    if few:
+        parts.append(f"{few} of them not compared (fewer than {min_window} recordings; "
+                     "--min-window-recordings)")
+    if lost:
+        from pedsense.crowd.tracking import MATCH_REL
+
+        parts.append(f"{lost} time(s) a baseline mode was not found (no consensus mode within "
+                     f"{100 * MATCH_REL:g} %)")
+    return "; ".join(parts)
 
 
 #: what each stand-in start time is, in ingest's line per recording

@@ -16,7 +16,14 @@ from typing import Any
 
 from pedsense.crowd.aggregate import CrowdPeaks, consensus
 from pedsense.crowd.start_times import FILE_TIME_SOURCES, MTIME_SOURCE
-from pedsense.crowd.tracking import Tracking, check_flag_settings, parse_scheme, track
+from pedsense.crowd.tracking import (
+    NOT_FOUND,
+    TOO_FEW,
+    Tracking,
+    check_flag_settings,
+    parse_scheme,
+    track,
+)
 
 __all__ = ["FILE_TIME_SOURCES", "MTIME_SOURCE", "bridge_status", "plot_history", "save_tracking"]
 
@@ -29,6 +36,7 @@ def bridge_status(
     baseline: tuple[datetime, datetime] | int | None = None,
     k_sigma: float = 3.0,
     threshold_pct: float = 0.5,
+    min_window_recordings: int = 5,
     since: datetime | None = None,
     until: datetime | None = None,
     **consensus_kwargs: Any,
@@ -77,7 +85,8 @@ def bridge_status(
     if frame.n_recordings == 0:
         return out, None
     tr = track(frame, scheme=scheme, baseline=baseline, k_sigma=k_sigma,
-               threshold_pct=threshold_pct, **consensus_kwargs)
+               threshold_pct=threshold_pct, min_window_recordings=min_window_recordings,
+               **consensus_kwargs)
     d = tr.to_dict()
     out["flags"] = d["flags"]
     out["windows"] = d["windows"]
@@ -106,7 +115,9 @@ def save_tracking(store: Any, bridge: str, tracking: Tracking) -> int:
 
 
 def plot_history(tracking: Tracking, path: str | os.PathLike[str], title: str = "") -> Path:
-    """Per-window consensus of each baseline mode with its CI, the baseline band and flags."""
+    """Per-window consensus of each baseline mode with its CI, the baseline band and flags;
+    windows not compared (too few recordings) and windows where the mode was not found are
+    marked on the baseline line."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -122,9 +133,15 @@ def plot_history(tracking: Tracking, path: str | os.PathLike[str], title: str = 
             continue
         t, f, lo, hi, fl = [], [], [], [], []
         band = None
+        absent: dict[str, list] = {TOO_FEW: [], NOT_FOUND: []}
         for w in tracking.windows:
             c = w.comparisons[j] if j < len(w.comparisons) else None
-            if c is None or c.frequency_hz is None:
+            if c is None:
+                continue
+            if band is None or not w.in_baseline:
+                band = c.band_hz
+            if c.frequency_hz is None:
+                absent.setdefault(c.status, []).append(w.window.start + (w.window.end - w.window.start) / 2)
                 continue
             m = w.consensus.nearest(c.frequency_hz)
             t.append(w.window.start + (w.window.end - w.window.start) / 2)
@@ -132,7 +149,6 @@ def plot_history(tracking: Tracking, path: str | os.PathLike[str], title: str = 
             lo.append(c.frequency_hz - m.ci_hz[0] if m else 0.0)
             hi.append(m.ci_hz[1] - c.frequency_hz if m else 0.0)
             fl.append(c.flagged)
-            band = c.band_hz
         ax.axhline(base[j].frequency_hz, color="k", lw=0.8, label="baseline")
         if band is not None:
             ax.axhspan(band[0], band[1], color="0.85", label="band")
@@ -142,6 +158,12 @@ def plot_history(tracking: Tracking, path: str | os.PathLike[str], title: str = 
             ff = [x for x, k in zip(f, fl, strict=True) if k]
             if ft:
                 ax.plot(ft, ff, "o", color="C3", ms=7, label="flagged")
+        # windows without a compared mode, on the baseline line so they are seen
+        for status, marker, what in ((TOO_FEW, "x", "not compared: too few recordings"),
+                                     (NOT_FOUND, "v", "mode not found in window")):
+            if absent.get(status):
+                ax.plot(absent[status], [base[j].frequency_hz] * len(absent[status]), marker,
+                        color="0.45", ms=7, ls="none", label=what)
         ax.set_ylabel(f"mode {j + 1} (Hz)")
         ax.legend(loc="best", fontsize=7)
     axes[-1][0].set_xlabel("window (UTC)")

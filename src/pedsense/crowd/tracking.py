@@ -18,8 +18,16 @@ squared standard error, floored at 0; needs three baseline windows), which
 absorbs environmental variability such as temperature. The band reported is
 ``f_0 +- max(k sigma, threshold)``. Each flag carries its evidence: the window,
 the mode, both frequencies, the shift, and the supporting recording ids.
-A baseline mode that no window mode matches (within ``match_rel``, 5 %) is
-reported as ``missing`` but not flagged: absence of votes is not a shift.
+A window's mode is matched to the baseline mode nearest to it, if within ``match_rel``
+(20 %: a 5 % drop, a 10 % loss of the whole span's stiffness, was reported as a missing
+mode and never flagged before the fifteenth session, when this was 5 %). Each comparison
+has a ``status``:
+
+* ``"compared"``: a window mode matched, flagged or not;
+* ``"not found"``: no window mode matched this baseline mode (absence of votes is not a
+  shift, so no flag, but it is said);
+* ``"too few recordings"``: the window has fewer than ``min_window_recordings`` recordings
+  (5) and is not compared.
 """
 
 from __future__ import annotations
@@ -121,9 +129,20 @@ def _to_datetime(x: np.datetime64) -> datetime:
     return datetime(1970, 1, 1, tzinfo=UTC) + timedelta(microseconds=us)
 
 
+#: How far (relative) a window's mode may lie from the baseline mode it is compared with.
+MATCH_REL = 0.2
+#: A window mode matched the baseline mode (flagged or not).
+COMPARED = "compared"
+#: No window mode matched the baseline mode.
+NOT_FOUND = "not found"
+#: The window has too few recordings to be compared.
+TOO_FEW = "too few recordings"
+
+
 @dataclass(frozen=True)
 class ModeComparison:
-    """One baseline mode in one window."""
+    """One baseline mode in one window; ``status`` is :data:`COMPARED`, :data:`NOT_FOUND` or
+    :data:`TOO_FEW` (``frequency_hz`` is ``None`` for the last two)."""
 
     baseline_hz: float
     frequency_hz: float | None
@@ -133,13 +152,14 @@ class ModeComparison:
     flagged: bool
     support: int
     recording_ids: tuple[int, ...] = ()
+    status: str = COMPARED
 
     def to_dict(self) -> dict[str, Any]:
         return {
             "baseline_hz": self.baseline_hz, "frequency_hz": self.frequency_hz,
             "shift_pct": self.shift_pct, "z": self.z, "band_hz": list(self.band_hz),
             "flagged": self.flagged, "support": self.support,
-            "missing": self.frequency_hz is None,
+            "missing": self.frequency_hz is None, "status": self.status,
         }
 
 
@@ -221,6 +241,22 @@ def _se(mode: CrowdMode) -> float:
     return 0.5 * (mode.ci_hz[1] - mode.ci_hz[0]) / _Z95
 
 
+def _matching(cons: Consensus, base_hz: np.ndarray, j: int, match_rel: float) -> CrowdMode | None:
+    """The window mode compared with baseline mode ``j``: of the window's modes whose nearest
+    baseline mode (in log frequency) is ``j`` and that lie within ``match_rel`` of it, the
+    nearest; ``None`` if there is none."""
+    f0 = base_hz[j]
+    best: CrowdMode | None = None
+    for m in cons.modes:
+        if abs(m.frequency_hz - f0) > match_rel * f0:
+            continue
+        if int(np.argmin(np.abs(np.log(m.frequency_hz / base_hz)))) != j:
+            continue
+        if best is None or abs(m.frequency_hz - f0) < abs(best.frequency_hz - f0):
+            best = m
+    return best
+
+
 def track(
     peaks: CrowdPeaks | Any,
     *,
@@ -229,7 +265,7 @@ def track(
     k_sigma: float = 3.0,
     threshold_pct: float = 0.5,
     min_window_recordings: int = 5,
-    match_rel: float = 0.05,
+    match_rel: float = MATCH_REL,
     **consensus_kwargs: Any,
 ) -> Tracking:
     """Per-window consensus of a bridge's recordings, a baseline, and change flags.
@@ -250,11 +286,12 @@ def track(
     k_sigma, threshold_pct
         A shift is flagged when it exceeds both ``k_sigma`` sigma and ``threshold_pct`` %.
     min_window_recordings
-        Windows with fewer recordings are reported but not compared.
+        Windows with fewer recordings are reported but not compared (status
+        ``"too few recordings"``).
     match_rel
-        A window's mode is compared with the baseline mode nearest to it within
-        this relative distance (5 %: wider than any shift worth detecting,
-        narrower than the gap between beam modes).
+        A window's mode is compared with the baseline mode nearest to it if within this
+        relative distance (20 %: a 36 % loss of stiffness; the modes of a beam lie 4x apart).
+        Of the window modes that match one baseline mode, the nearest is compared.
     consensus_kwargs
         Passed to :func:`consensus` (``top_k``, ``min_fraction``, ``estimator``, ...).
         The default one-sided likelihood also steadies the windows: in the damage
@@ -316,10 +353,11 @@ def track(
 
     # excess scatter of the baseline windows' consensus per baseline mode
     match = max(2 * base_cons.tolerance_rel, match_rel)
+    base_hz = np.array([bm.frequency_hz for bm in base_cons.modes], dtype=float)
     s_b = []
-    for bm in base_cons.modes:
+    for j, _bm in enumerate(base_cons.modes):
         ms = [m for r in results if r.in_baseline and r.n_recordings >= min_window_recordings
-              for m in [r.consensus.nearest(bm.frequency_hz, match)] if m is not None]
+              for m in [_matching(r.consensus, base_hz, j, match)] if m is not None]
         if len(ms) >= 3:
             var = float(np.var([m.frequency_hz for m in ms], ddof=1))
             s_b.append(float(np.sqrt(max(0.0, var - np.mean([_se(m) ** 2 for m in ms])))))
@@ -333,11 +371,13 @@ def track(
         for j, bm in enumerate(base_cons.modes):
             f0 = bm.frequency_hz
             thr = threshold_pct / 100.0 * f0
-            m = r.consensus.nearest(f0, match) if r.n_recordings >= min_window_recordings else None
+            enough = r.n_recordings >= min_window_recordings
+            m = _matching(r.consensus, base_hz, j, match) if enough else None
             if m is None:
                 sig = float(np.hypot(s_b[j], _se(bm)))
                 half = max(k_sigma * sig, thr)
-                comps.append(ModeComparison(f0, None, None, None, (f0 - half, f0 + half), False, 0))
+                comps.append(ModeComparison(f0, None, None, None, (f0 - half, f0 + half), False, 0,
+                                            status=NOT_FOUND if enough else TOO_FEW))
                 continue
             sig = float(np.sqrt(s_b[j] ** 2 + _se(m) ** 2 + _se(bm) ** 2))
             half = max(k_sigma * sig, thr)
