@@ -62,6 +62,11 @@ def test_cli_validate_table_fits_80_columns(run_cli, monkeypatch):
     assert [x.split("│")[1].strip() for x in rows] == ["standing", "jumping", "walking", "all"]
     assert "rates and errors in %" in r.out
     assert "bridge mass known" in r.out
+    # the ceiling is a mean probability (CaseResult.ceiling), not a share of cases: 92.1 % of
+    # 150 walking cases had read as 138.15 cases
+    legend = " ".join(r.out.split())
+    assert "ceiling = expected success rate" in legend and "not a count of cases" in legend
+    assert "the share whose" not in legend
 
 
 def test_cli_validate_bad_cases(run_cli):

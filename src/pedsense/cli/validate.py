@@ -100,10 +100,13 @@ def validate_command(
     console.print(t)
     console.print("rates and errors in %. ok: f_b1 within 1 % of the empty-bridge value; "
                   "blind = no hints; hinted = activity, mass, position/speed, span and bridge mass given (empty-bridge "
-                  "correction); ceiling = expected success of an ideal unbiased estimator "
-                  "(fixed pedestrians: at the output-only variance floor; walkers: the share whose "
-                  "crossing-mean coupled f_b1 is within 1 %; blind includes the pedestrian's mass "
-                  "shift); |err| = blind f_b1 error (inf: too many records found no f_b1 "
+                  "correction); ceiling = expected success rate of an ideal unbiased estimator "
+                  "scattering at the output-only variance floor around the coupled f_b1 (the "
+                  "mean over the cases of its chance to land within 1 %, not a count of cases; "
+                  "fixed pedestrians: the coupled mode, their damping included; walkers: the "
+                  "crossing-mean coupled f_b1 with the bridge's own damping, a loose bound; "
+                  "blind includes the pedestrian's mass shift, hinted removes it); "
+                  "|err| = blind f_b1 error (inf: too many records found no f_b1 "
                   "for this quantile); f_b2 counted (n) where below 80 % of Nyquist.")
     parts = [f"{name} {pct(s['bridge_mass_f1_success'])} %" for name, s in summary.items()
              if name != "all" and s.get("bridge_mass_f1_success") is not None]
