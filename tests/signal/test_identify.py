@@ -140,6 +140,22 @@ def test_long_walking_record_reports_the_mode_and_no_noise():
     assert any("no camel-hump pairing" in n for n in ident.notes)
 
 
+@pytest.mark.parametrize(("hints", "missing"), [
+    ({}, "the speed and span were not given"),
+    ({"span_m": 33.0}, "the speed was not given"),
+    ({"speed_mps": 1.3}, "the span was not given"),
+])
+def test_no_pairing_note_names_only_the_hint_that_is_missing(hints, missing):
+    """A newcomer gave --span 33 and read "speed/span were not given"."""
+    from sigfixtures import walker
+
+    t = time_axis(120.0)
+    x = walker(t, 1.8) + 1e-3 * np.random.default_rng(4).standard_normal(t.size)
+    ident = identify(recording(x), activity="walking", **hints)
+    note = next(n for n in ident.notes if "no camel-hump pairing" in n)
+    assert note.endswith(missing), note
+
+
 def test_exactly_still_ends_are_left_out():
     """A record that reads exactly zero at its start or end (a simulated pedestrian not yet
     or no longer on the span) is analysed without those samples; a short run, or a real

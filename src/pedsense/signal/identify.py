@@ -929,8 +929,9 @@ def identify(
         activity == "walking" or (activity is None and (pacing is not None or speed is not None)))
     pairs = []
     if moving and (speed is None or span is None) and rec.duration_s > MAX_BLIND_CROSSING_S:
+        missing = " and ".join(n for n, v in (("speed", speed), ("span", span)) if v is None)
         notes.append(f"no camel-hump pairing: a {rec.duration_s:.0f} s record is not one crossing "
-                     "and speed/span were not given")
+                     f"and the {missing} {'was' if ' and ' not in missing else 'were'} not given")
         moving = False
     if moving:
         free = [p for i, p in enumerate(peaks) if i not in labels]
