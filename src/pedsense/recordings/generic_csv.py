@@ -7,8 +7,14 @@ files (no header, nanosecond clock, extra integer columns) are of this kind.
 Column roles are found from the header names when there is one, else by
 position: the first column is time and the first three non-integer columns
 after it are the axes (integer columns such as accuracy flags or step counts
-are skipped). ``column`` overrides: a name or 1-based index of one vertical
-column, or three comma-separated names/indices for the axes.
+are skipped). With a header, a column whose name says it is something else
+(a position, force, displacement, velocity, gyro ..., or a unit such as ``_m``
+or ``_N``: :func:`column_role`) is never taken as an acceleration: three axis
+names, one vertical name, or the one column named as an acceleration (the
+bridge station of a ``pedsense simulate --details`` file) are used, by
+position only when no name says anything, and otherwise the file is refused
+naming the columns. ``column`` overrides: a name or 1-based index of one
+vertical column, or three comma-separated names/indices for the axes.
 """
 
 from __future__ import annotations
@@ -33,6 +39,32 @@ _AXIS_NAME = re.compile(
 )
 _VERTICAL_NAME = re.compile(r"vert|^(a|acc|accel|acceleration|az_up|up)$")
 
+#: Words in a column name that say it holds something other than the phone's acceleration,
+#: whatever else the name says (``angular_acceleration``, ``acc_accuracy``).
+_NOT_ACCEL_WORD = re.compile(
+    r"position|displacement|disp(?![a-z])|velocity|speed|force|pressure|temperature|gyro|"
+    r"rotation|angular|magnet|angle|heading|orientation|quaternion|roll|pitch|yaw|latitude|"
+    r"longitude|altitude|distance|jerk|accuracy|step|count|battery|humidity|voltage|label|"
+    r"index|temp(?![a-z])"
+)
+#: Words that say "not the acceleration" only when nothing says acceleration
+#: (``gravity_x`` is the gravity stream; ``accelerationIncludingGravity_x`` is acceleration).
+_WEAK_NOT_ACCEL_WORD = re.compile(r"gravity")
+#: An acceleration in a column name: ``acc``, ``accel``, ``acceleration``, ``accelerometer``
+#: (not ``accuracy`` or ``accumulated``).
+_ACCEL_WORD = re.compile(r"acc(?!ur|um)")
+#: Units (spaces removed, lower case) that are an acceleration's ...
+_ACCEL_UNITS = frozenset({"g", "gs", "g0", "m/s^2", "m/s²", "m/s2", "mps2", "ms2", "ms^-2",
+                          "ms-2", "m·s⁻²", "ms⁻²", "m/s/s"})
+#: ... and units that are not: length, force, speed, angle, rate, field, pressure, time ...
+_NOT_ACCEL_UNITS = frozenset({
+    "m", "mm", "cm", "km", "n", "kn", "mps", "m/s", "km/h", "kmh", "kph", "mph", "deg",
+    "degrees", "°", "rad", "rad/s", "rads", "dps", "deg/s", "°/s", "ut", "µt", "μt", "pa",
+    "hpa", "kpa", "mbar", "bar", "°c", "degc", "k", "%", "lux", "lx", "db", "s", "ms", "us",
+    "µs", "μs", "ns", "sec", "hz", "v",
+})
+
+
 #: Plausible phone sample steps (s): 5 kHz down to 5 Hz.
 _STEP_RANGE_S = (1.0 / MAX_SAMPLE_RATE_HZ, 1.0 / MIN_SAMPLE_RATE_HZ)
 _TIME_SCALES = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9}
@@ -53,6 +85,45 @@ def _unit_of(name: str) -> str | None:
         if low.endswith(suffix):
             return suffix[1:]
     return None
+
+
+def _name_unit(name: str) -> str | None:
+    """The unit a column name states: in brackets (``x (m/s^2)``), else its last ``_`` or space
+    separated part if that is a unit :data:`_ACCEL_UNITS` or :data:`_NOT_ACCEL_UNITS` know
+    (``force_N``, ``displacement_m``, ``acc_mps2``), lower case, spaces removed."""
+    m = _UNIT_IN_NAME.search(name)
+    if m:
+        return m.group(1).replace(" ", "").lower()
+    last = re.split(r"[_\s]+", name.strip())[-1].lower() if re.search(r"[_\s]", name.strip()) \
+        else ""
+    return last if last in _ACCEL_UNITS or last in _NOT_ACCEL_UNITS else None
+
+
+def column_role(name: str) -> str:
+    """What a header name says its column holds: ``"acceleration"``, ``"other"`` or
+    ``"unnamed"`` (nothing either way: ``value``, ``col3``, an empty name).
+
+    ``other``: a word for another quantity (:data:`_NOT_ACCEL_WORD`: position, displacement,
+    velocity, force, gyro, angle, accuracy, step ...), or a unit that is no acceleration's
+    (``_m``, ``_N``, ``(deg)``, ``(s)``, ...), or (when nothing says acceleration) ``gravity``
+    or a time name. ``acceleration``: an acceleration unit (``m/s^2``, ``_mps2``, ``(g)``), the
+    word (``acc``, ``accel``, ``acceleration``), or an axis or vertical name (``ax``, ``x``,
+    ``vertical``, ...).
+    """
+    low = _UNIT_IN_NAME.sub(" ", name).lower()
+    unit = _name_unit(name)
+    if _NOT_ACCEL_WORD.search(low):
+        return "other"
+    if unit in _ACCEL_UNITS or _ACCEL_WORD.search(low):
+        return "acceleration"
+    if unit in _NOT_ACCEL_UNITS:
+        return "other"
+    norm = _norm(name)
+    if _AXIS_NAME.match(norm) or _VERTICAL_NAME.search(norm):
+        return "acceleration"
+    if _WEAK_NOT_ACCEL_WORD.search(low) or _TIME_NAME.search(low):
+        return "other"
+    return "unnamed"
 
 
 def accel_units(names: list[str]) -> str | None:
@@ -199,9 +270,14 @@ def _resolve(spec: str, names: list[str] | None, n_cols: int, source: str) -> in
 
 
 def choose_columns(
-    cols: list[np.ndarray], names: list[str] | None, column: str | None, source: str
+    cols: list[np.ndarray], names: list[str] | None, column: str | None, source: str,
+    notes: list[str] | None = None,
 ) -> tuple[int, list[int]]:
-    """Pick the time column and the acceleration column(s): returns ``(time, [v] or [x, y, z])``."""
+    """Pick the time column and the acceleration column(s): returns ``(time, [v] or [x, y, z])``.
+
+    With a header, by the names (:func:`column_role`); a choice that leaves out columns named
+    as something else is explained in ``notes`` (when given).
+    """
     n = len(cols)
     if n < 2:
         raise RecordingError(
@@ -241,29 +317,102 @@ def choose_columns(
     others = [i for i in range(n) if i != t_idx]
     numeric = [i for i in others if cols[i].dtype != object]
     if names is not None:
-        axes: dict[str, int] = {}
-        for i in numeric:
-            m = _AXIS_NAME.match(_norm(names[i]))
-            if m and m.group(1) not in axes:
-                axes[m.group(1)] = i
-        if len(axes) == 3:
-            return t_idx, [axes["x"], axes["y"], axes["z"]]
-        vert = [i for i in numeric if _VERTICAL_NAME.search(_norm(names[i]))]
-        if len(vert) == 1 and not axes:
-            return t_idx, vert
+        return t_idx, _named_columns(cols, names, numeric, source, notes)
+    return t_idx, _positional_columns(cols, numeric, None, source)
+
+
+def _positional_columns(
+    cols: list[np.ndarray], numeric: list[int], names: list[str] | None, source: str
+) -> list[int]:
+    """By position: the first three adjacent non-integer columns, else (among all numeric
+    ones) the first three, else the only one."""
     floats = [i for i in numeric if not _is_integer_column(cols[i])]
     for pool in (floats, numeric):
         for k in range(len(pool) - 2):
             trio = pool[k : k + 3]
             if trio[2] - trio[0] == 2 or pool is numeric:
-                return t_idx, trio
+                return trio
     if len(numeric) == 1:
-        return t_idx, numeric
+        return numeric
     if not numeric:
         raise RecordingError(f"{source}: no numeric acceleration column")
-    listed = ", ".join(names[i] for i in numeric) if names else f"{len(numeric)} columns"
+    listed = _listing(names, numeric) if names else f"{len(numeric)} columns"
     raise RecordingError(
         f"{source}: cannot tell which column is the acceleration ({listed}); choose with --column"
+    )
+
+
+def _listing(names: list[str], idx: list[int], most: int = 8) -> str:
+    shown = ", ".join(names[i] for i in idx[:most])
+    return shown + (f" and {len(idx) - most} more" if len(idx) > most else "")
+
+
+def _named_columns(
+    cols: list[np.ndarray], names: list[str], numeric: list[int], source: str,
+    notes: list[str] | None,
+) -> list[int]:
+    """The acceleration column(s) of a table with a header, from the names (see
+    :func:`column_role`): three axes, one vertical, the one column named as an acceleration,
+    or (when no name says anything) by position. A column whose name says it is something
+    else (a position, a force, a displacement ...) is never taken."""
+    roles = {i: column_role(names[i]) for i in numeric}
+    usable = [i for i in numeric if roles[i] != "other"]
+    excluded = [i for i in numeric if roles[i] == "other"]
+
+    def note_left_out(chosen: list[int], why: str) -> None:
+        rest = [i for i in numeric if i not in chosen]
+        if notes is not None and rest:
+            notes.append(
+                f"read {_listing(names, chosen)} as the {why}; left out: "
+                f"{_listing(names, rest)} (choose others with --column)"
+            )
+
+    axes: dict[str, int] = {}
+    for i in usable:
+        m = _AXIS_NAME.match(_norm(names[i]))
+        if m and m.group(1) not in axes:
+            axes[m.group(1)] = i
+    if len(axes) == 3:
+        chosen = [axes["x"], axes["y"], axes["z"]]
+        if excluded:
+            note_left_out(chosen, "x, y, z acceleration")
+        return chosen
+    vert = [i for i in usable if _VERTICAL_NAME.search(_norm(names[i]))]
+    if len(vert) == 1 and not axes:
+        if excluded:
+            note_left_out(vert, "vertical acceleration")
+        return vert
+    named = [i for i in usable if roles[i] == "acceleration"]
+    if len(named) == 1:
+        note_left_out(named, "vertical acceleration (one axis: the only column named as an "
+                      "acceleration)")
+        return named
+    if len(named) == 3 and not axes and named[2] - named[0] == 2:
+        note_left_out(named, "x, y, z acceleration (the three columns named as "
+                      "accelerations, in file order)")
+        return named
+    if not numeric:
+        raise RecordingError(f"{source}: no numeric acceleration column")
+    if not named and usable and all(_is_integer_column(cols[i]) for i in excluded):
+        # no name says anything (but for whole-number columns, accuracy flags or step counts,
+        # which the positional rule skips anyway): by position, among the unnamed columns
+        chosen = _positional_columns(cols, usable, names, source)
+        if excluded:
+            note_left_out(chosen, "acceleration (by position: no column is named as one)")
+        return chosen
+    unnamed = [i for i in usable if roles[i] == "unnamed"]
+    parts = ([f"{len(named)} are named as one ({_listing(names, named)})"] if named
+             else ["none is named as one"])
+    if unnamed and named:
+        parts.append(f"names that say nothing: {_listing(names, unnamed, 5)}")
+    elif unnamed:
+        parts[0] += (f" ({_listing(names, unnamed, 5)} "
+                     f"{'says' if len(unnamed) == 1 else 'say'} nothing)")
+    if excluded:
+        parts.append(f"not an acceleration by name: {_listing(names, excluded, 5)}")
+    raise RecordingError(
+        f"{source}: cannot tell which column is the acceleration: {'; '.join(parts)}; "
+        "choose with --column"
     )
 
 
@@ -291,7 +440,8 @@ def read_generic_table(
 ) -> Recording:
     """Turn parsed columns of a generic table into a :class:`Recording`."""
     _refuse_stray_text(cols, names, source)
-    t_idx, acc_idx = choose_columns(cols, names, column, source)
+    notes: list[str] = list((extra_metadata or {}).get("notes", []))
+    t_idx, acc_idx = choose_columns(cols, names, column, source, notes)
     for i in acc_idx:
         if cols[i].dtype == object:
             label = names[i] if names else f"column {i + 1}"
@@ -310,6 +460,8 @@ def read_generic_table(
     }
     if extra_metadata:
         meta.update(extra_metadata)
+    if notes:
+        meta["notes"] = notes
     return build_recording(
         t_s,
         acc[:, 0] if kind == "vertical" else acc,
