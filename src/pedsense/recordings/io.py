@@ -313,9 +313,53 @@ def _check(path: Path, format: str) -> str:
         raise RecordingError(
             f"{path}: corrupt or truncated zip archive (its end is missing); copy or export it again"
         )
+    if path.is_file() and path.suffix.lower() == ".json":
+        problem = _sidecar_problem(path)
+        if problem is not None:
+            raise RecordingError(f"{path}: {problem}")
     if format == "auto":
         return _guard(path, lambda: detect_format(path))
     return format
+
+
+#: A pedsense sidecar is a few kB; a JSON larger than this is not parsed to check for one.
+_SIDECAR_MAX_BYTES = 8 << 20
+
+
+def _sidecar_problem(path: Path) -> str | None:
+    """Why the ``.json`` file ``path`` is no recording but the sidecar of a pedsense CSV (which
+    the CSV's reader finds beside it), or ``None``: when a pedsense CSV of the same name is
+    beside it, or when it holds what ``pedsense simulate`` writes there (an object with
+    ``scenario`` and ``truth``, not Sensor Logger's ``data`` or ``sensor`` records)."""
+    csv_path = path.with_suffix(".csv")
+    if csv_path.is_file() and special_file_kind(csv_path) is None:
+        try:
+            text = decode_head(_head(csv_path), str(csv_path))
+        except RecordingError:
+            text = ""
+        first = next((ln for ln in text.splitlines() if ln.strip()), "")
+        if looks_like_pedsense_csv(first):
+            return (f"is the JSON sidecar of {csv_path.name} (a pedsense CSV), not a recording; "
+                    f"read {csv_path} instead (its sidecar is found beside it)")
+    if path.stat().st_size > _SIDECAR_MAX_BYTES or _head(path).lstrip()[:1] != b"{":
+        return None
+    try:
+        doc = json.loads(path.read_bytes().decode("utf-8-sig"))
+    except (UnicodeError, ValueError, RecursionError):
+        return None  # not JSON: left to the reader's own message
+    if not (isinstance(doc, dict) and "scenario" in doc and "truth" in doc) or (
+        {"data", "records", "sensor"} & set(doc)
+    ):
+        return None
+    what = "is the JSON sidecar of a pedsense simulation (its scenario and truth), not a recording"
+    files = doc.get("files")
+    named = [str(f) for f in files if isinstance(f, str)] if isinstance(files, list) else []
+    beside = [path.with_name(Path(f).name) for f in named]
+    beside = [p for p in beside if p.is_file()] or ([csv_path] if csv_path.is_file() else [])
+    if beside:
+        return f"{what}; read the recording beside it: {' or '.join(str(p) for p in beside[:4])}"
+    return (f"{what}, and no CSV of its name ({csv_path.name}) is beside it; read the CSV "
+            "that pedsense simulate wrote with it")
 
 
 def _guard(path: Path, fn):  # noqa: ANN001, ANN202 - tiny internal wrapper
