@@ -1,4 +1,7 @@
-"""pedsense identify: JSON contract, table, plot, and bad input (exit 2, one line)."""
+"""pedsense identify: JSON contract, table, plot, and bad input (exit 2, one line).
+
+Real data: Oxford step-counter DataSet (Oxford-step-counter/DataSet on GitHub), CC BY 4.0.
+"""
 
 import json
 import re
@@ -166,3 +169,31 @@ def test_plot_shows_the_noise_floor_and_the_bridge_threshold():
     top = max((p for p in r.peaks if p.label == "bridge"), key=lambda p: p.amplitude)
     k = int(np.argmin(np.abs(r.spectrum.frequency_hz - top.frequency_hz)))
     assert top.amplitude > thr.get_ydata()[k]
+
+
+def _k_set(text: str) -> set[int]:
+    """``"1-3, 5, 7"`` as {1, 2, 3, 5, 7}."""
+    out: set[int] = set()
+    for part in text.split(","):
+        a, _, b = part.strip().partition("-")
+        out |= set(range(int(a), int(b or a) + 1))
+    return out
+
+
+def test_pacing_note_names_the_harmonics_the_table_labels(recordings_dir, run_cli):
+    """The Samsung front-pocket walk's pacing comes from a stride comb: its note said
+    "harmonics seen: 1" while the table labelled harmonics 2-15 (an open-ended comb, blanked
+    to 25 Hz). The note now gives the lines the comb was found from and the harmonics
+    labelled, which are the table's."""
+    path = (recordings_dir / "oxford-step-counter" / "optimisation"
+            / "Samsung_Carmelo_Hard_FrontPocket_1" / "accelerometer.csv")
+    r = run_cli("identify", path, "--json")
+    assert r.code == 0, r.err
+    out = json.loads(r.out)
+    note = next(n for n in out["notes"] if re.match(r"pacing \d", n))
+    assert "found from harmonic 1 and stride lines at" in note, note
+    ks = {p["harmonic"] for p in out["peaks"] if p["label"] == "pacing"}
+    m = re.search(r"harmonics k = ([\d, -]+?)(?: \(|;| and)", note)
+    assert m is not None, note
+    assert _k_set(m.group(1)) == {k for k in ks if k} and max(ks) >= 10
+    assert ("stride lines (k = 0" in note) == (0 in ks)

@@ -235,3 +235,23 @@ def test_a_comb_on_twice_the_cadence_gives_way_to_the_cadence():
     assert not any(abs(f / fp - round(f / fp)) < 0.02 for f in ident.bridge_frequencies_hz)
     high = {p.harmonic for p in ident.peaks if p.label == "pacing" and p.frequency_hz > 8.5 * fp}
     assert {10, 12} <= high
+
+
+def test_a_peak_between_overlapping_blanks_takes_the_nearest_line_s_number():
+    """A wandering cadence widens line k's blank k times, so the high lines' blanks overlap:
+    a peak there is labelled the nearest blanked line. user1's 22.96 Hz, 0.03 Hz from 13.5 c
+    (a stride line where odd multiples of f_p/2 are blanked), had been labelled harmonic 14."""
+    from pedsense.signal.pacing import PacingEstimate, harmonic_of
+
+    c, w = 1.7, 0.058
+    comb = PacingEstimate(pacing_hz=c, harmonics=tuple((k, k * c, 20.0) for k in range(1, 9)),
+                          score_db=100.0, wander_hz=w, wander_centre_hz=c, open_ended=True)
+    legged = PacingEstimate(**{**comb.__dict__, "stride_lines_hz": (0.5 * c,)})
+    near_stride, near_14 = 13.5 * c + 0.03, 14 * c - 0.2
+    # inside harmonic 14's widened blank either way
+    assert harmonic_of(near_stride, comb, 0.12) == 14
+    assert harmonic_of(near_14, comb, 0.12) == 14
+    # with the odd multiples of f_p/2 blanked too, the nearer line names it
+    assert harmonic_of(near_stride, legged, 0.12) == 0
+    assert harmonic_of(near_14, legged, 0.12) == 14
+    assert harmonic_of(8 * c + 0.01, legged, 0.12) == 8  # on the comb: the harmonic

@@ -64,6 +64,7 @@ from pedsense.signal.harmonics import DEFAULT_ENVELOPE_TERMS, remove_lines
 from pedsense.signal.humps import find_hump_pairs, pair_false_alarm_probability
 from pedsense.signal.interpolate import excess_spread_bins, fit_mode
 from pedsense.signal.pacing import (
+    OPEN_COMB_TOP_HZ,
     WANDER_SIGMAS,
     PacingEstimate,
     baseline_lines,
@@ -483,6 +484,44 @@ def _one_report_per_mode(mode_of: dict[int, BridgeMode], pairs: list[tuple[Any, 
     return singles, kept_pairs
 
 
+def _k_ranges(ks: list[int]) -> str:
+    """``[1, 2, 3, 5, 7]`` as ``"1-3, 5, 7"``."""
+    runs: list[list[int]] = []
+    for k in sorted(set(ks)):
+        if runs and k == runs[-1][-1] + 1:
+            runs[-1].append(k)
+        else:
+            runs.append([k])
+    return ", ".join(str(r[0]) if len(r) == 1 else f"{r[0]}-{r[-1]}" for r in runs)
+
+
+def _pacing_note(pacing: PacingEstimate, stride_seen_hz: tuple[float, ...],
+                 labels: dict[int, tuple[str, int | None]], half: float) -> str:
+    """The pacing comb in one note: the lines it was found from, and the harmonics k whose
+    peaks were labelled ``pacing`` (those the table shows: with an open-ended comb or a
+    wandering cadence they reach well past the lines found)."""
+    found = f"harmonic{'s' if len(pacing.harmonics) > 1 else ''} " + ", ".join(
+        str(k) for k, _, _ in pacing.harmonics)
+    if stride_seen_hz:
+        found += " and stride lines at " + ", ".join(f"{f:.3f}" for f in stride_seen_hz) + " Hz"
+    ks = [k for lab, k in labels.values() if lab == "pacing" and k is not None]
+    harmonics = [k for k in ks if k >= 1]
+    parts = []
+    if harmonics:
+        parts.append(f"harmonics k = {_k_ranges(harmonics)}"
+                     + (f" (open-ended: every k f_p up to {OPEN_COMB_TOP_HZ:g} Hz)"
+                        if pacing.open_ended else ""))
+    if 0 in ks:
+        parts.append("stride lines (k = 0: odd multiples of f_p/2)")
+    if any(lab == "pacing" and k is None for lab, k in labels.values()):
+        parts.append("baseline lines")
+    labelled = ("peaks labelled pacing: " + " and ".join(parts)) if parts else \
+        "no peak labelled pacing"
+    wider = ", wider where the cadence wanders (note above)" if pacing.wander_hz > 0 else ""
+    return (f"pacing {pacing.pacing_hz:.3f} Hz (found from {found}); {labelled}; blanked "
+            f"+-{half:.3f} Hz around each line{wider}")
+
+
 def _why_no_mode(peaks: list[Peak], labels: dict[int, tuple[str, int | None]],
                  bridge_snr_db: float, comb: bool) -> str:
     """One line saying why no bridge mode was reported (for the notes)."""
@@ -835,6 +874,7 @@ def identify(
     # of seeds 2026 and 4242 are unchanged, no simulated walker reaching the level)
     gait_mps2 = rms_mps2 = 0.0
     own_gait = False
+    stride_seen_hz = () if pacing is None else pacing.stride_lines_hz  # before own gait adds f_p/2
     if pacing is not None and activity not in FIXED_SENSOR:
         gait_mps2 = max((p.amplitude for p in peaks
                          if harmonic_of(p.frequency_hz, pacing, half) is not None), default=0.0)
@@ -852,10 +892,7 @@ def identify(
         if any(abs(p.frequency_hz - b) <= half for b in base_lines):
             labels[i] = ("pacing", None)
     if pacing is not None:
-        notes.append(
-            f"pacing {pacing.pacing_hz:.3f} Hz (harmonics seen: "
-            f"{', '.join(str(k) for k, _, _ in pacing.harmonics)}); blanked +-{half:.3f} Hz"
-        )
+        notes.append(_pacing_note(pacing, stride_seen_hz, labels, half))
 
     # --- regress the pacing lines out and look for the bridge in what is left ----------
     lines: list[tuple[float, float]] = []

@@ -324,6 +324,14 @@ def harmonic_of(frequency_hz: float, pacing: PacingEstimate, half_width_hz: floa
         k = int(round(frequency_hz / c))
         if 1 <= k <= kmax and abs(frequency_hz - k * c) <= max(
                 half_width_hz, wander_half_width_hz(pacing, k)):
+            # line k's blank grows with k and the high ones overlap: where the odd multiples
+            # of c / 2 are blanked too (stride lines), a peak nearer one of them is labelled
+            # that stride line (k = 0), not harmonic k (measured on the four Oxford walks: a
+            # third of the peaks labelled k >= 1 sat nearer a stride line, e.g. user1's 22.96 Hz,
+            # 0.03 Hz from 13.5 c and labelled 14)
+            if _stride_line_of(frequency_hz, pacing, c, kmax, half_width_hz,
+                               nearer_than_hz=abs(frequency_hz - k * c)):
+                return 0
             return k
     # an observed harmonic may sit off the ideal comb (pacing drift): check those directly,
     # if it is near enough to k f_p to be that harmonic at all (a bridge mode's ripple
@@ -340,11 +348,22 @@ def harmonic_of(frequency_hz: float, pacing: PacingEstimate, half_width_hz: floa
         c = pacing.wander_centre_hz if (w > 0 and pacing.wander_centre_hz) else fp
         # (the stride rate itself, m = 1/2, too: measured on 80 real walks over a simulated
         # bridge, 11 of their 112 false modes sat there in records whose stride lines were seen)
-        m = np.floor(frequency_hz / c) + 0.5
-        if 0.5 <= m <= kmax + 0.5 and abs(frequency_hz - m * c) <= max(
-                half_width_hz, m * w * WANDER_SIGMAS):
+        if _stride_line_of(frequency_hz, pacing, c, kmax, half_width_hz):
             return 0
     return None
+
+
+def _stride_line_of(frequency_hz: float, pacing: PacingEstimate, c: float, kmax: int,
+                    half_width_hz: float, nearer_than_hz: float = np.inf) -> bool:
+    """Whether ``frequency_hz`` lies in the blank of the nearest odd multiple m c of ``c / 2``
+    (m up to ``kmax + 1/2``; widened by m sigmas of a wandering cadence), closer to it than
+    ``nearer_than_hz``; always False for a comb without stride lines."""
+    if not pacing.stride_lines_hz:
+        return False
+    m = np.floor(frequency_hz / c) + 0.5
+    off = abs(frequency_hz - m * c)
+    return bool(0.5 <= m <= kmax + 0.5 and off < nearer_than_hz
+                and off <= max(half_width_hz, m * pacing.wander_hz * WANDER_SIGMAS))
 
 
 #: Cadence-wander blank: at least this many sigmas of line k's spread (k x wander_hz) ...
