@@ -49,7 +49,8 @@ def inspect_command(
     as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON.")] = False,
     plot: Annotated[
         Path | None, typer.Option(help="Save a spectrogram (colour bar: PSD in dB re 1 (m/s²)²/Hz) and a Welch "
-            "spectrum figure (PNG, PDF, ...).")
+            "spectrum figure (PNG, PDF, ...), to 50 Hz or the Nyquist frequency if lower (the "
+            "titles say which).")
     ] = None,
 ) -> None:
     """Format, device, duration, sample rate and jitter, gaps, how the vertical was obtained, and where the phone moved or stood still."""

@@ -34,8 +34,12 @@ def inspect_recording(recording: Recording) -> dict[str, Any]:
     the timing checks found and did), ``notes`` (what the reader found doubtful,
     ``metadata["notes"]``: e.g. a cut-off last line it dropped), ``motion`` (of the longest
     segment, :func:`pedsense.recordings.motion.motion_summary`: ``moving_s``, the seconds
-    whose 1 s RMS reached ``still_rms_mps2``; ``still_s``, the longest still part
-    ``[start, end]`` or ``None``; ``peak_rms_mps2``).
+    whose 1 s RMS reached ``moving_threshold_mps2``, the fixed threshold
+    :data:`~pedsense.recordings.motion.STILL_RMS_MPS2`; ``still_s``, the longest still part
+    ``[start, end]`` or ``None``; ``peak_rms_mps2``, the largest 1 s RMS measured;
+    ``still_rms_mps2``, the same threshold under its old name, kept for older readers;
+    ``note``, ``None`` or what the numbers do not mean: a simulated walker's or jumper's record
+    holds no gait motion, :func:`simulated_motion_note`).
     """
     meta = recording.metadata
     timing = dict(meta.get("timing", {}))
@@ -74,12 +78,33 @@ def inspect_recording(recording: Recording) -> dict[str, Any]:
     return _num(report)
 
 
+#: ``motion.note`` of a simulated walker's or jumper's record: ``pedsense simulate`` gives the
+#: vertical acceleration of a body model that the bridge shakes, not of a phone on a body that
+#: walks or jumps (a real walk shakes a phone by 0.6-2.4 m/s^2 RMS, :mod:`~pedsense.recordings.motion`).
+SIMULATED_MOTION_NOTE = (
+    "a simulated {actor}'s record is the bridge's vibration as the body model feels it, "
+    "without the shaking of the {actor}'s own {moves}, so no movement shows in it: this does "
+    "not mean the {actor} stood still"
+)
+_SIMULATED_ACTORS = {"walking": ("walker", "steps"), "jumping": ("jumper", "jumps")}
+
+
+def simulated_motion_note(recording: Recording) -> str | None:
+    """:data:`SIMULATED_MOTION_NOTE` for a simulated walker's or jumper's record, else ``None``."""
+    meta = recording.metadata
+    who = _SIMULATED_ACTORS.get(str(meta.get("activity")))
+    if who is None or not str(meta.get("vertical_method", "")).startswith("simulated"):
+        return None
+    return SIMULATED_MOTION_NOTE.format(actor=who[0], moves=who[1])
+
+
 def _motion(recording: Recording) -> dict[str, Any]:
     """Where the longest segment's carrier moved and stood still (:mod:`pedsense.recordings.motion`)."""
     with np.errstate(over="ignore", invalid="ignore"):  # huge values: an RMS of inf is moving
         m = motion_summary(recording.longest_segment())
     return {"moving_s": m.moving_s, "still_s": None if m.still is None else list(m.still),
-            "peak_rms_mps2": m.peak_rms_mps2, "still_rms_mps2": STILL_RMS_MPS2}
+            "peak_rms_mps2": m.peak_rms_mps2, "moving_threshold_mps2": STILL_RMS_MPS2,
+            "still_rms_mps2": STILL_RMS_MPS2, "note": simulated_motion_note(recording)}
 
 
 def format_report(report: dict[str, Any]) -> str:
@@ -117,14 +142,19 @@ def format_report(report: dict[str, Any]) -> str:
     mo = report.get("motion") or {}
     if mo.get("moving_s") is not None:
         still = mo.get("still_s")
+        top = mo.get("peak_rms_mps2")
+        level = mo.get("moving_threshold_mps2", mo.get("still_rms_mps2"))
+        at_most = f", at most {top:.2g}" if top is not None else ""
         if not mo["moving_s"]:
-            txt = "still throughout" if still else "still throughout (shorter than 8 s)"
+            txt = (f"no movement detected (every 1 s RMS below {level:g} m/s^2{at_most})"
+                   + ("" if still else "; shorter than 8 s"))
         else:
-            top = mo.get("peak_rms_mps2")
-            txt = (f"moved for {mo['moving_s']:.0f} s (1 s RMS {mo['still_rms_mps2']:g} m/s^2 "
-                   "or more" + (f", at most {top:.2g}" if top is not None else "") + ")"
+            txt = (f"moved for {mo['moving_s']:.0f} s (1 s RMS {level:g} m/s^2 or more"
+                   + at_most + ")"
                    + (f"; still from {still[0]:.1f} to {still[1]:.1f} s" if still
                       else "; no still part of 8 s or more"))
+        if mo.get("note"):
+            txt += f"; {mo['note']}"
         lines.append(f"motion:    {txt}")
     t = report.get("timing", {})
     dropped = {
