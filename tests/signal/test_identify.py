@@ -197,3 +197,14 @@ def test_a_walker_entering_late_is_analysed_from_entry(seed):
     r = identify(sim.recording(1), activity="walking", use_metadata=False)
     assert abs(r.bridge_frequencies_hz[0] / 3.568 - 1) < 0.01, r.bridge_frequencies_hz
     assert any("exactly still for its first" in n for n in r.notes)
+
+
+def test_json_band_edge_carries_no_round_off_of_the_sample_rate():
+    """A 100 Hz CSV's rate, estimated from its timestamps, is 100.00000000000213 Hz: the default
+    band edge (90 % of Nyquist) was serialised as 45.00000000000096."""
+    rec = _rec()
+    rec = Recording(time_s=rec.time_s, acceleration_mps2=rec.acceleration_mps2,
+                    sample_rate_hz=100.00000000000213, metadata={}, provenance={})
+    ident = identify(rec)
+    assert ident.band_hz[1] != 45.0  # the analysis keeps its own edge
+    assert ident.to_dict()["band_hz"] == [1.0, 45.0]

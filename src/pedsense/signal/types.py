@@ -241,7 +241,9 @@ class Identification:
                 else [float(f) for f in self.empty_bridge_frequencies_hz]
             ),
             "modes": [m.to_dict() for m in self.modes],
-            "band_hz": [float(self.band_hz[0]), float(self.band_hz[1])],
+            # 12 significant digits: the default upper edge, 90 % of a Nyquist estimated from
+            # the timestamps, read 45.00000000000096 Hz for a 100 Hz record
+            "band_hz": [float(f"{float(b):.12g}") for b in self.band_hz],
             "notes": list(self.notes),
             "bridge_threshold_db": (None if self.bridge_threshold_db is None
                                     else float(self.bridge_threshold_db)),
