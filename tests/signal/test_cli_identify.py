@@ -197,3 +197,29 @@ def test_pacing_note_names_the_harmonics_the_table_labels(recordings_dir, run_cl
     assert m is not None, note
     assert _k_set(m.group(1)) == {k for k in ks if k} and max(ks) >= 10
     assert ("stride lines (k = 0" in note) == (0 in ks)
+
+
+def test_walkers_p_value_caveat_only_for_a_walkers_record(run_cli, tmp_path):
+    """"weak modes in a walker's record are wrong more often" was printed under a standing
+    record's modes too. The JSON says which activity was assumed."""
+    from sigfixtures import walker
+
+    stand = _csv(tmp_path)
+    t = time_axis(22.0)
+    x = walker(t, 1.9) + damped_modes(t, [(3.57, 0.01, 0.0)])
+    x = x + 2e-4 * np.random.default_rng(1).standard_normal(t.size)
+    walk = tmp_path / "walk.csv"
+    write_pedsense_csv(walk, t, [x])
+    caveat = "weak modes in a walker's record"
+    for args, walker_record in [((stand, "--activity", "standing"), False), ((stand,), False),
+                                ((stand, "--activity", "deck"), False),
+                                ((walk, "--activity", "walking"), True), ((walk,), True)]:
+        r = run_cli("identify", *args)
+        assert r.code == 0, r.err
+        text = " ".join(r.out.split())
+        assert "noise p-value" in text
+        assert (caveat in text) == walker_record, (args, text)
+        assert ("necessary for trust, not sufficient" in text) != walker_record
+    d = json.loads(run_cli("identify", stand, "--activity", "Standing", "--json").out)
+    assert d["activity"] == "standing"
+    assert json.loads(run_cli("identify", walk, "--json").out)["activity"] is None

@@ -139,9 +139,13 @@ def _table(ident, title: str, reader_notes: list[str]) -> None:
         or "none found"
     console.print(f"bridge frequencies (Hz): [bold]{fb}[/bold]")
     if ident.modes:
+        # the walkers' caveat only for a walker's record (docs/identification.md, "Noise
+        # p-value": their weak modes are wrong far more often than white noise makes them)
         console.print("noise p-value: " + ", ".join(_p_text(m.noise_p_value) for m in ident.modes)
                       + "   [dim](chance that noise alone makes a peak, or a hump pair, this strong in the band; "
-                      "weak modes in a walker's record are wrong more often than it says)[/dim]")
+                      + ("weak modes in a walker's record are wrong more often than it says"
+                         if ident.walker_record else "a small value is necessary for trust, not "
+                         "sufficient") + ")[/dim]")
         console.print("[dim](mode estimates: a random-response cluster's or a camel-hump pair's "
                       "fitted centre may differ from its highest peak in the table)[/dim]")
     if ident.empty_bridge_frequencies_hz is not None:

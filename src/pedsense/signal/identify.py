@@ -1167,4 +1167,5 @@ def identify(
         bridge_threshold_db=float(bridge_snr_db),
         analysed_s=(float(rec.time_s[0]), float(rec.time_s[-1])),
         regressed_pacing_hz=tuple(float(f) for f, _ in lines),
+        activity=activity,
     )

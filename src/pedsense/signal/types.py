@@ -212,6 +212,9 @@ class Identification:
         The pacing lines regressed out of the record before the bridge search (Hz; empty if
         none): ``spectrum`` is then the residual's, and the pacing peaks keep the original
         spectrum's amplitudes.
+    activity
+        The activity identification assumed: the ``activity`` hint or the recording's
+        metadata, ``None`` when blind.
     """
 
     bridge_frequencies_hz: tuple[float, ...]
@@ -227,10 +230,18 @@ class Identification:
     bridge_threshold_db: float | None = None
     analysed_s: tuple[float, float] | None = None
     regressed_pacing_hz: tuple[float, ...] = ()
+    activity: str | None = None
+
+    @property
+    def walker_record(self) -> bool:
+        """Whether the record was read as a walker's phone: declared walking, or blind with a
+        pacing comb (then the walker's body filter and camel humps apply)."""
+        return self.activity == "walking" or (self.activity is None and self.pacing_hz is not None)
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON contract (plus extra keys ``empty_bridge_frequencies_hz``, ``modes``, ``band_hz``,
-        ``notes``, ``bridge_threshold_db``, ``analysed_s``, ``regressed_pacing_hz``)."""
+        ``notes``, ``bridge_threshold_db``, ``analysed_s``, ``regressed_pacing_hz``,
+        ``activity``)."""
         return {
             "bridge_frequencies_hz": [float(f) for f in self.bridge_frequencies_hz],
             "pacing_hz": None if self.pacing_hz is None else float(self.pacing_hz),
@@ -250,4 +261,5 @@ class Identification:
             "analysed_s": (None if self.analysed_s is None
                            else [float(self.analysed_s[0]), float(self.analysed_s[1])]),
             "regressed_pacing_hz": [float(f) for f in self.regressed_pacing_hz],
+            "activity": self.activity,
         }
