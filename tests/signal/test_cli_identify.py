@@ -223,3 +223,43 @@ def test_walkers_p_value_caveat_only_for_a_walkers_record(run_cli, tmp_path):
     d = json.loads(run_cli("identify", stand, "--activity", "Standing", "--json").out)
     assert d["activity"] == "standing"
     assert json.loads(run_cli("identify", walk, "--json").out)["activity"] is None
+
+
+def test_plot_puts_the_mode_labels_above_the_curve_and_apart():
+    """The bridge frequencies' labels stood inside the axes, over the curve's own peaks (the
+    3.574 and 14.366 labels of a walk were hard to read). They now stand above the frame,
+    below the title, and two modes 0.1 Hz apart get labels that do not touch."""
+    from dataclasses import replace
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from pedsense.cli.identify import identification_figure
+    from pedsense.recordings.recording import Recording
+    from pedsense.signal import identify
+
+    t = time_axis(22.0)
+    x = damped_modes(t, [(3.57, 0.01, 0.0), (14.32, 0.002, 0.0)])
+    r = identify(Recording(t, x + 2e-4 * np.random.default_rng(0).standard_normal(t.size), 100.0))
+    r = replace(r, bridge_frequencies_hz=(3.57, 14.30, 14.40, 14.45))
+    fig = identification_figure(r, "test")
+    try:
+        fig.canvas.draw()
+        ax = fig.axes[0]
+        frame = ax.get_window_extent()
+        title = ax.title.get_window_extent()
+        from matplotlib.text import Text
+
+        # the text alone, not the leader an annotation draws to its line
+        boxes = [Text.get_window_extent(a) for a in ax.texts if a.get_text() in
+                 {f"{f:.3f}" for f in r.bridge_frequencies_hz}]
+        assert len(boxes) == 4
+        for b in boxes:
+            assert b.y0 >= frame.y1 - 0.5 and b.y1 <= title.y0 + 0.5
+            assert frame.x0 - 1 <= b.x0 and b.x1 <= frame.x1 + 1
+        boxes.sort(key=lambda b: b.x0)
+        assert all(a.x1 <= b.x0 for a, b in zip(boxes, boxes[1:], strict=False))
+    finally:
+        plt.close(fig)

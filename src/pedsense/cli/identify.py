@@ -50,6 +50,41 @@ def _plot(ident, out: Path, title: str) -> None:
     write_figure(identification_figure(ident, title), out, dpi=120)
 
 
+#: Height (points) of the strip above the axes that holds the bridge frequencies' labels ...
+MODE_LABEL_PAD_PT = 40
+#: ... of which the leaders from the frame to the labels take this much.
+MODE_LABEL_LEADER_PT = 6
+#: Font size of those labels (points).
+MODE_LABEL_FONT_PT = 8
+
+
+def _mode_labels(fig, ax, freqs_hz: list[float], top_hz: float) -> None:
+    """The bridge frequencies' labels above the axes, outside the curve: each one over its
+    line, pushed sideways (with a leader to the line) where labels would touch."""
+    if not freqs_hz:
+        return
+    width_in = fig.get_figwidth() * ax.get_position().width
+    # a label rotated 90 degrees is a line of text wide, in axes fraction, plus a little air
+    gap = 1.5 * MODE_LABEL_FONT_PT / 72.0 / width_in
+    x = [f / top_hz for f in sorted(freqs_hz)]
+    pos = list(x)
+    for i in range(1, len(pos)):
+        pos[i] = max(pos[i], pos[i - 1] + gap)
+    over = pos[-1] - 1.0
+    if over > 0:  # pushed past the right edge: shift the crowded run back
+        pos = [p - over for p in pos]
+        for i in range(len(pos) - 2, -1, -1):
+            pos[i] = min(pos[i], pos[i + 1] - gap)
+    # the labels stand a leader's length above the frame, the leader running down to the line
+    lift = 1.0 + MODE_LABEL_LEADER_PT / 72.0 / (fig.get_figheight() * ax.get_position().height)
+    for f, xf, pf in zip(sorted(freqs_hz), x, pos, strict=True):
+        ax.annotate(f"{f:.3f}", xy=(xf, 1.0), xycoords="axes fraction",
+                    xytext=(pf, lift), textcoords="axes fraction", annotation_clip=False,
+                    rotation=90, ha="center", va="bottom", fontsize=MODE_LABEL_FONT_PT,
+                    color="tab:red", arrowprops=dict(arrowstyle="-", color="tab:red", lw=0.5,
+                                                     shrinkA=0, shrinkB=0))
+
+
 def identification_figure(ident, title: str):
     """The ``--plot`` figure: the analysed spectrum, its noise floor and the bridge threshold
     the peaks were judged against, the labelled peaks and the bridge frequencies."""
@@ -83,17 +118,18 @@ def identification_figure(ident, title: str):
                        label="pacing line (regressed out)" if lab else None)
         else:
             ax.plot(p.frequency_hz, p.amplitude, "v", color=colors[p.label], ms=7, label=lab)
+    top_hz = _plot_top_hz(ident)
     for j, f in enumerate(ident.bridge_frequencies_hz):
         ax.axvline(f, color="tab:red", lw=0.6, ls="--",
                    label="bridge frequency (mode estimate)" if j == 0 else None)
-        ax.annotate(f"{f:.3f}", (f, 0.92 - 0.06 * (j % 2)), xycoords=("data", "axes fraction"),
-                    rotation=90, va="top", ha="right", fontsize=8, color="tab:red")
-    ax.set_xlim(0, _plot_top_hz(ident))
+    _mode_labels(fig, ax, [f for f in ident.bridge_frequencies_hz if f <= top_hz], top_hz)
+    ax.set_xlim(0, top_hz)
     ax.set_xlabel("Frequency (Hz)")
     ax.set_ylabel("Amplitude (m/s²)")
     fb = ", ".join(f"{f:.3f}" for f in ident.bridge_frequencies_hz) or "none found"
+    # above the mode labels, which stand on the top edge
     ax.set_title(f"{title}: bridge frequencies (Hz) {fb}  (Δf = {ident.resolution_hz:.4f} Hz)",
-                 fontsize=10)
+                 fontsize=10, pad=MODE_LABEL_PAD_PT + 6)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(loc="lower left", fontsize=8)
     fig.tight_layout()
