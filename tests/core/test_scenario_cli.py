@@ -152,7 +152,33 @@ def test_cli_modes(run_cli):
     f = json.loads(r.out)["frequencies_hz"]
     assert f[:3] == pytest.approx([3.593, 14.373, 32.353], rel=5e-4)
     r = run_cli("modes", "--length", "-3", "--json")
-    assert r.code == 2 and "length_m" in r.err
+    assert r.code == 2 and "--length" in r.err
+
+
+@pytest.mark.parametrize("args, says", [
+    (("--length", "-3"), "--length must be between 0.1 and 10000 m, got -3"),
+    (("--ei", "0"), "--ei must be between"),
+    (("--mass", "nan"), "--mass must be between"),
+    (("--elements", "1"), "--elements must be from 2 to 400, got 1"),
+    (("--length", "1e4", "--ei", "1", "--mass", "1e7"), "--length, --ei and --mass: L = 10000 m"),
+    (("--count", "50"), "a beam of 10 elements has 20 modes (2 per element); give --elements 25"),
+    (("--count", "801", "--elements", "400"), "at most 800 with --elements 400"),
+])
+def test_cli_modes_errors_name_the_options(run_cli, args, says):
+    """They named the scenario's keys (bridge.elements, bridge.length_m), and --count 50 printed
+    20 modes without a word."""
+    from clihelpers import one_line_error
+
+    r = run_cli("modes", *args)
+    one_line_error(r, says)
+    assert "bridge." not in r.err
+
+
+def test_cli_modes_count_up_to_two_per_element(run_cli):
+    r = run_cli("modes", "--count", "20", "--json")
+    assert r.code == 0, r.err
+    d = json.loads(r.out)
+    assert len(d["frequencies_hz"]) == len(d["analytic_frequencies_hz"]) == 20
 
 
 def test_cli_simulate_details_has_positions_forces_and_stations(run_cli, tmp_path):

@@ -132,16 +132,35 @@ def modes_cmd(
     ei: Annotated[float, typer.Option("--ei", help="Flexural rigidity EI (N m^2).")] = 1.389e9,
     mass: Annotated[float, typer.Option("--mass", help="Mass per unit length (kg/m).")] = 224.0,
     elements: Annotated[int, typer.Option("--elements", help="Number of beam elements (2-400).")] = 10,
-    count: Annotated[int, typer.Option("--count", help="How many modes to print (at least 1).")] = 5,
+    count: Annotated[int, typer.Option("--count", help="How many modes to print: 1 to 2 per element (a simply supported beam of N elements has 2N free degrees of freedom, so 2N modes).")] = 5,
     json_out: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
 ) -> None:
     """Natural frequencies of a simply supported footbridge (FE and closed form)."""
+    from pedsense.errors import InputError
     from pedsense.model import Footbridge
+    from pedsense.model.bridge import MAX_ELEMENTS, PARAMETER_RANGES
 
+    # the model's own checks name the scenario keys (bridge.length_m): here the options
+    for opt, key, value in (("--length", "length_m", length), ("--ei", "flexural_rigidity_Nm2", ei),
+                            ("--mass", "mass_per_length_kgm", mass)):
+        lo, hi, unit = PARAMETER_RANGES[key]
+        if not lo <= value <= hi:  # also NaN
+            raise fail(f"{opt} must be between {lo:g} and {hi:g} {unit}, got {value:g}")
+    if not 2 <= elements <= MAX_ELEMENTS:
+        raise fail(f"--elements must be from 2 to {MAX_ELEMENTS}, got {elements}")
     if count < 1:
         raise fail(f"--count must be at least 1, got {count}")
-    bridge = Footbridge(length, ei, mass, elements)
-    n = min(count, bridge.frequencies_hz.size)
+    try:
+        bridge = Footbridge(length, ei, mass, elements)
+    except InputError as exc:  # the first natural frequency out of range
+        raise fail(str(exc).replace("bridge: ", "--length, --ei and --mass: ", 1)) from None
+    n_modes = int(bridge.frequencies_hz.size)
+    if count > n_modes:
+        more = (f"give --elements {math.ceil(count / 2)} or more" if count <= 2 * MAX_ELEMENTS
+                else f"at most {2 * MAX_ELEMENTS} with --elements {MAX_ELEMENTS}")
+        raise fail(f"--count {count}: a beam of {elements} elements has {n_modes} modes (2 per "
+                   f"element); {more}")
+    n = count
     fe = [float(f) for f in bridge.frequencies_hz[:n]]
     exact = [float(f) for f in bridge.analytic_frequencies_hz(n)]
     if json_out:
