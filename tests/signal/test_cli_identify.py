@@ -263,3 +263,18 @@ def test_plot_puts_the_mode_labels_above_the_curve_and_apart():
         assert all(a.x1 <= b.x0 for a, b in zip(boxes, boxes[1:], strict=False))
     finally:
         plt.close(fig)
+
+
+def test_plot_creates_missing_folders_as_its_help_says(run_cli, tmp_path):
+    """--plot a/b/x.png makes a/b (as every output path does); --help and the docs say so."""
+    import typer
+
+    from pedsense.cli import app
+
+    png = tmp_path / "a" / "b" / "x.png"
+    r = run_cli("identify", _csv(tmp_path), "--plot", png)
+    assert r.code == 0, r.err
+    assert png.is_file()
+    cmd = typer.main.get_command(app).commands["identify"]
+    plot_help = next(p.help for p in cmd.params if "--plot" in getattr(p, "opts", ()))
+    assert "folders missing on its path are created" in plot_help

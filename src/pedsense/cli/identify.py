@@ -239,7 +239,7 @@ def identify_command(
     band: Annotated[tuple[float, float] | None, typer.Option("--band", metavar="LO HI", help="Analysis band in Hz: --band 1 45 or --band 1,45.")] = None,
     window: Annotated[tuple[float, float] | None, typer.Option("--window", metavar="START END", help="Analyse only START <= t < END, seconds on the record's own clock (the time axis of inspect --plot): --window 12 47 or --window 12,47. A standing, jumping or deck record's moving seconds are left out anyway.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
-    plot: Annotated[Path | None, typer.Option("--plot", help="Write the spectrum with its noise floor, the bridge threshold and the peaks to this image (.png, .pdf, .svg, .jpg or .jpeg).")] = None,
+    plot: Annotated[Path | None, typer.Option("--plot", help="Write the spectrum with its noise floor, the bridge threshold and the peaks to this image (.png, .pdf, .svg, .jpg or .jpeg); folders missing on its path are created.")] = None,
     no_metadata: Annotated[bool, typer.Option(
         "--no-metadata",
         help="Ignore the hints stored with the recording (a pedsense CSV's JSON sidecar holds "

@@ -39,7 +39,8 @@ def simulate_cmd(
     scenario: Annotated[Path, typer.Argument(help="Scenario TOML file (see docs/simulation.md).")],
     out: Annotated[
         Path | None, typer.Option("--out", "-o", help="CSV to write (+ a .json sidecar beside it); with --format phyphox and several "
-                                   "pedestrians, <stem>_pedestrian_<i>.csv instead.")
+                                   "pedestrians, <stem>_pedestrian_<i>.csv instead. Folders "
+                                   "missing on the path are created.")
     ] = None,
     json_out: Annotated[bool, typer.Option("--json", help="Print the sidecar JSON to stdout.")] = False,
     fmt: Annotated[
