@@ -171,6 +171,46 @@ def test_one_mode_is_reported_once():
     assert sorted(kept) == [1, 3]
 
 
+def test_a_ripple_inside_a_fitted_pair_is_not_a_second_mode():
+    """A newcomer's paper-bridge walk (61 kg, 0.5 % damping, ambient seed 1) listed f_b2 twice:
+    the hump pair at 14.385 Hz and a 19.6 dB ripple of the same cluster at 14.515 Hz, 3.03
+    bins away (beyond the one-report rule's 1.5 bins). A fitted pair now takes the weaker
+    single modes inside its response, as a fitted cluster does. Unit check: the reach is
+    max(2 half-bandwidths, 3 bins) from either line f +- n s1 / 2, only weaker peaks go, and a
+    pair fitted as a tone (no lines) takes nothing."""
+    from pedsense.signal.humps import HumpPair
+    from pedsense.signal.identify import _inside_pair_responses
+    from pedsense.signal.types import BridgeMode, Peak
+
+    res = 0.043
+    db = lambda x: 10 ** (x / 20)  # noqa: E731
+    pair = HumpPair(Peak(14.285, 1.0, db(23.0)), Peak(14.406, 1.0, db(26.6)), 2, 3.0, res)
+    fit = (BridgeMode(14.385, 0.03, db(23.0), "hump-pair"), (14.34, 14.43), 0.031)
+    peaks = [Peak(14.515, 1.0, db(19.6)),   # 0.085 Hz from the upper line: inside
+             Peak(14.60, 1.0, db(19.6)),    # 0.17 Hz: outside 3 bins (0.129 Hz)
+             Peak(14.50, 1.0, db(27.0)),    # inside, but stronger than both humps
+             Peak(3.60, 1.0, db(30.0))]
+    singles = {i: BridgeMode(p.frequency_hz, 0.03, p.snr, "peak") for i, p in enumerate(peaks)}
+    assert _inside_pair_responses(peaks, singles, [(pair, fit)], res) == {0}
+    tone = (fit[0], (), 0.0)
+    assert _inside_pair_responses(peaks, singles, [(pair, tone)], res) == set()
+
+    from pedsense.simulate import Scenario, simulate
+
+    sim = simulate(Scenario.from_dict({
+        "bridge": {"length_m": 33.0, "flexural_rigidity_Nm2": 1.389e9,
+                   "mass_per_length_kgm": 224.0, "elements": 10, "damping_ratio": 0.005},
+        "ambient": {"force_std_N": 1.0, "seed": 1},
+        "simulation": {"sample_rate_hz": 100.0, "solver": "coupled", "duration_s": 25.0},
+        "pedestrians": [{"activity": "walking", "gait": "normal", "mass_kg": 61.0}]}))
+    ident = identify(sim.recording(0), use_metadata=False)
+    f2 = sim.truth["bridge_frequencies_hz"][1]
+    near = [m for m in ident.modes if abs(m.frequency_hz / f2 - 1) <= 0.02]
+    assert [m.source for m in near] == ["hump-pair"], ident.modes
+    assert abs(near[0].frequency_hz / f2 - 1) <= 0.005
+    assert any("inside a fitted hump pair's response" in n for n in ident.notes)
+
+
 def test_pair_p_value_is_calibrated_on_white_noise():
     """A hump pair's noise p-value is that of a pair, not of its weaker hump alone.
 

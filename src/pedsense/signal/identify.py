@@ -12,7 +12,7 @@ Pipeline (docs/identification.md):
    are then regressed out of the record (:mod:`pedsense.signal.harmonics`) and
    steps 2 and 4-6 run on the residual, so a mode beside a harmonic survives.
 4. Moving sensor: camel-hump pairs f_n -+ n v/(2L) are labelled ``hump``; each is a
-   bridge mode, centred by a split single-mode fit around its midpoint (:func:`_hump_mode`).
+   bridge mode, centred by a split single-mode fit around its midpoint (:func:`_hump_fit`).
 5. A broad peak at the pedestrian's own body frequency is labelled ``pedestrian``.
 6. Ripples in the skirt of a stronger peak stay ``unknown`` (:func:`skirt_peaks`).
    Remaining peaks at least ``min_bridge_snr_db`` above the floor are ``bridge``;
@@ -427,8 +427,11 @@ def _gain_at(gain, f_hz: float):
     return gain[0] if gain is not None and f_hz > gain[1] else None
 
 
-def _hump_mode(pair: Any, fit_spec: Spectrum, gain=None) -> BridgeMode:
-    """A camel-hump pair's mode: a split single-mode fit around its midpoint, else the midpoint.
+def _hump_fit(pair: Any, fit_spec: Spectrum, gain=None
+              ) -> tuple[BridgeMode, tuple[float, ...], float]:
+    """A camel-hump pair's mode: a split single-mode fit around its midpoint, else the midpoint;
+    with the fit's two lines f +- n s1 / 2 and its half-bandwidth (``()`` and 0 where the
+    midpoint is kept).
 
     The fit (:func:`interpolate.fit_mode` with ``split_hz = n s1 / 2``, the pair's order n and
     split unit s1) models both humps as one response seen through the moving sensor's
@@ -445,14 +448,46 @@ def _hump_mode(pair: Any, fit_spec: Spectrum, gain=None) -> BridgeMode:
     mid, unc = pair.midpoint_hz, pair.uncertainty_hz
     freq = mid
     split = 0.5 * (pair.order or 2) * pair.split_unit_hz
+    lines: tuple[float, ...] = ()
+    half_bandwidth = 0.0
     if split > 0:
         k = int(np.argmin(np.abs(fit_spec.frequency_hz - mid)))
         fit = fit_mode(fit_spec, k, gain=_gain_at(gain, mid), split_hz=split)
         if fit is not None and fit.half_bandwidth_hz >= TONE_PAIR_BANDWIDTH_BINS * fit_spec.resolution_hz:
             freq, unc = fit.frequency_hz, max(fit.uncertainty_hz, unc)
-    return BridgeMode(freq, unc, min(pair.left.snr, pair.right.snr), "hump-pair",
+            lines, half_bandwidth = (freq - split, freq + split), fit.half_bandwidth_hz
+    mode = BridgeMode(freq, unc, min(pair.left.snr, pair.right.snr), "hump-pair",
                       bin_frequency_hz=0.5 * (pair.left.bin_frequency_hz
                                               + pair.right.bin_frequency_hz))
+    return mode, lines, half_bandwidth
+
+
+def _inside_pair_responses(peaks: list[Peak], mode_of: dict[int, BridgeMode],
+                           pair_fits: list[tuple[Any, tuple[BridgeMode, tuple[float, ...], float]]],
+                           res: float) -> set[int]:
+    """The single-peak modes whose peak lies inside a fitted hump pair's response: within
+    max(2 half-bandwidths, 3 bins) of either of the split fit's lines f +- n s1 / 2 and weaker
+    than the pair's stronger hump.
+
+    A fitted cluster absorbs the weaker candidates inside its bandwidth (:func:`_bridge_peaks`);
+    a pair is fitted later, so a third ripple of its mode beside it was reported as a mode of
+    its own, 3 bins or more from the pair and so beyond the one-report rule's 1.5 bins
+    (:func:`_one_report_per_mode`). Measured: f_b2 14.385 (pair) and 14.515 Hz (a 19.6 dB
+    ripple 3.03 bins away, +1.0 % off) on a newcomer's paper-bridge walk; on 200 simulated walks
+    over the paper's bridge (0.2-1 % damping) it took 18 single modes, 16 of which the
+    one-report rule dropped anyway; the other 2 had been reported, 1.3 % below and 1.8 % above
+    f_b2 beside a pair within 0.21 % of it, and no mode within 1 % of an FE mode was lost; on
+    validate's 750 dev cases (seeds 1, 11, 5, 6, 21) it changed no reported mode. A pair fitted
+    as a tone (or not at all) absorbs nothing.
+    """
+    out: set[int] = set()
+    for h, (_, lines, half_bandwidth) in pair_fits:
+        reach = max(2.0 * half_bandwidth, 3.0 * res)
+        for i in mode_of:
+            if peaks[i].snr < max(h.left.snr, h.right.snr) and any(
+                    abs(peaks[i].frequency_hz - f) <= reach for f in lines):
+                out.add(i)
+    return out
 
 
 def _one_report_per_mode(mode_of: dict[int, BridgeMode], pairs: list[tuple[Any, BridgeMode]],
@@ -1019,18 +1054,22 @@ def identify(
             notes.append(f"{len(body_ripples)} weak peak(s) below a much stronger mode left "
                          "'unknown' (ripples of the pedestrian's own damped response)")
     n_band = band_bins(spec, band)
-    pair_modes = [(h, replace(_hump_mode(h, fit_spec, sel["gain"]),
-                              noise_p_value=pair_false_alarm_probability(
-                                  h, n_band, 1.0 / spec.resolution_hz)))
-                  for h in pairs]
-    kept_singles, kept_pairs = _one_report_per_mode(mode_of, pair_modes, res)
+    pair_fits = [(h, _hump_fit(h, fit_spec, sel["gain"])) for h in pairs]
+    pair_modes = [(h, replace(m_, noise_p_value=pair_false_alarm_probability(
+                      h, n_band, 1.0 / spec.resolution_hz))) for h, (m_, _, _) in pair_fits]
+    in_pairs = _inside_pair_responses(peaks, mode_of, pair_fits, res)
+    kept_singles, kept_pairs = _one_report_per_mode(
+        {i: m_ for i, m_ in mode_of.items() if i not in in_pairs}, pair_modes, res)
     # a dropped estimate's peaks keep their labels (bridge, hump): they are the kept mode's
     duplicate_peaks = set(mode_of) - set(kept_singles)
-    dropped = len(duplicate_peaks) + len(pair_modes) - len(kept_pairs)
+    dropped = len(duplicate_peaks) - len(in_pairs) + len(pair_modes) - len(kept_pairs)
     mode_of = kept_singles
     if dropped:
         notes.append(f"{dropped} mode estimate(s) within {DUPLICATE_MODE_BINS:g} bins of a "
                      "preferred one dropped: one mode, reported once")
+    if in_pairs:
+        notes.append(f"{len(in_pairs)} weaker single-peak mode(s) inside a fitted hump pair's "
+                     "response dropped: a ripple of the pair's mode, reported once")
     modes: list[BridgeMode] = []
     labelled: list[Peak] = []
     for i, p in enumerate(peaks):
