@@ -45,6 +45,7 @@ import numpy as np
 from pedsense.crowd.aggregate import crowd_identify_options
 from pedsense.errors import InputError
 from pedsense.signal.added_mass import uniform_modal_mass_kg
+from pedsense.signal.validate import DAMPING_RANGE, draw_bridge_geometry, scenario_hints
 
 #: A consensus mode within this relative distance of f_b1 (f_b2) counts as found.
 FOUND_WINDOW_REL = 0.03
@@ -56,13 +57,10 @@ ACTIVITY_SHARES: tuple[tuple[str, float], ...] = (
 
 
 def draw_bridge(rng: np.random.Generator) -> dict[str, Any]:
-    """A random footbridge (scenario ``bridge`` table) with f_b1 in 1.5-8 Hz."""
-    f1 = float(rng.uniform(1.5, 8.0))
-    span = float(rng.uniform(15.0, 50.0))
-    mb = float(rng.uniform(150.0, 600.0))
-    ei = mb * (2.0 * f1 * span**2 / np.pi) ** 2  # simply supported: f1 = pi/(2 L^2) sqrt(EI/m)
-    return {"length_m": span, "flexural_rigidity_Nm2": ei, "mass_per_length_kgm": mb,
-            "elements": 10, "damping_ratio": float(rng.uniform(0.0, 0.02))}
+    """A random footbridge (scenario ``bridge`` table) from the ranges of the single-record
+    validation (:func:`pedsense.signal.validate.draw_bridge_geometry`, f_b1 in 1.5-8 Hz), its
+    damping ratio drawn right after."""
+    return {**draw_bridge_geometry(rng), "damping_ratio": float(rng.uniform(*DAMPING_RANGE))}
 
 
 def draw_pedestrian(rng: np.random.Generator, span_m: float) -> tuple[dict[str, Any], float | None]:
@@ -118,15 +116,7 @@ def _hinted_identification(rec: Any, scenario: dict[str, Any], opts: dict[str, A
 
     from pedsense.signal import identify
 
-    ped = scenario["pedestrians"][0]
-    br = scenario["bridge"]
-    hints: dict[str, Any] = {"activity": ped["activity"], "span_m": br["length_m"],
-                             "pedestrian_mass_kg": ped["mass_kg"],
-                             "bridge_mass_per_length_kgm": br["mass_per_length_kgm"]}
-    if ped["activity"] == "walking":
-        hints["speed_mps"] = ped["speed_mps"]
-    else:
-        hints["position_m"] = ped["position_m"]
+    hints = scenario_hints(scenario, scenario["pedestrians"][0].get("speed_mps"))
     ident = identify(rec, use_metadata=False, **hints, **opts)
     modes = []
     for m in ident.modes:

@@ -142,14 +142,47 @@ def _pct(values: np.ndarray, q: float) -> float:
     return float(np.percentile(np.minimum(values, _MISSED), q, method="higher"))
 
 
+#: The random bridges' ranges: f_b1 (Hz), span (m), mass per length (kg/m), damping ratio.
+F1_RANGE_HZ = (1.5, 8.0)
+SPAN_RANGE_M = (15.0, 50.0)
+MASS_PER_LENGTH_RANGE_KGM = (150.0, 600.0)
+DAMPING_RANGE = (0.0, 0.02)
+
+
+def draw_bridge_geometry(rng: np.random.Generator) -> dict[str, Any]:
+    """A random bridge's span, flexural rigidity and mass per length (10 elements), drawn in
+    that order: f_b1, span, mass per length (EI from the simply supported closed form). The
+    damping ratio is drawn by the caller (``DAMPING_RANGE``), where its draw order demands."""
+    f1 = float(rng.uniform(*F1_RANGE_HZ))
+    span = float(rng.uniform(*SPAN_RANGE_M))
+    mb = float(rng.uniform(*MASS_PER_LENGTH_RANGE_KGM))
+    ei = mb * (2.0 * f1 * span**2 / np.pi) ** 2  # simply supported: f1 = pi/(2 L^2) sqrt(EI/m)
+    return {"length_m": span, "flexural_rigidity_Nm2": ei, "mass_per_length_kgm": mb,
+            "elements": 10}
+
+
+def scenario_hints(scenario: dict[str, Any], speed_mps: float | None) -> dict[str, Any]:
+    """What a deployment could tell :func:`pedsense.signal.identify` about a one-pedestrian
+    scenario: activity, span, the person's mass and the bridge's mass per length, and the
+    walker's speed (``speed_mps``) or the fixed person's position."""
+    ped = scenario["pedestrians"][0]
+    br = scenario["bridge"]
+    hints: dict[str, Any] = {"activity": ped["activity"], "span_m": br["length_m"],
+                             "pedestrian_mass_kg": ped["mass_kg"],
+                             "bridge_mass_per_length_kgm": br["mass_per_length_kgm"]}
+    if ped["activity"] == "walking":
+        hints["speed_mps"] = speed_mps
+    else:
+        hints["position_m"] = ped["position_m"]
+    return hints
+
+
 def draw_case(seed: int, case: int) -> dict[str, Any]:
     """Parameters of case ``case`` of a run seeded ``seed`` (independent of worker scheduling)."""
     rng = np.random.default_rng([seed, case])
     activity = ACTIVITY_CYCLE[case % 3]
-    f1 = float(rng.uniform(1.5, 8.0))
-    span = float(rng.uniform(15.0, 50.0))
-    mb = float(rng.uniform(150.0, 600.0))
-    ei = mb * (2.0 * f1 * span**2 / np.pi) ** 2  # simply supported: f1 = pi/(2 L^2) sqrt(EI/m)
+    bridge = draw_bridge_geometry(rng)
+    span = bridge["length_m"]
     ped: dict[str, Any] = {"activity": activity, "mass_kg": float(rng.uniform(45.0, 100.0))}
     duration: float | None = None
     if activity == "walking":
@@ -163,8 +196,7 @@ def draw_case(seed: int, case: int) -> dict[str, Any]:
     if duration is not None:
         sim["duration_s"] = duration
     return {
-        "bridge": {"length_m": span, "flexural_rigidity_Nm2": ei, "mass_per_length_kgm": mb,
-                   "elements": 10, "damping_ratio": float(rng.uniform(0.0, 0.02))},
+        "bridge": {**bridge, "damping_ratio": float(rng.uniform(*DAMPING_RANGE))},
         "ambient": {"force_std_N": 1.0, "seed": int(rng.integers(0, 2**31 - 1))},
         "simulation": sim,
         "pedestrians": [ped],
@@ -185,14 +217,7 @@ def run_case(seed: int, case: int) -> CaseResult:
     coupled = truth.get("coupled_frequencies_hz")
     ped = d["pedestrians"][0]
     blind = identify(rec, use_metadata=False)
-    hints: dict[str, Any] = {"activity": ped["activity"], "span_m": d["bridge"]["length_m"],
-                             "pedestrian_mass_kg": ped["mass_kg"],
-                             "bridge_mass_per_length_kgm": d["bridge"]["mass_per_length_kgm"]}
-    if ped["activity"] == "walking":
-        hints["speed_mps"] = rec.metadata.get("speed_mps")
-    else:
-        hints["position_m"] = ped["position_m"]
-    hinted = identify(rec, use_metadata=False, **hints)
+    hinted = identify(rec, use_metadata=False, **scenario_hints(d, rec.metadata.get("speed_mps")))
     bridge_mass_f1: float | None = None
     if ped["activity"] != "walking":
         # what a deployment with the bridge's drawings knows: no mass, no position
@@ -212,7 +237,7 @@ def run_case(seed: int, case: int) -> CaseResult:
 
         pacing = float(truth["pedestrians"][0]["pacing_hz"])
         coupled = [float(f) for f in crossing_frequencies_hz(
-            Footbridge(**d["bridge"]), walking_sdof(ped["mass_kg"], pacing), 1, 33)]
+            Footbridge(**d["bridge"]), walking_sdof(ped["mass_kg"], pacing), 1)]
         # the bridge's own damping: the walker's added damping is left out (an upper bound)
         coupled_damping = float(truth["modal_damping_ratios"][0])
     nyq = 0.5 * rec.sample_rate_hz
