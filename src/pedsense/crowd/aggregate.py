@@ -91,7 +91,8 @@ MODE_LABELS: tuple[str, ...] = ("mode", "bridge")
 #: other tool called ``"harmonic"``.
 OPEN_LABELS: tuple[str, ...] = ("unknown", "")
 
-_Z95 = 1.959963984540054
+#: The two-sided 95 % quantile of the standard normal distribution.
+Z95 = 1.959963984540054
 
 #: How a mode's frequency is estimated from its members (see :func:`consensus`).
 ESTIMATORS: tuple[str, ...] = ("one-sided", "trimmed-mean", "median")
@@ -495,7 +496,7 @@ def _order_stat_ci(values: np.ndarray, starts: np.ndarray,
         values = values[used]
         starts = np.searchsorted(grp, np.arange(starts.size))
     n = np.diff(np.r_[starts, values.size]).astype(float)
-    half = 0.5 * _Z95 * np.sqrt(n)
+    half = 0.5 * Z95 * np.sqrt(n)
     lo_rank = np.clip(np.floor(0.5 * n - half), 0, n - 1).astype(np.int64)
     hi_rank = np.clip(np.ceil(0.5 * n + half) - 1, 0, n - 1).astype(np.int64)
     return values[starts + lo_rank], values[starts + hi_rank]
@@ -873,7 +874,7 @@ def consensus(
         centre = np.where(sw > 0, np.add.reduceat(wi * fv, st) / np.where(sw > 0, sw, 1.0), fmed)
         n_in = np.add.reduceat(inl.astype(np.int64), st)
         # spread of the inliers around their mean (robust sigma if too few)
-        half = _Z95 * np.maximum(sigma, 1e-12 * fmed) / np.sqrt(np.maximum(n_in, 1))
+        half = Z95 * np.maximum(sigma, 1e-12 * fmed) / np.sqrt(np.maximum(n_in, 1))
         ci_lo, ci_hi = centre - half, centre + half
     # a mode needs some recordings that identified it as one (a cluster of unclassified
     # peaks only is noise that happened to line up)

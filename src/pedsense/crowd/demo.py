@@ -23,11 +23,10 @@ import numpy as np
 from pedsense.crowd.aggregate import CrowdPeaks, crowd_identify_options, peak_records
 from pedsense.crowd.tracking import track
 from pedsense.crowd.validate import crowd_scenarios
+from pedsense.model import bridge as model_bridge
 
 #: The paper's footbridge (§3.1) with 1 % Rayleigh damping.
-PAPER_BRIDGE: dict[str, Any] = {"length_m": 33.0, "flexural_rigidity_Nm2": 1.389e9,
-                                "mass_per_length_kgm": 224.0, "elements": 10,
-                                "damping_ratio": 0.01}
+PAPER_BRIDGE: dict[str, Any] = {**model_bridge.PAPER_BRIDGE, "damping_ratio": 0.01}
 T0 = datetime(2026, 1, 5, tzinfo=UTC)  # a Monday
 
 

@@ -38,10 +38,8 @@ from typing import Any
 
 import numpy as np
 
-from pedsense.crowd.aggregate import Consensus, CrowdMode, CrowdPeaks, consensus
+from pedsense.crowd.aggregate import Z95, Consensus, CrowdMode, CrowdPeaks, consensus
 from pedsense.errors import InputError
-
-_Z95 = 1.959963984540054
 
 
 @dataclass(frozen=True)
@@ -238,7 +236,7 @@ class Tracking:
 
 
 def _se(mode: CrowdMode) -> float:
-    return 0.5 * (mode.ci_hz[1] - mode.ci_hz[0]) / _Z95
+    return 0.5 * (mode.ci_hz[1] - mode.ci_hz[0]) / Z95
 
 
 def _matching(cons: Consensus, base_hz: np.ndarray, j: int, match_rel: float) -> CrowdMode | None:

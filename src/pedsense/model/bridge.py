@@ -31,6 +31,22 @@ FIRST_FREQUENCY_RANGE_HZ = (0.01, 1000.0)
 #: Most beam elements (the FE matrices are dense: 400 elements are 802 DOFs).
 MAX_ELEMENTS = 400
 
+#: The paper's footbridge (§3.1): span, EI, mass per length, elements, no damping (scenario
+#: ``bridge`` table keys).
+PAPER_BRIDGE: dict[str, float | int] = {
+    "length_m": 33.0,
+    "flexural_rigidity_Nm2": 1.389e9,
+    "mass_per_length_kgm": 224.0,
+    "elements": 10,
+    "damping_ratio": 0.0,
+}
+
+
+def uniform_modal_mass_kg(mass_per_length_kgm: float, span_m: float) -> float:
+    """m_b L / 2: the modal mass of every mode of a uniform simply supported span (sine
+    modes normalised to 1 at their peak)."""
+    return 0.5 * float(mass_per_length_kgm) * float(span_m)
+
 
 @dataclass(frozen=True)
 class ModalBasis:

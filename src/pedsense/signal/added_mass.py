@@ -28,6 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from pedsense.errors import InputError
+from pedsense.model.bridge import uniform_modal_mass_kg
 from pedsense.model.pedestrians import standing_coefficients, walking_coefficients
 
 #: A walker over a whole crossing: phi_n^2 averaged with weight phi_n^2 (the mode's energy
@@ -140,12 +141,6 @@ PERSON_POSITION_RANGE = (0.15, 0.5)
 #: Quantiles of the prior load m phi^2 used in its place.
 PERSON_LOAD_NODES = 8
 _PRIOR_GRID = 64
-
-
-def uniform_modal_mass_kg(mass_per_length_kgm: float, span_m: float) -> float:
-    """m_b L / 2: the modal mass of every mode of a uniform simply supported span (sine
-    modes normalised to 1 at their peak)."""
-    return 0.5 * float(mass_per_length_kgm) * float(span_m)
 
 
 def standing_dynamic_mass_ratio(frequency_hz: float) -> float:

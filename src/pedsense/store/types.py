@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from pedsense.errors import InputError
+from pedsense.model.bridge import uniform_modal_mass_kg
 from pedsense.model.limits import PEDESTRIAN_MASS_RANGE_KG, check_range
 
 #: Longest accepted peak label, recording format and activity (database column widths).
@@ -113,7 +114,7 @@ class Bridge:
         when the mass per length is not known)."""
         if self.mass_per_length_kgm is None:
             return None
-        return 0.5 * self.mass_per_length_kgm * self.span_m
+        return uniform_modal_mass_kg(self.mass_per_length_kgm, self.span_m)
 
 
 @dataclass(frozen=True)

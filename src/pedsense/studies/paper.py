@@ -10,14 +10,10 @@ from __future__ import annotations
 
 from typing import Any
 
-#: §3.1 footbridge: span, EI, mass per length, elements
-BRIDGE: dict[str, Any] = {
-    "length_m": 33.0,
-    "flexural_rigidity_Nm2": 1.389e9,
-    "mass_per_length_kgm": 224.0,
-    "elements": 10,
-    "damping_ratio": 0.0,
-}
+from pedsense.model.bridge import PAPER_BRIDGE
+
+#: §3.1 footbridge: span, EI, mass per length, elements (:data:`pedsense.model.bridge.PAPER_BRIDGE`)
+BRIDGE: dict[str, Any] = dict(PAPER_BRIDGE)
 PEDESTRIAN_MASS_KG = 60.0
 POSITION_M = 9.9
 SAMPLE_RATE_HZ = 100.0
