@@ -10,9 +10,10 @@ simulates it with :func:`pedsense.simulate.simulate`. Identification is then run
 * **hinted**: activity, mass, position/speed, span and the bridge's mass per
   length are given, so the empty-bridge frequency can be estimated.
 
-Success (docs/identification.md, "Validation on random scenarios"): the lowest identified bridge frequency within 1 % of the
-empty-bridge f_b1; f_b2 counts where it lies below 80 % of Nyquist and is hit
-when some identified bridge frequency lies within 1 % of it.
+Success (docs/identification.md, "Validation on random scenarios"): the lowest
+identified bridge frequency within 1 % of the empty-bridge f_b1; f_b2 counts where it
+lies below 80 % of Nyquist and is hit when some identified bridge frequency lies within
+1 % of it.
 
 This module imports the simulator (a lower layer); :func:`identify` does not.
 """
