@@ -582,6 +582,43 @@ def _why_no_mode(peaks: list[Peak], labels: dict[int, tuple[str, int | None]],
     return why
 
 
+#: A blind record's lowest mode this close to a pacing line (blank half-widths) is fitted
+#: again as a fixed sensor's would be (:data:`FOREIGN_LINE_EXCLUDE_BLANKS`), to say what it
+#: reads if the comb was someone else's.
+SOMEONE_ELSE_NEAR_BLANKS = FOREIGN_LINE_EXCLUDE_BLANKS + 2.0
+
+
+def _if_someone_else_walked(spec, fit_spec, peaks: list[Peak],
+                            labels: dict[int, tuple[str, int | None]], sel: dict[str, Any],
+                            mode_of: dict[int, BridgeMode], pacing: Any,
+                            half: float) -> str | None:
+    """A note for a blind record with a gait comb whose lowest mode sits near a pacing line:
+    read as a walker's own record, the line's skirt stays in the mode fit; read as a person
+    standing while someone else walks by (a fixed sensor), it is left out. Where the two
+    readings differ by more than the mode's uncertainty the note gives the other one (the
+    newcomer review: a standing record with a passer-by read 3.650 +- 0.025 Hz blind, 3.561
+    told ``standing``, coupled 3.568), so the user can say which it was."""
+    low = min(mode_of.values(), key=lambda m_: m_.frequency_hz)
+    k = max(1, round(low.frequency_hz / pacing.pacing_hz))
+    if abs(low.frequency_hz - k * pacing.pacing_hz) > SOMEONE_ELSE_NEAR_BLANKS * half:
+        return None
+    other, _, _ = _bridge_peaks(spec, fit_spec, peaks, labels, **{
+        **sel, "gain": None, "line_half_width_hz": FOREIGN_LINE_EXCLUDE_BLANKS * half})
+    near = [m_ for m_ in other.values()
+            if abs(m_.frequency_hz - low.frequency_hz) <= 0.05 * low.frequency_hz]
+    if not near:
+        return None
+    alt = min(near, key=lambda m_: abs(m_.frequency_hz - low.frequency_hz))
+    if abs(alt.frequency_hz - low.frequency_hz) <= max(low.uncertainty_hz, alt.uncertainty_hz):
+        return None
+    return (f"read as the walker's own record (blind, a gait comb at {pacing.pacing_hz:.3f} Hz), "
+            f"the lowest mode is {low.frequency_hz:.4f} +- {low.uncertainty_hz:.4f} Hz next to the "
+            f"{k * pacing.pacing_hz:.3f} Hz line; fitted as a fixed sensor's record (the phone "
+            f"still while someone else walked: the line's skirt left out), it reads "
+            f"{alt.frequency_hz:.4f} +- {alt.uncertainty_hz:.4f} Hz. The two differ by more than "
+            "their uncertainty: say which it was (--activity walking, standing or deck)")
+
+
 def _bridge_peaks(
     spec, fit_spec, peaks: list[Peak], labels: dict[int, tuple[str, int | None]], *,
     min_bridge_snr_db: float, max_dynamic_range_db: float, weak_level_db: float,
@@ -1046,6 +1083,10 @@ def identify(
         mode_of, ripples_count, absorbed_count = _bridge_peaks(spec, fit_spec, peaks, labels, **sel)
     if absorbed_count:
         notes.append(f"{absorbed_count} peak(s) left 'unknown' inside the bandwidth of a fitted mode")
+    if activity is None and pacing is not None and mode_of:
+        note = _if_someone_else_walked(spec, fit_spec, peaks, labels, sel, mode_of, pacing, half)
+        if note:
+            notes.append(note)
     if pacing is None and activity not in ("walking", "deck"):
         body_ripples = _body_mode_ripples(peaks, mode_of, bridge_snr_db)
         for i in body_ripples:
