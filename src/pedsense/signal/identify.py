@@ -1,29 +1,32 @@
 """``identify()``: a pedestrian's vertical acceleration in, the footbridge's frequencies out.
 
-Pipeline (docs/identification.md):
+Pipeline, numbered as the steps of docs/identification.md ("Method"), which the comments
+below cite ("step 5c", "step 9"):
 
 1. Hann amplitude spectrum of the longest continuous segment (paper §3.2), without an
-   exactly still start or end (:func:`_without_silent_ends`).
-2. Running-median noise floor; every local maximum in the band >= 6 dB above it
-   is a peak, located by log-parabolic interpolation with an uncertainty.
-3. Pacing comb (walkers, repeated jumps): f_p and its harmonics are labelled
-   ``pacing`` within +-max(0.12 Hz, 2.5 bins); a rigid-ground baseline of the
-   same pedestrian masks its lines too (paper §3.4). The observed pacing lines
-   are then regressed out of the record (:mod:`pedsense.signal.harmonics`) and
-   steps 2 and 4-6 run on the residual, so a mode beside a harmonic survives.
-4. Moving sensor: camel-hump pairs f_n -+ n v/(2L) are labelled ``hump``; each is a
+   exactly still start or end (:func:`_without_silent_ends`); for a standing, jumping or
+   deck record, its longest still part.
+2. Running-median noise floor; every local maximum in the band >= 6 dB above it is a peak.
+3. Sub-bin frequency by log-parabolic interpolation, with an uncertainty.
+4. Pacing comb (walkers, repeated jumps): f_p and its harmonics are labelled ``pacing``
+   within +-max(0.12 Hz, 2.5 bins).
+5. A rigid-ground baseline of the same pedestrian masks its lines too (paper §3.4).
+   5b. The observed pacing lines are regressed out of the record
+   (:mod:`pedsense.signal.harmonics`) and the peak search runs again on the residual, so a
+   mode beside a harmonic survives. 5c. A walker's mode inside a pacing blank is read from
+   the line's build-up over the crossing (:mod:`pedsense.signal.resonance`).
+6. Moving sensor: camel-hump pairs f_n -+ n v/(2L) are labelled ``hump``; each is a
    bridge mode, centred by a split single-mode fit around its midpoint (:func:`_hump_fit`).
-5. A broad peak at the pedestrian's own body frequency is labelled ``pedestrian``.
-6. Ripples in the skirt of a stronger peak stay ``unknown`` (:func:`skirt_peaks`).
-   Remaining peaks at least ``min_bridge_snr_db`` above the floor are ``bridge``;
-   the rest ``unknown``. A bridge peak wider than a Hann tone (random response)
-   takes its frequency from a single-mode response fit, which also absorbs the
-   weaker candidates inside its bandwidth (:func:`interpolate.fit_mode`). Each mode
-   carries its noise p-value (:func:`peaks.false_alarm_probability`; a hump pair's,
+7. A broad peak at the pedestrian's own body frequency is labelled ``pedestrian``.
+8. Ripples in the skirt of a stronger peak stay ``unknown`` (:func:`skirt_peaks`).
+9. Remaining peaks at least ``min_bridge_snr_db`` above the floor are ``bridge``; the rest
+   ``unknown``. A bridge peak wider than a Hann tone (random response) takes its frequency
+   from a single-mode response fit, which also absorbs the weaker candidates inside its
+   bandwidth (:func:`interpolate.fit_mode`). Each mode carries its noise p-value
+   (:func:`peaks.false_alarm_probability`; a hump pair's,
    :func:`humps.pair_false_alarm_probability`).
-7. With pedestrian mass, fixed position (or a walker's pacing), span and bridge
-   mass per length, the empty-bridge frequencies are estimated
-   (:mod:`pedsense.signal.added_mass`).
+10. With pedestrian mass, fixed position (or a walker's pacing), span and bridge mass per
+    length, the empty-bridge frequencies are estimated (:mod:`pedsense.signal.added_mass`).
 
 Hints (activity, speed, span, mass, position) are optional and default to the
 recording's metadata; without any, identification runs blind.
@@ -44,7 +47,7 @@ from pedsense.model.limits import (
     SPEED_RANGE_MPS,
     check_range,
 )
-from pedsense.recordings.motion import STILL_RMS_MPS2, motion_summary
+from pedsense.recordings.motion import MIN_STILL_S, STILL_RMS_MPS2, motion_summary
 from pedsense.recordings.recording import ACTIVITIES, Recording
 from pedsense.signal.added_mass import (
     CROSSING_PHI_SQUARED,
@@ -305,7 +308,7 @@ def _still_part(rec: Recording, activity: str | None, notes: list[str]) -> Recor
              f"{motion.moving_s:.0f} s of {motion.duration_s:.0f} s")
     if activity in ("standing", "deck", "jumping"):
         if motion.still is None:
-            notes.append(f"{moved} and stood still for no 8 s at a stretch: the spectrum holds "
+            notes.append(f"{moved} and stood still for no {MIN_STILL_S:g} s at a stretch: the spectrum holds "
                          "that motion (check --activity, or choose the still part with --window)")
             return rec
         a, b = motion.still
@@ -818,7 +821,7 @@ def identify(
         harmonic is not lost in its window leakage. Pacing peaks are reported
         from the original spectrum.
     find_humps
-        Pair camel humps on moving-sensor records (step 4); off, every such peak
+        Pair camel humps on moving-sensor records (step 6); off, every such peak
         is judged on its own.
     resonant_lines
         On a walker's record of one crossing, look for a bridge mode inside the blank of
