@@ -48,10 +48,10 @@ def test_absurd_bridge_mass_in_a_scenario_names_the_key(tmp_path, run_cli):
 
 
 @pytest.mark.parametrize("args, fragment", [
-    (["--mass", "1e-300"], "bridge.mass_per_length_kgm"),
-    (["--ei", "1e300"], "bridge.flexural_rigidity_Nm2"),
-    (["--length", "1e-300"], "bridge.length_m"),
-    (["--length", "1e300"], "bridge.length_m"),
+    (["--mass", "1e-300"], "--mass must be between 0.1 and 1e+07 kg/m"),  # the option, not
+    (["--ei", "1e300"], "--ei must be between 1 and 1e+15 N m"),          # the scenario key
+    (["--length", "1e-300"], "--length must be between 0.1 and 10000 m"),
+    (["--length", "1e300"], "--length must be between 0.1 and 10000 m"),
     (["--elements", "100000"], "from 2 to 400, got 100000"),  # would be a 298 GB matrix
     (["--count", "0"], "--count must be at least 1, got 0"),
     (["--count", "-5"], "--count must be at least 1, got -5"),
@@ -60,10 +60,13 @@ def test_modes_refuses_impossible_requests(args, fragment, run_cli):
     one_line_error(run_cli("modes", *args, "--json"), fragment)
 
 
-def test_modes_count_still_caps_at_the_model_size(run_cli):
+def test_modes_count_above_the_model_size_is_refused(run_cli):
+    """--count 50 on 2 elements printed the 4 modes there are without a word."""
     import json
 
-    res = run_cli("modes", "--elements", "2", "--count", "50", "--json")
+    one_line_error(run_cli("modes", "--elements", "2", "--count", "50", "--json"),
+                   "a beam of 2 elements has 4 modes (2 per element); give --elements 25 or more")
+    res = run_cli("modes", "--elements", "2", "--count", "4", "--json")
     assert res.code == 0 and len(json.loads(res.out)["frequencies_hz"]) == 4  # 4 free DOFs
 
 
