@@ -72,6 +72,16 @@ def _figure(rec):
     return inspection_figure(rec)
 
 
+def _walk_figure(tmp_path, duration_s: float):
+    """A phyphox walk of ``duration_s``, read back, and its inspection figure's spectrogram."""
+    w = walk(duration_s=duration_s)
+    p = tmp_path / "Raw Data.csv"
+    p.write_text(phyphox_table(w.time_s, w.total_mps2))
+    rec = read_recording(p)
+    fig = _figure(rec)
+    return rec, fig, fig.axes[1]
+
+
 def test_the_plot_says_where_its_frequency_axes_stop(tmp_path):
     import matplotlib.pyplot as plt
 
@@ -103,13 +113,8 @@ def test_the_plot_marks_the_spectrogram_ends_it_cannot_fill(tmp_path):
     """8 s segments every 2 s, drawn at their centres ±1 s: the first and last 3 s have no column."""
     import matplotlib.pyplot as plt
 
-    w = walk(duration_s=20)
-    p = tmp_path / "Raw Data.csv"
-    p.write_text(phyphox_table(w.time_s, w.total_mps2))
-    rec = read_recording(p)
-    fig = _figure(rec)
+    rec, fig, spec = _walk_figure(tmp_path, 20)
     try:
-        spec = fig.axes[1]
         assert "the first and last 3 s (hatched) have none" in spec.get_title()
         (mesh,) = spec.collections
         x = mesh.get_coordinates()[0, :, 0]
@@ -140,13 +145,8 @@ def test_the_plot_says_when_only_the_end_is_blank(tmp_path):
     """9 s: one 8 s segment, drawn over its samples; the last 1 s is in no segment."""
     import matplotlib.pyplot as plt
 
-    w = walk(duration_s=9)
-    p = tmp_path / "Raw Data.csv"
-    p.write_text(phyphox_table(w.time_s, w.total_mps2))
-    rec = read_recording(p)
-    fig = _figure(rec)
+    rec, fig, spec = _walk_figure(tmp_path, 9)
     try:
-        spec = fig.axes[1]
         assert "one 8 s segment, drawn over its samples, so the last 1 s (hatched) has none" \
             in spec.get_title(), spec.get_title()
         x = spec.collections[0].get_coordinates()[0, :, 0]
