@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from pedsense.recordings.motion import STILL_RMS_MPS2, motion_summary
+from pedsense.recordings.motion import MIN_STILL_S, STILL_RMS_MPS2, motion_summary
 from pedsense.recordings.recording import Recording
 
 
@@ -147,12 +147,12 @@ def format_report(report: dict[str, Any]) -> str:
         at_most = f", at most {top:.2g}" if top is not None else ""
         if not mo["moving_s"]:
             txt = (f"no movement detected (every 1 s RMS below {level:g} m/s^2{at_most})"
-                   + ("" if still else "; shorter than 8 s"))
+                   + ("" if still else f"; shorter than {MIN_STILL_S:g} s"))
         else:
             txt = (f"moved for {mo['moving_s']:.0f} s (1 s RMS {level:g} m/s^2 or more"
                    + at_most + ")"
                    + (f"; still from {still[0]:.1f} to {still[1]:.1f} s" if still
-                      else "; no still part of 8 s or more"))
+                      else f"; no still part of {MIN_STILL_S:g} s or more"))
         if mo.get("note"):
             txt += f"; {mo['note']}"
         lines.append(f"motion:    {txt}")
