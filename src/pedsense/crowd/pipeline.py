@@ -587,6 +587,52 @@ def run_tasks(
     return out
 
 
+#: How long (s) connecting to a Dask scheduler may take, handshake included: something that
+#: accepts the connection but is no scheduler (a web server) made ``Client`` wait for ever.
+SCHEDULER_CONNECT_S = 20.0
+#: How long (s) to wait for a reached scheduler's first worker.
+SCHEDULER_WORKERS_S = 30.0
+
+
+def _connect(client_class: Any, scheduler: str) -> Any:
+    """A ``distributed.Client`` of ``scheduler``, or :class:`InputError` in one line within
+    :data:`SCHEDULER_CONNECT_S`: for a closed port, an unknown host, a malformed address, and
+    also for something that accepts the connection but answers as no scheduler (it hung, or
+    failed deep inside the protocol: a junk reply asked to allocate 3 EiB). The attempt runs in
+    a daemon thread, so a connection that never answers does not keep the process alive."""
+    import threading
+
+    box: dict[str, Any] = {}
+
+    def attempt() -> None:
+        try:
+            box["client"] = client_class(scheduler, timeout="10s")
+        except BaseException as exc:  # noqa: BLE001 - whatever it was, the user gets one line
+            box["error"] = exc
+
+    thread = threading.Thread(target=attempt, name="pedsense-dask-connect", daemon=True)
+    thread.start()
+    thread.join(SCHEDULER_CONNECT_S)
+    if "client" in box:
+        return box["client"]
+    if "error" in box:
+        exc = box["error"]
+        why = " ".join(str(exc).split())[:200] or type(exc).__name__
+        raise InputError(f"cannot reach the Dask scheduler {scheduler}: {why}")
+    raise InputError(f"cannot reach the Dask scheduler {scheduler}: no scheduler answered "
+                     f"within {SCHEDULER_CONNECT_S:g} s (is it a Dask scheduler's address?)")
+
+
+def _wait_for_workers(client: Any, scheduler: str) -> None:
+    """:class:`InputError` if the scheduler has no worker within :data:`SCHEDULER_WORKERS_S`
+    (the tasks would wait for ever)."""
+    try:
+        client.wait_for_workers(1, timeout=SCHEDULER_WORKERS_S)
+    except TimeoutError:
+        raise InputError(f"the Dask scheduler {scheduler} has no workers (waited "
+                         f"{SCHEDULER_WORKERS_S:g} s); start some: dask worker {scheduler}") from None
+
+
 def _run_dask(
     tasks: Sequence[RecordingTask],
     scheduler: str | Any,
@@ -599,14 +645,10 @@ def _run_dask(
             "--scheduler needs Dask distributed: pip install 'pedsense[dask]'"
         ) from None
     own = not hasattr(scheduler, "submit")
-    if own:
-        try:
-            client = Client(scheduler, timeout="10s")
-        except (OSError, TimeoutError, ValueError) as exc:
-            raise InputError(f"cannot reach the Dask scheduler {scheduler}: {exc}") from None
-    else:
-        client = scheduler
+    client = _connect(Client, scheduler) if own else scheduler
     try:
+        if own:
+            _wait_for_workers(client, scheduler)
         payload = [t.with_bytes() for t in tasks]
         futures = client.map(process_recording, payload, pure=False)
         index = {f.key: i for i, f in enumerate(futures)}
