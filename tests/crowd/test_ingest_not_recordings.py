@@ -151,3 +151,22 @@ def test_a_folder_of_unzipped_exports_is_one_recording_per_export(tmp_path, run_
     assert "2 stored, 0 already ingested, 0 failed" in res.out, res.out
     assert "device.csv" not in res.out and "time.csv" not in res.out
     assert _stored(run_cli, db) == 2
+
+
+def test_the_sidecar_of_a_phyphox_format_simulation_is_skipped(tmp_path, run_cli, db):
+    """`simulate --format phyphox` of two pedestrians writes r_pedestrian_1.csv,
+    r_pedestrian_2.csv and r.json (no r.csv to pair it with): ingesting the folder stopped at
+    r.json; named on the command line it is still refused, pointing at the CSVs."""
+    from pathlib import Path
+
+    example = Path(__file__).resolve().parents[2] / "examples" / "two-pedestrians.toml"
+    out = tmp_path / "sim"
+    assert run_cli("simulate", example, "--out", out / "r.csv", "--format", "phyphox").code == 0
+    res = run_cli("ingest", out, "--bridge", "B", "--db", db, "--quick")
+    assert res.code == 0, res.err
+    assert ("r.json: not a recording, skipped: the JSON sidecar of a pedsense simulation"
+            in res.out), res.out
+    assert "2 stored, 0 already ingested, 0 failed, 1 skipped" in res.out
+    assert _stored(run_cli, db) == 2
+    one_line_error(run_cli("ingest", out / "r.json", "--bridge", "B", "--db", db),
+                   "is the JSON sidecar of a pedsense simulation")

@@ -33,7 +33,11 @@ from pathlib import Path, PurePosixPath
 
 from pedsense.errors import RecordingError
 from pedsense.recordings.bundle import Bundle, special_file_kind
-from pedsense.recordings.pedsense_csv import looks_like_pedsense_csv, read_pedsense_csv
+from pedsense.recordings.pedsense_csv import (
+    is_simulation_sidecar,
+    looks_like_pedsense_csv,
+    read_pedsense_csv,
+)
 from pedsense.recordings.plausibility import check_analysable
 from pedsense.recordings.recording import Recording
 from pedsense.recordings.tabular import HEAD_BYTES, decode_head, sniff
@@ -347,9 +351,7 @@ def _sidecar_problem(path: Path) -> str | None:
         doc = json.loads(path.read_bytes().decode("utf-8-sig"))
     except (UnicodeError, ValueError, RecursionError):
         return None  # not JSON: left to the reader's own message
-    if not (isinstance(doc, dict) and "scenario" in doc and "truth" in doc) or (
-        {"data", "records", "sensor"} & set(doc)
-    ):
+    if not is_simulation_sidecar(doc):
         return None
     what = "is the JSON sidecar of a pedsense simulation (its scenario and truth), not a recording"
     files = doc.get("files")

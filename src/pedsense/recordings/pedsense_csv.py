@@ -272,3 +272,12 @@ def read_pedsense_csv(path: str | os.PathLike) -> list[Recording]:
             )
         )
     return recs
+
+
+def is_simulation_sidecar(doc: Any) -> bool:
+    """Whether a parsed JSON document is what ``pedsense simulate`` writes beside its CSVs (an
+    object with ``scenario`` and ``truth``), not a Sensor Logger export (``data``, ``records``
+    or ``sensor`` records)."""
+    return (isinstance(doc, dict) and "scenario" in doc and "truth" in doc
+            and not ({"data", "records", "sensor"} & set(doc)))
+

@@ -23,7 +23,8 @@ In either case no line of the head (a ``#`` comment included) may name an accele
 column (``ax``, ``acc_z``, ``Acceleration x (m/s^2)``, ``vertical``, a pedsense or Sensor
 Logger header ...): a file that does, and fails to read, is a broken recording. Empty files,
 binary data, JSON and zip archives are never called "not a recording" either: they are left
-to the readers.
+to the readers; but for the JSON sidecar ``pedsense simulate`` writes beside its CSVs (an object
+with ``scenario`` and ``truth``, within the head), which is skipped.
 
 ``pedsense ingest`` (:func:`pedsense.crowd.pipeline.process_recording`) asks this only of a
 file it found by walking a folder or zip and that failed to read: a file that reads is a
@@ -132,6 +133,22 @@ def _flags_or_counts(lines: list[str], name: str) -> int | None:
     return len(columns)
 
 
+#: Why ``pedsense simulate``'s JSON sidecar, found by walking a folder, is skipped.
+SIMULATION_SIDECAR = ("the JSON sidecar of a pedsense simulation (its scenario and truth), read "
+                      "with the recordings beside it")
+
+
+def _simulation_sidecar(raw: bytes) -> bool:
+    import json
+
+    from pedsense.recordings.pedsense_csv import is_simulation_sidecar
+
+    try:
+        return is_simulation_sidecar(json.loads(raw.decode("utf-8-sig")))
+    except (UnicodeError, ValueError, RecursionError):
+        return False
+
+
 def not_a_recording(source: str | os.PathLike[str] | bytes, name: str | None = None) -> str | None:
     """Why ``source`` (a file's path or its bytes) is plainly no acceleration recording, or
     ``None`` when it may be one (see the module docstring for the rule).
@@ -154,6 +171,8 @@ def not_a_recording(source: str | os.PathLike[str] | bytes, name: str | None = N
             return None
     cut = len(data) > HEAD_BYTES
     raw = data[:HEAD_BYTES]
+    if raw.lstrip()[:1] == b"{" and not cut and _simulation_sidecar(raw):
+        return SIMULATION_SIDECAR
     if raw[:4] == b"PK\x03\x04" or raw.lstrip()[:1] in (b"[", b"{"):
         return None  # a zip or JSON: the readers judge those
     try:
