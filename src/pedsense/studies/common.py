@@ -28,9 +28,13 @@ class Check:
     statement: str
     passed: bool
     measured: str
+    #: why the computation differs from the statement, where that is known (the report shows
+    #: it beside a check that differs)
+    why: str = ""
 
     def to_dict(self) -> dict[str, Any]:
-        return {"statement": self.statement, "agrees": bool(self.passed), "measured": self.measured}
+        return {"statement": self.statement, "agrees": bool(self.passed), "measured": self.measured,
+                "why_it_may_differ": self.why}
 
 
 @dataclass
@@ -44,8 +48,10 @@ class StudyResult:
     checks: list[Check] = field(default_factory=list)
     files: list[Path] = field(default_factory=list)
 
-    def check(self, statement: str, passed: bool, measured: str) -> None:
-        self.checks.append(Check(statement, bool(passed), measured))
+    def check(self, statement: str, passed: bool, measured: str, why: str = "") -> None:
+        """Record a check; ``why``: what is known of why the computation can differ from the
+        statement (shown in the report where it does)."""
+        self.checks.append(Check(statement, bool(passed), measured, why))
 
     @property
     def agrees(self) -> bool:

@@ -129,12 +129,17 @@ def fig14(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
         r.check(f"{key}: amplitude at f_b1 increases with mass", _monotone(trend(key, 0), True),
                 _fmt(trend(key, 0)))
         r.check(f"{key}: amplitude at f_b3 increases with mass", _monotone(trend(key, 2), True),
-                _fmt(trend(key, 2)))
+                _fmt(trend(key, 2)),
+                why="not known: the coupled FE model gives the opposite trend on every ambient "
+                    "seed tried (0, 1, 2)")
         r.check(f"{key}: amplitude at f_b2 decreases with mass", _monotone(trend(key, 1), False),
                 _fmt(trend(key, 1)))
     r.check("standing/jumping at 9.9 m: vibration amplitude (peak |a|) increases with mass",
             _monotone(peaks["standing_9.9m"], True) and _monotone(peaks["jumping_9.9m"], True),
-            f"standing {_fmt(peaks['standing_9.9m'])}; jumping {_fmt(peaks['jumping_9.9m'])}")
+            f"standing {_fmt(peaks['standing_9.9m'])}; jumping {_fmt(peaks['jumping_9.9m'])}",
+            why="the standing case is ambient-only: the standing body puts no load on the "
+                "bridge, so a heavier one adds mass and damping to mode 1, not force (the "
+                "jumping amplitude, where the body is the load, grows with mass)")
     r.check("walking: heavier pedestrians give larger amplitudes at the pacing lines and f_b1",
             all(_monotone(trend("walking", n), True) for n in (0, 3, 4, 5)),
             f"f_b1 {_fmt(trend('walking', 0))}; 2 Hz {_fmt(trend('walking', 3))}")
@@ -292,12 +297,18 @@ def fig17(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
     hi = f"{NOISE_LEVELS[-1]:g}"
     st = found["standing"][hi]
     r.check("standing, 20 %: f_b1 and f_b2 still identified blind, f_b3 lost",
-            st[0] and st[1] and not st[2], f"found f_b1..3 = {st}")
+            st[0] and st[1] and not st[2], f"found f_b1..3 = {st}",
+            why="a difference of criterion: pedsense's blind detector (noise floor from the "
+                "spectrum, a peak's SNR) can find a mode that the paper's reading of its plot "
+                "called lost")
     ju = found["jumping"][hi]
     r.check("jumping, 20 %: f_b3 unidentifiable", not ju[2], f"found f_b1..3 = {ju}")
     wa = found["walking"][hi]
     r.check("walking, 20 %: f_b2 and f_b3 lost, f_b1 remains", wa[0] and not wa[1] and not wa[2],
-            f"found f_b1..3 = {wa}")
+            f"found f_b1..3 = {wa}",
+            why="pedsense's blind identification of this one noisy crossing misses or finds "
+                "modes by its own criterion (noise floor, SNR); which of f_b1 and f_b2 survives "
+                "20 % noise is not the paper's here")
     r.check("noise does not alter the spectral amplitude at f_b1 (20 %/clean within ±20 %)",
             all(0.8 < v[0] < 1.2 for v in amp_ratio.values()),
             "; ".join(f"{k} {v[0]:.2f}" for k, v in amp_ratio.items()))
@@ -368,7 +379,10 @@ def fig18(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
     r.check("case 4: f_b2 and f_b3 still identified; f_b1 hard to separate from the pacing line "
             "(not reported as a bridge frequency blind)",
             c4["blind_identified_hz"][1] is not None and c4["blind_identified_hz"][2] is not None
-            and c4["blind_identified_hz"][0] is None, f"blind {c4['blind_identified_hz']}")
+            and c4["blind_identified_hz"][0] is None, f"blind {c4['blind_identified_hz']}",
+            why="in case 4 f_b2 = 8.0 Hz and f_b3 = 18.0 Hz are the 4th and 9th harmonics of the "
+                "2 Hz pacing: their lines (and humps) are labelled pacing and blanked; telling a "
+                "bridge mode from a pacing line at k f_p is left open")
     r.files.append(write_spectra(out / "fig18_spectra.csv", spectra))
     r.files.append(write_json(out / "fig18.json", r.to_dict()))
     return r
@@ -411,7 +425,9 @@ def fig19(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
                 "; ".join(f"f_b{n + 1}: {_fmt([amps[act][lv][n] for lv in levels])}" for n in range(3)))
         r.check(f"{act}: ξ = 1 %: f_b1..f_b3 remain visible (>= 10 dB over the local floor)",
                 all(visible[act]["0.01"]),
-                f"visible {visible[act]['0.01']}; blind {found[act]['0.01']}")
+                f"visible {visible[act]['0.01']}; blind {found[act]['0.01']}",
+                why="Rayleigh damping fitted to ξ at modes 1 and 2 gives mode 3 about 1.9 ξ, which "
+                    "buries f_b3 under the ambient floor already at ξ = 1 %")
     pace = [amps["walking"][lv][3:] for lv in levels]
     change = [p5 / p1 for p1, p5 in zip(pace[0], pace[-1], strict=True)]
     r.check("walking: the pacing peaks are unaffected by damping (5 %/1 % within ±25 %)",
@@ -420,7 +436,10 @@ def fig19(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
     r.check("walking: f_b1 visible at ξ = 1 % and 2 %, not at 5 %",
             vw["0.01"][0] and vw["0.02"][0] and not vw["0.05"][0],
             "visible " + "; ".join(f"ξ={lv}: {vw[lv][0]}" for lv in levels)
-            + " | blind " + "; ".join(f"ξ={lv}: {found['walking'][lv][0]}" for lv in levels))
+            + " | blind " + "; ".join(f"ξ={lv}: {found['walking'][lv][0]}" for lv in levels),
+            why="the walker's forced response at f_b1, beside the 2nd pacing harmonic, stays "
+                "10 dB over the floor at ξ = 5 % in this simulation; the paper's plot reading "
+                "called it lost")
     r.files.append(write_spectra(out / "fig19_spectra.csv", spectra))
     r.files.append(write_json(out / "fig19.json", r.to_dict()))
     return r

@@ -140,6 +140,17 @@ def _md_table(head: list[str], rows: list[list[str]]) -> str:
     return "\n".join(lines)
 
 
+#: What the report says of a differing check whose study gives no reason.
+NO_REASON = "no reason known; docs/reproduction.md discusses the study"
+
+
+def _why(c: Any) -> str:
+    """The "why it differs" cell: empty for a check that agrees."""
+    if c.passed:
+        return ""
+    return c.why or NO_REASON
+
+
 def _pngs(r: StudyResult) -> list[str]:
     return [p.name for p in r.files if p.suffix == ".png"]
 
@@ -182,9 +193,9 @@ def render_markdown(results: list[StudyResult], meta: dict[str, Any]) -> str:
                             for s in alt["scenarios"]) + " Hz.", ""]
         for png in _pngs(r):
             out += [f"![{r.name}]({png})", ""]
-        out += ["| paper's statement | agrees | measured |", "|---|---|---|"]
-        out += [f"| {_md_cell(c.statement)} | {'✅' if c.passed else '❌'} | {_md_cell(c.measured)} |"
-                for c in r.checks]
+        out += ["| paper's statement | agrees | measured | why it differs |", "|---|---|---|---|"]
+        out += [f"| {_md_cell(c.statement)} | {'✅' if c.passed else '❌'} | {_md_cell(c.measured)} "
+                f"| {_md_cell(_why(c))} |" for c in r.checks]
         data = [p.name for p in r.files if p.suffix != ".png"]
         out += ["", "Data: " + ", ".join(f"[{d}]({d})" for d in data)]
     out += ["", "---", "", "All numbers above are computed by this run; see `summary.json` for every "
@@ -230,8 +241,10 @@ def render_html(results: list[StudyResult], meta: dict[str, Any], out: Path) -> 
             parts.append(f"<img alt='{_h(png)}' src='data:image/png;base64,{b64}'>")
         rows = "".join(
             f"<tr><td>{_h(c.statement)}</td><td class='{'ok' if c.passed else 'bad'}'>"
-            f"{'agrees' if c.passed else 'differs'}</td><td>{_h(c.measured)}</td></tr>"
+            f"{'agrees' if c.passed else 'differs'}</td><td>{_h(c.measured)}</td>"
+            f"<td>{_h(_why(c))}</td></tr>"
             for c in r.checks)
-        parts.append(f"<table><tr><th>paper's statement</th><th></th><th>measured</th></tr>{rows}</table>")
+        parts.append("<table><tr><th>paper's statement</th><th></th><th>measured</th>"
+                     f"<th>why it differs</th></tr>{rows}</table>")
     parts.append("</body></html>")
     return "\n".join(parts)

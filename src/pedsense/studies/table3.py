@@ -236,7 +236,10 @@ def table3_study(out, seed: int = 0, progress: Any = None, n_seeds: int = 20):
         r.check(f"{s['name']}, seed {seed}: paper method within one FFT bin of each paper value",
                 all(s["within_one_bin_of_paper"]),
                 ", ".join(f"{v:.3f}" if v is not None else "—" for v in s["paper_method_hz"])
-                + f" vs {', '.join(f'{v:.3f}' for v in s['paper_hz'])} Hz")
+                + f" vs {', '.join(f'{v:.3f}' for v in s['paper_hz'])} Hz",
+                why="the ambient force's realisation moves the highest bin of a random response "
+                    "by a bin or two; the paper's seed is unknown (the medians over seeds are "
+                    "the check below)")
     for s in data.get("over_seeds", []):
         med = [x.get("median") for x in s["paper_method_hz"]]
         ok = within_one_bin(med, paper.TABLE3_HZ[s["name"]], 1.0 / (WALKING_DURATION_S if s["name"] == "walking" else paper.DURATION_S))
@@ -249,7 +252,10 @@ def table3_study(out, seed: int = 0, progress: Any = None, n_seeds: int = 20):
                 "frequency (issue target)", s["pedsense_fb1_within_0p3pct_of_coupled_fraction"] >= 0.95,
                 f"{s['pedsense_fb1_within_0p3pct_of_coupled_fraction']:.0%} of seeds; median abs. error "
                 f"{e.get('median', float('nan')):.3f} %, max {e.get('max', float('nan')):.3f} % "
-                f"(vs {s['coupled_hz'][0]:.4f} Hz)")
+                f"(vs {s['coupled_hz'][0]:.4f} Hz)",
+                why="one 22 s record of a lightly damped mode cannot pin its frequency to 0.3 % on "
+                    "every seed: the output-only variance floor sqrt(xi / (2 pi f T)) is of that "
+                    "order (docs/identification.md); combining crossings closes it")
     rows = []
     for s in data["scenarios"]:
         for n in range(3):
