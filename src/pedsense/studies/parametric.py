@@ -78,6 +78,24 @@ def _fmt(values: list[float]) -> str:
 
 
 # ------------------------------------------------------------------ Fig. 14: mass
+def _mass_trend_panel(ax, amps: dict[str, list[float]], walking: bool, label: str) -> None:
+    """The spectral amplitude at f_b1..f_b3 (and, for the walker, the 2 Hz pacing line) per
+    mass, over its value at the lightest mass: the trend the checks test, which the spectra
+    (on top of each other on a log scale) do not show."""
+    names = ["f_b1", "f_b2", "f_b3"] + (["2 Hz (f_p)"] if walking else [])
+    first = amps[f"{MASSES_KG[0]:g}"]
+    for n, name in enumerate(names):
+        rel = [amps[f"{m:g}"][n] / first[n] if first[n] > 0 else np.nan for m in MASSES_KG]
+        ax.plot(MASSES_KG, rel, "o-", ms=4, lw=1.0, label=name)
+    ax.axhline(1.0, color="0.6", lw=0.6)
+    ax.set_xlabel("Pedestrian mass (kg)")
+    ax.set_ylabel(f"Amplitude / at {MASSES_KG[0]:g} kg")
+    ax.set_title(f"peak amplitudes vs mass, {label}", fontsize=9)
+    ax.set_xticks(list(MASSES_KG))
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+
+
 def fig14(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
     """Fig. 14: masses 40/60/80/100 kg; standing & jumping at 9.9 m, standing at 13.2 m, walking."""
     from pedsense.studies import plotting as P
@@ -85,7 +103,7 @@ def fig14(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
     cases = [("standing", 9.9, "standing at x = 9.9 m"), ("jumping", 9.9, "jumping at x = 9.9 m"),
              ("standing", 13.2, "standing at x = 13.2 m"), ("walking", None, "walking")]
     r = StudyResult("fig14", "Influence of pedestrian mass", paper.STATEMENTS["fig14"])
-    fig, ax = P.figure(4, 2, height_per_row=2.6)
+    fig, ax = P.figure(4, 3, width=15.0, height_per_row=2.6)
     amps: dict[str, dict[str, list[float]]] = {}
     peaks: dict[str, list[float]] = {}
     detected: dict[str, dict[str, list[float | None]]] = {}
@@ -117,6 +135,7 @@ def fig14(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
         P.time_panel(ax[i, 0], sim.time_s, tseries, title=f"accelerations, {label}")
         P.spectrum_panel(ax[i, 1], sseries, modes=sim.truth["bridge_frequencies_hz"][:3], log=True,
                          pacing=[2, 4, 6] if act == "walking" else (), title=f"spectra, {label}")
+        _mass_trend_panel(ax[i, 2], amps[key], act == "walking", label)
     r.files.append(P.save(fig, out / "fig14.png"))
 
     def trend(key: str, n: int) -> list[float]:
