@@ -77,6 +77,11 @@ def _fmt(values: list[float]) -> str:
     return ", ".join(f"{v:.3g}" for v in values)
 
 
+def _fmt_hz(values: list[float | None]) -> str:
+    """Identified frequencies to 0.1 mHz, ``none`` where a mode was not found."""
+    return "[" + ", ".join("none" if v is None else f"{v:.4f}" for v in values) + "] Hz"
+
+
 # ------------------------------------------------------------------ Fig. 14: mass
 def _mass_trend_panel(ax, amps: dict[str, list[float]], walking: bool, label: str) -> None:
     """The spectral amplitude at f_b1..f_b3 (and, for the walker, the 2 Hz pacing line) per
@@ -216,7 +221,7 @@ def fig15(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
             slow["strongest_peak_3_to_4hz"] is not None
             and abs(slow["strongest_peak_3_to_4hz"] - 3.4) <= slow["resolution_hz"],
             f"strongest peak in 3-4 Hz at {slow['strongest_peak_3_to_4hz']:.3f} Hz; "
-            f"blind f_b1: {slow['blind_identified_hz'][0]}")
+            f"blind f_b1: {_fmt_hz(slow['blind_identified_hz'][:1])}")
     jog = res["jog"]
     r.check("jogging (3.3 m/s): f_b1 identified (paper method) within one bin of the paper's 3.4965 Hz",
             jog["paper_method_fb1_hz"] is not None
@@ -384,10 +389,10 @@ def fig18(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
         c = res[case]
         r.check(f"case {case}: f_b1 and f_b2 clearly visible although f_b1 = f_ps; f_b3 above Nyquist",
                 c["visible"][0] and c["visible"][1] and c["above_nyquist"][2],
-                f"SNR {_fmt(c['snr_db'][:2])} dB; blind {c['blind_identified_hz']}")
+                f"SNR {_fmt(c['snr_db'][:2])} dB; blind {_fmt_hz(c['blind_identified_hz'])}")
     c3 = res["3"]
     r.check("case 3: the first three bridge frequencies visible in the spectrum",
-            all(c3["visible"]), f"SNR {_fmt(c3['snr_db'])} dB; blind {c3['blind_identified_hz']}")
+            all(c3["visible"]), f"SNR {_fmt(c3['snr_db'])} dB; blind {_fmt_hz(c3['blind_identified_hz'])}")
     r.check("case 3: amplitude at f_p1 = 2 Hz exceeds the one at f_p2 = 4 Hz",
             c3["amplitude_pacing_mps2"][0] > c3["amplitude_pacing_mps2"][1],
             _fmt(c3["amplitude_pacing_mps2"][:2]))
@@ -398,7 +403,7 @@ def fig18(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
     r.check("case 4: f_b2 and f_b3 still identified; f_b1 hard to separate from the pacing line "
             "(not reported as a bridge frequency blind)",
             c4["blind_identified_hz"][1] is not None and c4["blind_identified_hz"][2] is not None
-            and c4["blind_identified_hz"][0] is None, f"blind {c4['blind_identified_hz']}",
+            and c4["blind_identified_hz"][0] is None, f"blind {_fmt_hz(c4['blind_identified_hz'])}",
             why="in case 4 f_b2 = 8.0 Hz and f_b3 = 18.0 Hz are the 4th and 9th harmonics of the "
                 "2 Hz pacing: their lines (and humps) are labelled pacing and blanked; telling a "
                 "bridge mode from a pacing line at k f_p is left open")
