@@ -309,8 +309,7 @@ def fig17(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
                 base = [peak_amplitude(ped, f) for f in modes]
             if lv == NOISE_LEVELS[-1] and base is not None:
                 amp_ratio[act] = [peak_amplitude(ped, f) / b for f, b in zip(modes, base, strict=True)]
-            if lv in (0.0, 0.05, 0.20):
-                series.append((f"{lv * 100:g} %", ped))
+            series.append((f"{lv * 100:g} %", ped))  # every level, as the paper's Fig. 17
             spectra[f"{act}_{lv * 100:g}pct"] = ped
         P.spectrum_panel(ax[i, 0], series[::-1], modes=runs[act][0.0].truth["bridge_frequencies_hz"][:3],
                          log=True, pacing=[2, 4, 6] if act == "walking" else (),
