@@ -103,8 +103,9 @@ def _table3_rows(r: StudyResult) -> list[list[str]]:
     return rows
 
 
-T3_HEAD = ["scenario", "mode", "paper (Hz)", "paper error", "paper method (Hz)", "error",
-           "pedsense (Hz)", "error", "true FE (Hz)", "coupled (Hz)"]
+T3_HEAD = ["scenario", "mode", "paper (Hz)", "paper's stated |error| (vs its true values)",
+           "paper method (Hz)", "error vs true FE", "pedsense (Hz)", "error vs true FE",
+           "true FE (Hz)", "coupled (Hz)"]
 
 
 def _seed_rows(r: StudyResult) -> list[list[str]]:
