@@ -34,18 +34,31 @@ def figure(nrows: int, ncols: int, width: float = 11.0, height_per_row: float = 
     return fig, axes
 
 
+#: Labels of marked lines closer than this share of the axis width are stacked, not overlaid.
+LABEL_GAP = 0.04
+
+
 def mark(ax, freqs: Sequence[float | None], *, prefix: str = "f_b", color: str = MODE_COLOR,
          labels: Sequence[str] | None = None, fmax: float | None = None,
-         y: float = 1.0) -> None:
-    """Dashed vertical lines at ``freqs`` labelled f_b1, f_b2, ... (or ``labels``)."""
-    lim = ax.get_xlim()[1] if fmax is None else fmax
+         y: float = 1.0, taken: list[float] | None = None) -> None:
+    """Dashed vertical lines at ``freqs`` labelled f_b1, f_b2, ... (or ``labels``).
+
+    ``taken``: frequencies already labelled on ``ax`` (extended with these): a label closer
+    than :data:`LABEL_GAP` of the axis width to one of them goes 9 points lower per such
+    neighbour, so close lines (f_b1 beside 2 f_p) keep readable labels."""
+    lo, hi = ax.get_xlim()
+    lim = hi if fmax is None else fmax
+    span = max(hi - lo, 1e-12)
+    placed = taken if taken is not None else []
     for i, f in enumerate(freqs):
         if f is None or not np.isfinite(f) or f > lim:
             continue
         lab = labels[i] if labels is not None else f"${prefix[0]}_{{{prefix[2:]}{i + 1}}}$"
         ax.axvline(f, color=color, ls="--", lw=0.8, alpha=0.7)
-        ax.annotate(lab, (f, y), xycoords=("data", "axes fraction"), xytext=(2, -10),
+        crowd = sum(abs(f - g) < LABEL_GAP * span for g in placed)
+        ax.annotate(lab, (f, y), xycoords=("data", "axes fraction"), xytext=(2, -10 - 9 * crowd),
                     textcoords="offset points", fontsize=7, color=color)
+        placed.append(f)
 
 
 def spectrum_panel(ax, series: Sequence[tuple[str, Spectrum]], *, modes: Sequence[float] = (),
@@ -60,9 +73,10 @@ def spectrum_panel(ax, series: Sequence[tuple[str, Spectrum]], *, modes: Sequenc
     ax.set_xlim(fmin, fmax)
     ax.set_xlabel("Frequency (Hz)")
     ax.set_ylabel("Amplitude (m/s²)" + (" [log]" if log else ""))
-    mark(ax, list(modes), fmax=fmax)
+    taken: list[float] = []
+    mark(ax, list(modes), fmax=fmax, taken=taken)
     if pacing:
-        mark(ax, list(pacing), color=PACING_COLOR, fmax=fmax, y=0.9,
+        mark(ax, list(pacing), color=PACING_COLOR, fmax=fmax, y=0.9, taken=taken,
              labels=["$f_p$"] + [f"${k}f_p$" for k in range(2, len(pacing) + 1)])
     if title:
         ax.set_title(title, fontsize=9)
