@@ -132,3 +132,16 @@ def test_a_baseline_with_several_pedestrians_is_chosen_with_baseline_column(run_
     one_line_error(run_cli("identify", main, "--baseline-column", "2"),
                    "--baseline-column applies to --baseline")
     assert "--baseline-column" in _help(run_cli, "identify")
+
+
+@pytest.mark.parametrize("cmd", ["identify", "inspect"])
+def test_format_help_lists_every_reader_format(run_cli, cmd):
+    """identify's --format said only "Input format (default: auto)" (the newcomer review)."""
+    import re
+
+    from pedsense.recordings.io import FORMATS
+
+    text = " ".join(re.sub(r"[│╭╮╰╯─]", " ", run_cli(cmd, "--help").out).split())
+    listed = re.search(r"Force a format: ([a-z, -]+)\.", text)
+    assert listed is not None, text
+    assert [f.strip() for f in listed.group(1).split(",")] == list(FORMATS)

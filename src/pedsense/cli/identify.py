@@ -226,7 +226,7 @@ def _read_baseline(path: Path, format: str, column: str | None):  # noqa: ANN202
 @app.command("identify")
 def identify_command(
     file: Annotated[Path, typer.Argument(help="Recording file (pedsense CSV, phone export, ...).")],
-    format: Annotated[str, typer.Option("--format", help="Input format (default: auto).")] = "auto",
+    format: Annotated[str, typer.Option("--format", "-f", help="Force a format: auto, pedsense-csv, phyphox, sensor-logger, csv, xlsx.")] = "auto",
     column: Annotated[str | None, typer.Option("--column", help="Column to read: a pedsense CSV's pedestrian (number, name or short name: 2, pedestrian_2_acceleration_mps2 or pedestrian_2), or a generic CSV's vertical (or x,y,z), counted from 1 including the time column (time,ax,ay,az: az is 4); the time column cannot be chosen.")] = None,
     activity: Annotated[str | None, typer.Option("--activity", help="standing | jumping | walking, or deck for a sensor lying on the deck or fixed to the bridge (optional hint).")] = None,
     speed: Annotated[float | None, typer.Option("--speed", help="Walking speed in m/s (hint).")] = None,
