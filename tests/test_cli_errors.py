@@ -80,15 +80,24 @@ def test_identify_band_above_a_slow_sensors_nyquist_names_the_file(tmp_path, run
 def test_an_empty_path_is_refused_in_one_line_and_writes_nothing(tmp_path, run_cli, monkeypatch,
                                                                 args):
     """typer reads "" as Path("."), the current folder: refused before anything runs."""
+    line = _refused_in_a_folder_of_inputs(tmp_path, run_cli, monkeypatch, args)
+    assert "is an empty path" in line
+
+
+def _refused_in_a_folder_of_inputs(tmp_path, run_cli, monkeypatch, args) -> str:
+    """Run ``args`` in ``tmp_path`` beside an empty scenario.toml and a one-row rec.csv; assert
+    exit 2, one error line, nothing written; return the line."""
     monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("PEDSENSE_RAW_DIR", str(tmp_path / "raw"))
     (tmp_path / "scenario.toml").write_text("")
-    (tmp_path / "rec.csv").write_text("")
+    (tmp_path / "rec.csv").write_text("time,acc\n0,0\n")
     before = sorted(p.name for p in tmp_path.iterdir())
     r = run_cli(*args)
     assert r.code == 2, r.err
     lines = r.err.strip().splitlines()
-    assert len(lines) == 1 and "is an empty path" in lines[0], r.err
+    assert len(lines) == 1, r.err
     assert sorted(p.name for p in tmp_path.iterdir()) == before
+    return lines[0]
 
 
 def test_an_empty_value_of_a_text_option_is_still_accepted(tmp_path, run_cli, monkeypatch):
@@ -432,16 +441,8 @@ def test_staged_files_are_never_moved_onto_a_fifo(tmp_path):
 def test_a_file_typed_as_a_folder_is_refused(tmp_path, run_cli, monkeypatch, args, named):
     """typer's Path dropped the trailing '/', and the file was read where the OS says 'Not a
     directory'."""
-    monkeypatch.chdir(tmp_path)
-    monkeypatch.setenv("PEDSENSE_RAW_DIR", str(tmp_path / "raw"))
-    (tmp_path / "scenario.toml").write_text("")
-    (tmp_path / "rec.csv").write_text("time,acc\n0,0\n")
-    before = sorted(p.name for p in tmp_path.iterdir())
-    r = run_cli(*args)
-    assert r.code == 2, r.err
-    lines = r.err.strip().splitlines()
-    assert len(lines) == 1 and named in lines[0] and lines[0].endswith(" is a file"), r.err
-    assert sorted(p.name for p in tmp_path.iterdir()) == before
+    line = _refused_in_a_folder_of_inputs(tmp_path, run_cli, monkeypatch, args)
+    assert named in line and line.endswith(" is a file"), line
 
 
 def test_a_folder_typed_with_a_trailing_separator_is_still_a_folder(tmp_path, run_cli,
