@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from pedsense.recordings.writers import atomic_write_text  # studies.report imports it here
+from pedsense.recordings.writers import atomic_write_text
 from pedsense.signal.types import Spectrum
 from pedsense.simulate import Simulation
 from pedsense.studies.methods import hann_spectrum, local_maxima

@@ -18,10 +18,10 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from pedsense.recordings.writers import atomic_write_text
 from pedsense.studies import paper
 from pedsense.studies.common import (
     StudyResult,
-    atomic_write_text,
     limit_blas_threads,
     process_pool,
     write_json,
