@@ -145,3 +145,27 @@ def test_format_help_lists_every_reader_format(run_cli, cmd):
     listed = re.search(r"Force a format: ([a-z, -]+)\.", text)
     assert listed is not None, text
     assert [f.strip() for f in listed.group(1).split(",")] == list(FORMATS)
+
+
+def test_the_command_line_starts_without_identification_or_scipy_signal():
+    """`pedsense --help` took 1.5 s: cli.crowd imported pedsense.crowd, whose package
+    imported identification and scipy.signal (0.55 s without). In a fresh interpreter."""
+    import subprocess
+    import sys
+
+    code = ("import sys, pedsense.cli; pedsense.cli._register(); "
+            "print(sorted(m for m in ('scipy.signal', 'pedsense.signal.identify', "
+            "'pedsense.crowd.aggregate') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]", out.stdout
+
+
+def test_the_crowd_package_still_gives_its_names():
+    import pedsense.crowd as crowd
+    from pedsense.crowd import CrowdPeaks, consensus, track
+
+    assert crowd.consensus is consensus and crowd.track is track
+    assert CrowdPeaks.__module__ == "pedsense.crowd.aggregate"
+    assert set(crowd.__all__) <= set(dir(crowd))
+    with pytest.raises(AttributeError):
+        crowd.no_such_name  # noqa: B018

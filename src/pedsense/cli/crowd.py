@@ -12,7 +12,6 @@ from typing import Annotated
 import typer
 
 from pedsense.cli import PedsenseTyper, app, check_activity, check_plot_path, check_workers
-from pedsense.crowd.aggregate import QUICK_IDENTIFY_OPTIONS
 from pedsense.crowd.start_times import (
     INGEST_TIME_SOURCE,
     MTIME_SOURCE,
@@ -247,6 +246,7 @@ def ingest_command(
     from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeElapsedColumn
 
     from pedsense.cli import progress_bar
+    from pedsense.crowd.aggregate import QUICK_IDENTIFY_OPTIONS
     from pedsense.crowd.pipeline import ingest_paths
 
     check_activity(activity)

@@ -10,29 +10,29 @@
 * :func:`pedsense.crowd.validate.crowd_validation` is the public crowd metric.
 """
 
-from pedsense.crowd.aggregate import (
-    CROWD_IDENTIFY_OPTIONS,
-    Consensus,
-    CrowdMode,
-    CrowdPeaks,
-    consensus,
-    consensus_from_identifications,
-    crowd_identify_options,
-    peak_records,
-)
-from pedsense.crowd.tracking import Flag, Tracking, time_windows, track
+import importlib
+from typing import Any
 
-__all__ = [
-    "CROWD_IDENTIFY_OPTIONS",
-    "Consensus",
-    "CrowdMode",
-    "CrowdPeaks",
-    "Flag",
-    "Tracking",
-    "consensus",
-    "consensus_from_identifications",
-    "crowd_identify_options",
-    "peak_records",
-    "time_windows",
-    "track",
-]
+#: Where each name of the package lives: imported on first use (PEP 562), so that importing a
+#: light submodule (``pedsense.crowd.start_times``, as ``pedsense --help`` does) does not load
+#: identification and scipy.
+_LAZY = {
+    **{name: "pedsense.crowd.aggregate" for name in (
+        "CROWD_IDENTIFY_OPTIONS", "Consensus", "CrowdMode", "CrowdPeaks", "consensus",
+        "consensus_from_identifications", "crowd_identify_options", "peak_records")},
+    **{name: "pedsense.crowd.tracking" for name in ("Flag", "Tracking", "time_windows", "track")},
+}
+
+__all__ = sorted(_LAZY)
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'pedsense.crowd' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
