@@ -121,10 +121,11 @@ def _file_typed_as_folder(values: list[tuple[str, object, str]]) -> str | None:
     an existing file, or ``None``: typer's ``Path`` drops the separator and the file was read,
     where the shell and the OS refuse it (``Not a directory``). ``values`` as
     :func:`_path_values` returns them."""
-    seps = tuple(s for s in (os.sep, os.altsep) if s)
+    from pedsense.cli._files import SEPARATORS
+
     for which, param, value in values:
-        bare = value.rstrip("".join(seps))
-        if value.endswith(seps) and bare and not os.path.isdir(value) and os.path.lexists(bare):
+        bare = value.rstrip("".join(SEPARATORS))
+        if value.endswith(SEPARATORS) and bare and not os.path.isdir(value) and os.path.lexists(bare):
             option = "" if param is None else f"{which} "
             return (f"{option}{value} ends in {value[-1]!r}, which names a folder, but {bare} "
                     f"is a file")

@@ -22,7 +22,8 @@ StagedWrite = tuple[str, Path, Callable[[Path], list[Path]]]
 #: folder was meant. Set by :class:`pedsense.cli.PedsenseCommand` while parsing.
 TYPED_PATHS: ContextVar[dict[str, str] | None] = ContextVar("pedsense_typed_paths", default=None)
 
-_SEPARATORS = tuple(s for s in (os.sep, os.altsep) if s)
+#: The path separators a typed path may end in (``/``; also ``\\`` on Windows).
+SEPARATORS = tuple(s for s in (os.sep, os.altsep) if s)
 
 
 def check_output_file(what: str, path: Path) -> None:
@@ -31,7 +32,7 @@ def check_output_file(what: str, path: Path) -> None:
     socket: moving the written file into place would replace it), or whose folder cannot be
     made or written (the nearest existing ancestor is a file or read-only)."""
     typed = (TYPED_PATHS.get() or {}).get(what)
-    if typed is not None and typed.endswith(_SEPARATORS):
+    if typed is not None and typed.endswith(SEPARATORS):
         raise InputError(f"{what} {typed} ends in {typed[-1]!r}, which names a folder; "
                          f"{what} takes a file name")
     if path.is_dir():
