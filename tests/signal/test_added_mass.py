@@ -41,9 +41,9 @@ def test_dynamic_mass_below_resonance_exceeds_static_mass():
 
 
 def test_bad_inputs():
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match="position 40.0 m is off the 33.0 m span"):
         empty_bridge_frequency_hz(3.5, **dict(PAPER, position_m=40.0))
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match="span and bridge mass per length must be positive"):
         empty_bridge_frequency_hz(3.5, **dict(PAPER, bridge_mass_per_length_kgm=0.0))
 
 

@@ -47,17 +47,21 @@ def test_band_above_nyquist_is_one_line_exit_2(run_cli, tmp_path):
 
 
 def test_bad_inputs_exit_2(run_cli, tmp_path):
-    assert run_cli("identify", tmp_path / "missing.csv").code == 2
+    from clihelpers import one_line_error
+
+    missing = tmp_path / "missing.csv"
+    one_line_error(run_cli("identify", missing), f"{missing}: no such file or folder")
     bad = tmp_path / "bad.csv"
     bad.write_text("hello,world\n1,2\n")
-    r = run_cli("identify", bad)
-    assert r.code == 2 and r.err.strip().count("\n") == 0
-    r = run_cli("identify", _csv(tmp_path), "--activity", "dancing")
-    assert r.code == 2 and r.err.strip().count("\n") == 0
+    one_line_error(run_cli("identify", bad), f"{bad}: time column does not advance")
+    one_line_error(run_cli("identify", _csv(tmp_path), "--activity", "dancing"),
+                   "--activity must be standing, jumping, walking or deck, got 'dancing'")
     r = run_cli("identify", _csv(tmp_path, 2))
-    assert r.code == 2 and "--column" in r.err
+    one_line_error(r, "several pedestrian columns", "--column")
     r = run_cli("identify", _csv(tmp_path, 2), "--column", "pedestrian_2_acceleration_mps2", "--json")
-    assert r.code == 0
+    assert r.code == 0, r.err
+    # the chosen column is analysed: both columns hold the same two modes
+    assert abs(json.loads(r.out)["bridge_frequencies_hz"][0] - 3.57) < 0.005
 
 
 def test_body_filter_flag_reaches_the_fit(run_cli, tmp_path):
@@ -80,7 +84,7 @@ def test_body_filter_flag_reaches_the_fit(run_cli, tmp_path):
         r = run_cli("identify", path, "--json", flag)
         assert r.code == 0, r.err
         d = json.loads(r.out)
-        assert d["pacing_hz"] is not None
+        assert d["pacing_hz"] == pytest.approx(2.0, abs=0.01)  # the normal gait's pacing
         out[flag] = [m["frequency_hz"] for m in d["modes"] if 6.2 < m["frequency_hz"] < 6.8]
     on, off = out["--body-filter"], out["--no-body-filter"]
     assert on and off
@@ -96,6 +100,7 @@ def test_plot_format_is_checked_before_any_work(run_cli, tmp_path):
         assert not (tmp_path / bad).exists()
     r = run_cli("inspect", _csv(tmp_path), "--plot", tmp_path / "x.xyz")
     assert r.code == 2 and r.err.strip().count("\n") == 0, r.err
+    assert "unsupported image format '.xyz'" in r.err and not (tmp_path / "x.xyz").exists()
 
 
 def test_no_metadata_ignores_the_sidecar_hints(run_cli, tmp_path):
@@ -110,6 +115,11 @@ def test_no_metadata_ignores_the_sidecar_hints(run_cli, tmp_path):
     blind = json.loads(run_cli("identify", path, "--json", "--no-metadata").out)
     assert hinted.get("empty_bridge_frequencies_hz")
     assert not blind.get("empty_bridge_frequencies_hz")
+    # the hints are the sidecar's: 60 kg standing at 9.9 m on the 224 kg/m, 33 m span raise
+    # the identified f_b1 by 3.5916 / 3.568 (GUIDE section 4), as in test_identify.py
+    ratio = hinted["empty_bridge_frequencies_hz"][0] / hinted["bridge_frequencies_hz"][0]
+    assert ratio == pytest.approx(3.5916 / 3.568, rel=1e-3)
+    assert blind["bridge_frequencies_hz"] == hinted["bridge_frequencies_hz"]
 
 
 def test_table_lists_mode_estimates_with_uncertainty(run_cli, tmp_path):

@@ -68,5 +68,5 @@ def test_bad_lines(freqs, match):
 
 
 def test_bad_record():
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match="needs a finite 1-D record of at least 8 samples"):
         remove_lines(np.array([1.0, np.nan] * 10), FS, [2.0])

@@ -2,6 +2,7 @@
 
 import importlib
 import json
+import re
 
 import numpy as np
 import pytest
@@ -100,15 +101,18 @@ def test_record_with_a_gap_uses_the_longest_segment():
     assert any("gap" in n for n in ident.notes)
 
 
-@pytest.mark.parametrize("kwargs", [{"activity": "running"}, {"band_hz": (1.0, 80.0)},
-                                    {"speed_mps": -1.0}])
-def test_bad_hints_raise(kwargs):
-    with pytest.raises(InputError):
+@pytest.mark.parametrize("kwargs, says", [
+    ({"activity": "running"}, "activity must be one of standing, jumping, walking, deck, got 'running'"),
+    ({"band_hz": (1.0, 80.0)}, "band 1-80 Hz reaches above the Nyquist frequency 50 Hz"),
+    ({"speed_mps": -1.0}, "speed_mps must be between 0.1 and 12 m/s, got -1.0"),
+])
+def test_bad_hints_raise(kwargs, says):
+    with pytest.raises(InputError, match=re.escape(says)):
         identify(_rec(), **kwargs)
 
 
 def test_not_a_recording():
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match=r"identify\(\) needs a Recording, got ndarray"):
         identify(np.zeros(100))
 
 

@@ -54,9 +54,9 @@ def test_band_defaults_and_errors():
     assert resolve_band(s, (1.0, None)) == (1.0, pytest.approx(45.0))
     with pytest.raises(InputError, match="Nyquist"):
         resolve_band(s, (1.0, 60.0))
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match="band lower edge -1 Hz is negative"):
         resolve_band(s, (-1.0, 10.0))
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match="band 10-10.01 Hz is empty or narrower than three bins"):
         resolve_band(s, (10.0, 10.01))
 
 

@@ -88,9 +88,9 @@ def test_a_line_far_from_every_mode_is_not_called_resonant():
 
 
 def test_bad_input_is_an_error():
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match="needs a finite 1-D record of at least 16 samples"):
         fit_resonant_line(np.full(100, np.nan), FS, 3.0)
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match="line 49.9 Hz too close to 0 Hz or Nyquist"):
         fit_resonant_line(np.zeros(1000), FS, 49.9)
 
 
@@ -147,8 +147,10 @@ def test_a_resonant_walker_reports_the_mode_in_its_line(seed):
 def test_a_walker_off_resonance_reports_no_resonant_line():
     rec, f1 = _walk(1.07, 1)
     r = identify.identify(rec, use_metadata=False)
-    assert r.pacing_hz is not None
+    assert r.pacing_hz == pytest.approx(2.0, abs=0.01)  # the normal gait's 2 Hz
     assert not [m for m in r.modes if m.source == "resonant-line"]
+    # f_b1 is 7 % above 2 f_p, outside the blank: an ordinary mode near the FE value
+    assert any(abs(f / f1 - 1) < 0.01 for f in r.bridge_frequencies_hz), (f1, r.bridge_frequencies_hz)
 
 
 @pytest.mark.parametrize("noise", [0.0, 0.01])

@@ -3,9 +3,8 @@
 import numpy as np
 import pytest
 
-simulate_mod = pytest.importorskip("pedsense.simulate")
-
-from pedsense.signal import identify  # noqa: E402
+import pedsense.simulate as simulate_mod
+from pedsense.signal import identify
 
 
 def _scenario(activity, seed, noise=0.0):

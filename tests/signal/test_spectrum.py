@@ -1,5 +1,7 @@
 """Spectrum scaling and resolution against closed forms."""
 
+import re
+
 import numpy as np
 import pytest
 from sigfixtures import FS, recording, time_axis
@@ -37,13 +39,17 @@ def test_welch_psd_integrates_to_the_variance():
     assert var == pytest.approx(0.04, rel=0.05)
 
 
-@pytest.mark.parametrize("kwargs", [{"kind": "nope"}, {"zero_pad": 0}, {"window": "nowindow"},
-                                    {"detrend": "cubic"}])
-def test_bad_arguments_raise_input_error(kwargs):
-    with pytest.raises(InputError):
+@pytest.mark.parametrize("kwargs, says", [
+    ({"kind": "nope"}, "kind must be 'amplitude' or 'psd', got 'nope'"),
+    ({"zero_pad": 0}, "zero_pad must be a positive integer, got 0"),
+    ({"window": "nowindow"}, "unknown window 'nowindow'"),
+    ({"detrend": "cubic"}, "detrend must be 'linear', 'constant' or None, got 'cubic'"),
+])
+def test_bad_arguments_raise_input_error(kwargs, says):
+    with pytest.raises(InputError, match=re.escape(says)):
         spectrum(np.zeros(100), FS, **kwargs)
 
 
 def test_plain_array_needs_a_sample_rate():
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match="sample_rate_hz is required when the signal is a plain array"):
         spectrum(np.zeros(100))

@@ -5,9 +5,7 @@ import json
 import numpy as np
 import pytest
 
-pytest.importorskip("pedsense.simulate")
-
-from pedsense.signal.validate import draw_case, run_case, validate  # noqa: E402
+from pedsense.signal.validate import draw_case, run_case, validate
 
 
 def test_case_draws_are_deterministic_and_in_range():
@@ -31,8 +29,11 @@ def test_run_case_and_summary():
     assert [x.case for x in results] == list(range(3))
     assert run_case(3, 1) == results[1]  # same draw, same answer
     assert set(summary) == {"standing", "jumping", "walking", "all"}
-    for s in summary.values():
-        assert 0.0 <= s["blind_f1_success"] <= 1.0
+    # each rate is the share of its cases that succeeded (three cases: one per activity)
+    for name, s in summary.items():
+        mine = [x for x in results if name in ("all", x.activity)]
+        assert s["blind_f1_success"] == pytest.approx(np.mean([x.blind_success for x in mine]))
+        assert s["hinted_f1_success"] == pytest.approx(np.mean([x.hinted_success for x in mine]))
     json.dumps([x.to_dict() for x in results], allow_nan=False)
     # the bridge-mass-only identification runs for the fixed pedestrians, not the walker
     assert [x.bridge_mass_f1_hz is None for x in results] == [False, False, True]
@@ -48,6 +49,10 @@ def test_cli_validate_json(run_cli):
     assert r.code == 0, r.err
     d = json.loads(r.out)
     assert d["cases"] == 3 and len(d["results"]) == 3 and "all" in d["summary"]
+    # the command prints what the library computes for the same seed
+    results, summary = validate(3, 1, workers=1)
+    assert d["results"] == json.loads(json.dumps([x.to_dict() for x in results]))
+    assert d["summary"] == json.loads(json.dumps(summary))
 
 
 def test_cli_validate_table_fits_80_columns(run_cli, monkeypatch):
@@ -72,6 +77,7 @@ def test_cli_validate_table_fits_80_columns(run_cli, monkeypatch):
 def test_cli_validate_bad_cases(run_cli):
     r = run_cli("validate", "--cases", "0")
     assert r.code == 2 and r.err.strip().count("\n") == 0
+    assert "--cases must be between 1 and 100,000, got 0" in r.err, r.err
 
 
 def test_ceiling_is_the_variance_floor_probability_with_and_without_the_mass_shift():
