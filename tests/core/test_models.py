@@ -1,5 +1,7 @@
 """Models against the paper's numbers (GUIDE §4) and closed forms."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -167,11 +169,16 @@ def test_jumping_force_single_jump_then_zero():
     assert rep.sum() * dt == pytest.approx(3 * impulse, rel=1e-4)
 
 
-@pytest.mark.parametrize("bad", [lambda: standing_sdof(-5), lambda: walking_sdof(60, 5.0),
-                                 lambda: Footbridge(length_m=-1), lambda: Footbridge(elements=1),
-                                 lambda: jumping_force(np.zeros(3), 60, jumping_hz=3.0)])
-def test_impossible_parameters_raise_input_error(bad):
-    with pytest.raises(InputError):
+@pytest.mark.parametrize("bad, says", [
+    (lambda: standing_sdof(-5), "pedestrian mass_kg must be between 20 and 250 kg, got -5"),
+    (lambda: walking_sdof(60, 5.0), "pacing_hz must be between 1.0 and 3.5 Hz, got 5.0"),
+    (lambda: Footbridge(length_m=-1), "bridge.length_m = -1 m is outside the physical range"),
+    (lambda: Footbridge(elements=1), "bridge.elements must be an integer from 2 to 400, got 1"),
+    (lambda: jumping_force(np.zeros(3), 60, jumping_hz=3.0),
+     "jumping_hz must be between 0.2 and 2 Hz"),
+])
+def test_impossible_parameters_raise_input_error(bad, says):
+    with pytest.raises(InputError, match=re.escape(says)):
         bad()
 
 
@@ -182,5 +189,5 @@ def test_stiffness_loss_in_the_middle_element_lowers_modes_1_and_3_most():
     shift = d.frequencies_hz[:3] / b.frequencies_hz[:3] - 1
     # element 5 of 10 sits at midspan: a node of mode 2, antinode of modes 1 and 3
     assert shift[0] < -0.009 and shift[2] < -0.006 and abs(shift[1]) < 0.002
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match=re.escape("element 10 does not exist (0..9)")):
         b.with_stiffness_loss(10, 0.1)

@@ -139,10 +139,12 @@ def test_cli_bad_scenario_is_one_line_exit_2(run_cli, tmp_path):
     assert r.code == 2
     assert r.err.count("\n") == 1 and "mass_kg" in r.err
     assert not out.exists()  # nothing written half-way
-    assert run_cli("simulate", tmp_path / "missing.toml", "--json").code == 2
+    r = run_cli("simulate", tmp_path / "missing.toml", "--json")
+    assert r.code == 2 and f"{tmp_path / 'missing.toml'}: no such scenario file" in r.err, r.err
     (tmp_path / "junk.toml").write_bytes(b"\x00\xff\xfe garbage")
     r = run_cli("simulate", tmp_path / "junk.toml", "--json")
     assert r.code == 2 and r.err.count("\n") == 1
+    assert "junk.toml: not a text (TOML) file" in r.err, r.err
 
 
 def test_cli_modes(run_cli):
@@ -198,10 +200,11 @@ def test_cli_simulate_details_has_positions_forces_and_stations(run_cli, tmp_pat
 
 def test_cli_usage_errors_exit_2(run_cli):
     r = run_cli("simulate", EXAMPLES / "paper-walking.toml")  # no output requested
-    assert r.code == 2 and "--out" in r.err
+    assert r.code == 2 and "give --out FILE.csv, --details FILE.csv and/or --json" in r.err, r.err
     r = run_cli("simulate", EXAMPLES / "paper-walking.toml", "--json", "--format", "xml")
-    assert r.code == 2 and "--format" in r.err
-    assert run_cli("no-such-command").code == 2
+    assert r.code == 2 and "--format must be 'pedsense' or 'phyphox', got 'xml'" in r.err, r.err
+    r = run_cli("no-such-command")
+    assert r.code == 2 and "No such command 'no-such-command'" in r.err, r.err
 
 
 def test_phyphox_export_goes_through_the_ingest_path(run_cli, tmp_path):
