@@ -42,7 +42,8 @@ def test_a_failure_leaves_the_old_file_and_no_temporary_file(tmp_path, monkeypat
 
         monkeypatch.setattr(writers.os, "replace", fail)
         err = OSError
-    with pytest.raises(err):
+    with pytest.raises(err, match="surrogates not allowed" if err is UnicodeEncodeError
+                       else "disk went away"):
         atomic_write_text(p, text)
     assert p.read_text() == "old\n"
     assert os.listdir(tmp_path) == ["out.csv"]

@@ -303,7 +303,6 @@ def test_good_phyphox_clock_gives_no_note(tmp_path):
 
 
 def test_broken_clock_sheet_in_a_phyphox_xlsx_gives_a_note(tmp_path):
-    pytest.importorskip("openpyxl")
     p = phyphox_workbook(tmp_path / "walk.xlsx", walk(duration_s=20),
                          [["START", 0.0, "yesterday", ""]])
     rec = read_recording(p)

@@ -82,7 +82,8 @@ def test_rigid_ground_walks_report_no_bridge(recordings_dir, name, bridge_allowe
 
     rec = read_recording(recordings_dir / OXFORD / name)
     ident = identify(rec)
-    assert ident.pacing_hz is not None
+    truth = _truth(recordings_dir, name, None if name.startswith("validation/") else "stepcounter")
+    assert ident.pacing_hz == pytest.approx(truth, rel=0.03), (ident.pacing_hz, truth)
     assert any("cadence wanders" in n for n in ident.notes)
     assert len(ident.bridge_frequencies_hz) <= bridge_allowed, ident.bridge_frequencies_hz
     # a correct hint must not make it worse: told "walking", the Samsung front-pocket walk
@@ -112,7 +113,9 @@ def test_a_walk_declared_standing_or_deck_reports_no_gait_line_as_a_mode(recordi
 
     rec = read_recording(recordings_dir / OXFORD / name)
     r = identify(rec, activity=activity)
-    assert r.pacing_hz is not None
+    # the comb the check below leans on is the walk's own (ground-truth cadence, 3 %)
+    truth = _truth(recordings_dir, name, None if name.startswith("validation/") else "stepcounter")
+    assert r.pacing_hz == pytest.approx(truth, rel=0.03), (r.pacing_hz, truth)
     half = max(0.12, 2.5 * r.resolution_hz)
     for f in r.bridge_frequencies_hz:
         k = round(2 * f / r.pacing_hz)

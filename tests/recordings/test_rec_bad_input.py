@@ -58,7 +58,11 @@ CASES = {
     "empty": (lambda p: p.write_bytes(b""), "empty"),
     "whitespace-only": (lambda p: p.write_text("\n\n   \n"), "empty"),
     "binary-junk": (lambda p: p.write_bytes(bytes(range(256)) * 40), "binary"),
-    "wrong-columns": (lambda p: p.write_text("name,colour\nbob,red\nann,blue\n"), ""),
+    "wrong-columns": (lambda p: p.write_text("name,colour\nbob,red\nann,blue\n"),
+                      "no numeric acceleration column"),
+    # (prose: "rows have more fields than the header" is what it says today, which is true of
+    # the tokens but does not say "no table of numbers" as probe.not_a_recording does; only
+    # the file name is required here)
     "text-only": (lambda p: p.write_text("hello world\nthis is not data\n"), ""),
     "nans": (_nans, "NaN"),
     "blank-cell": (_blank_cell, "missing"),
@@ -75,7 +79,7 @@ CASES = {
     ),
     "constant-time": (
         lambda p: p.write_text("\n".join(f"5,{np.sin(i):.4f}" for i in range(300)) + "\n"),
-        "",
+        "time column does not advance",
     ),
     "no-gravity-in-total": (
         lambda p: p.write_text(
@@ -85,7 +89,8 @@ CASES = {
         ),
         "gravity",
     ),
-    "ragged-rows": (lambda p: p.write_text("t,x,y,z\n0,1,2,3\n0.01,1,2,3,4,5\n0.02,1,2\n"), ""),
+    "ragged-rows": (lambda p: p.write_text("t,x,y,z\n0,1,2,3\n0.01,1,2,3,4,5\n0.02,1,2\n"),
+                    "cannot parse the table"),
 }
 
 
@@ -117,13 +122,20 @@ def test_unknown_format(tmp_path, run_cli):
     assert res.code == 2 and "unknown format" in res.err and len(res.err.strip().splitlines()) == 1
 
 
-def test_forcing_wrong_format(tmp_path, run_cli):
+@pytest.mark.parametrize("fmt, says", [
+    ("phyphox", "no x/y/z acceleration columns (header: time (s), ax (m/s^2)"),
+    ("sensor-logger", "no numeric 'time' or 'seconds_elapsed' column"),
+    ("pedsense-csv", "not a pedsense simulation CSV (header 'time (s),ax (m/s^2)"),
+    ("xlsx", "not a readable xlsx workbook"),
+])
+def test_forcing_wrong_format(tmp_path, run_cli, fmt, says):
+    """A generic CSV forced through another reader: that reader says what it missed."""
     p = tmp_path / "a.csv"
     p.write_text("\n".join(_good_rows()) + "\n")
-    for fmt in ("phyphox", "sensor-logger", "pedsense-csv", "xlsx"):
-        res = run_cli("inspect", p, "--format", fmt)
-        assert res.code == 2, fmt
-        assert str(p) in res.err and len(res.err.strip().splitlines()) == 1, (fmt, res.err)
+    res = run_cli("inspect", p, "--format", fmt)
+    assert res.code == 2, fmt
+    assert str(p) in res.err and len(res.err.strip().splitlines()) == 1, (fmt, res.err)
+    assert says in res.err, res.err
 
 
 def test_empty_folder_and_unrelated_zip(tmp_path, run_cli):
@@ -131,28 +143,38 @@ def test_empty_folder_and_unrelated_zip(tmp_path, run_cli):
     d.mkdir()
     res = run_cli("inspect", d)
     assert res.code == 2 and str(d) in res.err
+    assert "not a recognised export (empty folder" in res.err, res.err
     z = tmp_path / "photos.zip"
     with zipfile.ZipFile(z, "w") as zf:
         zf.writestr("a.jpg", b"\xff\xd8\xff")
         zf.writestr("b.jpg", b"\xff\xd8\xff")
     res = run_cli("inspect", z)
     assert res.code == 2 and str(z) in res.err
+    assert "not a recognised export (no CSV files and 2 other files" in res.err, res.err
 
 
 def test_damaged_zip(tmp_path, run_cli):
+    """200 zeroed bytes in the middle of the accelerometer member's compressed data: that
+    member cannot be read, which is one line naming it (the test accepted exit 0 too, with
+    the damage wherever a third of the file fell)."""
     w = walk(duration_s=5)
     z = tmp_path / "export.zip"
     with zipfile.ZipFile(z, "w", compression=zipfile.ZIP_DEFLATED) as zf:
         for name, text in sensor_logger_files(w).items():
             zf.writestr(name, text)
+    with zipfile.ZipFile(z) as zf:
+        info = zf.getinfo("TotalAcceleration.csv")
     raw = bytearray(z.read_bytes())
-    mid = len(raw) // 3
+    # the member's data follows its 30-byte local header, name and extra field
+    start = info.header_offset + 30 + len(info.filename) + len(info.extra)
+    assert info.compress_size > 1000
+    mid = start + info.compress_size // 2
     raw[mid : mid + 200] = b"\x00" * 200
     z.write_bytes(bytes(raw))
     res = run_cli("inspect", z)
-    assert res.code in (0, 2), res.err
-    if res.code == 2:
-        assert len(res.err.strip().splitlines()) == 1 and str(z) in res.err
+    assert res.code == 2, (res.out, res.err)
+    assert len(res.err.strip().splitlines()) == 1, res.err
+    assert f"{z}:TotalAcceleration.csv: cannot read" in res.err, res.err
 
 
 def test_sensor_logger_folder_without_accelerometer(tmp_path, run_cli):
@@ -163,6 +185,7 @@ def test_sensor_logger_folder_without_accelerometer(tmp_path, run_cli):
     d = write_folder(tmp_path / "export", files)
     res = run_cli("inspect", d, "--format", "sensor-logger")
     assert res.code == 2 and str(d) in res.err
+    assert "no Accelerometer.csv or TotalAcceleration.csv in the export" in res.err, res.err
 
 
 def test_bad_json(tmp_path, run_cli):
@@ -170,6 +193,7 @@ def test_bad_json(tmp_path, run_cli):
     p.write_text('[{"sensor": "Accelerometer", "time": "12", "x": "oops"')
     res = run_cli("inspect", p)
     assert res.code == 2 and str(p) in res.err and len(res.err.strip().splitlines()) == 1
+    assert "not valid JSON" in res.err, res.err
 
 
 def test_band_above_nyquist_is_refused(tmp_path):

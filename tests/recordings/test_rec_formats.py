@@ -126,7 +126,6 @@ def test_phyphox_export_folder(tmp_path):
 
 
 def test_phyphox_xlsx(tmp_path):
-    pytest.importorskip("openpyxl")
     w = walk(duration_s=20)
     p = phyphox_workbook(tmp_path / "walk.xlsx", w, [
         ["START", 0.0, 1_700_000_000.0, ""], ["PAUSE", 10.0, 1_700_000_010.0, ""],
@@ -137,6 +136,8 @@ def test_phyphox_xlsx(tmp_path):
     assert rec.metadata["format"] == "phyphox"
     assert rec.metadata["device"] == "Apple iPhone 13"
     assert len(rec.segments()) == 2
+    # the 6 s pause between the two STARTs (10 s -> 16 s system time) is a gap of 6 s
+    np.testing.assert_allclose(np.diff(rec.time_s)[rec.gap_indices()], [6.0 + 0.01], atol=1e-6)
 
 
 # ---------------------------------------------------------------- Sensor Logger
@@ -204,6 +205,8 @@ def test_sensor_logger_total_only_falls_back_to_lowpass(tmp_path):
     rec = read_recording(write_folder(tmp_path / "e", files))
     assert rec.metadata["vertical_method"] == METHOD_LOWPASS
     assert rec.metadata["vertical_approximate"] is True
+    # no sway: the low-pass estimate still recovers the vertical of a tilted phone
+    _match(rec, w, tol=0.03, t0=w.time_s[3])
 
 
 def test_sensor_logger_single_csv_in_export_uses_siblings(tmp_path):
@@ -211,6 +214,7 @@ def test_sensor_logger_single_csv_in_export_uses_siblings(tmp_path):
     folder = write_folder(tmp_path / "e", sensor_logger_files(w))
     rec = read_recording(folder / "TotalAcceleration.csv")
     assert rec.metadata["vertical_method"] == METHOD_GRAVITY
+    _match(rec, w, t0=w.time_s[3])
 
 
 def test_sensor_logger_json_export(tmp_path):
@@ -231,8 +235,7 @@ def test_sensor_logger_json_export(tmp_path):
 @pytest.mark.parametrize("header", [True, False])
 @pytest.mark.parametrize("accel_unit", ["m/s^2", "g"])
 def test_generic_csv_time_units_headers_and_g(tmp_path, time_unit, header, accel_unit):
-    if time_unit == "iso" and not header:
-        pass  # ISO timestamps without a header are still recognised by content
+    # (ISO timestamps without a header are recognised by content)
     w = walk(duration_s=10, rate_hz=50.0)
     p = tmp_path / "acc.csv"
     p.write_text(generic_csv(w, time_unit, header, accel_unit))

@@ -9,6 +9,7 @@ import zipfile
 from pathlib import Path
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from recfixtures import generic_csv, phyphox_table, sensor_logger_files, sensor_logger_json, walk
@@ -35,6 +36,26 @@ SEEDS = {
     "TotalAcceleration.csv": sensor_logger_files(_W)["TotalAcceleration.csv"].encode(),
     "export.json": sensor_logger_json(walk(duration_s=10, rate_hz=25.0)).encode(),
 }
+
+
+@pytest.mark.parametrize("name, fmt, rate_hz", [
+    ("generic.csv", "csv", 50.0), ("noheader.csv", "csv", 50.0), ("phyphox.csv", "phyphox", 50.0),
+    ("TotalAcceleration.csv", "sensor-logger", 50.0), ("export.json", "sensor-logger", 25.0)])
+def test_the_unmutated_seeds_read_as_their_walk(tmp_path, name, fmt, rate_hz):
+    """The properties below pass on a RecordingError too: the files they mutate must read, as
+    what they are, to the walk they were written from (else every example could fail alike)."""
+    p = tmp_path / name
+    p.write_bytes(SEEDS[name])
+    rec = read_recording(p)
+    assert rec.metadata["format"] == fmt
+    assert rec.sample_rate_hz == pytest.approx(rate_hz, rel=1e-6)
+    assert rec.duration_s == pytest.approx(10.0, abs=0.1)
+    _check(p)
+    w = _W if name != "export.json" else walk(duration_s=10, rate_hz=25.0)
+    t0 = w.time_s[3] if name == "TotalAcceleration.csv" else w.time_s[0]  # 3 rows before 0
+    truth = np.interp(rec.time_s, w.time_s - t0, w.vertical_mps2)
+    err = np.sqrt(np.mean((rec.acceleration_mps2 - truth) ** 2) / np.mean(truth**2))
+    assert err < 0.03, f"vertical off by {err:.1%}"
 
 
 def _check(path: Path, fmt: str = "auto") -> None:
