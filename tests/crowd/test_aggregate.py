@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -123,13 +125,13 @@ def test_empty_and_bad_arguments():
     c = consensus(empty)
     assert c.modes == () and c.n_recordings == 2
     pk = synthetic_peaks(5)
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match=r"min_fraction must be in \[0, 1\], got 1.5"):
         consensus(pk, min_fraction=1.5)
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match="top_k must be at least 1, got 0"):
         consensus(pk, top_k=0)
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match="estimator must be one of .*got 'mean'"):
         consensus(pk, estimator="mean")
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match="some peaks belong to recordings not in `recordings`"):
         CrowdPeaks(np.array([7]), np.array([1.0]), np.array([1.0]), np.array([0.1]),
                    np.array(["mode"]), np.array([1]))
 
@@ -184,8 +186,18 @@ def test_100k_recordings_vote_the_right_modes():
     pk = fast_synthetic(100_000)
     assert len(pk) > 1_300_000
     c = consensus(pk)
-    assert c.nearest(3.59, 0.005) is not None and c.nearest(14.37, 0.005) is not None
-    assert c.nearest(3.59).support > 70_000
+    # each mode is seen by 80 % of the recordings, 0.7 % scatter; the unlabelled noise peaks
+    # (9 per recording over 1-45 Hz) that fall inside a cluster's window vote too (measured:
+    # 80 478 and 82 423). Every recording has a gait comb, so all are walkers, read as
+    # lowered by the walking body's expected shift (walker_shift_rel, checked against the
+    # body's dynamic mass below): 0.13 % at 3.59 Hz
+    from pedsense.crowd.onesided import walker_shift_rel
+
+    for f in (3.59, 14.37):
+        m = c.nearest(f, 0.005)
+        assert m is not None and 79_500 < m.support < 84_000, (f, m)
+        beta = walker_shift_rel(m.frequency_hz)
+        assert m.frequency_hz * (1 - beta) == pytest.approx(f, rel=2e-4), (f, m.frequency_hz)
     assert len(c.modes) == 2, c.frequencies_hz
 
 
@@ -398,7 +410,7 @@ def test_unclassified_peaks_alone_do_not_make_a_mode():
     unknown = CrowdPeaks(np.arange(n), f, np.full(n, 3.0), 0.004 * f, np.full(n, "unknown"),
                          np.arange(n))
     assert consensus(unknown).nearest(40.0, 0.02) is None
-    assert consensus(unknown, min_mode_fraction=0.0).nearest(40.0, 0.02) is not None
+    assert consensus(unknown, min_mode_fraction=0.0).nearest(40.0, 0.02).support == n
     lab = np.full(n, "unknown")
     lab[:3] = "mode"
     some = CrowdPeaks(np.arange(n), f, np.full(n, 3.0), 0.004 * f, lab, np.arange(n))
@@ -418,7 +430,7 @@ def test_the_profile_interval_holds_on_both_sides_in_a_large_crowd():
     assert hi - mu == pytest.approx(mu - lo, rel=0.3)  # walkers only: nearly symmetric
     mu, lo, hi = one_sided_ml(np.array([2.0]), np.array([0.002]), np.array([False]))
     assert lo < 2.0 < mu < hi and hi > 2.03
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match="needs finite positive frequencies and uncertainties"):
         one_sided_ml(np.array([2.0]), np.array([np.nan]), np.array([False]))
 
 
@@ -540,7 +552,7 @@ def test_a_split_only_fixed_pedestrians_see_is_not_a_bridge_mode():
     # a close pair that the walkers see too is two bridge modes: both stay
     both = consensus(_split_crowd(walkers_see_lower=True)).frequencies_hz
     assert abs(both[0] / 3.84 - 1) < 0.005 and abs(both[1] / 4.0 - 1) < 0.005, both
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match=r"split_gap_rel and split_walker_ratio must be in \[0, 1\)"):
         consensus(pk, split_gap_rel=1.5)
     assert len(consensus(pk, split_gap_rel=0.0).frequencies_hz) == len(off)
 
@@ -639,12 +651,15 @@ def test_coincidence_test_closed_form():
     assert edge.tolist() == [True]
 
 
-@pytest.mark.parametrize("kw", [{"coincidence_alpha": 0.0}, {"coincidence_alpha": -1.0},
-                                {"coincidence_alpha_modes": 0.0},
-                                {"coincidence_background_rel": 0.0},
-                                {"strong_mode_snr_db": float("nan")}])
-def test_coincidence_settings_are_checked(kw):
-    with pytest.raises(InputError):
+@pytest.mark.parametrize("kw, says", [
+    ({"coincidence_alpha": 0.0}, "coincidence_alpha must be positive or None, got 0.0"),
+    ({"coincidence_alpha": -1.0}, "coincidence_alpha must be positive or None, got -1.0"),
+    ({"coincidence_alpha_modes": 0.0}, "coincidence_alpha_modes must be positive or None, got 0.0"),
+    ({"coincidence_background_rel": 0.0}, "coincidence_background_rel must lie between"),
+    ({"strong_mode_snr_db": float("nan")}, "strong_mode_snr_db must be finite, got 0.2 and nan"),
+])
+def test_coincidence_settings_are_checked(kw, says):
+    with pytest.raises(InputError, match=re.escape(says)):
         consensus(synthetic_peaks(10), **kw)
 
 

@@ -47,7 +47,7 @@ def test_bridge_ingest_status_roundtrip(tmp_path, run_cli, base_crowd, monkeypat
         assert isinstance(m["support"], int) and 2 <= m["support"] <= 12
     # the paper bridge's first mode (3.59 Hz empty, a little lower loaded) is found
     assert any(abs(x / 3.59 - 1) < 0.02 for x in f), f
-    assert isinstance(st["flags"], list)
+    assert st["flags"] == []  # no window is compared (below), so none is flagged
     assert len(st["windows"]) == 4  # 12 recordings 6 h apart from 07:00 day 0 to 01:00 day 3
     assert png.stat().st_size > 1000
 
@@ -100,32 +100,43 @@ def test_cli_errors_are_one_line_and_exit_2(tmp_path, run_cli, base_crowd, monke
     db = f"sqlite:///{tmp_path / 'mon.db'}"
     write_variants(tmp_path / "recs", base_crowd, 2)
     assert run_cli("bridge", "add", "B", "--span", "20", "--db", db).code == 0
+    unknown = "unknown bridge 'Unknown' (known: B); add it with: pedsense bridge add 'Unknown'"
+    one_of = "give exactly one of --mass-per-length KG/M and --unknown-mass"
     cases = [
-        ("ingest", tmp_path / "nope.csv", "--bridge", "B", "--db", db),
-        ("ingest", tmp_path / "recs", "--bridge", "Unknown", "--db", db),
-        ("ingest", tmp_path / "recs", "--bridge", "B", "--db", db, "--activity", "flying"),
-        ("ingest", tmp_path / "recs", "--bridge", "B", "--db", db, "--workers", "0"),
-        ("bridge", "status", "Unknown", "--db", db),
-        ("bridge", "status", "B", "--db", db, "--window", "fortnight"),
-        ("bridge", "add", "C", "--span", "-3", "--db", db),
-        ("bridge", "add", "C", "--span", "30", "--mass-per-length", "-400", "--db", db),
-        ("bridge", "add", "C", "--span", "30", "--mass-per-length", "nan", "--db", db),
-        ("bridge", "set", "B", "--db", db),
-        ("bridge", "set", "B", "--mass-per-length", "300", "--unknown-mass", "--db", db),
-        ("bridge", "set", "B", "--mass-per-length", "0", "--db", db),
-        ("bridge", "set", "Unknown", "--mass-per-length", "300", "--db", db),
+        (("ingest", tmp_path / "nope.csv", "--bridge", "B", "--db", db),
+         f"{tmp_path / 'nope.csv'}: no such file or folder"),
+        (("ingest", tmp_path / "recs", "--bridge", "Unknown", "--db", db), unknown),
+        (("ingest", tmp_path / "recs", "--bridge", "B", "--db", db, "--activity", "flying"),
+         "--activity must be standing, jumping, walking or deck, got 'flying'"),
+        (("ingest", tmp_path / "recs", "--bridge", "B", "--db", db, "--workers", "0"),
+         "--workers must be between 1 and"),
+        (("bridge", "status", "Unknown", "--db", db), unknown),
+        (("bridge", "status", "B", "--db", db, "--window", "fortnight"),
+         "window must be 'day', 'week' or a number of days, got 'fortnight'"),
+        (("bridge", "add", "C", "--span", "-3", "--db", db),
+         "bridge span must be a positive number of metres, got -3.0"),
+        (("bridge", "add", "C", "--span", "30", "--mass-per-length", "-400", "--db", db),
+         "bridge mass per length must be a positive number of kg/m, got -400.0"),
+        (("bridge", "add", "C", "--span", "30", "--mass-per-length", "nan", "--db", db),
+         "bridge mass per length must be a positive number of kg/m, got nan"),
+        (("bridge", "set", "B", "--db", db), one_of),
+        (("bridge", "set", "B", "--mass-per-length", "300", "--unknown-mass", "--db", db), one_of),
+        (("bridge", "set", "B", "--mass-per-length", "0", "--db", db),
+         "bridge mass per length must be a positive number of kg/m, got 0.0"),
+        (("bridge", "set", "Unknown", "--mass-per-length", "300", "--db", db), unknown),
     ]
-    for args in cases:
+    for args, says in cases:
         r = run_cli(*args)
         assert r.code == 2, (args, r.out, r.err)
         assert len(r.err.strip().splitlines()) == 1, (args, r.err)
+        assert says in r.err, (args, r.err)
     # nothing half-written: the failed ingests stored nothing
     r = run_cli("bridge", "list", "--db", db, "--json")
     assert [b["recordings"] for b in json.loads(r.out)] == [0]
     # a broken file among good ones: exit 2, nothing stored
     (tmp_path / "recs" / "broken.csv").write_text("time_s,x\n0,1\n")
     r = run_cli("ingest", tmp_path / "recs", "--bridge", "B", "--db", db)
-    assert r.code == 2 and "nothing stored" in r.err
+    assert r.code == 2 and "nothing stored" in r.err and "broken.csv" in r.err, r.err
     assert json.loads(run_cli("bridge", "list", "--db", db, "--json").out)[0]["recordings"] == 0
 
 

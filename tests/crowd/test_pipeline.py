@@ -43,7 +43,7 @@ def test_process_recording_reads_identifies_and_reports_errors(tmp_path, base_cr
     bad.write_text("this is not,a recording\nat,all\n")
     rb = process_recording(expand_paths([bad])[0])
     assert not rb.ok and "bad.csv" in rb.error and "\n" not in rb.error
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match=r"missing\.csv: no such file or folder"):
         expand_paths([tmp_path / "missing.csv"])
 
 
@@ -65,7 +65,7 @@ def test_zip_of_recordings_and_bytes_tasks_match_paths(tmp_path, base_crowd):
 
 @pytest.mark.slow
 def test_dask_local_cluster_matches_local_path(tmp_path, base_crowd, run_cli, monkeypatch):
-    distributed = pytest.importorskip("distributed")
+    import distributed  # in the test extra: its absence fails, not skips
     n = 200
     write_variants(tmp_path / "recs", base_crowd, n)
     tasks = expand_paths([tmp_path / "recs"], span_m=33.0, identify_options=FAST)

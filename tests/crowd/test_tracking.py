@@ -45,9 +45,9 @@ def test_windows_and_schemes():
     assert parse_scheme("day")[1] == timedelta(days=1)
     assert parse_scheme("week")[1] == timedelta(days=7)
     assert parse_scheme("3")[1] == timedelta(days=3)
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match="window must be 'day', 'week' or a number of days"):
         parse_scheme("fortnight")
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match="window length must be a positive number of days"):
         parse_scheme("-1")
     w = time_windows(datetime(2026, 2, 4, 15, tzinfo=UTC), datetime(2026, 2, 17, tzinfo=UTC), "week")
     assert w[0].start == datetime(2026, 2, 2, tzinfo=UTC)  # Monday
@@ -96,7 +96,7 @@ def test_explicit_baseline_period():
     tr = track(pk, scheme="day", baseline=(T0, T0 + timedelta(days=14)))
     assert tr.scheme == "day"
     assert tr.baseline_window.end == T0 + timedelta(days=14)
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match="baseline end must be after its start"):
         track(pk, baseline=(T0 + timedelta(days=3), T0))
 
 

@@ -27,7 +27,7 @@ def test_crowd_validation_structure_and_scoring():
     r = crowd_validation(5, 2, seed=1, workers=1, identify_options=FAST)
     assert r["crossings"] == 5 and r["trials"] == 2 and len(r["results"]) == 2
     s = r["summary"]
-    assert 0.0 <= s["f1_success"] <= 1.0
+    assert s["f1_success"] == sum(t["f1_hit"] for t in r["results"]) / 2
     for t in r["results"]:
         if t["f1_estimate_hz"] is not None:
             assert t["f1_hit"] == (abs(t["f1_error_pct"]) <= 0.5)
@@ -36,7 +36,7 @@ def test_crowd_validation_structure_and_scoring():
         assert t["f1_reachable"] == (min(abs(x) for x in shifts) <= 0.5)
     assert s["f1_reachable"] == sum(t["f1_reachable"] for t in r["results"]) / 2
     assert r == crowd_validation(5, 2, seed=1, workers=1, identify_options=FAST)
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match="crossings must be at least 1, got 0"):
         crowd_validation(0, 1)
 
 

@@ -9,13 +9,13 @@ def test_validate_crowd_json(run_cli):
     assert r.code == 0, r.err
     out = json.loads(r.out)
     assert out["crossings"] == 3 and out["trials"] == 2
-    assert 0.0 <= out["summary"]["f1_success"] <= 1.0
     assert len(out["results"]) == 2
+    assert out["summary"]["f1_success"] == sum(t["f1_hit"] for t in out["results"]) / 2
 
 
 def test_validate_crowd_bad_crossings(run_cli):
     r = run_cli("validate", "--crowd", "--crossings", "0", "--cases", "1")
-    assert r.code == 2 and "crossings" in r.err
+    assert r.code == 2 and "--crossings must be between 1 and 1,000, got 0" in r.err, r.err
 
 
 def test_validate_crowd_known_bridge_mass(run_cli):
