@@ -70,7 +70,7 @@ def test_bridge_mass_per_length(store: Store) -> None:
             store.set_bridge_mass("Heavy", bad)  # type: ignore[arg-type]
     assert [x.name for x in store.list_bridges()] == ["Heavy", "Unknown"]
     assert store.get_bridge("Heavy").mass_per_length_kgm == 500.0
-    with pytest.raises(UnknownBridgeError):
+    with pytest.raises(UnknownBridgeError, match="unknown bridge 'Nope'.*known: Heavy, Unknown"):
         store.set_bridge_mass("Nope", 300.0)
 
 
@@ -220,7 +220,7 @@ def test_start_time_sources(store: Store) -> None:
     assert store.start_time_sources("B", since=T0 + timedelta(minutes=1),
                                     until=T0 + timedelta(minutes=3)) == {
         "file modification time": 1, "unknown": 1}
-    with pytest.raises(UnknownBridgeError):
+    with pytest.raises(UnknownBridgeError, match="unknown bridge 'nope'.*known: B, Other"):
         store.start_time_sources("nope")
 
 
