@@ -85,6 +85,9 @@ def test_fig11_force_lines_at_pacing_harmonics(outdir):
 def test_fig12_excitation_peaks_when_walker_at_node(outdir):
     f = study("fig12", outdir).findings
     assert abs(f["peak_time_s"] - 6.6) <= 0.5
+    # outside 4.4-8.8 s the walker is off the node's two elements: only the ambient force is
+    # left, so its largest value there cannot exceed the ambient's (measured: equal, 3.36 N)
+    assert f["max_abs_outside_4p4_8p8_s_N"] <= f["max_abs_ambient_N"]
     assert f["max_abs_outside_4p4_8p8_s_N"] == pytest.approx(f["max_abs_ambient_N"], rel=0.5)
     assert f["peak_N"] < f["jumping_force_peak_N"]
 

@@ -130,7 +130,8 @@ def test_cli_bad_sweep_exits_2_naming_the_key(tmp_path, run_cli):
     res = run_cli("sweep", tmp_path / "missing.toml")
     assert res.code == 2 and "no such sweep file" in res.err
     res = run_cli("sweep", p, "--out", tmp_path / "r.xlsx")
-    assert res.code == 2
+    assert res.code == 2 and "r.xlsx: results must be .csv or .parquet" in res.err, res.err
+    assert not (tmp_path / "r.xlsx").exists()
 
 
 # ------------------------------------------------------------------ reproduce
@@ -156,14 +157,20 @@ def test_cli_reproduce_one_figure(tmp_path, run_cli):
     res = run_cli("reproduce", "fig11", "--out", tmp_path)
     assert res.code == 0, res.err
     assert (tmp_path / "fig11.png").is_file() and (tmp_path / "fig11_force.csv").is_file()
-    assert "agree" in res.out
+    assert "fig11: 1/1 checks agree" in res.out, res.out
+    assert "2.000, 4.000, 6.000 Hz" in res.out, res.out  # the pacing harmonics it found
 
 
-@pytest.mark.parametrize("args", [("reproduce", "fig6", "--out", "x"), ("reproduce", "fig4")])
-def test_cli_reproduce_bad_arguments_exit_2(args, run_cli, tmp_path, monkeypatch):
+@pytest.mark.parametrize("args, says", [
+    (("reproduce", "fig6", "--out", "x"), "unknown study 'fig6'; choose from table3, fig4,"),
+    (("reproduce", "fig4"), "give --out DIR"),
+])
+def test_cli_reproduce_bad_arguments_exit_2(args, says, run_cli, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     res = run_cli(*args)
     assert res.code == 2 and res.err.startswith("error:")
+    assert says in res.err and res.err.strip().count("\n") == 0, res.err
+    assert not list(tmp_path.iterdir())
 
 
 def test_a_sweep_file_starting_with_a_byte_order_mark_is_read(tmp_path):

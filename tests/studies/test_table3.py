@@ -36,6 +36,37 @@ def _paper_method_run(activity: str, seed: int) -> tuple[list[float | None], flo
     return paper_method(rec, list(guide), **kw), rec.sample_rate_hz / rec.n_samples
 
 
+# ------------------------------------------------------------------ the paper's numbers
+def test_the_quoted_paper_numbers_are_the_papers():
+    """The studies and the tests below judge against ``studies.paper``: its numbers are held
+    here to the paper's own text (Table 3, section 4.4 and 4.2, written out from the paper
+    and GUIDE.md section 4), so a typo there cannot move what the tests compare with."""
+    assert paper.TABLE3_HZ == {"standing": (3.545, 14.318, 32.227),
+                               "jumping": (3.545, 14.318, 32.227),
+                               "walking": (3.544, 14.357, 32.235)}
+    assert paper.TABLE3_ERROR_PCT == {"standing": (1.34, 0.38, 0.39),
+                                      "jumping": (1.34, 0.38, 0.39),
+                                      "walking": (1.36, 0.11, 0.36)}
+    # the printed errors are |true - identified| / true of the paper's true values, rounded
+    true = (3.593, 14.373, 32.353)
+    for act, found in paper.TABLE3_HZ.items():
+        for t, f, e in zip(true, found, paper.TABLE3_ERROR_PCT[act], strict=True):
+            assert round(100 * (t - f) / t, 2) == e, (act, t, f, e)
+    # the standing/jumping values are FFT bins of 1/22 Hz: 78/22, 315/22, 709/22 (GUIDE section 4)
+    assert [round(f * 22) for f in paper.TABLE3_HZ["standing"]] == [78, 315, 709]
+    assert {k: (c["ei"], c["activity"], c["paper_hz"]) for k, c in paper.STIFFNESS_CASES.items()} == {
+        1: (3.548e9, "standing", (5.741, 22.965, 51.693)),
+        2: (3.548e9, "jumping", (5.741, 22.965, 51.693)),
+        3: (8.711e8, "walking", (2.845, 11.379, 25.614)),
+        4: (4.307e8, "walking", (2.000, 8.001, 18.010))}
+    assert paper.JOG_IDENTIFIED_FB1_HZ == 3.4965
+    assert (paper.BRIDGE["length_m"], paper.BRIDGE["flexural_rigidity_Nm2"],
+            paper.BRIDGE["mass_per_length_kgm"], paper.BRIDGE["elements"]) == (33.0, 1.389e9, 224.0, 10)
+    assert (paper.PEDESTRIAN_MASS_KG, paper.POSITION_M, paper.SAMPLE_RATE_HZ, paper.DURATION_S) == (
+        60.0, 9.9, 100.0, 22.0)
+    assert paper.STANDING_PEDESTRIAN_HZ == 5.741
+
+
 # ------------------------------------------------------------------ the method itself
 def test_paper_bin_picks_the_fft_bin_of_a_tone():
     fs, n = 100.0, 2200
