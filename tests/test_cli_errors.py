@@ -2,39 +2,94 @@
 
 from __future__ import annotations
 
+import json
+
 import pytest
 
 
-@pytest.mark.parametrize("args", [
-    ("reproduce", "--workers", "0"),
-    ("identify", "--speed", "abc", "x.csv"),
-    ("nosuchcommand",),
-    ("bridge", "add", "X"),                      # --span missing
-    ("validate", "--seed", "-1", "--cases", "2"),
-    ("validate", "--crowd", "--crossings", "0"),
-    ("validate", "--hinted"),
-    ("validate", "--crossings", "5"),
-    ("validate", "--cases", "100000000"),                 # ran for weeks with no word
-    ("validate", "--crowd", "--cases", "1", "--crossings", "100000000"),
-    ("reproduce", "table3", "--seeds", "100000000"),
+@pytest.mark.parametrize("args, says", [
+    (("reproduce", "--workers", "0"), "Invalid value for '--workers': Input should be greater than or equal to 1"),
+    (("identify", "--speed", "abc", "x.csv"), "Invalid value for '--speed'"),
+    (("nosuchcommand",), "No such command 'nosuchcommand'"),
+    (("bridge", "add", "X"), "Missing option '--span'"),
+    (("validate", "--seed", "-1", "--cases", "2"), "--seed must be a non-negative integer, got -1"),
+    (("validate", "--crowd", "--crossings", "0"), "--crossings must be between 1 and 1,000, got 0"),
+    (("validate", "--hinted"), "--hinted applies to the crowd metric: add --crowd"),
+    (("validate", "--crossings", "5"), "--crossings applies to the crowd metric: add --crowd"),
+    (("validate", "--cases", "100000000"),                 # ran for weeks with no word
+     "--cases must be between 1 and 100,000, got 100000000"),
+    (("validate", "--crowd", "--cases", "1", "--crossings", "100000000"),
+     "--crossings must be between 1 and 1,000, got 100000000"),
+    (("reproduce", "table3", "--seeds", "100000000"),
+     "Invalid value for '--seeds': Input should be less than or equal to 1000"),
 ])
-def test_usage_and_option_errors_are_one_line(run_cli, args):
+def test_usage_and_option_errors_are_one_line(run_cli, args, says):
     r = run_cli(*args)
     assert r.code == 2
     lines = r.err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: "), r.err
+    assert says in lines[0], lines[0]
     assert r.out == ""  # no progress bar drawn before the error
 
 
+def _ingest_six_standing_records(tmp_path, run_cli, db, bridge):
+    """Six 12 s standing records of a 3.6 Hz mode, two a day over three days, ingested."""
+    from datetime import UTC, datetime, timedelta
+
+    import numpy as np
+
+    from pedsense.recordings.pedsense_csv import write_pedsense_csv
+
+    t = np.arange(0, 12, 0.01)
+    recs = tmp_path / "recs"
+    recs.mkdir()
+    for i in range(6):
+        rng = np.random.default_rng(i)
+        a = 1e-3 * np.sin(2 * np.pi * 3.6 * t) + 1e-4 * rng.standard_normal(t.size)
+        start = datetime(2026, 3, 2, 7, tzinfo=UTC) + timedelta(hours=12 * i)
+        write_pedsense_csv(recs / f"r{i}.csv", t, [a], {"pedestrians": [
+            {"activity": "standing", "start_time_utc": start.isoformat()}]})
+    r = run_cli("ingest", recs, "--bridge", bridge, "--db", db, "--quick", "-q")
+    assert r.code == 0 and "6 stored" in r.out, (r.out, r.err)
+
+
 def test_bridge_status_checks_and_leaves_no_saved_windows(tmp_path, run_cli, monkeypatch):
+    """Bad settings, and a plot that cannot be written, leave the history tables empty even
+    with --save; a good --save fills them (so the check can see saved windows)."""
+    import pedsense.crowd.status as status_mod
+    from pedsense.errors import InputError
+    from pedsense.store import Store
+
     monkeypatch.setenv("PEDSENSE_RAW_DIR", str(tmp_path / "raw"))
     db = f"sqlite:///{tmp_path / 'm.db'}"
     assert run_cli("bridge", "add", "Foot A", "--span", "33", "--db", db).code == 0
-    for args in (("--window", "1e-9"), ("--window", "1e12"), ("--k-sigma", "nan"),
-                 ("--threshold-pct", "nan"), ("--plot", tmp_path / "h.txt"),
-                 ("--estimator", "mean")):
-        r = run_cli("bridge", "status", "Foot A", "--db", db, *args)
+    _ingest_six_standing_records(tmp_path, run_cli, db, "Foot A")
+    span = "window length must be between 1 hour and 36525 days"
+    flags = "k_sigma must be a positive number and threshold_pct a number >= 0"
+    for args, says in ((("--window", "1e-9"), span), (("--window", "1e12"), span),
+                       (("--k-sigma", "nan"), flags), (("--threshold-pct", "nan"), flags),
+                       (("--plot", tmp_path / "h.txt"), "unsupported image format '.txt'"),
+                       (("--estimator", "mean"), "--estimator must be one of one-sided, "
+                                                  "trimmed-mean, median, got 'mean'")):
+        r = run_cli("bridge", "status", "Foot A", "--db", db, "--window", "day", "--save", *args)
         assert r.code == 2 and len(r.err.strip().splitlines()) == 1, (args, r.err)
+        assert says in r.err, (args, r.err)
+
+    def no_disk(*_a, **_k):
+        raise InputError("--plot h.png: No space left on device")
+
+    monkeypatch.setattr(status_mod, "plot_history", no_disk)
+    r = run_cli("bridge", "status", "Foot A", "--db", db, "--window", "day", "--save",
+                "--plot", tmp_path / "h.png")
+    assert r.code == 2 and "No space left on device" in r.err, r.err
+    with Store(db, create=False) as s:
+        assert s.consensus_history("Foot A", latest_only=False) == []
+    monkeypatch.undo()
+    r = run_cli("bridge", "status", "Foot A", "--db", db, "--window", "day", "--save", "--json")
+    assert r.code == 0, r.err
+    saved = json.loads(r.out)["saved_windows"]
+    with Store(db, create=False) as s:
+        assert saved == 3 and len(s.consensus_history("Foot A", latest_only=False)) == saved
 
 
 def test_version(run_cli):
@@ -124,6 +179,7 @@ def test_numpy_warnings_do_not_break_the_one_line_error(tmp_path):
     assert r.returncode == 2, r.stderr
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: "), r.stderr
+    assert "contains NaN or infinite values" in lines[0], lines[0]
     assert not (tmp_path / "out.csv").exists()
 
 
@@ -451,3 +507,5 @@ def test_a_folder_typed_with_a_trailing_separator_is_still_a_folder(tmp_path, ru
     (tmp_path / "recs").mkdir()
     r = run_cli("identify", "recs/")
     assert "ends in '/'" not in r.err, r.err
+    # read as a folder: an empty one is no app export
+    assert r.code == 2 and "recs: not a recognised export (empty folder" in r.err, r.err

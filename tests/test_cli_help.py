@@ -45,7 +45,8 @@ def test_no_flag_is_shown_taking_a_value(run_cli, cmd):
 
 def test_json_flag_takes_no_value(run_cli, tmp_path):
     res = run_cli("identify", _walk(tmp_path), "--json", "true")
-    assert res.code == 2 and "true" in res.err
+    assert res.code == 2 and "true" in res.err, res.err
+    assert res.err.strip().count("\n") == 0, res.err
 
 
 def test_band_help_shows_lo_hi_and_both_forms_work(run_cli, tmp_path):
@@ -62,6 +63,7 @@ def test_band_help_shows_lo_hi_and_both_forms_work(run_cli, tmp_path):
 def test_band_with_three_values_is_an_error(run_cli, tmp_path):
     res = run_cli("identify", _walk(tmp_path), "--band", "1,5,10")
     assert res.code == 2 and res.err.startswith("error: ") and res.err.count("\n") == 1, res.err
+    assert "Option '--band' requires 2 arguments" in res.err, res.err
 
 
 def test_column_by_short_pedestrian_name(run_cli, tmp_path):
@@ -108,8 +110,10 @@ def test_position_off_the_span_is_an_input_error(run_cli, tmp_path, args):
 
 def test_position_on_the_span_is_fine(run_cli, tmp_path):
     for pos in ("0", "9.9", "33"):
-        res = run_cli("identify", _walk(tmp_path), "--position", pos, "--span", "33")
+        res = run_cli("identify", _walk(tmp_path), "--position", pos, "--span", "33", "--json")
         assert res.code == 0, (pos, res.err)
+        # the record's 3.6 Hz mode is still what is identified
+        assert abs(json.loads(res.out)["bridge_frequencies_hz"][0] - 3.6) < 0.01, (pos, res.out)
 
 
 def test_a_baseline_with_several_pedestrians_is_chosen_with_baseline_column(run_cli, tmp_path):

@@ -22,13 +22,26 @@ ALLOWED = {
 }
 
 
-def _imported_layers(path: Path) -> set[str]:
-    """The pedsense sub-packages a module imports, at the top or inside functions."""
+def _imported_layers(path: Path, package: str | None = None) -> set[str]:
+    """The pedsense sub-packages a module imports, at the top or inside functions.
+
+    ``package``: the dotted package the module lives in (by default from its place under
+    SRC), against which relative imports (``from ..store import Store``) are resolved."""
+    if package is None:
+        package = ".".join(("pedsense", *path.relative_to(SRC).parent.parts))
     out: set[str] = set()
     for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-        names = ([a.name for a in node.names] if isinstance(node, ast.Import)
-                 else [node.module or ""] if isinstance(node, ast.ImportFrom) and node.level == 0
-                 else [])
+        names: list[str] = []
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.level == 0:
+            names = [node.module or ""]
+        elif isinstance(node, ast.ImportFrom):
+            base = package.split(".")[: len(package.split(".")) - (node.level - 1)]
+            if node.module:
+                names = [".".join([*base, node.module])]
+            else:  # from . import x, y: each name may be a sub-package
+                names = [".".join([*base, a.name]) for a in node.names]
         for name in names:
             parts = name.split(".")
             if parts[0] == "pedsense" and len(parts) > 1:
@@ -53,4 +66,14 @@ def test_no_layer_imports_a_higher_one():
 def test_the_checker_sees_imports_inside_functions(tmp_path):
     mod = tmp_path / "m.py"
     mod.write_text("def f():\n    from pedsense.store import Store\n    import pedsense.cli.x\n")
-    assert _imported_layers(mod) == {"store", "cli"}
+    assert _imported_layers(mod, "pedsense.model") == {"store", "cli"}
+
+
+def test_the_checker_sees_relative_imports(tmp_path):
+    """`from ..store import Store` in pedsense/model/x.py imports the store layer (the checker
+    read only absolute imports; a relative one passed unseen)."""
+    mod = tmp_path / "m.py"
+    mod.write_text("from ..store import Store\nfrom .bridge import Footbridge\n"
+                   "def f():\n    from .. import crowd\n")
+    assert _imported_layers(mod, "pedsense.model") == {"store", "model", "crowd"}
+    assert _imported_layers(mod, "pedsense.signal.sub") == {"signal"}
