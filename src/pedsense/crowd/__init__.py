@@ -6,7 +6,10 @@
 * :mod:`pedsense.crowd.tracking` windows a bridge's recordings in time, fixes a
   baseline and flags modes that leave their baseline band.
 * :mod:`pedsense.crowd.pipeline` is the per-recording work (read -> identify ->
-  peaks) for local processes or a Dask cluster, and the ingest into the store.
+  peaks) for local processes or a Dask cluster, and the ingest into the store
+  (:func:`ingest_paths`, what ``pedsense ingest`` does).
+* :func:`bridge_status` (``pedsense bridge status``) reads a bridge's peaks from the store,
+  votes their consensus and tracks them; :func:`save_tracking` keeps the windows' consensus.
 * :func:`pedsense.crowd.validate.crowd_validation` is the public crowd metric.
 """
 
@@ -21,6 +24,8 @@ _LAZY = {
         "CROWD_IDENTIFY_OPTIONS", "Consensus", "CrowdMode", "CrowdPeaks", "consensus",
         "consensus_from_identifications", "crowd_identify_options", "peak_records")},
     **{name: "pedsense.crowd.tracking" for name in ("Flag", "Tracking", "time_windows", "track")},
+    **{name: "pedsense.crowd.status" for name in ("bridge_status", "save_tracking")},
+    "ingest_paths": "pedsense.crowd.pipeline",
 }
 
 __all__ = sorted(_LAZY)

@@ -322,6 +322,10 @@ def peak_records(
     resolution of it); ``bridge``-labelled peaks are dropped (the modes stand for
     them); the other peaks follow by decreasing SNR, up to ``max_peaks`` rows
     in all (never fewer than the modes).
+
+    The order is not :class:`pedsense.store.PeakRow`'s (``frequency_hz, amplitude, snr,
+    label, uncertainty_hz``): to store the rows, name the fields,
+    ``PeakRow(frequency_hz=f, amplitude=a, snr=s, uncertainty_hz=u, label=lab)``.
     """
     rows: list[tuple[float, float, float, float, str]] = []
     modes = tuple(getattr(ident, "modes", None) or ())
@@ -389,7 +393,13 @@ class CrowdMode:
 
 @dataclass(frozen=True)
 class Consensus:
-    """The consensus of a set of recordings: modes in ascending frequency."""
+    """The consensus of a set of recordings: modes in ascending frequency.
+
+    ``modes``: one :class:`CrowdMode` each (frequency, 95 % interval, spread, support);
+    ``n_recordings``: how many recordings voted (also those without a usable peak);
+    ``tolerance_rel``: the relative half-width the vote started from; ``params``: the
+    :func:`consensus` settings used (JSON-ready).
+    """
 
     modes: tuple[CrowdMode, ...]
     n_recordings: int
@@ -398,6 +408,7 @@ class Consensus:
 
     @property
     def frequencies_hz(self) -> tuple[float, ...]:
+        """Every mode's ``frequency_hz`` (Hz, ascending)."""
         return tuple(m.frequency_hz for m in self.modes)
 
     def nearest(self, frequency_hz: float, rel_tol: float | None = None) -> CrowdMode | None:

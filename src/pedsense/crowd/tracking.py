@@ -163,7 +163,12 @@ class ModeComparison:
 
 @dataclass(frozen=True)
 class WindowResult:
-    """The consensus of one window and its comparison with the baseline."""
+    """The consensus of one window and its comparison with the baseline.
+
+    ``n_recordings``: the window's recordings; ``consensus``: their :class:`Consensus`;
+    ``comparisons``: one :class:`ModeComparison` per baseline mode, in the baseline's order;
+    ``in_baseline``: whether the window is part of the baseline period.
+    """
 
     window: Window
     n_recordings: int
@@ -182,7 +187,26 @@ class WindowResult:
 
 @dataclass(frozen=True)
 class Flag:
-    """A mode that left its baseline band in a window, with the evidence."""
+    """A mode that left its baseline band in a window, with the evidence.
+
+    Attributes
+    ----------
+    window
+        The window (UTC, ``[start, end)``) in which the mode left its band.
+    mode_index
+        Which baseline mode, 0-based in ascending frequency (``to_dict()`` and
+        :attr:`message` count from 1: ``"mode": 1`` is ``mode_index == 0``).
+    baseline_hz, frequency_hz
+        The mode's baseline frequency and the window's, Hz.
+    shift_pct
+        ``100 (frequency_hz / baseline_hz - 1)``, signed.
+    z
+        The shift in units of its sigma (module docstring).
+    band_hz
+        The baseline band it left, ``baseline_hz -+ max(k sigma, threshold)``.
+    support, recording_ids
+        How many of the window's recordings voted for the mode, and which.
+    """
 
     window: Window
     mode_index: int
@@ -196,6 +220,7 @@ class Flag:
 
     @property
     def message(self) -> str:
+        """One line for people: the mode (counted from 1), both frequencies, shift and band."""
         return (f"mode {self.mode_index + 1} at {self.frequency_hz:.4f} Hz in the window from "
                 f"{self.window.start.date()} is {self.shift_pct:+.2f} % off its baseline "
                 f"{self.baseline_hz:.4f} Hz (band {self.band_hz[0]:.4f}-{self.band_hz[1]:.4f} Hz, "
@@ -213,7 +238,13 @@ class Flag:
 
 @dataclass(frozen=True)
 class Tracking:
-    """Everything :func:`track` found."""
+    """Everything :func:`track` found.
+
+    ``scheme``: the windowing (``"day"``, ``"week"`` or a length); ``baseline_window``: the
+    baseline period (``None`` without one); ``baseline``: its :class:`Consensus`, whose modes
+    every window is compared with; ``windows``: one :class:`WindowResult` per window with
+    data, in time order; ``flags``: every :class:`Flag` raised; ``params``: the settings used.
+    """
 
     scheme: str
     baseline_window: Window | None

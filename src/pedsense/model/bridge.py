@@ -61,6 +61,7 @@ class ModalBasis:
 
     @property
     def frequencies_hz(self) -> np.ndarray:
+        """Natural frequencies (Hz), ascending: ``omega_rad_s / (2 pi)``."""
         return self.omega_rad_s / (2.0 * np.pi)
 
 
@@ -115,12 +116,12 @@ def element_matrices(ei: float, mbar: float, le: float) -> tuple[np.ndarray, np.
 
 @dataclass(frozen=True)
 class Footbridge:
-    """Simply supported beam footbridge.
+    """Simply supported beam footbridge (defaults: the paper's §3.1 bridge, :data:`PAPER_BRIDGE`).
 
     Parameters
     ----------
     length_m, flexural_rigidity_Nm2, mass_per_length_kgm
-        Span L, E_b I_b and mass per unit length.
+        Span L (m), E_b I_b (N m^2) and mass per unit length (kg/m).
     elements
         Number of Hermitian elements N'.
     damping_ratio

@@ -19,7 +19,12 @@ from pedsense.model.pedestrians import BiodynamicSDOF
 
 @dataclass(frozen=True)
 class CoupledModes:
-    """Bridge-dominated modes of the coupled bridge + pedestrians system, ascending."""
+    """Bridge-dominated modes of the coupled bridge + pedestrians system, ascending.
+
+    ``frequencies_hz``: damped natural frequencies |Im(lambda)| / (2 pi), Hz, what a record of
+    the coupled system shows; ``undamped_frequencies_hz``: the same system with every damper
+    removed, Hz; ``damping_ratios``: -Re(lambda) / |lambda| of each mode (a fraction, not %).
+    """
 
     frequencies_hz: np.ndarray  # damped, |Im(lambda)| / 2 pi
     undamped_frequencies_hz: np.ndarray  # same system with every damper removed

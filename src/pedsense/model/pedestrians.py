@@ -21,7 +21,12 @@ G = 9.81  # m/s^2, the paper's gravitational acceleration
 
 @dataclass(frozen=True)
 class BiodynamicSDOF:
-    """A damped spring-mass pedestrian: m z'' + c (z' - u_c') + k (z - u_c) = 0."""
+    """A damped spring-mass pedestrian: m z'' + c (z' - u_c') + k (z - u_c) = 0.
+
+    ``mass_kg`` (kg, the model's vibrating mass m, not the body mass M it was derived from),
+    ``damping_Nspm`` (c, N s/m) and ``stiffness_Npm`` (k, N/m); :func:`standing_sdof` and
+    :func:`walking_sdof` give the paper's (Eqs. 1 and 3).
+    """
 
     mass_kg: float
     damping_Nspm: float
@@ -41,6 +46,7 @@ class BiodynamicSDOF:
 
     @property
     def damping_ratio(self) -> float:
+        """Viscous damping ratio c / (2 sqrt(k m)) on a rigid surface (0.69 for Eq. 1's body)."""
         return float(self.damping_Nspm / (2 * np.sqrt(self.stiffness_Npm * self.mass_kg)))
 
 

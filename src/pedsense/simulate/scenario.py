@@ -62,6 +62,10 @@ class _Strict(BaseModel):
 
 
 class BridgeConfig(_Strict):
+    """The ``[bridge]`` table: span (m), E I (N m^2), mass per length (kg/m), elements, Rayleigh
+    damping ratio on modes 1-2, optional EI factor per element; the paper's §3.1 bridge by
+    default. :meth:`build` gives the :class:`~pedsense.model.Footbridge`."""
+
     length_m: Positive = 33.0
     flexural_rigidity_Nm2: Positive = 1.389e9
     mass_per_length_kgm: Positive = 224.0
@@ -75,6 +79,7 @@ class BridgeConfig(_Strict):
         return self
 
     def build(self) -> Footbridge:
+        """The :class:`~pedsense.model.Footbridge` this table describes."""
         f = tuple(self.element_stiffness_factors) if self.element_stiffness_factors else None
         return Footbridge(
             self.length_m,
@@ -87,16 +92,29 @@ class BridgeConfig(_Strict):
 
 
 class AmbientConfig(_Strict):
+    """The ``[ambient]`` table: standard deviation (N) of the N(0, sigma^2) force on every
+    vertical DOF, held over each output sample (paper §3.2), and its random seed."""
+
     force_std_N: NonNegative = 1.0
     seed: Annotated[int, Field(ge=0)] = 0
 
 
 class NoiseConfig(_Strict):
+    """The ``[noise]`` table: measurement noise ``level`` (Eq. 10, a fraction of the signal's
+    standard deviation: 0.05 = 5 %; 0 = none) and its random seed."""
+
     level: NonNegative = 0.0
     seed: Annotated[int, Field(ge=0)] = 1
 
 
 class SimulationConfig(_Strict):
+    """The ``[simulation]`` table: ``duration_s`` (optional with walkers: until the last one
+    leaves), output ``sample_rate_hz``, ``solver`` (``"coupled"`` or the paper's
+    ``"iterative"``), integration ``time_step_s`` (default <= 0.5 ms), Newmark beta and gamma,
+    the iterative solver's ``tolerance_N``, ``relative_tolerance`` and ``max_iterations``,
+    ``stations_m`` (deck points whose response is recorded, m from the left support) and
+    ``anti_alias`` (low-pass before sampling at the output rate)."""
+
     duration_s: Positive | None = None
     sample_rate_hz: Annotated[float, Field(allow_inf_nan=False)] = 100.0
     solver: Literal["coupled", "iterative"] = "coupled"
@@ -126,11 +144,17 @@ class _PedestrianBase(_Strict):
 
 
 class StandingConfig(_PedestrianBase):
+    """A ``[[pedestrians]]`` entry with ``activity = "standing"``: body ``mass_kg`` (Eq. 1 gives
+    the model), ``position_m`` from the left support, optional ``label``."""
+
     activity: Literal["standing"]
     position_m: NonNegative = 9.9
 
 
 class JumpingConfig(_PedestrianBase):
+    """A ``[[pedestrians]]`` entry with ``activity = "jumping"``: ``mass_kg``, ``position_m``,
+    ``jumps`` cycles of Eq. (2) at ``jumping_hz`` from ``jump_start_s`` (s), then standing."""
+
     activity: Literal["jumping"]
     position_m: NonNegative = 9.9
     jump_start_s: NonNegative = 0.0
@@ -140,6 +164,12 @@ class JumpingConfig(_PedestrianBase):
 
 
 class WalkingConfig(_PedestrianBase):
+    """A ``[[pedestrians]]`` entry with ``activity = "walking"``: ``mass_kg``, a ``gait`` of
+    Table 2 (``"slow"``, ``"normal"``, ``"fast"``, ``"jog"``) or both ``pacing_hz`` and
+    ``speed_mps``, ``start_time_s`` (when they step on, s), ``start_m`` (default: the support
+    they walk from), ``direction`` (1 left to right, -1 back) and ``force_harmonics`` (Eq. 4's
+    ``[alpha_i, phi_i]`` pairs)."""
+
     activity: Literal["walking"]
     gait: Literal["slow", "normal", "fast", "jog"] | None = None
     pacing_hz: Annotated[float, Field(ge=PACING_RANGE_HZ[0], le=PACING_RANGE_HZ[1])] | None = None
@@ -185,7 +215,20 @@ PedestrianConfig = Annotated[
 
 
 class Scenario(_Strict):
-    """A complete, validated simulation request."""
+    """A complete, validated simulation request.
+
+    Fields: ``bridge`` (:class:`BridgeConfig`), ``ambient`` (:class:`AmbientConfig`), ``noise``
+    (:class:`NoiseConfig`), ``simulation`` (:class:`SimulationConfig`) and ``pedestrians``, a
+    list of :class:`StandingConfig`, :class:`JumpingConfig` or :class:`WalkingConfig` told
+    apart by ``activity``; each one defaults to the paper's §3 values. The layout is that of a
+    scenario TOML file (``docs/simulation.md``).
+
+    Build one with :meth:`from_dict` (a dict in that layout) or :meth:`from_toml`: a mistake
+    is then one :class:`~pedsense.errors.InputError` naming the key
+    (``scenario: pedestrians[0].mass: unknown key``). ``Scenario(**d)`` and
+    ``Scenario(bridge={...}, pedestrians=[...])`` accept the same values but raise pydantic's
+    multi-line ``ValidationError``.
+    """
 
     bridge: BridgeConfig = Field(default_factory=BridgeConfig)
     ambient: AmbientConfig = Field(default_factory=AmbientConfig)
@@ -253,6 +296,8 @@ class Scenario(_Strict):
     # ------------------------------------------------------------------ loading
     @classmethod
     def from_dict(cls, data: dict[str, Any], source: str = "scenario") -> Scenario:
+        """Validate ``data`` (the TOML layout as a dict); :class:`InputError` names the first
+        bad key, prefixed by ``source``."""
         try:
             return cls.model_validate(data)
         except ValidationError as exc:
@@ -260,6 +305,7 @@ class Scenario(_Strict):
 
     @classmethod
     def from_toml(cls, path: str | Path) -> Scenario:
+        """Read and validate a scenario TOML file (:class:`InputError` naming the file and key)."""
         path = Path(path)
         try:
             # utf-8-sig: a byte-order mark (Windows editors write one) is no TOML statement
@@ -275,6 +321,7 @@ class Scenario(_Strict):
         return cls.from_dict(data, source=str(path))
 
     def to_dict(self) -> dict[str, Any]:
+        """The scenario in the TOML layout, JSON-ready (unset optional keys left out)."""
         return self.model_dump(mode="json", exclude_none=True)
 
     # ------------------------------------------------------------------ derived

@@ -57,7 +57,21 @@ class Simulation:
 
     ``pedestrian_acceleration_mps2[i]`` is what pedestrian ``i``'s phone would
     record (absolute vertical acceleration of the body mass, gravity removed,
-    measurement noise added when the scenario asks for it).
+    measurement noise added when the scenario asks for it); :meth:`recording` wraps it as a
+    :class:`Recording`.
+
+    Shapes (n output samples, P pedestrians, S stations, all FE modes): ``time_s`` (n,);
+    the ``pedestrian_*`` arrays, ``contact_force_N`` (P, n), ``pedestrian_position_m`` NaN
+    while off the span; ``bridge_displacement_m`` and ``bridge_acceleration_mps2`` (S, n) at
+    ``stations_m`` (S,); ``modal_displacement`` and ``modal_velocity`` (n, modes).
+
+    ``truth``: ``bridge_frequencies_hz`` (FE, the first five) and ``analytic_frequencies_hz``
+    (continuous beam), ``modal_damping_ratios``, per pedestrian ``pedestrians`` (activity,
+    body mass and model, position or gait); ``coupled_frequencies_hz`` and
+    ``coupled_undamped_frequencies_hz`` (first three; ``None`` when nobody stands or jumps)
+    and, when somebody does, ``coupled_damping_ratios``: the bridge with the standing and
+    jumping pedestrians on it (:func:`pedsense.model.coupled_modes`; walkers left out).
+    ``solver_info``: the solver, integration step, sub-steps per sample, iterations.
     """
 
     scenario: Scenario
@@ -79,6 +93,7 @@ class Simulation:
 
     @property
     def sample_rate_hz(self) -> float:
+        """The output (phone) sample rate, Hz: ``scenario.simulation.sample_rate_hz``."""
         return self.scenario.simulation.sample_rate_hz
 
     def recording(self, index: int = 0) -> Recording:

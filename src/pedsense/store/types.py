@@ -132,8 +132,9 @@ class RecordingInfo:
     sample_rate_hz
         Sample rate of the analysed signal in Hz (> 0).
     format
-        Reader that produced it: ``"phyphox"``, ``"sensorlogger"``, ``"csv"``,
-        ``"simulated"``, ... (free text, at most 40 characters).
+        Reader that produced it, as ``Recording.metadata["format"]`` names it:
+        ``"phyphox"``, ``"sensor-logger"``, ``"csv"``, ``"pedsense-csv"``, ``"simulation"``,
+        ... (free text, at most 40 characters).
     device
         Phone or sensor model, if known.
     activity
