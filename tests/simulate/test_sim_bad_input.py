@@ -345,9 +345,13 @@ def test_every_shipped_scenario_and_the_studies_own_still_load():
     from pedsense.studies.scenarios import ACTIVITIES, paper_scenario
     from pedsense.studies.table3 import table3_scenario
 
-    for path in EXAMPLES.glob("*.toml"):
-        Scenario.from_toml(path)
+    shipped = sorted(p.name for p in EXAMPLES.glob("*.toml"))
+    # (a wrong EXAMPLES path loaded nothing, and passed)
+    assert {"paper-walking.toml", "two-pedestrians.toml"} <= set(shipped)
+    for name in shipped:
+        Scenario.from_toml(EXAMPLES / name)
     sweep = sweep_mod.load_sweep(Path(sweep_mod.__file__).parent / "example_sweep.toml")
+    assert len(sweep.cases) > 1
     for i in range(len(sweep.cases)):
         Scenario.from_dict(sweep.scenario_dict(i))
     for activity in ACTIVITIES:
