@@ -6,8 +6,10 @@ content-addressed folder that keeps every raw file unchanged.
 
 Typical use::
 
+    from datetime import UTC, datetime
     from pedsense.store import Store, RecordingInfo, PeakRow
 
+    t0 = datetime(2026, 4, 12, 7, 30, tzinfo=UTC)    # time-zone aware, or InputError
     with Store("sqlite:///monitor.db") as store:
         store.add_bridge("Millbrook", span_m=33.0)
         res = store.ingest("Millbrook", "crossing.csv",
@@ -17,7 +19,10 @@ Typical use::
         res.created          # False if that file was already stored for the bridge
         frame = store.peaks_frame("Millbrook")   # column arrays for aggregation
 
-See ``docs/store.md``.
+From an :class:`pedsense.signal.Identification`, ``pedsense.crowd.peak_records`` gives the
+peak rows (name the fields: its order is not ``PeakRow``'s), and ``pedsense.crowd.ingest_paths``
+reads, identifies and stores whole folders of recordings (``pedsense ingest``). See
+``docs/store.md`` and ``docs/python-api.md``.
 """
 
 from pedsense.store.engine import default_data_dir, default_url
