@@ -150,10 +150,14 @@ DUPLICATE_MODE_BINS = 1.5
 HUMP_WEAKER_EXTRA_DB = 2.0
 
 
-def _hint(value: Any, metadata: dict[str, Any], key: str) -> Any:
+def _hint(value: Any, metadata: dict[str, Any], key: str, taken: list[str] | None = None) -> Any:
+    """``value``, or when it is None the recording's metadata value for ``key`` (its key
+    appended to ``taken``)."""
     if value is not None:
         return value
     v = metadata.get(key)
+    if v is not None and taken is not None:
+        taken.append(f"{key}={v}")
     return v
 
 
@@ -842,21 +846,26 @@ def identify(
     if not isinstance(recording, Recording):
         raise InputError(f"identify() needs a Recording, got {type(recording).__name__}")
     meta = dict(recording.metadata) if use_metadata else {}
-    activity = _hint(activity, meta, "activity")
+    taken: list[str] = []  # the hints that came from the metadata, said in a note
+    activity = _hint(activity, meta, "activity", taken)
     if activity is not None:
         activity = str(activity).strip().lower()
         if activity not in ACTIVITIES:
             raise InputError(f"activity must be one of {', '.join(ACTIVITIES)}, got {activity!r}")
-    speed = _in_range("speed_mps", _hint(speed_mps, meta, "speed_mps"), SPEED_RANGE_MPS, "m/s")
-    span = _in_range("span_m", _hint(span_m, meta, "span_m"), SPAN_RANGE_M, "m")
-    mass = _in_range("pedestrian_mass_kg", _hint(pedestrian_mass_kg, meta, "pedestrian_mass_kg"),
+    speed = _in_range("speed_mps", _hint(speed_mps, meta, "speed_mps", taken), SPEED_RANGE_MPS, "m/s")
+    span = _in_range("span_m", _hint(span_m, meta, "span_m", taken), SPAN_RANGE_M, "m")
+    mass = _in_range("pedestrian_mass_kg", _hint(pedestrian_mass_kg, meta, "pedestrian_mass_kg", taken),
                      PEDESTRIAN_MASS_RANGE_KG, "kg")
-    pos_raw = _hint(position_m, meta, "position_m")
+    pos_raw = _hint(position_m, meta, "position_m", taken)
     position = None if pos_raw is None else float(pos_raw)
     mb = _in_range("bridge_mass_per_length_kgm",
-                   _hint(bridge_mass_per_length_kgm, meta, "bridge_mass_per_length_kgm"),
+                   _hint(bridge_mass_per_length_kgm, meta, "bridge_mass_per_length_kgm", taken),
                    MASS_PER_LENGTH_RANGE_KGM, "kg/m")
     notes: list[str] = []
+    if taken:
+        notes.append(f"hints from the recording's metadata: {', '.join(taken)} (a simulated "
+                     "record's sidecar holds its truth; use_metadata=False, identify "
+                     "--no-metadata, runs blind)")
 
     segs = recording.segments()
     rec = max(segs, key=lambda r: r.n_samples)
