@@ -353,6 +353,30 @@ class Scenario(_Strict):
         return dt_out / sub, sub
 
 
+def _key_advice(loc: tuple) -> str:
+    """For an unknown key at ``loc``: the nearest valid key of its table ("; did you mean
+    mass_kg?"), else the valid keys."""
+    import difflib
+
+    names = [x for x in loc if isinstance(x, str)]
+    sections = {"bridge": BridgeConfig, "ambient": AmbientConfig, "noise": NoiseConfig,
+                "simulation": SimulationConfig}
+    activities = {"standing": StandingConfig, "jumping": JumpingConfig, "walking": WalkingConfig}
+    if len(names) == 1:
+        model = Scenario
+    elif names[0] in sections:
+        model = sections[names[0]]
+    elif names[0] == "pedestrians" and len(names) == 3 and names[1] in activities:
+        model = activities[names[1]]
+    else:
+        return ""
+    valid = sorted(model.model_fields)
+    near = difflib.get_close_matches(names[-1], valid, n=1, cutoff=0.6)
+    if near:
+        return f"; did you mean {near[0]}?"
+    return f" (valid: {', '.join(valid)})"
+
+
 def _first_error(exc: ValidationError) -> str:
     """One line naming the offending key, e.g. ``pedestrians[0].mass_kg: ...``."""
     err = exc.errors()[0]
@@ -369,7 +393,7 @@ def _first_error(exc: ValidationError) -> str:
     if err["type"] in _TYPE_ERRORS:
         msg = f"{msg}, got {_toml_repr(err['input'])}"
     if err["type"] == "extra_forbidden":
-        msg = "unknown key"
+        msg = "unknown key" + _key_advice(err["loc"])
     if err["type"] == "union_tag_invalid" and isinstance(err.get("input"), dict):
         act = err["input"].get("activity")
         msg = f"unknown activity {act!r} (standing, jumping or walking)"
