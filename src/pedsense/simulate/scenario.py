@@ -225,7 +225,7 @@ class Scenario(_Strict):
 
     Build one with :meth:`from_dict` (a dict in that layout) or :meth:`from_toml`: a mistake
     is then one :class:`~pedsense.errors.InputError` naming the key
-    (``scenario: pedestrians[0].mass: unknown key``). ``Scenario(**d)`` and
+    (``scenario: pedestrians[0].mass: unknown key; did you mean mass_kg?``). ``Scenario(**d)`` and
     ``Scenario(bridge={...}, pedestrians=[...])`` accept the same values but raise pydantic's
     multi-line ``ValidationError``.
     """
