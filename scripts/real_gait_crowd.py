@@ -7,7 +7,7 @@ offset, plus a simulated crossing of the paper's bridge by a walker at that cade
 (:func:`pedsense.studies.gait_baseline.simulate_with_baseline`), identified as a crowd
 record. Crowds of N such crossings are voted (:func:`pedsense.crowd.consensus`); the script
 prints, per N, how many consensus modes lie within 0.5 % of f_b1, f_b2, f_b3 and how many
-lie more than 3 % from every FE mode (docs/crowdsensing.md, twelfth session).
+lie more than 3 % from every FE mode (docs/crowdsensing.md, §1 step 2 and its design record).
 
     python scripts/real_gait_crowd.py [--recordings DIR] [--seeds 0,1,2,3,4] [--ambient 1.0]
                                       [--alpha-modes none|ALPHA]
@@ -73,8 +73,8 @@ def main() -> None:
     ap.add_argument("--ambient", type=float, default=1.0)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--alpha-modes", default=None,
-                    help="coincidence_alpha_modes of the vote ('none': off, as before the twelfth "
-                         "session; default: the consensus default)")
+                    help="coincidence_alpha_modes of the vote ('none': off, as before 2026-12-15; "
+                         "default: the consensus default)")
     args = ap.parse_args()
     vote = {} if args.alpha_modes is None else {
         "coincidence_alpha_modes": None if args.alpha_modes == "none" else float(args.alpha_modes)}

@@ -9,7 +9,7 @@ a real rigid-ground walk from the Oxford step-counter DataSet
 CC BY 4.0), the phone walking onto the span and off it. The script prints, for the records
 with the walks and for the standing records alone, how many give f_b1 within 1 % of the
 coupled frequency and how many report a mode more than 3 % from every FE mode
-(docs/identification.md, step 1, thirteenth session).
+(docs/identification.md, step 1 and its design record).
 
     python scripts/standing_between_walks.py [--recordings DIR] [--seeds 1,11] [--workers 2]
         [--activity standing|jumping]

@@ -766,7 +766,7 @@ def test_a_far_member_cannot_pin_the_known_mass_likelihood():
 def test_the_coincidence_test_holds_its_false_alarm_rate_on_pure_chance():
     """Candidates scattered uniformly (no mode anywhere): the densest 2 tol window of each
     field, a sliding-window maximum, must pass the chance test in at most ~alpha of the
-    fields. Priced as one fixed window (the test before the eleventh session) it passed in
+    fields. Priced as one fixed window (the test until 2026-12-15) it passed in
     far more: a newcomer's crowd of 12 walkers showed a 27 Hz "mode" of noise peaks."""
     import importlib
 

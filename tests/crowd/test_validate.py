@@ -43,7 +43,7 @@ def test_crowd_validation_structure_and_scoring():
 def test_hinted_crowds_vote_every_corrected_record():
     """Hinted, each record's modes are moved to the empty bridge, so the consensus uses
     everyone symmetrically (trimmed mean, no walker preference) and reaches the 0.5 % window
-    (measured: 97-100 % of 100 trials at N = 20, three seeds; docs/crowdsensing.md)."""
+    (measured: 98 / 99 % of 100 trials at N = 20, seeds 0 / 4242; docs/crowdsensing.md §2)."""
     from pedsense.crowd.aggregate import consensus_from_identifications
     from pedsense.crowd.validate import identify_scenarios, run_trial
 

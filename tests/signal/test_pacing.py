@@ -203,7 +203,7 @@ def test_a_comb_whose_fundamental_sits_a_bin_off_is_centred_on_its_second_harmon
 
 def test_the_stride_rate_is_a_stride_line_and_need_not_be_the_strong_one():
     """An arm or a leg swings once per stride: the stride rate 0.5 f_p is a line too. Here
-    the strong stride line is 0.5 f_p (1.5 f_p only 12 dB): before the twelfth session no
+    the strong stride line is 0.5 f_p (1.5 f_p only 12 dB): until 2026-12-15 no
     stride comb was found (1.5 f_p had to reach 15 dB) and 0.5, 1.5, 2.5 f_p were reported
     as bridge modes; now all three are pacing (harmonic 0) and the bridge mode stays."""
     fp = 2.3

@@ -230,7 +230,7 @@ def test_a_failing_writer_leaves_nothing_new(tmp_path):
 
     from pedsense.errors import InputError
 
-    # the error names who asked and where (a bare "[Errno 28]" until the thirteenth session)
+    # the error names who asked and where (a bare "[Errno 28]" until 2026-12-22)
     with pytest.raises(InputError, match=r"^b: cannot write into .*x/y \(No space left on device\)$"):
         write_staged([("a", tmp_path, good), ("b", tmp_path / "x" / "y", bad)])
     assert files(tmp_path) == {"old.csv"} and (tmp_path / "old.csv").read_text() == "old\n"

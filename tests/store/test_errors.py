@@ -158,7 +158,7 @@ def _corrupted_store(tmp_path: Path, run_cli) -> tuple[str, Path]:
 
 def test_a_corrupt_database_file_is_one_line_not_a_traceback(tmp_path: Path, run_cli,
                                                              monkeypatch) -> None:
-    """Found by the thirteenth session's bad-input audit: a malformed SQLite file past its
+    """Found by the bad-input audit of 2026-12-22: a malformed SQLite file past its
     header connected, then `bridge list` and `bridge status` died with a traceback."""
     monkeypatch.setenv("PEDSENSE_RAW_DIR", str(tmp_path / "raw"))
     url, _ = _corrupted_store(tmp_path, run_cli)
@@ -244,6 +244,6 @@ def test_a_sqlite_option_the_driver_would_drop_is_refused(tmp_path: Path, run_cl
     r = run_cli("bridge", "list", "--db", f"sqlite:///file:{db}?mode=ro&uri=true")
     assert r.code == 0 and "A\t" in r.out and "B\t" not in r.out, (r.out, r.err)
     assert run_cli("bridge", "list", "--db", f"sqlite:///{db}?timeout=5").code == 0
-    # without uri=true SQLite would open the file itself (it did, until the thirteenth session)
+    # without uri=true SQLite would open the file itself (it did, until 2026-12-22)
     r = run_cli("bridge", "list", "--db", f"sqlite:///{db}?mode=memory")
     assert r.code == 2 and "ignores mode" in r.err, r.err

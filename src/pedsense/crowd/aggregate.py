@@ -45,7 +45,7 @@ Method (docs/crowdsensing.md):
 
 Everything is vectorised (sorting, ``searchsorted``, ``bincount``, ``reduceat``);
 the only Python loops run over clusters, never over peaks: 100 000 recordings
-(1.4 million peaks) vote in about 1.2 s.
+(1.6 million peaks) vote in about 1.0 s (``benchmarks/bench_crowd.py``, 2026-12-22).
 """
 
 from __future__ import annotations
@@ -646,14 +646,14 @@ def consensus(
         beat the chance coincidence of the identified modes around it: the same scan
         statistic over the modes alone (the ripples and unclassified peaks that made true
         modes' neighbourhoods dense are not modes), kept when below this (``None``: off).
-        Twelfth session: real rigid-ground walks (the four Oxford recordings, each crossing
+        Measured 2026-12-15: real rigid-ground walks (the four Oxford recordings, each crossing
         time-warped to its own cadence, 0.88-1.30x) plus a simulated bridge call 1-4 peaks
         of the gait or the phone "modes" per record, strong ones too, and a strong mode and
         any other record's candidate near it made a consensus mode. Consensus modes more
         than 3 % from every FE mode, before / with this test: 18 / 7 in 40 five-record
         crowds and 43 / 7 in 20 ten-record crowds (seeds 0-4, where 0.7 was chosen);
         29 / 10 and 49 / 13 on seeds 5-9; 0 / 0 and 5 / 5 in 10 twenty-record crowds
-        (``scripts/real_gait_crowd.py``; with the same session's pacing rules and gait blank,
+        (``scripts/real_gait_crowd.py``; with the pacing rules and gait blank of that day,
         7 / 7 became 5 / 4, 10 / 13 became 2 / 1 and 0 / 5 became 0 / 0). Only one of these crowds found a true mode (an
         f_b3, lost with the test): the gait buries the bridge. On the simulated crowds of
         ``validate --crowd`` (seven seeds, 100 trials each; two new seeds at N = 10) such
@@ -790,7 +790,7 @@ def consensus(
     tol_c = np.full(cen.size, tol)
     # assign around the grid centres, then recentre each cluster on its members' median and
     # widen its window to 4 robust sigmas of its members (never below tol, never beyond
-    # max_tolerance_rel or half-way to the next centre); twice
+    # max_tolerance_rel or half-way to the next centre); three times
     for _ in range(3):
         lab, dist = _assign(x, cen, tol_c)
         m = lab >= 0
@@ -987,7 +987,7 @@ def _beats_coincidence(x: np.ndarray, centres: np.ndarray, windows: np.ndarray, 
     The cluster stays when that is below ``alpha``. A neighbourhood with no candidates
     counts as one: a density estimated from none is not zero.
 
-    Eleventh session (a newcomer's 12-walker crowd showed a 27.2 Hz "mode" of noise peaks):
+    Changed 2026-12-15 (a newcomer's 12-walker crowd showed a 27.2 Hz "mode" of noise peaks):
     the test used to price the core as one fixed window, P(Poisson >= k) x L, 0.14 there,
     where a Monte Carlo of the same Poisson field gives P(max >= 6) = 0.44; and an empty
     neighbourhood (lam = 0) let any cluster pass.

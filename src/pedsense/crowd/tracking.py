@@ -20,7 +20,7 @@ absorbs environmental variability such as temperature. The band reported is
 the mode, both frequencies, the shift, and the supporting recording ids.
 A window's mode is matched to the baseline mode nearest to it, if within ``match_rel``
 (20 %: a 5 % drop, a 10 % loss of the whole span's stiffness, was reported as a missing
-mode and never flagged before the fifteenth session, when this was 5 %). Each comparison
+mode and never flagged until 2026-12-22, when this was 5 %). Each comparison
 has a ``status``:
 
 * ``"compared"``: a window mode matched, flagged or not;

@@ -483,8 +483,8 @@ def with_stride_lines(
     "bridge" peaks once the step lines were regressed out. Required: one of the stride
     rate 0.5 f_p and its odd multiples 1.5 ... ``max_multiple - 0.5`` f_p at
     ``min_first_snr_db`` and at least ``min_more`` more of them at ``min_snr_db`` (an arm
-    or a leg swings once per stride: the stride rate itself is a line; until the twelfth
-    session the 1.5 f_p line had to be the strong one and 0.5 f_p did not count), each within
+    or a leg swings once per stride: the stride rate itself is a line; until 2026-12-15
+    the 1.5 f_p line had to be the strong one and 0.5 f_p did not count), each within
     1.5 bins, or within m sigmas of a wandering cadence (``pacing.wander_hz``:
     line m spreads m times as far as the step rate; measured on the Samsung
     front-pocket walk, 3.5 f_p lay 0.017 Hz = 3 bins off the ideal comb), at most
