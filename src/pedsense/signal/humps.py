@@ -159,7 +159,7 @@ def find_hump_pairs(
     time spent on the span; a whole-record crossing gives the record length).
     Two neighbouring peaks (no other peak between them) are a pair when their
     separation is ``n * s1`` within ``order_tolerance`` for an integer n in
-    ``[min_order, max_order]`` (n = 2 up to 2.95 s1, see :func:`_order`), their levels differ by at most
+    ``[min_order, max_order]`` (n = 2 from 1.85 to below 2.9 s1, see :func:`_order`), their levels differ by at most
     ``max_level_difference_db`` and the spectrum dips at least ``min_trough_db``
     between them. Pairs do not share peaks; stronger pairs win.
     """
