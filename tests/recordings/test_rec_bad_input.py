@@ -60,10 +60,12 @@ CASES = {
     "binary-junk": (lambda p: p.write_bytes(bytes(range(256)) * 40), "binary"),
     "wrong-columns": (lambda p: p.write_text("name,colour\nbob,red\nann,blue\n"),
                       "no numeric acceleration column"),
-    # (prose: "rows have more fields than the header" is what it says today, which is true of
-    # the tokens but does not say "no table of numbers" as probe.not_a_recording does; only
-    # the file name is required here)
-    "text-only": (lambda p: p.write_text("hello world\nthis is not data\n"), ""),
+    # prose fails the CSV parser ("rows have more fields than the header"); the error says
+    # what the file plainly is instead, as probe.not_a_recording does for ingest
+    "text-only": (lambda p: p.write_text("hello world\nthis is not data\n"), "no table of numbers"),
+    "prose-with-commas": (lambda p: p.write_text("Dear reader,\nthis is a letter, not a "
+                                                 "recording, with commas, see.\nYours, me\n"),
+                          "no table of numbers"),
     "nans": (_nans, "NaN"),
     "blank-cell": (_blank_cell, "missing"),
     "single-row": (lambda p: p.write_text("time (s),ax,ay,az\n0.0,0.1,0.2,9.8\n"), "usable"),

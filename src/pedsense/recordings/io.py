@@ -40,7 +40,7 @@ from pedsense.recordings.pedsense_csv import (
 )
 from pedsense.recordings.plausibility import check_analysable
 from pedsense.recordings.recording import Recording
-from pedsense.recordings.tabular import HEAD_BYTES, decode_head, sniff
+from pedsense.recordings.tabular import HEAD_BYTES, TableShapeError, decode_head, sniff
 
 #: Values accepted by ``format=`` (``"auto"`` detects).
 FORMATS: tuple[str, ...] = ("auto", "pedsense-csv", "phyphox", "sensor-logger", "csv", "xlsx")
@@ -431,4 +431,20 @@ def _read_one(path: Path, format: str, column: str | None) -> Recording:
         from pedsense.recordings.sensor_logger import read_sensor_logger
 
         return _guard(path, lambda: read_sensor_logger(path))
-    return _guard(path, lambda: _read_csv(path, column))
+    try:
+        return _guard(path, lambda: _read_csv(path, column))
+    except TableShapeError as exc:
+        # a text file (notes, a letter) fails the CSV parser with a parser's complaint
+        # ("rows have more fields than the header"); the probe says what it plainly is
+        why = _plainly_not_a_recording(path)
+        if why is None:
+            raise
+        raise RecordingError(f"{path}: {why}") from exc
+
+
+def _plainly_not_a_recording(path: Path) -> str | None:
+    """:func:`pedsense.recordings.probe.not_a_recording` for a regular file, run only once it
+    failed to read (``None``: it may be a damaged recording; its reader's error stands)."""
+    from pedsense.recordings.probe import not_a_recording
+
+    return not_a_recording(path, str(path)) if path.is_file() else None

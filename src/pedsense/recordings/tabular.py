@@ -24,6 +24,12 @@ from pedsense.errors import RecordingError
 #: Bytes read to sniff a file's dialect.
 HEAD_BYTES = 65536
 
+
+class TableShapeError(RecordingError):
+    """The parser's complaint about a text table's shape (ragged rows, a column of numbers and
+    text, unparsable): what a text file that is no table at all also gets, so a caller may say
+    what the file plainly is instead (:func:`pedsense.recordings.probe.not_a_recording`)."""
+
 _CONTROL_BYTES = bytes(c for c in range(32) if c not in (9, 10, 13))
 _NUMBER = re.compile(r"^[+-]?(\d+([.,]\d*)?|[.,]\d+)([eE][+-]?\d+)?$")
 
@@ -343,12 +349,12 @@ def read_table(
                 f"{name}: the header line is longer than {HEAD_BYTES // 1024} KiB ({fields} "
                 "columns): too many columns for a recording"
             ) from exc
-        raise RecordingError(f"{name}: rows have more fields than the header") from exc
+        raise TableShapeError(f"{name}: rows have more fields than the header") from exc
     except pd.errors.DtypeWarning as exc:
-        raise RecordingError(f"{name}: a column mixes numbers and text") from exc
+        raise TableShapeError(f"{name}: a column mixes numbers and text") from exc
     except (pd.errors.ParserError, ValueError, UnicodeError, OverflowError) as exc:
         msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise RecordingError(f"{name}: cannot parse the table ({msg[:120]})") from exc
+        raise TableShapeError(f"{name}: cannot parse the table ({msg[:120]})") from exc
     if frame.shape[0] == 0:
         raise RecordingError(f"{name}: no data rows")
     cols: list[np.ndarray] = []
