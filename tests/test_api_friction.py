@@ -71,7 +71,7 @@ def test_scenario_docstring_names_from_dict_and_its_one_line_error():
     from pedsense.simulate import Scenario
 
     assert "from_dict" in Scenario.__doc__ and Scenario.from_dict.__doc__
-    with pytest.raises(InputError, match=r"^scenario: pedestrians\[0\]\.mass: unknown key$"):
+    with pytest.raises(InputError, match=r"^scenario: pedestrians\[0\]\.mass: unknown key; did you mean mass_kg\?$"):
         Scenario.from_dict({"simulation": {"duration_s": 22.0},
                             "pedestrians": [{"activity": "standing", "mass": 60}]})
 

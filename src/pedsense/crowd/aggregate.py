@@ -53,7 +53,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Any, Protocol
+from typing import Any, NamedTuple, Protocol
 
 import numpy as np
 
@@ -260,10 +260,10 @@ class CrowdPeaks:
         for key, ident in items:
             for p in peak_records(ident):
                 rid.append(int(key))
-                f.append(p[0])
-                snr.append(p[2])
-                unc.append(p[3])
-                lab.append(p[4])
+                f.append(p.frequency_hz)
+                snr.append(p.snr)
+                unc.append(p.uncertainty_hz)
+                lab.append(p.label)
         return cls(
             np.asarray(rid, dtype=np.int64),
             np.asarray(f, dtype=float),
@@ -312,10 +312,21 @@ class CrowdPeaks:
         return np.where(self.recordings[j] == recordings, self.recording_activity[j], "unknown")
 
 
-def peak_records(
-    ident: Any, max_peaks: int | None = None
-) -> list[tuple[float, float, float, float, str]]:
-    """One recording's peaks as ``(frequency_hz, amplitude, snr, uncertainty_hz, label)`` rows.
+class PeakRecord(NamedTuple):
+    """One row of :func:`peak_records`: a tuple ``(frequency_hz, amplitude, snr,
+    uncertainty_hz, label)`` with named fields, so ``PeakRow(**record._asdict())`` stores it
+    whatever the two orders."""
+
+    frequency_hz: float
+    amplitude: float
+    snr: float
+    uncertainty_hz: float
+    label: str
+
+
+def peak_records(ident: Any, max_peaks: int | None = None) -> list[PeakRecord]:
+    """One recording's peaks as ``(frequency_hz, amplitude, snr, uncertainty_hz, label)`` rows
+    (:class:`PeakRecord`).
 
     Bridge modes come first as ``mode`` rows (their refined frequency: Lorentzian
     centre or camel-hump pair's split-fit centre; amplitude of the strongest peak within one
@@ -324,22 +335,23 @@ def peak_records(
     in all (never fewer than the modes).
 
     The order is not :class:`pedsense.store.PeakRow`'s (``frequency_hz, amplitude, snr,
-    label, uncertainty_hz``): to store the rows, name the fields,
-    ``PeakRow(frequency_hz=f, amplitude=a, snr=s, uncertainty_hz=u, label=lab)``.
+    label, uncertainty_hz``): to store a row, pass its fields by name,
+    ``PeakRow(**record._asdict())``.
     """
-    rows: list[tuple[float, float, float, float, str]] = []
+    rows: list[PeakRecord] = []
     modes = tuple(getattr(ident, "modes", None) or ())
     peaks = list(ident.peaks)
     res = float(getattr(ident, "resolution_hz", 0.0) or 0.0)
     for m in modes:
         near = [p.amplitude for p in peaks if abs(p.frequency_hz - m.frequency_hz) <= max(res, 1e-9)]
         amp = float(max(near)) if near else 0.0
-        rows.append((float(m.frequency_hz), amp, float(m.snr), float(m.uncertainty_hz), "mode"))
+        rows.append(PeakRecord(float(m.frequency_hz), amp, float(m.snr), float(m.uncertainty_hz),
+                               "mode"))
     others = [p for p in peaks if p.label != "bridge"] if modes else peaks
     others.sort(key=lambda p: -float(p.snr) if np.isfinite(p.snr) else np.inf)
     for p in others:
-        rows.append((float(p.frequency_hz), float(p.amplitude), float(p.snr),
-                     float(p.uncertainty_hz), str(p.label)))
+        rows.append(PeakRecord(float(p.frequency_hz), float(p.amplitude), float(p.snr),
+                               float(p.uncertainty_hz), str(p.label)))
     if max_peaks is not None:
         rows = rows[: max(int(max_peaks), len(modes))]
     return rows

@@ -20,7 +20,7 @@ Typical use::
         frame = store.peaks_frame("Millbrook")   # column arrays for aggregation
 
 From an :class:`pedsense.signal.Identification`, ``pedsense.crowd.peak_records`` gives the
-peak rows (name the fields: its order is not ``PeakRow``'s), and ``pedsense.crowd.ingest_paths``
+peak rows (``PeakRow(**record._asdict())``: its order is not ``PeakRow``'s), and ``pedsense.crowd.ingest_paths``
 reads, identifies and stores whole folders of recordings (``pedsense ingest``). See
 ``docs/store.md`` and ``docs/python-api.md``.
 """
