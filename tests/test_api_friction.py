@@ -91,3 +91,10 @@ def test_the_crowd_package_gives_status_ingest_and_save_lazily():
             "'pedsense.crowd.pipeline', 'pedsense.crowd.aggregate') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]", out.stdout
+
+
+def test_modal_basis_repr_is_one_line_with_frequencies():
+    from pedsense.model import Footbridge
+
+    text = repr(Footbridge().modes)
+    assert text == "ModalBasis(20 modes, 22 DOFs, frequencies_hz=[3.592, 14.37, 32.34, 57.56, ...])"

@@ -64,6 +64,12 @@ class ModalBasis:
         """Natural frequencies (Hz), ascending: ``omega_rad_s / (2 pi)``."""
         return self.omega_rad_s / (2.0 * np.pi)
 
+    def __repr__(self) -> str:
+        f = self.frequencies_hz
+        shown = ", ".join(f"{x:.4g}" for x in f[:4]) + (", ..." if f.size > 4 else "")
+        return (f"ModalBasis({f.size} modes, {self.phi_full.shape[0]} DOFs, "
+                f"frequencies_hz=[{shown}])")
+
 
 def hermite_shape(xi: np.ndarray | float, le: float) -> tuple[np.ndarray, np.ndarray]:
     """Hermitian cubic shape functions and their x-derivatives at local ``xi`` in [0, 1].
