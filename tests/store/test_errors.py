@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import pytest
@@ -26,13 +25,28 @@ def test_bad_urls(url: str, match: str) -> None:
     assert "\n" not in str(err.value)
 
 
-def test_unreachable_server_fails_fast_with_one_line() -> None:
-    t = time.monotonic()
+def test_unreachable_server_fails_with_one_line(monkeypatch) -> None:
+    """A refused connection is one line without the password; a server that never answers
+    cannot hang the command: the driver is given a connect timeout (a timing assertion would
+    measure nothing here, as port 1 refuses at once)."""
+    import sqlalchemy as sa
+
+    from pedsense.store.engine import CONNECT_TIMEOUT_S
+
+    seen: list[dict] = []
+    real = sa.create_engine
+
+    def spy(url, **kwargs):  # noqa: ANN001, ANN202
+        seen.append(kwargs)
+        return real(url, **kwargs)
+
+    monkeypatch.setattr(sa, "create_engine", spy)
     with pytest.raises(StoreConnectionError, match="cannot connect to database") as err:
         Store("postgresql://someone:secret@127.0.0.1:1/nothing")
-    assert time.monotonic() - t < 15
     msg = str(err.value)
     assert "\n" not in msg and "secret" not in msg and "127.0.0.1:1" in msg
+    assert seen and seen[0]["connect_args"] == {"connect_timeout": CONNECT_TIMEOUT_S}
+    assert 0 < CONNECT_TIMEOUT_S <= 30
 
 
 def test_unwritable_sqlite_location(tmp_path: Path) -> None:
