@@ -144,15 +144,29 @@ def reproduce_cmd(
 
 @app.command("sweep")
 def sweep_cmd(
-    sweep_file: Annotated[Path, typer.Argument(help="Sweep TOML: a scenario plus a \\[sweep] table.")],
+    sweep_file: Annotated[Path | None, typer.Argument(
+        help="Sweep TOML: a scenario plus a \\[sweep] table (pedsense sweep --example prints one).",
+        show_default=False)] = None,
     out: Annotated[Path | None, typer.Option(
         "--out", "-o", help="Results table (.csv or .parquet); default SWEEP_results.csv.")] = None,
     workers: Annotated[int | None, typer.Option(
         "--workers", min=1, help="Processes (default: all local cores).")] = None,
+    example: Annotated[bool, typer.Option(
+        "--example", help="Print the example sweep file (the paper's standing case, 40 cases) and "
+        "exit: pedsense sweep --example > my_sweep.toml")] = False,
 ) -> None:
     """Run a parametric sweep: every case simulated and identified, one table row each."""
-    from pedsense.studies.sweep import load_sweep, run_sweep, write_table
+    from pedsense.studies.sweep import EXAMPLE_SWEEP_PATH, load_sweep, run_sweep, write_table
 
+    if example:
+        if sweep_file is not None or out is not None or workers is not None:
+            raise InputError("--example prints the example sweep file and takes no SWEEP_FILE, "
+                             "--out or --workers")
+        typer.echo(EXAMPLE_SWEEP_PATH.read_text(encoding="utf-8"), nl=False)
+        return
+    if sweep_file is None:
+        raise InputError("give a SWEEP_FILE (pedsense sweep --example > my_sweep.toml writes one "
+                         "to start from)")
     check_workers(workers)
     if out is not None and out.suffix.lower() not in (".csv", ".parquet"):
         raise InputError(f"{out}: results must be .csv or .parquet")

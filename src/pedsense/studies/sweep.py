@@ -39,6 +39,10 @@ SWEEP_KEYS = {"grid", "random", "draws", "seed", "pedestrian", "vary_ambient_see
 DISTRIBUTIONS = {"uniform", "loguniform", "normal", "integers", "choice"}
 N_MODES = 3
 MAX_CASES = 100_000
+#: The example sweep that ships with the package (40 cases: the paper's standing case over
+#: four body masses, two damping ratios and five random bridge stiffnesses);
+#: ``pedsense sweep --example`` prints it.
+EXAMPLE_SWEEP_PATH = Path(__file__).with_name("example_sweep.toml")
 
 
 @dataclass(frozen=True)
