@@ -126,17 +126,28 @@ def column_role(name: str) -> str:
     return "unnamed"
 
 
+#: Of :data:`_ACCEL_UNITS`, those in standard gravities.
+_G_UNITS = frozenset({"g", "gs", "g0"})
+
+
+def acceleration_unit_kind(unit: str) -> str | None:
+    """``"g"`` or ``"mps2"`` for an acceleration unit as written (``m/s^2``, ``m/s²``,
+    ``g`` ...; spaces and case ignored), ``None`` for anything else (``m``, ``m/s``, ``µT``)."""
+    u = unit.replace(" ", "").lower()
+    if u not in _ACCEL_UNITS:
+        return None
+    return "g" if u in _G_UNITS else "mps2"
+
+
 def accel_units(names: list[str]) -> str | None:
     """``"g"``, ``"mps2"`` or ``None`` from the unit part of acceleration column names."""
     for n in names:
         u = _unit_of(n)
         if u is None:
             continue
-        u = u.replace(" ", "")
-        if u in ("g", "gs", "g0"):
-            return "g"
-        if u.startswith("m/s") or u in ("mps2", "ms2", "ms^-2", "m·s⁻²", "ms-2"):
-            return "mps2"
+        kind = acceleration_unit_kind(u)
+        if kind is not None:
+            return kind
     return None
 
 

@@ -28,6 +28,7 @@ from pedsense.recordings.assemble import (
     stream_coverage_problem,
 )
 from pedsense.recordings.bundle import Bundle
+from pedsense.recordings.generic_csv import acceleration_unit_kind
 from pedsense.recordings.recording import Recording
 from pedsense.recordings.tabular import (
     HEAD_BYTES,
@@ -46,21 +47,20 @@ _AXIS = re.compile(
 
 
 def looks_like_phyphox_header(names: tuple[str, ...] | list[str] | None) -> bool:
-    """A header with a ``Time (s)`` column and acceleration-like ``x/y/z (unit)`` columns."""
+    """A header with a ``Time (s)`` column and ``x/y/z (unit)`` columns in an acceleration
+    unit (m/s^2 or g): positions ``x (m)`` or a magnetometer's ``X (µT)`` are no phyphox
+    acceleration export (the generic CSV reader then judges the columns by their names)."""
     if not names:
         return False
     has_time = any(_TIME.match(n) for n in names)
-    axes = {m.group("axis").lower() for n in names if (m := _AXIS.match(n))}
+    axes = {m.group("axis").lower() for n in names
+            if (m := _AXIS.match(n)) and _unit_kind(m.group("unit")) is not None}
     return has_time and axes >= {"x", "y", "z"}
 
 
 def _unit_kind(unit: str) -> str | None:
-    u = unit.replace(" ", "").lower()
-    if u in ("g",):
-        return "g"
-    if u.startswith("m/s"):
-        return "mps2"
-    return None
+    """``"g"``, ``"mps2"`` or ``None`` (not an acceleration unit: ``m``, ``m/s``, ``µT``)."""
+    return acceleration_unit_kind(unit)
 
 
 def parse_table_bytes(
@@ -90,6 +90,13 @@ def _axes(
         groups.setdefault(kind, {})[m.group("axis").lower()] = i
         units.setdefault(kind, m.group("unit"))
     groups = {k: v for k, v in groups.items() if set(v) >= {"x", "y", "z"}}
+    other = sorted({units[k] for k in groups if _unit_kind(units[k]) is None})
+    groups = {k: v for k, v in groups.items() if _unit_kind(units[k]) is not None}
+    if not groups and other:
+        raise RecordingError(
+            f"{label}: the x/y/z columns are in {', '.join(repr(u) for u in other)}, not an "
+            "acceleration unit (m/s^2 or g)"
+        )
     if not groups:
         raise RecordingError(
             f"{label}: no x/y/z acceleration columns (header: {', '.join(names)[:80]})"
