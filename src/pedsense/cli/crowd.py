@@ -144,7 +144,7 @@ def bridge_status_command(
     as_json: Annotated[bool, typer.Option("--json", help="JSON output.")] = False,
     plot: Annotated[Path | None, typer.Option("--plot", help="Write the frequency history as an image (.png, .pdf, .svg, .jpg or .jpeg).")] = None,
     window: Annotated[str, typer.Option("--window", help="Tracking window: day, week or a number of days.")] = "week",
-    baseline_windows: Annotated[int | None, typer.Option("--baseline-windows", help="Leading windows forming the baseline (default 4, or all but the last when fewer windows have data).")] = None,
+    baseline_windows: Annotated[int | None, typer.Option("--baseline-windows", help="Leading windows forming the baseline (default 4, or all but the last when 4 or fewer windows have data).")] = None,
     k_sigma: Annotated[float, typer.Option("--k-sigma", help="Flag when a shift exceeds k sigma ...")] = 3.0,
     threshold: Annotated[float, typer.Option("--threshold-pct", help="... and this many percent.")] = 0.5,
     min_window: Annotated[int, typer.Option("--min-window-recordings", help="Windows with fewer recordings are listed but not compared with the baseline.")] = 5,

@@ -642,7 +642,7 @@ def _bridge_peaks(
     synthetic ambient response: 1.1-1.5x the variance floor against 1.9-2.2x on
     the Hann spectrum); for a transient (a jump) it is the Hann spectrum, whose
     low leakage matters more there (:func:`_stationary`). The weaker candidates
-    within two half-bandwidths of the fitted centre are absorbed (strongest first).
+    within max(2 half-bandwidths, 3 bins) of the fitted centre are absorbed (strongest first).
     ``line_half_width_hz`` > 0 keeps the bins that close to a ``pacing`` peak out of the fit
     (a fixed sensor's foreign comb, :data:`FOREIGN_LINE_EXCLUDE_BLANKS`).
     """
