@@ -52,6 +52,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from datetime import UTC, datetime
 from types import MappingProxyType
 from typing import Any, NamedTuple, Protocol
 
@@ -121,7 +122,10 @@ class CrowdPeaks:
     ``recording_id``, ``frequency_hz``, ``snr``, ``uncertainty_hz`` and ``label``
     have one entry per peak; ``recordings`` lists every recording in the set
     (also those without any usable peak), so support fractions use the right
-    total. ``start_time`` (datetime64, optional) is per peak.
+    total. ``start_time`` (datetime64, optional) is per peak; ``recording_start_time``
+    (datetime64, optional, one entry per entry of ``recordings``, in the same order) is each
+    recording's, so that :func:`pedsense.crowd.tracking.track` also counts the recordings
+    without any peak in their window (as it does with a store's ``PeaksFrame``).
 
     ``recording_activity`` (optional, one entry per entry of ``recordings``, in
     the same order): what the pedestrian declared they did, ``"walking"``,
@@ -141,6 +145,7 @@ class CrowdPeaks:
     recordings: np.ndarray
     start_time: np.ndarray | None = None
     recording_activity: np.ndarray | None = None
+    recording_start_time: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         rid = np.asarray(self.recording_id, dtype=np.int64)
@@ -178,6 +183,12 @@ class CrowdPeaks:
                 raise InputError("CrowdPeaks.recording_activity must have one entry per "
                                  f"recording ({recs_in.size}), got shape {act.shape}")
             set_(self, "recording_activity", act[first])
+        if self.recording_start_time is not None:
+            rst = np.asarray(self.recording_start_time)
+            if rst.shape != recs_in.shape:
+                raise InputError("CrowdPeaks.recording_start_time must have one entry per "
+                                 f"recording ({recs_in.size}), got shape {rst.shape}")
+            set_(self, "recording_start_time", rst[first])
 
     def __len__(self) -> int:
         return int(self.frequency_hz.shape[0])
@@ -223,6 +234,7 @@ class CrowdPeaks:
             recordings=frame.recordings,
             start_time=getattr(frame, "start_time", None),
             recording_activity=getattr(frame, "recording_activity", None),
+            recording_start_time=getattr(frame, "recording_start_time", None),
         )
 
     @classmethod
@@ -230,6 +242,8 @@ class CrowdPeaks:
         cls,
         identifications: Mapping[int, IdentificationLike] | Sequence[IdentificationLike],
         activities: Mapping[int, str | None] | Sequence[str | None] | None = None,
+        *,
+        start_times: Mapping[int, datetime] | Sequence[datetime] | None = None,
     ) -> CrowdPeaks:
         """From in-memory identifications (``{recording_id: Identification}`` or a list).
 
@@ -237,6 +251,10 @@ class CrowdPeaks:
         added as ``mode`` peaks; ``bridge``-labelled peaks are replaced by them.
         ``activities``: each recording's declared activity, keyed (or ordered)
         like ``identifications``; ``None`` entries are ``"unknown"``.
+        ``start_times``: when each recording started, time-zone-aware datetimes keyed (or
+        ordered) like ``identifications``, one per identification; with them the peaks
+        carry ``start_time`` (UTC, microseconds, as the store keeps it) and
+        :func:`pedsense.crowd.tracking.track` runs on the result without a store.
         """
         items = (
             list(identifications.items())
@@ -252,13 +270,17 @@ class CrowdPeaks:
                 if len(act_l) != len(items):
                     raise InputError(f"{len(act_l)} activities for {len(items)} identifications")
             act = np.array([str(a) if a is not None else "unknown" for a in act_l], dtype=np.str_)
+        rec_start = None if start_times is None else _start_times(start_times, items)
         rid: list[int] = []
         f: list[float] = []
         snr: list[float] = []
         unc: list[float] = []
         lab: list[str] = []
+        n_peaks: list[int] = []
         for key, ident in items:
-            for p in peak_records(ident):
+            rows = peak_records(ident)
+            n_peaks.append(len(rows))
+            for p in rows:
                 rid.append(int(key))
                 f.append(p.frequency_hz)
                 snr.append(p.snr)
@@ -271,7 +293,9 @@ class CrowdPeaks:
             np.asarray(unc, dtype=float),
             np.asarray(lab, dtype=np.str_) if lab else np.empty(0, dtype="<U1"),
             np.asarray([int(k) for k, _ in items], dtype=np.int64),
+            start_time=None if rec_start is None else np.repeat(rec_start, n_peaks),
             recording_activity=act,
+            recording_start_time=rec_start,
         )
 
     def select(self, mask: np.ndarray) -> CrowdPeaks:
@@ -285,6 +309,7 @@ class CrowdPeaks:
             self.recordings,
             None if self.start_time is None else self.start_time[mask],
             self.recording_activity,
+            self.recording_start_time,
         )
 
     def restrict(self, recordings: np.ndarray) -> CrowdPeaks:
@@ -300,6 +325,7 @@ class CrowdPeaks:
             recs,
             None if self.start_time is None else self.start_time[m],
             self._activity_of(recs),
+            self._start_of(recs),
         )
 
     def _activity_of(self, recordings: np.ndarray) -> np.ndarray | None:
@@ -310,6 +336,51 @@ class CrowdPeaks:
             return np.full(recordings.shape, "unknown")
         j = np.clip(np.searchsorted(self.recordings, recordings), 0, self.recordings.size - 1)
         return np.where(self.recordings[j] == recordings, self.recording_activity[j], "unknown")
+
+    def _start_of(self, recordings: np.ndarray) -> np.ndarray | None:
+        """The start time of each of ``recordings`` (NaT for ids not here)."""
+        if self.recording_start_time is None:
+            return None
+        rst = self.recording_start_time
+        if self.recordings.size == 0:
+            return np.full(recordings.shape, np.datetime64("NaT"), dtype=rst.dtype)
+        j = np.clip(np.searchsorted(self.recordings, recordings), 0, self.recordings.size - 1)
+        return np.where(self.recordings[j] == recordings, rst[j], np.datetime64("NaT"))
+
+
+def _start_times(
+    start_times: Mapping[int, datetime] | Sequence[datetime], items: list[tuple[Any, Any]]
+) -> np.ndarray:
+    """``start_times`` (keyed or ordered like ``items``) as UTC datetime64[us], one per item;
+    a missing, naive or non-datetime entry is a one-line :class:`InputError`."""
+    if isinstance(start_times, Mapping):
+        missing = [k for k, _ in items if k not in start_times]
+        if missing:
+            raise InputError(f"start_times has no entry for recording {missing[0]!r}")
+        pairs = [(f"start_times[{k!r}]", start_times[k]) for k, _ in items]
+    else:
+        try:
+            if isinstance(start_times, str | bytes | datetime):
+                raise TypeError
+            times = list(start_times)
+        except TypeError:
+            raise InputError("start_times must be a list of datetimes (one per identification) "
+                             f"or a mapping keyed like them, got {type(start_times).__name__}"
+                             ) from None
+        if len(times) != len(items):
+            raise InputError(f"{len(times)} start_times for {len(items)} identifications")
+        pairs = [(f"start_times[{i}]", t) for i, t in enumerate(times)]
+    us = [_utc_us(t, what) for what, t in pairs]
+    return np.array(us, dtype="datetime64[us]")
+
+
+def _utc_us(t: Any, what: str) -> np.datetime64:
+    if not isinstance(t, datetime):
+        raise InputError(f"{what} must be a datetime, got {type(t).__name__}")
+    if t.tzinfo is None or t.tzinfo.utcoffset(t) is None:
+        raise InputError(f"{what} {t.isoformat()} has no time zone; pass an aware datetime "
+                         "(e.g. datetime(..., tzinfo=datetime.UTC))")
+    return np.datetime64(t.astimezone(UTC).replace(tzinfo=None), "us")
 
 
 class PeakRecord(NamedTuple):
