@@ -22,8 +22,9 @@ Method (docs/crowdsensing.md):
    a single record's threshold (``strong_mode_snr_db``, 12 dB; crowd records are identified
    at 10 dB, :data:`CROWD_IDENTIFY_OPTIONS`) must also beat chance: the candidates within
    +-0.2 in log frequency (-18 % / +22 %) of it, outside its window, give a local
-   density, and P(Poisson >= its densest ``2 tol`` count) times the number of such
-   windows over the candidates' range must be below ``coincidence_alpha`` (0.3). Pacing harmonics wander with each person's pace,
+   density, and the chance that the densest ``2 tol`` window of a Poisson field of that
+   density over the candidates' range holds its count (a scan statistic, Naus'
+   approximation: :func:`_beats_coincidence`) must be below ``coincidence_alpha`` (0.3). Pacing harmonics wander with each person's pace,
    so they do not pile up; bridge modes do.
 3. **Refine.** The mode frequency is the maximum-likelihood value of a model
    that knows what added mass does (``estimator="one-sided"``, the default;
@@ -709,8 +710,9 @@ def consensus(
         ``strong_mode_snr_db`` (what a single record reports) must have its densest
         ``2 tol`` of votes unlikely by chance: with the local density of all candidates
         within +-``coincidence_background_rel`` (natural log frequency) outside its window,
-        P(Poisson >= its count) times the number of ``2 tol`` windows over the candidates'
-        range must stay below ``coincidence_alpha`` (``None``: off). At
+        the scan-statistic chance that some ``2 tol`` window over the candidates' range holds
+        its count (:func:`_beats_coincidence`) must stay below ``coincidence_alpha``
+        (``None``: off). At
         5-20 x f_b1 each record's candidates are dense and a relative window collects
         several by chance; with crowd records identified at 10 dB
         (:data:`CROWD_IDENTIFY_OPTIONS`) many of them are "modes", so the

@@ -303,9 +303,10 @@ def track(
     ----------
     peaks
         :class:`CrowdPeaks` (or a store ``PeaksFrame``) with ``start_time``; each
-        recording's start time is that of its peaks (recordings without peaks
-        still count in ``n_recordings`` only through the frame's
-        ``recording_start_time`` when available).
+        recording's start time is that of its peaks. Recordings without peaks still count
+        in ``n_recordings`` through ``recording_start_time`` where the frame has it (a
+        store's ``PeaksFrame``, or ``CrowdPeaks.from_identifications(...,
+        start_times=...)`` for in-memory identifications).
     scheme
         ``"day"``, ``"week"`` or a number of days.
     baseline
