@@ -150,7 +150,13 @@ def read_sidecar(sp: Path) -> dict[str, Any]:
         what = "a folder" if sp.is_dir() else special_file_kind(sp) or "not a regular file"
         raise RecordingError(f"{sp}: the sidecar is {what}, not a JSON file")
     try:
-        side = json.loads(sp.read_text(encoding="utf-8-sig"))  # a byte-order mark is allowed
+        text = sp.read_text(encoding="utf-8-sig")  # a byte-order mark is allowed
+        if not text.strip():
+            # what `pedsense identify walk.csv --json > walk.json` leaves: the shell empties
+            # the sidecar before identify reads it
+            raise RecordingError(f"{sp}: the sidecar is empty (overwritten, e.g. by "
+                                 f"'--json > {sp.name}'?); move it away to read the CSV alone")
+        side = json.loads(text)
     except UnicodeDecodeError as exc:
         raise RecordingError(f"{sp}: sidecar is not UTF-8 text") from exc
     except json.JSONDecodeError as exc:
@@ -159,6 +165,9 @@ def read_sidecar(sp: Path) -> dict[str, Any]:
         raise RecordingError(f"{sp}: sidecar JSON is nested too deeply") from exc
     if not isinstance(side, dict):
         raise RecordingError(f"{sp}: sidecar must be a JSON object, got a {type(side).__name__}")
+    if "bridge_frequencies_hz" in side and "peaks" in side:
+        raise RecordingError(f"{sp}: holds an identification (pedsense identify --json), not "
+                             "the simulation's sidecar; move it away to read the CSV alone")
     peds = side.get("pedestrians", [])
     if not isinstance(peds, list):
         raise RecordingError(f"{sp}: sidecar 'pedestrians' must be a list, got {peds!r:.40}")
