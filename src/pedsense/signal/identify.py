@@ -146,6 +146,11 @@ TONE_PAIR_BANDWIDTH_BINS = 0.1
 #: Two mode estimates of one record closer than this (bins) are one mode (unresolvable anyway
 #: under the Hann window's +-2-bin main lobe): the preferred one is kept.
 DUPLICATE_MODE_BINS = 1.5
+#: Two modes of a walker's record closer than this (relative) get a note: a moving sensor can
+#: show one mode twice (two hump pairs, a pair and a fitted cluster, a ripple beyond the
+#: pair's reach), 4-7 bins apart on 7 of 200 simulated walks; both stay reported, as a real
+#: bridge may have close modes (bending and torsion).
+CLOSE_MODES_REL = 0.03
 #: The weaker hump of a pair must stand this much above the peak threshold (min_peak_snr_db).
 HUMP_WEAKER_EXTRA_DB = 2.0
 
@@ -1160,6 +1165,16 @@ def identify(
         key=lambda m_: m_.frequency_hz)
     if ripples_count:
         notes.append(f"{ripples_count} peak(s) left 'unknown' as skirt ripples of a stronger peak")
+    if pacing is not None and activity not in FIXED_SENSOR:
+        close = [(a.frequency_hz, b.frequency_hz) for a, b in zip(modes[:-1], modes[1:], strict=True)
+                 if b.frequency_hz <= a.frequency_hz * (1.0 + CLOSE_MODES_REL)]
+        if close:
+            pairs_text = ", ".join(f"{lo:.3f} and {hi:.3f} Hz ({100 * (hi / lo - 1):.1f} % apart)"
+                                   for lo, hi in close)
+            notes.append(f"modes {pairs_text}: on a walker's record one mode can show twice (hump "
+                         "pairs, a fitted cluster, a ripple beyond a pair's reach); both are "
+                         "reported, as a bridge may have close modes: a standing record or many "
+                         "crossings combined tell them apart")
 
     # --- empty bridge ------------------------------------------------------------------
     empty: tuple[float, ...] | None = None
