@@ -244,8 +244,9 @@ def validation_figure(results: list, summary: dict, title: str):  # noqa: ANN201
     import matplotlib.pyplot as plt
 
     names = [a for a in summary if a != "all"]
-    fig, axes = plt.subplots(1, len(names), figsize=(4.2 * len(names), 3.8), squeeze=False,
-                             sharey=True)
+    # each panel its own count axis: a walker's added-mass shifts pile into one bin and would
+    # flatten the standing and jumping histograms on a shared one
+    fig, axes = plt.subplots(1, len(names), figsize=(4.2 * len(names), 3.8), squeeze=False)
     for ax, name in zip(axes[0], names, strict=True):
         rs = [r for r in results if r.activity == name]
         s = summary[name]
