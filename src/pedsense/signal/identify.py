@@ -34,7 +34,7 @@ recording's metadata; without any, identification runs blind.
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -850,40 +850,15 @@ def identify(
     """
     if not isinstance(recording, Recording):
         raise InputError(f"identify() needs a Recording, got {type(recording).__name__}")
-    meta = dict(recording.metadata) if use_metadata else {}
-    taken: list[str] = []  # the hints that came from the metadata, said in a note
-    activity = _hint(activity, meta, "activity", taken)
-    if activity is not None:
-        activity = str(activity).strip().lower()
-        if activity not in ACTIVITIES:
-            raise InputError(f"activity must be one of {', '.join(ACTIVITIES)}, got {activity!r}")
-    speed = _in_range("speed_mps", _hint(speed_mps, meta, "speed_mps", taken), SPEED_RANGE_MPS, "m/s")
-    span = _in_range("span_m", _hint(span_m, meta, "span_m", taken), SPAN_RANGE_M, "m")
-    mass = _in_range("pedestrian_mass_kg", _hint(pedestrian_mass_kg, meta, "pedestrian_mass_kg", taken),
-                     PEDESTRIAN_MASS_RANGE_KG, "kg")
-    pos_raw = _hint(position_m, meta, "position_m", taken)
-    position = None if pos_raw is None else float(pos_raw)
-    mb = _in_range("bridge_mass_per_length_kgm",
-                   _hint(bridge_mass_per_length_kgm, meta, "bridge_mass_per_length_kgm", taken),
-                   MASS_PER_LENGTH_RANGE_KGM, "kg/m")
-    notes: list[str] = []
-    if taken:
-        notes.append(f"hints from the recording's metadata: {', '.join(taken)} (a simulated "
-                     "record's sidecar holds its truth; use_metadata=False, identify "
-                     "--no-metadata, runs blind)")
+    hints, notes = _read_hints(
+        recording, use_metadata, activity=activity, speed_mps=speed_mps, span_m=span_m,
+        pedestrian_mass_kg=pedestrian_mass_kg, position_m=position_m,
+        bridge_mass_per_length_kgm=bridge_mass_per_length_kgm)
+    activity, speed, span = hints.activity, hints.speed, hints.span
+    mass, position, mb = hints.mass, hints.position, hints.mb
 
-    segs = recording.segments()
-    rec = max(segs, key=lambda r: r.n_samples)
-    if len(segs) > 1:
-        notes.append(f"record has {len(segs) - 1} gap(s); analysed the longest segment "
-                     f"({rec.duration_s:.1f} s)")
-    rec, lead_s, trail_s = _without_silent_ends(rec)
-    if lead_s or trail_s:
-        still = " and ".join(w for w in (lead_s and f"its first {lead_s:.2f} s",
-                                          trail_s and f"its last {trail_s:.2f} s") if w)
-        notes.append(f"analysed {rec.time_s[0]:.2f}-{rec.time_s[-1]:.2f} s: the record is "
-                     f"exactly still for {still} (a pedestrian not yet or no longer on the span)")
-    rec = _still_part(rec, activity, notes)
+    rec, step_notes = _analysed_record(recording, activity)  # step 1
+    notes += step_notes
     spec = spectrum(rec)
     analysed = rec  # the record behind ``spec`` (the residual once pacing lines are removed)
     band = resolve_band(spec, band_hz)
@@ -1276,3 +1251,71 @@ def identify(
         regressed_pacing_hz=tuple(float(f) for f, _ in lines),
         activity=activity,
     )
+
+
+@dataclass(frozen=True)
+class _Hints:
+    """What :func:`identify` knows of the record, given or from its metadata; ``None`` where
+    unknown. ``activity`` is lower case, one of :data:`ACTIVITIES` (``None`` = blind); ``speed``
+    m/s, ``span`` m, ``mass`` the pedestrian's kg and ``mb`` the bridge's mass per length, kg/m,
+    each within its range (:mod:`pedsense.model.limits`); ``position`` m from a support (checked
+    against the span in step 10)."""
+
+    activity: str | None
+    speed: float | None
+    span: float | None
+    mass: float | None
+    position: float | None
+    mb: float | None
+
+
+def _read_hints(recording: Recording, use_metadata: bool, *, activity: str | None,
+                speed_mps: float | None, span_m: float | None, pedestrian_mass_kg: float | None,
+                position_m: float | None, bridge_mass_per_length_kgm: float | None,
+                ) -> tuple[_Hints, list[str]]:
+    """:func:`identify`'s hints before step 1: each one given, else (``use_metadata``) the
+    recording's metadata value, checked; with a note naming those taken from the metadata
+    (``[]`` without any). A hint out of its range is an :class:`InputError`."""
+    meta = dict(recording.metadata) if use_metadata else {}
+    taken: list[str] = []  # the hints that came from the metadata, said in a note
+    activity = _hint(activity, meta, "activity", taken)
+    if activity is not None:
+        activity = str(activity).strip().lower()
+        if activity not in ACTIVITIES:
+            raise InputError(f"activity must be one of {', '.join(ACTIVITIES)}, got {activity!r}")
+    speed = _in_range("speed_mps", _hint(speed_mps, meta, "speed_mps", taken), SPEED_RANGE_MPS, "m/s")
+    span = _in_range("span_m", _hint(span_m, meta, "span_m", taken), SPAN_RANGE_M, "m")
+    mass = _in_range("pedestrian_mass_kg", _hint(pedestrian_mass_kg, meta, "pedestrian_mass_kg", taken),
+                     PEDESTRIAN_MASS_RANGE_KG, "kg")
+    pos_raw = _hint(position_m, meta, "position_m", taken)
+    position = None if pos_raw is None else float(pos_raw)
+    mb = _in_range("bridge_mass_per_length_kgm",
+                   _hint(bridge_mass_per_length_kgm, meta, "bridge_mass_per_length_kgm", taken),
+                   MASS_PER_LENGTH_RANGE_KGM, "kg/m")
+    notes: list[str] = []
+    if taken:
+        notes.append(f"hints from the recording's metadata: {', '.join(taken)} (a simulated "
+                     "record's sidecar holds its truth; use_metadata=False, identify "
+                     "--no-metadata, runs blind)")
+    return _Hints(activity, speed, span, mass, position, mb), notes
+
+
+def _analysed_record(recording: Recording, activity: str | None) -> tuple[Recording, list[str]]:
+    """Step 1's record: the longest continuous segment of ``recording``, without an exactly
+    still start or end (:func:`_without_silent_ends`) and, for a standing, jumping or deck
+    record, its longest still part (:func:`_still_part`); with the notes saying what was left
+    out."""
+    notes: list[str] = []
+    segs = recording.segments()
+    rec = max(segs, key=lambda r: r.n_samples)
+    if len(segs) > 1:
+        notes.append(f"record has {len(segs) - 1} gap(s); analysed the longest segment "
+                     f"({rec.duration_s:.1f} s)")
+    rec, lead_s, trail_s = _without_silent_ends(rec)
+    if lead_s or trail_s:
+        still = " and ".join(w for w in (lead_s and f"its first {lead_s:.2f} s",
+                                          trail_s and f"its last {trail_s:.2f} s") if w)
+        notes.append(f"analysed {rec.time_s[0]:.2f}-{rec.time_s[-1]:.2f} s: the record is "
+                     f"exactly still for {still} (a pedestrian not yet or no longer on the span)")
+    rec = _still_part(rec, activity, notes)
+    return rec, notes
