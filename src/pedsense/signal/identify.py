@@ -865,96 +865,15 @@ def identify(
     floor = noise_floor(spec)
     peaks = find_peaks(spec, band_hz=band, floor=floor, min_snr_db=min_peak_snr_db)
     res = spec.resolution_hz
-    labels: dict[int, tuple[str, int | None]] = {}
 
-    # --- pacing comb ----------------------------------------------------------------
-    pacing: PacingEstimate | None = find_pacing(spec, peaks, floor, band_hz=band)
-    foreign_comb = False  # an ordinary gait comb in a standing person's or a deck record
-    if activity in ("standing", "deck"):
-        # a person standing still (or a sensor on the deck) has no gait, but someone else
-        # walking on the span puts their comb into the record through the bridge: the strict
-        # test (f_p, 2 f_p and 3 f_p all seen) keeps those lines out of the bridge list
-        who = "a standing person's" if activity == "standing" else "a deck sensor's"
-        foreign_comb = pacing is not None
-        if pacing is None:
-            # a stride comb (odd multiples of f_p / 2) is a leg's swing, which does not reach
-            # the bridge: this phone itself was carried by a walker
-            pacing = find_stride_pacing(spec, floor, band_hz=band)
-            if pacing is not None:
-                notes.append(f"a stride comb (leg swing at {pacing.pacing_hz / 2:.3f} Hz) in {who} "
-                             "record: the phone itself was walking, not "
-                             f"{'standing' if activity == 'standing' else 'on the deck'}; "
-                             "its lines are labelled pacing (check --activity)")
-    else:
-        if pacing is None and activity == "walking":
-            # the user says it is a walk: f_p and 2 f_p suffice
-            pacing = find_pacing(spec, peaks, floor, band_hz=band, min_harmonic_snr_db=6.0,
-                                 require_third=False)
-        if pacing is None and activity != "jumping":
-            pacing = find_stride_pacing(spec, floor, band_hz=band)
-            if pacing is not None:
-                notes.append(f"pacing from a stride comb (leg swing at {pacing.pacing_hz / 2:.3f} Hz)")
-        if pacing is not None and activity == "jumping":
-            notes.append(f"repeated-jump comb at {pacing.pacing_hz:.3f} Hz")
-    if pacing is not None:
-        wander, centre, extent = cadence_wander_hz(spec, floor, pacing)
-        if wander > 0:
-            pacing = replace(pacing, wander_hz=wander, wander_centre_hz=centre,
-                             wander_extent_hz=extent)
-            notes.append(f"the cadence wanders (a real gait): line k spreads over k x "
-                         f"{wander:.3f} Hz (sigma) and is blanked over "
-                         f"{WANDER_SIGMAS:g} or more sigmas (pacing.wander_half_width_hz)")
-        # after the wander: a wandering cadence spreads the stride lines too
-        if activity != "jumping" and not pacing.stride_lines_hz:
-            pacing = with_stride_lines(pacing, peaks, res, band_hz=band)
-            if pacing.stride_lines_hz:
-                notes.append(f"{len(pacing.stride_lines_hz)} stride line(s) (odd multiples of "
-                             f"f_p/2: a phone on the leg) labelled pacing")
-        if foreign_comb:
-            if pacing.stride_lines_hz:  # a leg's swing does not reach the bridge
-                notes.append(f"a gait comb at {pacing.pacing_hz:.3f} Hz with stride lines "
-                             f"in a record declared {activity}: the phone itself was "
-                             "probably walking (check --activity); its lines are labelled pacing")
-            else:
-                notes.append(f"a gait comb at {pacing.pacing_hz:.3f} Hz in {who} record: "
-                             "someone else walking on the span; its lines are labelled pacing")
-    base_lines: list[float] = []
-    if baseline is not None:
-        if not isinstance(baseline, Recording):
-            raise InputError("baseline must be a Recording")
-        bnyq = 0.5 * baseline.sample_rate_hz
-        bband = (band[0], min(band[1], 0.9 * bnyq))
-        base_lines, base_pacing = baseline_lines(baseline, band_hz=bband)
-        notes.append(f"baseline: masked {len(base_lines)} pedestrian line(s)")
-        if pacing is None and base_pacing is not None and activity not in ("standing", "deck"):
-            pacing = base_pacing
-            notes.append(f"pacing taken from the baseline: {base_pacing.pacing_hz:.3f} Hz")
+    pacing, step_notes = _pacing_comb(spec, peaks, floor, band, res, activity)  # step 4
+    notes += step_notes
+    base_lines, pacing, step_notes = _baseline_mask(baseline, band, pacing, activity)  # step 5
+    notes += step_notes
     half = blank_half_width_hz(res, blank_hz)
-    # the walker's own gait motion (a pacing line of metres per second squared, which no
-    # bridge's forced response reaches): a body's gait has lines at every multiple of f_p / 2
-    # up to 25 Hz (pacing.OPEN_COMB_TOP_HZ), so all of them are blanked there (measured on 80
-    # real walks over a simulated bridge: modes more than 3 % from every FE mode 90 -> 61 at
-    # 1 N ambient and 95 -> 66 at 30 N, true ones 3 and 4 either way; the 690 validate cases
-    # of seeds 2026 and 4242 are unchanged, no simulated walker reaching the level)
-    gait_mps2 = rms_mps2 = 0.0
-    own_gait = False
     stride_seen_hz = () if pacing is None else pacing.stride_lines_hz  # before own gait adds f_p/2
-    if pacing is not None and activity not in FIXED_SENSOR:
-        gait_mps2 = max((p.amplitude for p in peaks
-                         if harmonic_of(p.frequency_hz, pacing, half) is not None), default=0.0)
-        rms_mps2 = float(np.std(rec.acceleration_mps2))
-        own_gait = gait_mps2 >= GAIT_MOTION_MPS2 or rms_mps2 >= GAIT_RMS_MPS2
-        if own_gait:
-            pacing = replace(pacing, open_ended=True,
-                             stride_lines_hz=pacing.stride_lines_hz or (0.5 * pacing.pacing_hz,))
-    for i, p in enumerate(peaks):
-        if pacing is not None:
-            k = harmonic_of(p.frequency_hz, pacing, half)
-            if k is not None:
-                labels[i] = ("pacing", k)
-                continue
-        if any(abs(p.frequency_hz - b) <= half for b in base_lines):
-            labels[i] = ("pacing", None)
+    pacing, own_gait, gait_mps2, rms_mps2 = _own_gait(rec, peaks, pacing, half, activity)
+    labels = _pacing_labels(peaks, pacing, base_lines, half)
     if pacing is not None:
         notes.append(_pacing_note(pacing, stride_seen_hz, labels, half))
 
@@ -1319,3 +1238,130 @@ def _analysed_record(recording: Recording, activity: str | None) -> tuple[Record
                      f"exactly still for {still} (a pedestrian not yet or no longer on the span)")
     rec = _still_part(rec, activity, notes)
     return rec, notes
+
+
+def _pacing_comb(spec: Spectrum, peaks: list[Peak], floor: np.ndarray, band: tuple[float, float],
+                 res: float, activity: str | None) -> tuple[PacingEstimate | None, list[str]]:
+    """Step 4's comb: the pacing estimate (``None`` without a comb), its cadence wander and
+    stride lines, with the notes on what was found.
+
+    The strict test (f_p, 2 f_p and 3 f_p all seen, :func:`pacing.find_pacing`) first; a walk
+    needs f_p and 2 f_p only, a stride comb (odd multiples of f_p / 2) is tried except for a
+    jumper. A standing person's or a deck sensor's comb is someone else's (a walker on the
+    span) or, with stride lines, says the phone itself walked.
+    """
+    notes: list[str] = []
+    pacing: PacingEstimate | None = find_pacing(spec, peaks, floor, band_hz=band)
+    foreign_comb = False  # an ordinary gait comb in a standing person's or a deck record
+    if activity in ("standing", "deck"):
+        # a person standing still (or a sensor on the deck) has no gait, but someone else
+        # walking on the span puts their comb into the record through the bridge: the strict
+        # test (f_p, 2 f_p and 3 f_p all seen) keeps those lines out of the bridge list
+        who = "a standing person's" if activity == "standing" else "a deck sensor's"
+        foreign_comb = pacing is not None
+        if pacing is None:
+            # a stride comb (odd multiples of f_p / 2) is a leg's swing, which does not reach
+            # the bridge: this phone itself was carried by a walker
+            pacing = find_stride_pacing(spec, floor, band_hz=band)
+            if pacing is not None:
+                notes.append(f"a stride comb (leg swing at {pacing.pacing_hz / 2:.3f} Hz) in {who} "
+                             "record: the phone itself was walking, not "
+                             f"{'standing' if activity == 'standing' else 'on the deck'}; "
+                             "its lines are labelled pacing (check --activity)")
+    else:
+        if pacing is None and activity == "walking":
+            # the user says it is a walk: f_p and 2 f_p suffice
+            pacing = find_pacing(spec, peaks, floor, band_hz=band, min_harmonic_snr_db=6.0,
+                                 require_third=False)
+        if pacing is None and activity != "jumping":
+            pacing = find_stride_pacing(spec, floor, band_hz=band)
+            if pacing is not None:
+                notes.append(f"pacing from a stride comb (leg swing at {pacing.pacing_hz / 2:.3f} Hz)")
+        if pacing is not None and activity == "jumping":
+            notes.append(f"repeated-jump comb at {pacing.pacing_hz:.3f} Hz")
+    if pacing is not None:
+        wander, centre, extent = cadence_wander_hz(spec, floor, pacing)
+        if wander > 0:
+            pacing = replace(pacing, wander_hz=wander, wander_centre_hz=centre,
+                             wander_extent_hz=extent)
+            notes.append(f"the cadence wanders (a real gait): line k spreads over k x "
+                         f"{wander:.3f} Hz (sigma) and is blanked over "
+                         f"{WANDER_SIGMAS:g} or more sigmas (pacing.wander_half_width_hz)")
+        # after the wander: a wandering cadence spreads the stride lines too
+        if activity != "jumping" and not pacing.stride_lines_hz:
+            pacing = with_stride_lines(pacing, peaks, res, band_hz=band)
+            if pacing.stride_lines_hz:
+                notes.append(f"{len(pacing.stride_lines_hz)} stride line(s) (odd multiples of "
+                             f"f_p/2: a phone on the leg) labelled pacing")
+        if foreign_comb:
+            if pacing.stride_lines_hz:  # a leg's swing does not reach the bridge
+                notes.append(f"a gait comb at {pacing.pacing_hz:.3f} Hz with stride lines "
+                             f"in a record declared {activity}: the phone itself was "
+                             "probably walking (check --activity); its lines are labelled pacing")
+            else:
+                notes.append(f"a gait comb at {pacing.pacing_hz:.3f} Hz in {who} record: "
+                             "someone else walking on the span; its lines are labelled pacing")
+    return pacing, notes
+
+
+def _baseline_mask(baseline: Recording | None, band: tuple[float, float],
+                   pacing: PacingEstimate | None, activity: str | None,
+                   ) -> tuple[list[float], PacingEstimate | None, list[str]]:
+    """Step 5: the rigid-ground ``baseline``'s spectral lines (Hz, ``[]`` without one), the
+    pacing (the baseline's where the record showed none, except standing or deck) and the
+    notes. A baseline that is no :class:`Recording` is an :class:`InputError`."""
+    notes: list[str] = []
+    base_lines: list[float] = []
+    if baseline is not None:
+        if not isinstance(baseline, Recording):
+            raise InputError("baseline must be a Recording")
+        bnyq = 0.5 * baseline.sample_rate_hz
+        bband = (band[0], min(band[1], 0.9 * bnyq))
+        base_lines, base_pacing = baseline_lines(baseline, band_hz=bband)
+        notes.append(f"baseline: masked {len(base_lines)} pedestrian line(s)")
+        if pacing is None and base_pacing is not None and activity not in ("standing", "deck"):
+            pacing = base_pacing
+            notes.append(f"pacing taken from the baseline: {base_pacing.pacing_hz:.3f} Hz")
+    return base_lines, pacing, notes
+
+
+def _own_gait(rec: Recording, peaks: list[Peak], pacing: PacingEstimate | None, half: float,
+              activity: str | None) -> tuple[PacingEstimate | None, bool, float, float]:
+    """Step 4's own-gait test: ``(pacing, own_gait, gait_mps2, rms_mps2)``, the strongest pacing
+    line's amplitude and the record's RMS (0 where not measured: no comb, or a fixed sensor)
+    and whether either reaches the walker's own gait motion (:data:`GAIT_MOTION_MPS2`,
+    :data:`GAIT_RMS_MPS2`); then the pacing is open-ended, with the f_p/2 stride line."""
+    # the walker's own gait motion (a pacing line of metres per second squared, which no
+    # bridge's forced response reaches): a body's gait has lines at every multiple of f_p / 2
+    # up to 25 Hz (pacing.OPEN_COMB_TOP_HZ), so all of them are blanked there (measured on 80
+    # real walks over a simulated bridge: modes more than 3 % from every FE mode 90 -> 61 at
+    # 1 N ambient and 95 -> 66 at 30 N, true ones 3 and 4 either way; the 690 validate cases
+    # of seeds 2026 and 4242 are unchanged, no simulated walker reaching the level)
+    gait_mps2 = rms_mps2 = 0.0
+    own_gait = False
+    if pacing is not None and activity not in FIXED_SENSOR:
+        gait_mps2 = max((p.amplitude for p in peaks
+                         if harmonic_of(p.frequency_hz, pacing, half) is not None), default=0.0)
+        rms_mps2 = float(np.std(rec.acceleration_mps2))
+        own_gait = gait_mps2 >= GAIT_MOTION_MPS2 or rms_mps2 >= GAIT_RMS_MPS2
+        if own_gait:
+            pacing = replace(pacing, open_ended=True,
+                             stride_lines_hz=pacing.stride_lines_hz or (0.5 * pacing.pacing_hz,))
+    return pacing, own_gait, gait_mps2, rms_mps2
+
+
+def _pacing_labels(peaks: list[Peak], pacing: PacingEstimate | None, base_lines: list[float],
+                   half: float) -> dict[int, tuple[str, int | None]]:
+    """Steps 4 and 5's labels, ``{peak index: ("pacing", k)}``: the peaks within ``half`` of the
+    comb's line k (:func:`pacing.harmonic_of`; k = 0 a stride line), else of a baseline line
+    (k ``None``)."""
+    labels: dict[int, tuple[str, int | None]] = {}
+    for i, p in enumerate(peaks):
+        if pacing is not None:
+            k = harmonic_of(p.frequency_hz, pacing, half)
+            if k is not None:
+                labels[i] = ("pacing", k)
+                continue
+        if any(abs(p.frequency_hz - b) <= half for b in base_lines):
+            labels[i] = ("pacing", None)
+    return labels
