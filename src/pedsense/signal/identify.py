@@ -860,7 +860,6 @@ def identify(
     rec, step_notes = _analysed_record(recording, activity)  # step 1
     notes += step_notes
     spec = spectrum(rec)
-    analysed = rec  # the record behind ``spec`` (the residual once pacing lines are removed)
     band = resolve_band(spec, band_hz)
     floor = noise_floor(spec)
     peaks = find_peaks(spec, band_hz=band, floor=floor, min_snr_db=min_peak_snr_db)
@@ -877,49 +876,13 @@ def identify(
     if pacing is not None:
         notes.append(_pacing_note(pacing, stride_seen_hz, labels, half))
 
-    # --- regress the pacing lines out and look for the bridge in what is left ----------
+    # step 5b: the bridge search runs on the record with its narrow pacing lines regressed out
     lines: list[tuple[float, float]] = []
+    analysed = rec  # the record behind ``spec`` (the residual once pacing lines are removed)
     if remove_pacing_lines and pacing is not None:
-        lines = _pacing_lines(spec, peaks, labels, pacing, rec.duration_s)
-        cells = rec.n_samples * len(lines) * 2 * (DEFAULT_ENVELOPE_TERMS + 1)
-        if lines and cells > MAX_LINE_REMOVAL_CELLS:
-            notes.append(f"record too long to regress its {len(lines)} pacing line(s) out "
-                         f"({rec.n_samples} samples); they are blanked only")
-            lines = []
-        if lines:
-            resid = remove_lines(rec.acceleration_mps2, rec.sample_rate_hz, [f for f, _ in lines])
-            analysed = replace(rec, acceleration_mps2=resid)
-            spec = spectrum(analysed)
-            # the regression empties +-2 bins around each line (measured on white noise:
-            # -20 dB at 1 bin, -3 ... -7 dB at 2, nothing at 3): those bins are no noise
-            # level, and in a short record they pulled the running median down by up to 8 dB,
-            # so noise peaks beside the lines passed the bridge threshold
-            emptied = np.zeros(spec.frequency_hz.size, bool)
-            for f_line, _ in lines:
-                emptied |= np.abs(spec.frequency_hz - f_line) <= LINE_EMPTIED_BINS * spec.resolution_hz
-            floor = noise_floor(spec, ignore=emptied)
-            kept = [(p, labels[i]) for i, p in enumerate(peaks) if i in labels]
-            # what the envelope basis cannot hold of a line (entry/exit transients) leaks to
-            # just beyond its +-2 bins: measured 2.6-3 bins out and 39-48 dB under the line,
-            # where real modes beside a line were 20-25 dB under it. The blank stays: a
-            # resonant walker's line (paper Fig. 18, case 4) leaves remnants only 29 dB under
-            # it inside the blank, which a core-only blank reported as modes
-            remnant = max(half, REMNANT_BINS * res)
-
-            def is_remnant(p: Peak) -> bool:
-                return any(abs(p.frequency_hz - f) <= remnant
-                           and 20.0 * np.log10(a / max(p.amplitude, 1e-300)) > REMNANT_BELOW_DB
-                           for f, a in lines)
-
-            fresh = [p for p in find_peaks(spec, band_hz=band, floor=floor, min_snr_db=min_peak_snr_db)
-                     if harmonic_of(p.frequency_hz, pacing, half) is None and not is_remnant(p)
-                     and not any(abs(p.frequency_hz - b) <= half for b in base_lines)]
-            merged = sorted([(p, lab) for p, lab in kept] + [(p, None) for p in fresh],
-                            key=lambda t: t[0].frequency_hz)
-            peaks = [p for p, _ in merged]
-            labels = {i: lab for i, (_, lab) in enumerate(merged) if lab is not None}
-            notes.append(f"{len(lines)} pacing line(s) regressed out before the bridge search "
-                         "(pacing peaks keep their original spectrum values)")
+        lines, analysed, spec, floor, peaks, labels, step_notes = _regress_pacing_lines(
+            rec, spec, floor, peaks, labels, pacing, base_lines, band, res, half, min_peak_snr_db)
+        notes += step_notes
 
     # --- pedestrian body resonance ---------------------------------------------------
     ped_hz: float | None = None
@@ -1365,3 +1328,64 @@ def _pacing_labels(peaks: list[Peak], pacing: PacingEstimate | None, base_lines:
         if any(abs(p.frequency_hz - b) <= half for b in base_lines):
             labels[i] = ("pacing", None)
     return labels
+
+
+def _regress_pacing_lines(
+    rec: Recording, spec: Spectrum, floor: np.ndarray, peaks: list[Peak],
+    labels: dict[int, tuple[str, int | None]], pacing: PacingEstimate, base_lines: list[float],
+    band: tuple[float, float], res: float, half: float, min_peak_snr_db: float,
+) -> tuple[list[tuple[float, float]], Recording, Spectrum, np.ndarray, list[Peak],
+           dict[int, tuple[str, int | None]], list[str]]:
+    """Step 5b: regress the narrow observed pacing lines (:func:`_pacing_lines`) out of ``rec``
+    (:func:`harmonics.remove_lines`) and search the residual for peaks again.
+
+    Returns ``(lines, analysed, spec, floor, peaks, labels, notes)``: the regressed lines
+    ``(frequency, amplitude)``; the residual record, its spectrum and noise floor (without the
+    bins the regression emptied); the peaks, the labelled ones kept from the original spectrum
+    and the residual's new ones (not on the comb, a baseline line or a line's remnant), in
+    frequency order, with their labels re-indexed. Where no line is regressed (none narrow
+    enough, or the record too long: :data:`MAX_LINE_REMOVAL_CELLS`) the inputs come back.
+    """
+    notes: list[str] = []
+    analysed = rec
+    lines = _pacing_lines(spec, peaks, labels, pacing, rec.duration_s)
+    cells = rec.n_samples * len(lines) * 2 * (DEFAULT_ENVELOPE_TERMS + 1)
+    if lines and cells > MAX_LINE_REMOVAL_CELLS:
+        notes.append(f"record too long to regress its {len(lines)} pacing line(s) out "
+                     f"({rec.n_samples} samples); they are blanked only")
+        lines = []
+    if lines:
+        resid = remove_lines(rec.acceleration_mps2, rec.sample_rate_hz, [f for f, _ in lines])
+        analysed = replace(rec, acceleration_mps2=resid)
+        spec = spectrum(analysed)
+        # the regression empties +-2 bins around each line (measured on white noise:
+        # -20 dB at 1 bin, -3 ... -7 dB at 2, nothing at 3): those bins are no noise
+        # level, and in a short record they pulled the running median down by up to 8 dB,
+        # so noise peaks beside the lines passed the bridge threshold
+        emptied = np.zeros(spec.frequency_hz.size, bool)
+        for f_line, _ in lines:
+            emptied |= np.abs(spec.frequency_hz - f_line) <= LINE_EMPTIED_BINS * spec.resolution_hz
+        floor = noise_floor(spec, ignore=emptied)
+        kept = [(p, labels[i]) for i, p in enumerate(peaks) if i in labels]
+        # what the envelope basis cannot hold of a line (entry/exit transients) leaks to
+        # just beyond its +-2 bins: measured 2.6-3 bins out and 39-48 dB under the line,
+        # where real modes beside a line were 20-25 dB under it. The blank stays: a
+        # resonant walker's line (paper Fig. 18, case 4) leaves remnants only 29 dB under
+        # it inside the blank, which a core-only blank reported as modes
+        remnant = max(half, REMNANT_BINS * res)
+
+        def is_remnant(p: Peak) -> bool:
+            return any(abs(p.frequency_hz - f) <= remnant
+                       and 20.0 * np.log10(a / max(p.amplitude, 1e-300)) > REMNANT_BELOW_DB
+                       for f, a in lines)
+
+        fresh = [p for p in find_peaks(spec, band_hz=band, floor=floor, min_snr_db=min_peak_snr_db)
+                 if harmonic_of(p.frequency_hz, pacing, half) is None and not is_remnant(p)
+                 and not any(abs(p.frequency_hz - b) <= half for b in base_lines)]
+        merged = sorted([(p, lab) for p, lab in kept] + [(p, None) for p in fresh],
+                        key=lambda t: t[0].frequency_hz)
+        peaks = [p for p, _ in merged]
+        labels = {i: lab for i, (_, lab) in enumerate(merged) if lab is not None}
+        notes.append(f"{len(lines)} pacing line(s) regressed out before the bridge search "
+                     "(pacing peaks keep their original spectrum values)")
+    return lines, analysed, spec, floor, peaks, labels, notes
