@@ -884,50 +884,13 @@ def identify(
             rec, spec, floor, peaks, labels, pacing, base_lines, band, res, half, min_peak_snr_db)
         notes += step_notes
 
-    # --- pedestrian body resonance ---------------------------------------------------
-    ped_hz: float | None = None
-    if activity in ("standing", "jumping"):
-        m, c, k = standing_pedestrian(mass or TYPICAL_BODY_MASS_KG)  # f_ped does not depend on it
-        ped_hz = natural_frequency_hz(m, k)
-    elif activity == "walking" and mass is not None and pacing is not None:
-        try:
-            m, c, k = walking_pedestrian(mass, pacing.pacing_hz)
-            ped_hz = natural_frequency_hz(m, k)
-        except InputError:
-            ped_hz = None
-    if ped_hz is not None:
-        for i, p in enumerate(peaks):
-            if i in labels:
-                continue
-            if (abs(p.frequency_hz - ped_hz) <= 0.05 * ped_hz
-                    and _half_power_width_hz(spec, p) > max(6 * res, 0.1 * ped_hz)):
-                labels[i] = ("pedestrian", None)
-
-    bridge_snr_db = false_alarm_snr_db(spec, band, min_bridge_snr_db)
-    if bridge_snr_db > min_bridge_snr_db + 0.05:
-        notes.append(f"long record: bridge peaks need {bridge_snr_db:.1f} dB so that no more noise "
-                     "passes than in a 45 s, 100 Hz record")
-    # --- camel humps -------------------------------------------------------------------
-    moving = find_humps and (
-        activity == "walking" or (activity is None and (pacing is not None or speed is not None)))
-    pairs = []
-    if moving and (speed is None or span is None) and rec.duration_s > MAX_BLIND_CROSSING_S:
-        missing = " and ".join(n for n, v in (("speed", speed), ("span", span)) if v is None)
-        notes.append(f"no camel-hump pairing: a {rec.duration_s:.0f} s record is not one crossing "
-                     f"and the {missing} {'was' if ' and ' not in missing else 'were'} not given")
-        moving = False
-    if moving:
-        free = [p for i, p in enumerate(peaks) if i not in labels]
-        crossing = rec.duration_s
-        pairs = find_hump_pairs(spec, free, speed_mps=speed, span_m=span, crossing_s=crossing)
-        pairs = [h for h in pairs if max(h.left.snr_db, h.right.snr_db) >= bridge_snr_db - 2.0
-                 and min(h.left.snr_db, h.right.snr_db) >= min_peak_snr_db + HUMP_WEAKER_EXTRA_DB]
-        index_of = {id(p): i for i, p in enumerate(peaks)}
-        for h in pairs:
-            labels[index_of[id(h.left)]] = ("hump", h.order)
-            labels[index_of[id(h.right)]] = ("hump", h.order)
-        if speed is None or span is None:
-            notes.append("hump split unit taken as 1/T (one crossing over the whole record)")
+    labels = _pedestrian_labels(spec, peaks, labels, activity, mass, pacing, res)  # step 7
+    bridge_snr_db, step_notes = _bridge_threshold(spec, band, min_bridge_snr_db)  # step 9's
+    notes += step_notes
+    pairs, labels, step_notes = _hump_pairs(  # step 6
+        rec, spec, peaks, labels, activity, speed, span, pacing, find_humps, bridge_snr_db,
+        min_peak_snr_db)
+    notes += step_notes
 
     # --- bridge peaks (skirt ripples and clusters resolved) ----------------------------
     fit_spec = spectrum(analysed, window="boxcar") if _stationary(analysed) else spec
@@ -1389,3 +1352,78 @@ def _regress_pacing_lines(
         notes.append(f"{len(lines)} pacing line(s) regressed out before the bridge search "
                      "(pacing peaks keep their original spectrum values)")
     return lines, analysed, spec, floor, peaks, labels, notes
+
+
+def _pedestrian_labels(spec: Spectrum, peaks: list[Peak], labels: dict[int, tuple[str, int | None]],
+                       activity: str | None, mass: float | None, pacing: PacingEstimate | None,
+                       res: float) -> dict[int, tuple[str, int | None]]:
+    """Step 7: ``labels`` with ``("pedestrian", None)`` added for each unlabelled peak within 5 %
+    of the body's own frequency (a standing body's, or a walker's with mass and pacing) and
+    broader than max(6 bins, 10 % of it) at half power."""
+    labels = dict(labels)
+    ped_hz: float | None = None
+    if activity in ("standing", "jumping"):
+        m, c, k = standing_pedestrian(mass or TYPICAL_BODY_MASS_KG)  # f_ped does not depend on it
+        ped_hz = natural_frequency_hz(m, k)
+    elif activity == "walking" and mass is not None and pacing is not None:
+        try:
+            m, c, k = walking_pedestrian(mass, pacing.pacing_hz)
+            ped_hz = natural_frequency_hz(m, k)
+        except InputError:
+            ped_hz = None
+    if ped_hz is not None:
+        for i, p in enumerate(peaks):
+            if i in labels:
+                continue
+            if (abs(p.frequency_hz - ped_hz) <= 0.05 * ped_hz
+                    and _half_power_width_hz(spec, p) > max(6 * res, 0.1 * ped_hz)):
+                labels[i] = ("pedestrian", None)
+    return labels
+
+
+def _bridge_threshold(spec: Spectrum, band: tuple[float, float],
+                      min_bridge_snr_db: float) -> tuple[float, list[str]]:
+    """The SNR (dB) a bridge peak needs (steps 6 and 9): ``min_bridge_snr_db``, raised for a
+    long record (:func:`false_alarm_snr_db`), with a note where it was."""
+    notes: list[str] = []
+    bridge_snr_db = false_alarm_snr_db(spec, band, min_bridge_snr_db)
+    if bridge_snr_db > min_bridge_snr_db + 0.05:
+        notes.append(f"long record: bridge peaks need {bridge_snr_db:.1f} dB so that no more noise "
+                     "passes than in a 45 s, 100 Hz record")
+    return bridge_snr_db, notes
+
+
+def _hump_pairs(rec: Recording, spec: Spectrum, peaks: list[Peak],
+                labels: dict[int, tuple[str, int | None]], activity: str | None,
+                speed: float | None, span: float | None, pacing: PacingEstimate | None,
+                find_humps: bool, bridge_snr_db: float, min_peak_snr_db: float,
+                ) -> tuple[list[Any], dict[int, tuple[str, int | None]], list[str]]:
+    """Step 6: a moving sensor's camel-hump pairs among the unlabelled peaks
+    (:func:`humps.find_hump_pairs`), the stronger hump at most 2 dB under the bridge threshold
+    and the weaker :data:`HUMP_WEAKER_EXTRA_DB` above the peak threshold; ``(pairs, labels, notes)``
+    with both humps of each pair labelled ``("hump", order)``. A walk (or a blind record with a
+    comb or a speed) is a moving sensor; one longer than :data:`MAX_BLIND_CROSSING_S` without
+    speed and span is not paired."""
+    notes: list[str] = []
+    labels = dict(labels)
+    moving = find_humps and (
+        activity == "walking" or (activity is None and (pacing is not None or speed is not None)))
+    pairs = []
+    if moving and (speed is None or span is None) and rec.duration_s > MAX_BLIND_CROSSING_S:
+        missing = " and ".join(n for n, v in (("speed", speed), ("span", span)) if v is None)
+        notes.append(f"no camel-hump pairing: a {rec.duration_s:.0f} s record is not one crossing "
+                     f"and the {missing} {'was' if ' and ' not in missing else 'were'} not given")
+        moving = False
+    if moving:
+        free = [p for i, p in enumerate(peaks) if i not in labels]
+        crossing = rec.duration_s
+        pairs = find_hump_pairs(spec, free, speed_mps=speed, span_m=span, crossing_s=crossing)
+        pairs = [h for h in pairs if max(h.left.snr_db, h.right.snr_db) >= bridge_snr_db - 2.0
+                 and min(h.left.snr_db, h.right.snr_db) >= min_peak_snr_db + HUMP_WEAKER_EXTRA_DB]
+        index_of = {id(p): i for i, p in enumerate(peaks)}
+        for h in pairs:
+            labels[index_of[id(h.left)]] = ("hump", h.order)
+            labels[index_of[id(h.right)]] = ("hump", h.order)
+        if speed is None or span is None:
+            notes.append("hump split unit taken as 1/T (one crossing over the whole record)")
+    return pairs, labels, notes
