@@ -892,7 +892,7 @@ def identify(
         min_peak_snr_db)
     notes += step_notes
 
-    # --- bridge peaks (skirt ripples and clusters resolved) ----------------------------
+    # step 9: bridge modes among the peaks left, each reported once
     fit_spec = spectrum(analysed, window="boxcar") if _stationary(analysed) else spec
     sel = dict(min_bridge_snr_db=bridge_snr_db, max_dynamic_range_db=max_dynamic_range_db,
                weak_level_db=weak_level_db, weak_extra_snr_db=weak_extra_snr_db,
@@ -900,54 +900,12 @@ def identify(
                gain=_body_gain(activity, mass, pacing) if body_filter else None,
                line_half_width_hz=(FOREIGN_LINE_EXCLUDE_BLANKS * half
                                    if pacing is not None and activity in FIXED_SENSOR else 0.0))
-    mode_of, ripples_count, absorbed_count = _bridge_peaks(spec, fit_spec, peaks, labels, **sel)
-    # a hump pair is mode n >= 2, so a lower mode must exist, near f / n^2 on a simply
-    # supported span: a pair below every single-peak mode whose mode 1 would fall below the
-    # band is unconfirmed (measured: a noise peak 3/T below mode 1 paired with it as "order 3")
-    lowest = min((m.frequency_hz for m in mode_of.values()), default=float("inf"))
-    single = [m.frequency_hz for m in mode_of.values()]
-    unconfirmed = [h for h in pairs if (h.midpoint_hz < lowest
-                                        and h.midpoint_hz / (h.order or 2) ** 2 < band[0])
-                   or not _pair_order_consistent(h, single)]
-    if unconfirmed:
-        index_of = {id(p): i for i, p in enumerate(peaks)}
-        for h in unconfirmed:
-            labels.pop(index_of[id(h.left)], None)
-            labels.pop(index_of[id(h.right)], None)
-        pairs = [h for h in pairs if h not in unconfirmed]
-        notes.append(f"{len(unconfirmed)} hump pair(s) unpaired: their order puts mode 1 below "
-                     "the band, or no lower single-peak mode sits where it says (f_n ~ n^2 f_1)")
-        mode_of, ripples_count, absorbed_count = _bridge_peaks(spec, fit_spec, peaks, labels, **sel)
-    if absorbed_count:
-        notes.append(f"{absorbed_count} peak(s) left 'unknown' inside the bandwidth of a fitted mode")
-    if activity is None and pacing is not None and mode_of:
-        note = _if_someone_else_walked(spec, fit_spec, peaks, labels, sel, mode_of, pacing, half)
-        if note:
-            notes.append(note)
-    if pacing is None and activity not in ("walking", "deck"):
-        body_ripples = _body_mode_ripples(peaks, mode_of, bridge_snr_db)
-        for i in body_ripples:
-            del mode_of[i]
-        if body_ripples:
-            notes.append(f"{len(body_ripples)} weak peak(s) below a much stronger mode left "
-                         "'unknown' (ripples of the pedestrian's own damped response)")
-    n_band = band_bins(spec, band)
-    pair_fits = [(h, _hump_fit(h, fit_spec, sel["gain"])) for h in pairs]
-    pair_modes = [(h, replace(m_, noise_p_value=pair_false_alarm_probability(
-                      h, n_band, 1.0 / spec.resolution_hz))) for h, (m_, _, _) in pair_fits]
-    in_pairs = _inside_pair_responses(peaks, mode_of, pair_fits, res)
-    kept_singles, kept_pairs = _one_report_per_mode(
-        {i: m_ for i, m_ in mode_of.items() if i not in in_pairs}, pair_modes, res)
-    # a dropped estimate's peaks keep their labels (bridge, hump): they are the kept mode's
-    duplicate_peaks = set(mode_of) - set(kept_singles)
-    dropped = len(duplicate_peaks) - len(in_pairs) + len(pair_modes) - len(kept_pairs)
-    mode_of = kept_singles
-    if dropped:
-        notes.append(f"{dropped} mode estimate(s) within {DUPLICATE_MODE_BINS:g} bins of a "
-                     "preferred one dropped: one mode, reported once")
-    if in_pairs:
-        notes.append(f"{len(in_pairs)} weaker single-peak mode(s) inside a fitted hump pair's "
-                     "response dropped: a ripple of the pair's mode, reported once")
+    mode_of, pairs, labels, ripples_count, step_notes = _bridge_modes(
+        spec, fit_spec, peaks, labels, pairs, band, sel, activity, pacing, half)
+    notes += step_notes
+    mode_of, kept_pairs, duplicate_peaks, step_notes = _one_report_each(
+        spec, fit_spec, peaks, mode_of, pairs, band, sel["gain"], res)
+    notes += step_notes
     modes: list[BridgeMode] = []
     labelled: list[Peak] = []
     for i, p in enumerate(peaks):
@@ -978,6 +936,7 @@ def identify(
         modes.extend(_resonant_line_modes(rec, lines, pacing.pacing_hz, peaks, modes, half,
                                           notes, body))
     # a single peak's p-value from its SNR; a hump pair's and a resonant line's carry their own
+    n_band = band_bins(spec, band)
     modes = sorted((m_ if m_.noise_p_value is not None else replace(
         m_, noise_p_value=false_alarm_probability(
             20.0 * np.log10(m_.snr) if m_.snr > 0 else float("-inf"), n_band,
@@ -1427,3 +1386,89 @@ def _hump_pairs(rec: Recording, spec: Spectrum, peaks: list[Peak],
         if speed is None or span is None:
             notes.append("hump split unit taken as 1/T (one crossing over the whole record)")
     return pairs, labels, notes
+
+
+def _bridge_modes(
+    spec: Spectrum, fit_spec: Spectrum, peaks: list[Peak],
+    labels: dict[int, tuple[str, int | None]], pairs: list[Any], band: tuple[float, float],
+    sel: dict[str, Any], activity: str | None, pacing: PacingEstimate | None, half: float,
+) -> tuple[dict[int, BridgeMode], list[Any], dict[int, tuple[str, int | None]], int, list[str]]:
+    """Step 9 (with step 8's skirt ripples): the single-peak modes among the unlabelled peaks
+    (:func:`_bridge_peaks` with the rules ``sel``), after the hump pairs that no lower mode
+    confirms are unpaired (:func:`_pair_order_consistent`) and, in a record without a gait
+    comb, the ripples of the pedestrian's own damped response dropped
+    (:func:`_body_mode_ripples`).
+
+    Returns ``(mode_of, pairs, labels, ripples_count, notes)``: ``{peak index: mode}``, the
+    confirmed pairs, the labels without the unpaired humps, the number of skirt ripples (its
+    note comes later) and the notes, with a blind record's other reading where its lowest mode
+    sits by a pacing line (:func:`_if_someone_else_walked`).
+    """
+    notes: list[str] = []
+    labels = dict(labels)
+    bridge_snr_db = sel["min_bridge_snr_db"]
+    mode_of, ripples_count, absorbed_count = _bridge_peaks(spec, fit_spec, peaks, labels, **sel)
+    # a hump pair is mode n >= 2, so a lower mode must exist, near f / n^2 on a simply
+    # supported span: a pair below every single-peak mode whose mode 1 would fall below the
+    # band is unconfirmed (measured: a noise peak 3/T below mode 1 paired with it as "order 3")
+    lowest = min((m.frequency_hz for m in mode_of.values()), default=float("inf"))
+    single = [m.frequency_hz for m in mode_of.values()]
+    unconfirmed = [h for h in pairs if (h.midpoint_hz < lowest
+                                        and h.midpoint_hz / (h.order or 2) ** 2 < band[0])
+                   or not _pair_order_consistent(h, single)]
+    if unconfirmed:
+        index_of = {id(p): i for i, p in enumerate(peaks)}
+        for h in unconfirmed:
+            labels.pop(index_of[id(h.left)], None)
+            labels.pop(index_of[id(h.right)], None)
+        pairs = [h for h in pairs if h not in unconfirmed]
+        notes.append(f"{len(unconfirmed)} hump pair(s) unpaired: their order puts mode 1 below "
+                     "the band, or no lower single-peak mode sits where it says (f_n ~ n^2 f_1)")
+        mode_of, ripples_count, absorbed_count = _bridge_peaks(spec, fit_spec, peaks, labels, **sel)
+    if absorbed_count:
+        notes.append(f"{absorbed_count} peak(s) left 'unknown' inside the bandwidth of a fitted mode")
+    if activity is None and pacing is not None and mode_of:
+        note = _if_someone_else_walked(spec, fit_spec, peaks, labels, sel, mode_of, pacing, half)
+        if note:
+            notes.append(note)
+    if pacing is None and activity not in ("walking", "deck"):
+        body_ripples = _body_mode_ripples(peaks, mode_of, bridge_snr_db)
+        for i in body_ripples:
+            del mode_of[i]
+        if body_ripples:
+            notes.append(f"{len(body_ripples)} weak peak(s) below a much stronger mode left "
+                         "'unknown' (ripples of the pedestrian's own damped response)")
+    return mode_of, pairs, labels, ripples_count, notes
+
+
+def _one_report_each(
+    spec: Spectrum, fit_spec: Spectrum, peaks: list[Peak], mode_of: dict[int, BridgeMode],
+    pairs: list[Any], band: tuple[float, float], gain: Any, res: float,
+) -> tuple[dict[int, BridgeMode], list[tuple[Any, BridgeMode]], set[int], list[str]]:
+    """Step 9's one report per mode: each hump pair's mode (:func:`_hump_fit`, with its noise
+    p-value :func:`humps.pair_false_alarm_probability`), the single-peak modes inside a fitted
+    pair's response dropped (:func:`_inside_pair_responses`), then the estimates within
+    :data:`DUPLICATE_MODE_BINS` of a preferred one (:func:`_one_report_per_mode`).
+
+    Returns ``(mode_of, kept_pairs, duplicate_peaks, notes)``: the kept single-peak modes, the
+    kept ``(pair, mode)`` and the peaks of the dropped single-peak estimates (still labelled
+    ``bridge``: they are the kept mode's).
+    """
+    notes: list[str] = []
+    n_band = band_bins(spec, band)
+    pair_fits = [(h, _hump_fit(h, fit_spec, gain)) for h in pairs]
+    pair_modes = [(h, replace(m_, noise_p_value=pair_false_alarm_probability(
+                      h, n_band, 1.0 / spec.resolution_hz))) for h, (m_, _, _) in pair_fits]
+    in_pairs = _inside_pair_responses(peaks, mode_of, pair_fits, res)
+    kept_singles, kept_pairs = _one_report_per_mode(
+        {i: m_ for i, m_ in mode_of.items() if i not in in_pairs}, pair_modes, res)
+    # a dropped estimate's peaks keep their labels (bridge, hump): they are the kept mode's
+    duplicate_peaks = set(mode_of) - set(kept_singles)
+    dropped = len(duplicate_peaks) - len(in_pairs) + len(pair_modes) - len(kept_pairs)
+    if dropped:
+        notes.append(f"{dropped} mode estimate(s) within {DUPLICATE_MODE_BINS:g} bins of a "
+                     "preferred one dropped: one mode, reported once")
+    if in_pairs:
+        notes.append(f"{len(in_pairs)} weaker single-peak mode(s) inside a fitted hump pair's "
+                     "response dropped: a ripple of the pair's mode, reported once")
+    return kept_singles, kept_pairs, duplicate_peaks, notes
