@@ -906,54 +906,20 @@ def identify(
     mode_of, kept_pairs, duplicate_peaks, step_notes = _one_report_each(
         spec, fit_spec, peaks, mode_of, pairs, band, sel["gain"], res)
     notes += step_notes
-    modes: list[BridgeMode] = []
-    labelled: list[Peak] = []
-    for i, p in enumerate(peaks):
-        if i in labels:
-            lab, harm = labels[i]
-            labelled.append(replace(p, label=lab, harmonic=harm))
-        elif i in mode_of:
-            labelled.append(replace(p, label="bridge"))
-            modes.append(mode_of[i])
-        elif i in duplicate_peaks:
-            labelled.append(replace(p, label="bridge"))
-        else:
-            labelled.append(p)
+    labelled, modes = _labelled_peaks(peaks, labels, mode_of, duplicate_peaks)
     modes.extend(m_ for _, m_ in kept_pairs)
-    # a walker's record that is one crossing (the resonance model's envelope is sin(pi t / T))
-    crossing_record = (resonant_lines and pacing is not None and activity not in FIXED_SENSOR
-                       and rec.duration_s <= MAX_BLIND_CROSSING_S
-                       and (speed is None or span is None
-                            or abs(span / speed - rec.duration_s) <= 0.1 * rec.duration_s))
-    if crossing_record and lines:
-        body = None
-        if body_filter:
-            try:
-                body = walking_pedestrian(mass if mass is not None else TYPICAL_BODY_MASS_KG,
-                                          pacing.pacing_hz)
-            except InputError:
-                body = None
-        modes.extend(_resonant_line_modes(rec, lines, pacing.pacing_hz, peaks, modes, half,
-                                          notes, body))
-    # a single peak's p-value from its SNR; a hump pair's and a resonant line's carry their own
-    n_band = band_bins(spec, band)
-    modes = sorted((m_ if m_.noise_p_value is not None else replace(
-        m_, noise_p_value=false_alarm_probability(
-            20.0 * np.log10(m_.snr) if m_.snr > 0 else float("-inf"), n_band,
-            1.0 / spec.resolution_hz)) for m_ in modes),
-        key=lambda m_: m_.frequency_hz)
+    found, step_notes = _resonant_modes(  # step 5c
+        rec, lines, pacing, peaks, modes, half, activity, speed, span, mass, resonant_lines,
+        body_filter)
+    modes.extend(found)
+    notes += step_notes
+    modes = _with_noise_p_values(modes, spec, band)
     if ripples_count:
         notes.append(f"{ripples_count} peak(s) left 'unknown' as skirt ripples of a stronger peak")
     if pacing is not None and activity not in FIXED_SENSOR:
-        close = [(a.frequency_hz, b.frequency_hz) for a, b in zip(modes[:-1], modes[1:], strict=True)
-                 if b.frequency_hz <= a.frequency_hz * (1.0 + CLOSE_MODES_REL)]
-        if close:
-            pairs_text = ", ".join(f"{lo:.3f} and {hi:.3f} Hz ({100 * (hi / lo - 1):.1f} % apart)"
-                                   for lo, hi in close)
-            notes.append(f"modes {pairs_text}: on a walker's record one mode can show twice (hump "
-                         "pairs, a fitted cluster, a ripple beyond a pair's reach); both are "
-                         "reported, as a bridge may have close modes: a standing record or many "
-                         "crossings combined tell them apart")
+        note = _close_modes_note(modes)
+        if note:
+            notes.append(note)
 
     # --- empty bridge ------------------------------------------------------------------
     empty: tuple[float, ...] | None = None
@@ -1472,3 +1438,82 @@ def _one_report_each(
         notes.append(f"{len(in_pairs)} weaker single-peak mode(s) inside a fitted hump pair's "
                      "response dropped: a ripple of the pair's mode, reported once")
     return kept_singles, kept_pairs, duplicate_peaks, notes
+
+
+def _labelled_peaks(peaks: list[Peak], labels: dict[int, tuple[str, int | None]],
+                    mode_of: dict[int, BridgeMode], duplicate_peaks: set[int],
+                    ) -> tuple[list[Peak], list[BridgeMode]]:
+    """Every peak with its label (``labels``; ``bridge`` for a single-peak mode's and a dropped
+    duplicate's; the rest ``unknown``) and the single-peak modes in peak order."""
+    modes: list[BridgeMode] = []
+    labelled: list[Peak] = []
+    for i, p in enumerate(peaks):
+        if i in labels:
+            lab, harm = labels[i]
+            labelled.append(replace(p, label=lab, harmonic=harm))
+        elif i in mode_of:
+            labelled.append(replace(p, label="bridge"))
+            modes.append(mode_of[i])
+        elif i in duplicate_peaks:
+            labelled.append(replace(p, label="bridge"))
+        else:
+            labelled.append(p)
+    return labelled, modes
+
+
+def _resonant_modes(rec: Recording, lines: list[tuple[float, float]],
+                    pacing: PacingEstimate | None, peaks: list[Peak], modes: list[BridgeMode],
+                    half: float, activity: str | None, speed: float | None, span: float | None,
+                    mass: float | None, resonant_lines: bool, body_filter: bool,
+                    ) -> tuple[list[BridgeMode], list[str]]:
+    """Step 5c: the modes found inside the blank of a walker's regressed pacing lines
+    (:func:`_resonant_line_modes`, through the walking body's transmissibility with
+    ``body_filter``) and their notes; ``[]`` unless the record is one crossing of a moving
+    sensor (at most :data:`MAX_BLIND_CROSSING_S`, and within 10 % of span / speed where both
+    are given) and step 5b regressed lines out."""
+    notes: list[str] = []
+    # a walker's record that is one crossing (the resonance model's envelope is sin(pi t / T))
+    crossing_record = (resonant_lines and pacing is not None and activity not in FIXED_SENSOR
+                       and rec.duration_s <= MAX_BLIND_CROSSING_S
+                       and (speed is None or span is None
+                            or abs(span / speed - rec.duration_s) <= 0.1 * rec.duration_s))
+    if not (crossing_record and lines):
+        return [], notes
+    body = None
+    if body_filter:
+        try:
+            body = walking_pedestrian(mass if mass is not None else TYPICAL_BODY_MASS_KG,
+                                      pacing.pacing_hz)
+        except InputError:
+            body = None
+    return _resonant_line_modes(rec, lines, pacing.pacing_hz, peaks, modes, half,
+                                notes, body), notes
+
+
+def _with_noise_p_values(modes: list[BridgeMode], spec: Spectrum,
+                         band: tuple[float, float]) -> list[BridgeMode]:
+    """``modes`` in frequency order, each with its noise p-value: a single peak's from its SNR
+    (:func:`peaks.false_alarm_probability` over the band's independent bins); a hump pair's
+    and a resonant line's carry their own."""
+    n_band = band_bins(spec, band)
+    return sorted((m_ if m_.noise_p_value is not None else replace(
+        m_, noise_p_value=false_alarm_probability(
+            20.0 * np.log10(m_.snr) if m_.snr > 0 else float("-inf"), n_band,
+            1.0 / spec.resolution_hz)) for m_ in modes),
+        key=lambda m_: m_.frequency_hz)
+
+
+def _close_modes_note(modes: list[BridgeMode]) -> str | None:
+    """For a walker's record: a note naming the modes (in frequency order) within
+    :data:`CLOSE_MODES_REL` of the one below, which a moving sensor can show twice; ``None``
+    without such a pair."""
+    close = [(a.frequency_hz, b.frequency_hz) for a, b in zip(modes[:-1], modes[1:], strict=True)
+             if b.frequency_hz <= a.frequency_hz * (1.0 + CLOSE_MODES_REL)]
+    if not close:
+        return None
+    pairs_text = ", ".join(f"{lo:.3f} and {hi:.3f} Hz ({100 * (hi / lo - 1):.1f} % apart)"
+                           for lo, hi in close)
+    return (f"modes {pairs_text}: on a walker's record one mode can show twice (hump "
+            "pairs, a fitted cluster, a ripple beyond a pair's reach); both are "
+            "reported, as a bridge may have close modes: a standing record or many "
+            "crossings combined tell them apart")
