@@ -921,89 +921,14 @@ def identify(
         if note:
             notes.append(note)
 
-    # --- empty bridge ------------------------------------------------------------------
-    empty: tuple[float, ...] | None = None
-    fixed_person = activity in ("standing", "jumping")
-    if fixed_person and None not in (position, span) and not 0.0 <= position <= span:
-        raise InputError(f"position {position} m is off the {span} m span")
-    if modes and fixed_person and None not in (mass, position, span, mb):
-        est = [
-            empty_bridge_frequency_hz(m_.frequency_hz, pedestrian_mass_kg=mass, position_m=position,
-                                      span_m=span, bridge_mass_per_length_kgm=mb, mode=n + 1)
-            for n, m_ in enumerate(modes)
-        ]
-        modes = [replace(m_, empty_bridge_frequency_hz=e,
-                         empty_bridge_uncertainty_hz=m_.uncertainty_hz * e / m_.frequency_hz)
-                 for m_, e in zip(modes, est, strict=True)]
-        empty = tuple(est)
-        notes.append("empty-bridge estimate: paper's standing body model, sine modes, "
-                     "mode number = rank")
-    elif modes and fixed_person and None not in (span, mb):
-        # mass or position unknown: a prior stands in for it, its spread goes into the
-        # estimate's uncertainty
-        prior = []
-        for n, m_ in enumerate(modes):
-            phi2 = (None if position is None
-                    else float(np.sin((n + 1) * np.pi * position / span)) ** 2)
-            e, sd = prior_empty_bridge_frequency_hz(
-                m_.frequency_hz, modal_mass_kg=uniform_modal_mass_kg(mb, span),
-                pedestrian_mass_kg=mass, phi_squared=phi2, mode=n + 1)
-            prior.append(replace(m_, empty_bridge_frequency_hz=e, empty_bridge_uncertainty_hz=float(
-                np.hypot(m_.uncertainty_hz * e / m_.frequency_hz, sd))))
-        modes = prior
-        empty = tuple(m_.empty_bridge_frequency_hz for m_ in modes)
-        (m_lo, m_hi), (x_lo, x_hi) = PERSON_MASS_RANGE_KG, PERSON_POSITION_RANGE
-        used = [text for text, v in (
-            (f"the mass ({m_lo:g}-{m_hi:g} kg)", mass),
-            (f"the position ({100 * x_lo:g}-{100 * x_hi:g} % of the span from a support)",
-             position)) if v is None]
-        notes.append("empty-bridge estimate with a prior for " + " and ".join(used)
-                     + ", its spread in empty_bridge_uncertainty_hz; paper's standing body "
-                     "model, sine modes, mode number = rank")
-    elif (modes and activity == "walking" and pacing is not None
-          and None not in (mass, span, mb)):
-        try:
-            body = walking_pedestrian(mass, pacing.pacing_hz)
-        except InputError:
-            body = None
-        if body is not None:
-            est = [
-                empty_bridge_frequency_hz(m_.frequency_hz, pedestrian_mass_kg=mass, position_m=0.0,
-                                          span_m=span, bridge_mass_per_length_kgm=mb, mode=n + 1,
-                                          pedestrian=body, phi_squared=CROSSING_PHI_SQUARED)
-                for n, m_ in enumerate(modes)
-            ]
-            modes = [replace(m_, empty_bridge_frequency_hz=e,
-                             empty_bridge_uncertainty_hz=m_.uncertainty_hz * e / m_.frequency_hz)
-                     for m_, e in zip(modes, est, strict=True)]
-            empty = tuple(est)
-            notes.append("empty-bridge estimate: paper's walking body model at the pacing rate, "
-                         "phi^2 averaged over the crossing (3/4), mode number = rank")
-    elif modes and activity == "deck":
-        empty = tuple(m_.frequency_hz for m_ in modes)
-        modes = [replace(m_, empty_bridge_frequency_hz=m_.frequency_hz,
-                         empty_bridge_uncertainty_hz=m_.uncertainty_hz) for m_ in modes]
-        ignored = " (the given pedestrian mass/position do not apply)" if (
-            mass is not None or position is not None) else ""
-        notes.append("empty-bridge estimate: a sensor on the deck adds no body mass, so it is "
-                     "the identified frequencies (other people on the span still lower them)"
-                     + ignored)
-    elif modes and fixed_person:
-        missing = [n for n, v in (("span_m", span), ("bridge_mass_per_length_kgm", mb))
-                   if v is None]
-        notes.append("no empty-bridge estimate: missing " + ", ".join(missing))
-
+    modes, empty, step_notes = _empty_bridge(  # step 10
+        modes, activity, pacing, mass, position, span, mb)
+    notes += step_notes
     if not modes:
         walker_comb = pacing is not None and activity not in FIXED_SENSOR
         notes.append(_why_no_mode(peaks, labels, bridge_snr_db, walker_comb))
     if own_gait:
-        notes.append(f"the strongest pacing line reads {gait_mps2:.1f} m/s2 and the record "
-                     f"{rms_mps2:.1f} m/s2 RMS: the walker's own gait motion, not a bridge's "
-                     "forced response; every multiple of f_p/2 up to 25 Hz was blanked"
-                     + (". Even so, most modes reported from such records are gait or phone "
-                        "artefacts (measured on real walks over a simulated bridge: 61 of 64); "
-                        "a record made standing, or many crossings combined (pedsense ingest, "
-                        "bridge status), can show the bridge" if modes else ""))
+        notes.append(_own_gait_note(gait_mps2, rms_mps2, bool(modes)))
 
     return Identification(
         bridge_frequencies_hz=tuple(m_.frequency_hz for m_ in modes),
@@ -1517,3 +1442,104 @@ def _close_modes_note(modes: list[BridgeMode]) -> str | None:
             "pairs, a fitted cluster, a ripple beyond a pair's reach); both are "
             "reported, as a bridge may have close modes: a standing record or many "
             "crossings combined tell them apart")
+
+
+def _empty_bridge(modes: list[BridgeMode], activity: str | None, pacing: PacingEstimate | None,
+                  mass: float | None, position: float | None, span: float | None,
+                  mb: float | None,
+                  ) -> tuple[list[BridgeMode], tuple[float, ...] | None, list[str]]:
+    """Step 10: ``(modes, empty, notes)``, the modes with their empty-bridge frequency and its
+    uncertainty where the hints allow one, those frequencies (``None`` without), and a note
+    on the model used or what is missing.
+
+    A standing or jumping person: the paper's standing body model with the mass, position,
+    span and bridge mass (:func:`added_mass.empty_bridge_frequency_hz`), or a prior for an
+    unknown mass or position (:func:`added_mass.prior_empty_bridge_frequency_hz`); a walker:
+    the walking body at the pacing rate, phi^2 averaged over the crossing; a deck sensor: the
+    identified frequencies themselves. Mode number = rank. A position off the span is an
+    :class:`InputError`.
+    """
+    notes: list[str] = []
+    empty: tuple[float, ...] | None = None
+    fixed_person = activity in ("standing", "jumping")
+    if fixed_person and None not in (position, span) and not 0.0 <= position <= span:
+        raise InputError(f"position {position} m is off the {span} m span")
+    if modes and fixed_person and None not in (mass, position, span, mb):
+        est = [
+            empty_bridge_frequency_hz(m_.frequency_hz, pedestrian_mass_kg=mass, position_m=position,
+                                      span_m=span, bridge_mass_per_length_kgm=mb, mode=n + 1)
+            for n, m_ in enumerate(modes)
+        ]
+        modes = [replace(m_, empty_bridge_frequency_hz=e,
+                         empty_bridge_uncertainty_hz=m_.uncertainty_hz * e / m_.frequency_hz)
+                 for m_, e in zip(modes, est, strict=True)]
+        empty = tuple(est)
+        notes.append("empty-bridge estimate: paper's standing body model, sine modes, "
+                     "mode number = rank")
+    elif modes and fixed_person and None not in (span, mb):
+        # mass or position unknown: a prior stands in for it, its spread goes into the
+        # estimate's uncertainty
+        prior = []
+        for n, m_ in enumerate(modes):
+            phi2 = (None if position is None
+                    else float(np.sin((n + 1) * np.pi * position / span)) ** 2)
+            e, sd = prior_empty_bridge_frequency_hz(
+                m_.frequency_hz, modal_mass_kg=uniform_modal_mass_kg(mb, span),
+                pedestrian_mass_kg=mass, phi_squared=phi2, mode=n + 1)
+            prior.append(replace(m_, empty_bridge_frequency_hz=e, empty_bridge_uncertainty_hz=float(
+                np.hypot(m_.uncertainty_hz * e / m_.frequency_hz, sd))))
+        modes = prior
+        empty = tuple(m_.empty_bridge_frequency_hz for m_ in modes)
+        (m_lo, m_hi), (x_lo, x_hi) = PERSON_MASS_RANGE_KG, PERSON_POSITION_RANGE
+        used = [text for text, v in (
+            (f"the mass ({m_lo:g}-{m_hi:g} kg)", mass),
+            (f"the position ({100 * x_lo:g}-{100 * x_hi:g} % of the span from a support)",
+             position)) if v is None]
+        notes.append("empty-bridge estimate with a prior for " + " and ".join(used)
+                     + ", its spread in empty_bridge_uncertainty_hz; paper's standing body "
+                     "model, sine modes, mode number = rank")
+    elif (modes and activity == "walking" and pacing is not None
+          and None not in (mass, span, mb)):
+        try:
+            body = walking_pedestrian(mass, pacing.pacing_hz)
+        except InputError:
+            body = None
+        if body is not None:
+            est = [
+                empty_bridge_frequency_hz(m_.frequency_hz, pedestrian_mass_kg=mass, position_m=0.0,
+                                          span_m=span, bridge_mass_per_length_kgm=mb, mode=n + 1,
+                                          pedestrian=body, phi_squared=CROSSING_PHI_SQUARED)
+                for n, m_ in enumerate(modes)
+            ]
+            modes = [replace(m_, empty_bridge_frequency_hz=e,
+                             empty_bridge_uncertainty_hz=m_.uncertainty_hz * e / m_.frequency_hz)
+                     for m_, e in zip(modes, est, strict=True)]
+            empty = tuple(est)
+            notes.append("empty-bridge estimate: paper's walking body model at the pacing rate, "
+                         "phi^2 averaged over the crossing (3/4), mode number = rank")
+    elif modes and activity == "deck":
+        empty = tuple(m_.frequency_hz for m_ in modes)
+        modes = [replace(m_, empty_bridge_frequency_hz=m_.frequency_hz,
+                         empty_bridge_uncertainty_hz=m_.uncertainty_hz) for m_ in modes]
+        ignored = " (the given pedestrian mass/position do not apply)" if (
+            mass is not None or position is not None) else ""
+        notes.append("empty-bridge estimate: a sensor on the deck adds no body mass, so it is "
+                     "the identified frequencies (other people on the span still lower them)"
+                     + ignored)
+    elif modes and fixed_person:
+        missing = [n for n, v in (("span_m", span), ("bridge_mass_per_length_kgm", mb))
+                   if v is None]
+        notes.append("no empty-bridge estimate: missing " + ", ".join(missing))
+    return modes, empty, notes
+
+
+def _own_gait_note(gait_mps2: float, rms_mps2: float, any_mode: bool) -> str:
+    """The note for a record of the walker's own gait motion (:func:`_own_gait`), with a
+    warning on the modes reported (``any_mode``)."""
+    return (f"the strongest pacing line reads {gait_mps2:.1f} m/s2 and the record "
+            f"{rms_mps2:.1f} m/s2 RMS: the walker's own gait motion, not a bridge's "
+            "forced response; every multiple of f_p/2 up to 25 Hz was blanked"
+            + (". Even so, most modes reported from such records are gait or phone "
+               "artefacts (measured on real walks over a simulated bridge: 61 of 64); "
+               "a record made standing, or many crossings combined (pedsense ingest, "
+               "bridge status), can show the bridge" if any_mode else ""))
