@@ -30,6 +30,18 @@ below cite ("step 5c", "step 9"):
 
 Hints (activity, speed, span, mass, position) are optional and default to the
 recording's metadata; without any, identification runs blind.
+
+:func:`identify` reads as this pipeline: it checks the hints (:func:`_read_hints`), then calls
+one private function per step, each defined after it in the order they run, which is not
+quite the numbering: step 1 :func:`_analysed_record`; steps 2-3 (:func:`peaks.noise_floor`,
+:func:`peaks.find_peaks`, called directly); step 4 :func:`_pacing_comb`; step 5 :func:`_baseline_mask`; step 4's
+own-gait test and the pacing labels :func:`_own_gait`, :func:`_pacing_labels`; step 5b
+:func:`_regress_pacing_lines`; step 7 :func:`_pedestrian_labels`; the bridge threshold
+:func:`_bridge_threshold`; step 6 :func:`_hump_pairs`; steps 8-9 :func:`_bridge_modes`,
+:func:`_one_report_each`, :func:`_labelled_peaks`; step 5c :func:`_resonant_modes` (it skips
+the lines whose blank holds a mode already found); the p-values :func:`_with_noise_p_values`;
+step 10 :func:`_empty_bridge`. Each step returns its results and its notes, which identify()
+keeps in that order. The functions above identify() are the steps' shared helpers.
 """
 
 from __future__ import annotations
@@ -861,6 +873,7 @@ def identify(
     notes += step_notes
     spec = spectrum(rec)
     band = resolve_band(spec, band_hz)
+    # steps 2-3: noise floor, peaks with their sub-bin frequency (step 5b replaces all three)
     floor = noise_floor(spec)
     peaks = find_peaks(spec, band_hz=band, floor=floor, min_snr_db=min_peak_snr_db)
     res = spec.resolution_hz
@@ -885,7 +898,7 @@ def identify(
         notes += step_notes
 
     labels = _pedestrian_labels(spec, peaks, labels, activity, mass, pacing, res)  # step 7
-    bridge_snr_db, step_notes = _bridge_threshold(spec, band, min_bridge_snr_db)  # step 9's
+    bridge_snr_db, step_notes = _bridge_threshold(spec, band, min_bridge_snr_db)  # steps 6, 9
     notes += step_notes
     pairs, labels, step_notes = _hump_pairs(  # step 6
         rec, spec, peaks, labels, activity, speed, span, pacing, find_humps, bridge_snr_db,
@@ -913,10 +926,10 @@ def identify(
         body_filter)
     modes.extend(found)
     notes += step_notes
-    modes = _with_noise_p_values(modes, spec, band)
-    if ripples_count:
+    modes = _with_noise_p_values(modes, spec, band)  # step 9's p-values, in frequency order
+    if ripples_count:  # step 8
         notes.append(f"{ripples_count} peak(s) left 'unknown' as skirt ripples of a stronger peak")
-    if pacing is not None and activity not in FIXED_SENSOR:
+    if pacing is not None and activity not in FIXED_SENSOR:  # step 6's: a moving sensor
         note = _close_modes_note(modes)
         if note:
             notes.append(note)
@@ -1368,8 +1381,9 @@ def _one_report_each(
 def _labelled_peaks(peaks: list[Peak], labels: dict[int, tuple[str, int | None]],
                     mode_of: dict[int, BridgeMode], duplicate_peaks: set[int],
                     ) -> tuple[list[Peak], list[BridgeMode]]:
-    """Every peak with its label (``labels``; ``bridge`` for a single-peak mode's and a dropped
-    duplicate's; the rest ``unknown``) and the single-peak modes in peak order."""
+    """The peak table of steps 4-9 and step 9's single-peak modes: every peak with its label
+    (``labels``; ``bridge`` for a single-peak mode's and a dropped duplicate's; the rest
+    ``unknown``), and the modes of ``mode_of`` in peak order."""
     modes: list[BridgeMode] = []
     labelled: list[Peak] = []
     for i, p in enumerate(peaks):
@@ -1429,7 +1443,7 @@ def _with_noise_p_values(modes: list[BridgeMode], spec: Spectrum,
 
 
 def _close_modes_note(modes: list[BridgeMode]) -> str | None:
-    """For a walker's record: a note naming the modes (in frequency order) within
+    """Step 6's caveat for a walker's record: a note naming the modes (in frequency order) within
     :data:`CLOSE_MODES_REL` of the one below, which a moving sensor can show twice; ``None``
     without such a pair."""
     close = [(a.frequency_hz, b.frequency_hz) for a, b in zip(modes[:-1], modes[1:], strict=True)
@@ -1534,7 +1548,7 @@ def _empty_bridge(modes: list[BridgeMode], activity: str | None, pacing: PacingE
 
 
 def _own_gait_note(gait_mps2: float, rms_mps2: float, any_mode: bool) -> str:
-    """The note for a record of the walker's own gait motion (:func:`_own_gait`), with a
+    """Step 4's note for a record of the walker's own gait motion (:func:`_own_gait`), with a
     warning on the modes reported (``any_mode``)."""
     return (f"the strongest pacing line reads {gait_mps2:.1f} m/s2 and the record "
             f"{rms_mps2:.1f} m/s2 RMS: the walker's own gait motion, not a bridge's "
