@@ -39,6 +39,9 @@ INGEST_PATHS_HELP = ("Recording files, folders or zips. An app export (a phyphox
                      "counter's log) are skipped with a line saying why; a file named here is "
                      "always read.")
 
+#: Windows the status table lists without --all-windows (the latest ones).
+TABLE_ROWS = 8
+
 MASS_HELP = ("Deck mass per length in kg/m, if known (drawings). The consensus then takes the "
              "modal mass as m L / 2 (a uniform simply supported span) and derives each "
              "pedestrian's added-mass shift from it: more accurate than blind.")
@@ -157,6 +160,15 @@ def bridge_status_command(
              "ingested with --activity deck are read unbiased by all three.")] = "one-sided",
     ignore_mass: Annotated[bool, typer.Option(
         "--ignore-mass", help="Blind consensus even where the bridge's mass per length is stored.")] = False,
+    since: Annotated[str | None, typer.Option(
+        "--since", help="Only the recordings and windows from this time (ISO 8601 date or "
+                        "time, UTC unless it says: 2026-07-01, 2026-07-01T12:00+02:00); the "
+                        "windows are still compared with the bridge's baseline (its first "
+                        "windows, or --baseline-windows).")] = None,
+    until: Annotated[str | None, typer.Option(
+        "--until", help="Only the recordings and windows before this time (as --since).")] = None,
+    all_windows: Annotated[bool, typer.Option(
+        "--all-windows", help=f"List every window in the table, not only the last {TABLE_ROWS}.")] = False,
 ) -> None:
     """Consensus modes of a bridge, their history per window and change flags.
 
@@ -176,49 +188,214 @@ def bridge_status_command(
         raise InputError("--baseline-windows must be at least 1")
     if min_window < 1:
         raise InputError(f"--min-window-recordings must be at least 1, got {min_window}")
+    t_since = _parse_time("--since", since)
+    t_until = _parse_time("--until", until)
+    if t_since is not None and t_until is not None and t_until <= t_since:
+        raise InputError(f"--until ({until}) must be after --since ({since})")
     with _open(db) as store:
         status, tracking = bridge_status(store, name, scheme=window, baseline=baseline_windows,
                                          k_sigma=k_sigma, threshold_pct=threshold,
                                          min_window_recordings=min_window,
-                                         estimator=estimator,
+                                         estimator=estimator, since=t_since, until=t_until,
+                                         baseline_from_all=True,
                                          **({"modal_mass_kg": None} if ignore_mass else {}))
         # the plot first: a plot that cannot be written must not leave saved windows behind
         if plot is not None:
             if tracking is None:
                 raise InputError(f"bridge {status['bridge']!r} has no recordings to plot")
             plot_history(tracking, plot,
-                         title=f"{status['bridge']}: consensus per {tracking.scheme}")
+                         title=f"{status['bridge']}: consensus per {_scheme_words(status)} window")
         if save and tracking is not None:
             status["saved_windows"] = save_tracking(store, status["bridge"], tracking)
     if as_json:
         typer.echo(json.dumps(status, indent=2))
         return
+    for line in status_lines(status, min_window, since=since, until=until,
+                             table_rows=None if all_windows else TABLE_ROWS):
+        typer.echo(line)
+    if plot is not None:
+        typer.echo(f"  history plot: {plot}")
+    if "saved_windows" in status:
+        typer.echo(f"  saved {status['saved_windows']} window(s) to the store's history tables")
+
+
+def _parse_time(option: str, text: str | None):  # noqa: ANN202 - datetime | None
+    """``--since``/``--until``: an ISO 8601 date or time, UTC unless it names a zone."""
+    from datetime import UTC, datetime
+
+    if text is None:
+        return None
+    try:
+        t = datetime.fromisoformat(text.strip())
+    except ValueError:
+        raise InputError(f"{option} must be an ISO 8601 date or time (2026-07-01, "
+                         f"2026-07-01T12:00, 2026-07-01T12:00+02:00), got {text!r}") from None
+    return t.replace(tzinfo=UTC) if t.tzinfo is None else t.astimezone(UTC)
+
+
+def status_lines(status: dict, min_window: int = 5, *, since: str | None = None,
+                 until: str | None = None, table_rows: int | None = TABLE_ROWS) -> list[str]:
+    """What ``pedsense bridge status`` prints, from the dict :func:`bridge_status` gives: the
+    bridge, the pooled modes, the baseline, one summary per flagged mode (its first and latest
+    flag), what was compared and a table of the latest ``table_rows`` windows (all: ``None``)."""
     mm = status["modal_mass_kg"]
-    typer.echo(f"{status['bridge']}: {status['recordings']} recording(s), span {status['span_m']:g} m"
-               + (f", modal mass {mm:.6g} kg" if mm is not None else ""))
+    period = "".join([f" since {since}" if since else "", f" until {until}" if until else ""])
+    out = [f"{status['bridge']}: {status['recordings']} recording(s){period}, span "
+           f"{status['span_m']:g} m" + (f", modal mass {mm:.6g} kg" if mm is not None else "")]
     n_mtime = status["start_times_from_file_mtime"]
     if n_mtime:
-        typer.echo(f"  start times: {n_mtime} of {status['recordings']} recording(s) have no clock "
+        out.append(f"  start times: {n_mtime} of {status['recordings']} recording(s) have no clock "
                    "of their own; their start times are file modification times"
                    + _no_zone_note(status["start_time_sources"].get(ZIP_MEMBER_LOCAL_SOURCE, 0))
                    + ", so their day/week windows may be wrong")
     if not status["modes"]:
-        typer.echo("  no consensus modes yet")
+        out.append("  no consensus modes yet")
+    elif status["windows"]:
+        out.append(f"  all {status['recordings']} recordings pooled (before and after any shift, "
+                   "so a shifted mode can show twice):")
     for i, m in enumerate(status["modes"], 1):
         lo, hi = m["ci_hz"]
-        typer.echo(f"  mode {i}: {m['frequency_hz']:.4f} Hz  (95 % CI {lo:.4f}-{hi:.4f}, "
+        out.append(f"  mode {i}: {m['frequency_hz']:.4f} Hz  (95 % CI {lo:.4f}-{hi:.4f}, "
                    f"spread {m['spread_hz']:.4f} Hz, {m['support']} recordings)")
-    if status["windows"]:
-        typer.echo(f"  {len(status['windows'])} {status.get('scheme', window)} window(s) tracked")
-    for f in status["flags"]:
-        typer.echo(f"  FLAG: {f['message']}")
-    if status["flags"]:
-        typer.echo("  (the modes listed above pool every recording, before and after a shift: a "
-                   "shifted mode can show twice)")
-    if status["windows"] and status["baseline"] and status["baseline"]["modes"]:
-        typer.echo(f"  {_comparison_summary(status, min_window)}")
-    if plot is not None:
-        typer.echo(f"  history plot: {plot}")
+    windows = status["windows"]
+    if not windows:
+        return out
+    out.append(f"  {len(windows)} {_scheme_words(status)} window(s) tracked")
+    base = status["baseline"] or {}
+    base_modes = base.get("modes") or []
+    in_base = [w for w in windows if w["in_baseline"]]
+    if base.get("window"):
+        what = (f"{len(in_base)} window(s)" if in_base else
+                "the windows (before those shown)")
+        out.append(f"  baseline: {what} from {base['window']['start'][:10]} up "
+                   f"to {base['window']['end'][:10]}, {base.get('n_recordings', 0)} recordings")
+        out.append("  baseline modes (the flags and the table count these): "
+                   + (", ".join(f"mode {j} {m['frequency_hz']:.4f} Hz"
+                                for j, m in enumerate(base_modes, 1)) or "none"))
+    for j in range(len(base_modes)):
+        out += _flag_summary(status, j)
+    if base_modes:
+        out.append(f"  {_comparison_summary(status, min_window)}")
+        hint = _window_hint(status, min_window)
+        if hint:
+            out.append(f"  {hint}")
+        out += _window_table(status, table_rows)
+    return out
+
+
+def _scheme_words(status: dict) -> str:
+    """``"week"``, ``"day"`` or, for a custom window, its length (``"14-day"``, ``"6-hour"``)."""
+    from datetime import datetime
+
+    scheme = status.get("scheme", "")
+    if scheme in ("day", "week") or not status["windows"]:
+        return scheme
+    w = status["windows"][0]
+    days = (datetime.fromisoformat(w["end"]) - datetime.fromisoformat(w["start"])).total_seconds() / 86400
+    return f"{days:g}-day" if days >= 1 else f"{24 * days:.3g}-hour"
+
+
+def _flag_summary(status: dict, j: int) -> list[str]:
+    """The flags of baseline mode ``j`` (0-based) in a few lines: in how many of the windows
+    compared since the first flag it was out of its band, whether it still is, the shifts,
+    and the first and latest flag's full message."""
+    flags = [f for f in status["flags"] if f["mode"] == j + 1]
+    if not flags:
+        return []
+    first, last = flags[0], flags[-1]
+    compared = [w for w in status["windows"]
+                if not w["in_baseline"] and w["comparisons"][j]["status"] == "compared"
+                and w["start"] >= first["window"]["start"]]
+    run = 0
+    for w in reversed(compared):
+        if not w["comparisons"][j]["flagged"]:
+            break
+        run += 1
+    shifts = sorted((f["shift_pct"] for f in flags), key=abs)
+    f0 = flags[0]["baseline_hz"]
+    since = first["window"]["start"][:10]
+    if run:
+        now = f"out of it in the latest {run} compared in a row" if run > 1 else \
+              "out of it in the latest compared"
+    else:
+        now = f"back within it in the latest compared ({compared[-1]['start'][:10]})"
+    span = (f"shift {shifts[0]:+.2f} %" if len(shifts) == 1 else
+            f"shifts {shifts[0]:+.2f} to {shifts[-1]:+.2f} %")
+    if len(compared) == 1:
+        head = f"left its band in the latest window compared ({since}); {span}"
+    else:
+        head = (f"left its band in {len(flags)} of the {len(compared)} windows compared since "
+                f"{since}; {now}; {span}")
+    lines = [f"  FLAG: mode {j + 1} (baseline {f0:.4f} Hz) {head}",
+             f"    first:  {first['message']}"]
+    if last is not first:
+        lines.append(f"    latest: {last['message']}")
+    return lines
+
+
+def _window_hint(status: dict, min_window: int) -> str:
+    """A longer window to suggest when most windows after the baseline have fewer than
+    ``min_window`` recordings: the shortest whole number of weeks in which this bridge's rate
+    of recordings gives about twice that many (so that few windows fall short by chance)."""
+    import math
+    from datetime import datetime
+
+    after = [w for w in status["windows"] if not w["in_baseline"]]
+    few = [w for w in after if w["n_recordings"] < min_window]
+    if not after or 2 * len(few) < len(after):
+        return ""
+    start = datetime.fromisoformat(status["windows"][0]["start"])
+    end = datetime.fromisoformat(status["windows"][-1]["end"])
+    days = (end - start).total_seconds() / 86400.0
+    length = (datetime.fromisoformat(after[0]["end"])
+              - datetime.fromisoformat(after[0]["start"])).total_seconds() / 86400.0
+    rate = sum(w["n_recordings"] for w in status["windows"]) / days
+    weeks = math.ceil(2 * min_window / rate / 7.0)
+    head = (f"{len(few)} of the {len(after)} windows after the baseline have fewer than "
+            f"{min_window} recordings")
+    if 7 * weeks <= length:
+        return ""
+    if 7 * weeks > days / 2:
+        return f"{head}; this bridge has too few recordings ({rate:.2g} a day) for longer windows yet"
+    return (f"{head}: at this bridge's {rate:.2g} recordings a day, --window {7 * weeks} gives "
+            f"about {rate * 7 * weeks:.0f} a window")
+
+
+def _window_table(status: dict, rows: int | None) -> list[str]:
+    """The windows as a table, one row each: start, recordings, and per baseline mode the
+    window's frequency and shift, ``FLAG`` where it left its band (``base`` marks the baseline
+    windows); the latest ``rows`` windows (all when ``None``)."""
+    windows = status["windows"]
+    base_modes = status["baseline"]["modes"]
+    shown = windows if rows is None or len(windows) <= rows else windows[-rows:]
+    if rows is not None and len(shown) < len(windows):
+        head = (f"  the latest {len(shown)} of {len(windows)} windows (--all-windows lists "
+                "every one; --json and --plot have them all):")
+    else:
+        head = f"  the {len(windows)} window(s):"
+    cell = 24
+    lines = [head, "    " + "window from".ljust(17) + "recs".rjust(5) + "  "
+             + "".join(f"mode {j} ({m['frequency_hz']:.4f} Hz)".ljust(cell)
+                       for j, m in enumerate(base_modes, 1)).rstrip()]
+    hourly = any(not w["start"].endswith("T00:00:00+00:00") for w in windows)
+    for w in shown:
+        when = w["start"][:16].replace("T", " ") if hourly else w["start"][:10]
+        cells = []
+        for c in w["comparisons"]:
+            if c["status"] == "too few recordings":
+                cells.append("too few")
+            elif c["status"] == "not found":
+                cells.append("not found")
+            else:
+                mark = " FLAG" if c["flagged"] else ""
+                cells.append(f"{c['frequency_hz']:.4f} {c['shift_pct']:+.2f} %{mark}")
+        if cells and all(x == "too few" for x in cells):
+            body = "too few recordings to compare"
+        else:
+            body = "".join(x.ljust(cell) for x in cells).rstrip()
+        tag = "  base" if w["in_baseline"] else ""
+        lines.append("    " + when.ljust(17) + str(w["n_recordings"]).rjust(5) + "  " + body + tag)
+    return lines
 
 
 @app.command("ingest")
@@ -265,29 +442,43 @@ def ingest_command(
                           TimeElapsedColumn(), console=console, disable=quiet,
                           transient=True) as prog:
             tasks: dict[str, int] = {}
+            done = {"total": 0, "process": 0, "store": 0}
 
             def progress(stage: str, n: int) -> None:
+                done[stage] += n
                 if stage == "total":
                     tasks["process"] = prog.add_task("identify", total=n)
                     tasks["store"] = prog.add_task("store", total=n)
                 else:
                     prog.advance(tasks[stage], n)
 
-            report = ingest_paths(store, bridge_name, [str(p) for p in paths],
-                                  activity=activity.lower() if activity else None,
-                                  pedestrian_mass_kg=mass, workers=workers, scheduler=scheduler,
-                                  skip_bad=skip_bad, progress=progress,
-                                  identify_options=dict(QUICK_IDENTIFY_OPTIONS) if quick else None)
+            try:
+                report = ingest_paths(store, bridge_name, [str(p) for p in paths],
+                                      activity=activity.lower() if activity else None,
+                                      pedestrian_mass_kg=mass, workers=workers,
+                                      scheduler=scheduler, skip_bad=skip_bad, progress=progress,
+                                      identify_options=dict(QUICK_IDENTIFY_OPTIONS) if quick
+                                      else None)
+            except KeyboardInterrupt:
+                prog.stop()
+                typer.echo(_interrupted(done), err=True)
+                raise
     if not quiet:
+        n_said = 0
         for o in report.outcomes:
             if o.error is None and not o.created:
                 typer.echo(o.message)  # already ingested, or not a recording
             for note in o.notes if o.created else ():
                 typer.echo(f"{o.name}: note: {note}")
             if o.created and o.start_time_from_mtime:
-                typer.echo(f"{o.name}: start time {o.start_time} is "
-                           f"{_FILE_TIME_WORDS.get(o.start_time_source or '', 'a file time')} "
-                           "(the recording has no clock of its own)")
+                n_said += 1
+                if n_said <= MTIME_LINES:
+                    typer.echo(f"{o.name}: start time {o.start_time} is "
+                               f"{_FILE_TIME_WORDS.get(o.start_time_source or '', 'a file time')} "
+                               "(the recording has no clock of its own)")
+        if n_said > MTIME_LINES:
+            typer.echo(f"... and {n_said - MTIME_LINES} more recording(s) whose start time is a "
+                       "file's time (counted below; their times are in the store's metadata)")
     for o in report.failed:
         typer.echo(f"skipped: {o.error}", err=True)
     n_skip = len(report.skipped)
@@ -302,6 +493,23 @@ def ingest_command(
                    "their own: their start times are file modification times"
                    + _no_zone_note(n_zone)
                    + ", which day/week tracking (`bridge status`) takes as when they were recorded")
+
+
+#: Recordings whose file-time start time ``ingest`` names one by one (the rest are counted).
+MTIME_LINES = 10
+
+
+def _interrupted(done: dict[str, int]) -> str:
+    """What an interrupted ingest (Ctrl-C, ``kill``) did, from its progress counts: the files
+    are stored in chunks, each its own transaction, so a rerun skips the stored ones."""
+    total, stored = done["total"], done["store"]
+    if not total:
+        return "interrupted while looking for recordings; nothing stored"
+    if not stored:
+        return (f"interrupted after identifying {done['process']} of {total} file(s); nothing "
+                "stored: rerun the same command to ingest them")
+    return (f"interrupted while storing: {stored} of {total} file(s) handled (stored or found "
+            "stored already), the rest not: rerun the same command, which skips the stored ones")
 
 
 def _comparison_summary(status: dict, min_window: int) -> str:

@@ -10,6 +10,7 @@ consensus in the store's history tables; :func:`plot_history` draws it.
 from __future__ import annotations
 
 import os
+from dataclasses import replace
 from datetime import datetime
 from pathlib import Path
 from typing import Any
@@ -39,6 +40,7 @@ def bridge_status(
     min_window_recordings: int = 5,
     since: datetime | None = None,
     until: datetime | None = None,
+    baseline_from_all: bool = False,
     **consensus_kwargs: Any,
 ) -> tuple[dict[str, Any], Tracking | None]:
     """Status of ``bridge``: ``{"bridge", "span_m", "recordings", "modes", "flags", ...}``.
@@ -55,6 +57,13 @@ def bridge_status(
     is how many of them have a file's time for a start time (no clock of their own: a file's
     modification time or a zip member's own time, :data:`FILE_TIME_SOURCES`): their windows
     are only as right as those times.
+
+    With ``baseline_from_all`` (what ``bridge status --since/--until`` does), the windows are
+    tracked over all the bridge's recordings, so the baseline stays the first windows of its
+    whole history (or ``baseline``), and only the windows that overlap ``[since, until)`` and
+    their flags are kept: "what happened since July, against my baseline". Without it the
+    recordings outside ``[since, until)`` are left out of the tracking too, and the baseline
+    is the first windows from ``since``.
     """
     parse_scheme(scheme)
     check_flag_settings(k_sigma, threshold_pct)
@@ -84,15 +93,28 @@ def bridge_status(
     }
     if frame.n_recordings == 0:
         return out, None
-    tr = track(frame, scheme=scheme, baseline=baseline, k_sigma=k_sigma,
+    restricted = since is not None or until is not None
+    tr = track(store.peaks_frame(b.name) if baseline_from_all and restricted else frame,
+               scheme=scheme, baseline=baseline, k_sigma=k_sigma,
                threshold_pct=threshold_pct, min_window_recordings=min_window_recordings,
                **consensus_kwargs)
+    if baseline_from_all and restricted:
+        tr = _only_between(tr, since, until)
     d = tr.to_dict()
     out["flags"] = d["flags"]
     out["windows"] = d["windows"]
     out["baseline"] = d["baseline"]
     out["scheme"] = tr.scheme
     return out, tr
+
+
+def _only_between(tr: Tracking, since: datetime | None, until: datetime | None) -> Tracking:
+    """``tr`` with only the windows that overlap ``[since, until)``, and their flags."""
+    def keep(w: Any) -> bool:
+        return (since is None or w.end > since) and (until is None or w.start < until)
+
+    return replace(tr, windows=tuple(r for r in tr.windows if keep(r.window)),
+                   flags=tuple(f for f in tr.flags if keep(f.window)))
 
 
 def save_tracking(store: Any, bridge: str, tracking: Tracking) -> int:
@@ -115,9 +137,10 @@ def save_tracking(store: Any, bridge: str, tracking: Tracking) -> int:
 
 
 def plot_history(tracking: Tracking, path: str | os.PathLike[str], title: str = "") -> Path:
-    """Per-window consensus of each baseline mode with its CI, the baseline band and flags;
-    windows not compared (too few recordings) and windows where the mode was not found are
-    marked on the baseline line."""
+    """Per-window consensus of each baseline mode with its CI, each compared window's band
+    around the baseline, the baseline period shaded, and flags; windows not compared (too few recordings)
+    and windows where the mode was not found are marked on the baseline line. One legend
+    below the panels, so that no marker is hidden behind it."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -125,39 +148,44 @@ def plot_history(tracking: Tracking, path: str | os.PathLike[str], title: str = 
 
     base = tracking.baseline.modes
     n = max(1, len(base))
-    fig, axes = plt.subplots(n, 1, figsize=(8, 2.6 * n), sharex=True, squeeze=False)
+    fig, axes = plt.subplots(n, 1, figsize=(9, 2.4 * n + 1.0), sharex=True, squeeze=False)
+    legend: dict[str, Any] = {}
     for j in range(n):
         ax = axes[j][0]
         if not base:
             ax.text(0.5, 0.5, "no baseline modes", ha="center", transform=ax.transAxes)
             continue
         t, f, lo, hi, fl = [], [], [], [], []
-        band = None
         absent: dict[str, list] = {TOO_FEW: [], NOT_FOUND: []}
+        if tracking.baseline_window is not None:
+            bw = tracking.baseline_window
+            ax.axvspan(bw.start, bw.end, color="C0", alpha=0.12, lw=0, zorder=0,
+                       label="baseline period")
         for w in tracking.windows:
             c = w.comparisons[j] if j < len(w.comparisons) else None
             if c is None:
                 continue
-            if band is None or not w.in_baseline:
-                band = c.band_hz
+            mid = w.window.start + (w.window.end - w.window.start) / 2
+            # each compared window's own band: it depends on the window's standard error
+            if not w.in_baseline and c.frequency_hz is not None:
+                ax.fill_between([w.window.start, w.window.end], c.band_hz[0], c.band_hz[1],
+                                color="0.86", lw=0, zorder=0.5, label="band (per window)")
             if c.frequency_hz is None:
-                absent.setdefault(c.status, []).append(w.window.start + (w.window.end - w.window.start) / 2)
+                absent.setdefault(c.status, []).append(mid)
                 continue
             m = w.consensus.nearest(c.frequency_hz)
-            t.append(w.window.start + (w.window.end - w.window.start) / 2)
+            t.append(mid)
             f.append(c.frequency_hz)
             lo.append(c.frequency_hz - m.ci_hz[0] if m else 0.0)
             hi.append(m.ci_hz[1] - c.frequency_hz if m else 0.0)
             fl.append(c.flagged)
         ax.axhline(base[j].frequency_hz, color="k", lw=0.8, label="baseline")
-        if band is not None:
-            ax.axhspan(band[0], band[1], color="0.85", label="band")
         if t:
             ax.errorbar(t, f, yerr=[lo, hi], fmt="o", ms=4, color="C0", label="window consensus")
             ft = [x for x, k in zip(t, fl, strict=True) if k]
             ff = [x for x, k in zip(f, fl, strict=True) if k]
             if ft:
-                ax.plot(ft, ff, "o", color="C3", ms=7, label="flagged")
+                ax.plot(ft, ff, "o", color="C3", ms=7, label="flagged", zorder=3)
         # windows without a compared mode, on the baseline line so they are seen
         for status, marker, what in ((TOO_FEW, "x", "not compared: too few recordings"),
                                      (NOT_FOUND, "v", "mode not found in window")):
@@ -165,7 +193,8 @@ def plot_history(tracking: Tracking, path: str | os.PathLike[str], title: str = 
                 ax.plot(absent[status], [base[j].frequency_hz] * len(absent[status]), marker,
                         color="0.45", ms=7, ls="none", label=what)
         ax.set_ylabel(f"mode {j + 1} (Hz)")
-        ax.legend(loc="best", fontsize=7)
+        for h, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            legend.setdefault(label, h)
     axes[-1][0].set_xlabel("window (UTC)")
     if tracking.windows:
         # the windows' own time span (a single point would otherwise get years of margin)
@@ -175,11 +204,17 @@ def plot_history(tracking: Tracking, path: str | os.PathLike[str], title: str = 
     if title:
         axes[0][0].set_title(title)
     fig.autofmt_xdate()
-    fig.tight_layout()
+    rows = 0
+    if legend:
+        rows = (len(legend) + 3) // 4
+        fig.legend(list(legend.values()), list(legend), loc="lower center", ncol=4, fontsize=7,
+                   frameon=False)
+    fig.tight_layout(rect=(0, 0.2 * rows / fig.get_figheight(), 1, 1))
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.name}.tmp.png")
-    fig.savefig(tmp, dpi=110)
+    tmp = out.with_name(f".{out.name}.tmp")
+    # the format from the name asked for: the temporary name's suffix would make every plot a PNG
+    fig.savefig(tmp, dpi=110, format=out.suffix.lstrip(".").lower() or "png")
     plt.close(fig)
     os.replace(tmp, out)
     return out

@@ -206,6 +206,9 @@ class Flag:
         The baseline band it left, ``baseline_hz -+ max(k sigma, threshold)``.
     support, recording_ids
         How many of the window's recordings voted for the mode, and which.
+    n_recordings
+        How many recordings the window holds (``None`` when not given): a flag that 2 of a
+        window's 9 recordings support is weaker evidence than one that 9 of 9 support.
     """
 
     window: Window
@@ -217,14 +220,17 @@ class Flag:
     band_hz: tuple[float, float]
     support: int
     recording_ids: tuple[int, ...]
+    n_recordings: int | None = None
 
     @property
     def message(self) -> str:
-        """One line for people: the mode (counted from 1), both frequencies, shift and band."""
+        """One line for people: the mode (counted from 1), both frequencies, shift and band,
+        and how many of the window's recordings support it."""
+        of = f" of {self.n_recordings}" if self.n_recordings is not None else ""
         return (f"mode {self.mode_index + 1} at {self.frequency_hz:.4f} Hz in the window from "
                 f"{self.window.start.date()} is {self.shift_pct:+.2f} % off its baseline "
                 f"{self.baseline_hz:.4f} Hz (band {self.band_hz[0]:.4f}-{self.band_hz[1]:.4f} Hz, "
-                f"z = {self.z:+.1f}, {self.support} recordings)")
+                f"z = {self.z:+.1f}, {self.support}{of} recordings)")
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -232,7 +238,7 @@ class Flag:
             "baseline_hz": self.baseline_hz, "frequency_hz": self.frequency_hz,
             "shift_pct": self.shift_pct, "z": self.z, "band_hz": list(self.band_hz),
             "support": self.support, "recording_ids": list(self.recording_ids),
-            "message": self.message,
+            "n_recordings": self.n_recordings, "message": self.message,
         }
 
 
@@ -419,6 +425,7 @@ def track(
             comps.append(c)
             if flagged:
                 flags.append(Flag(r.window, j, f0, m.frequency_hz, 100.0 * d / f0, float(z),
-                                  (f0 - half, f0 + half), m.support, m.recording_ids))
+                                  (f0 - half, f0 + half), m.support, m.recording_ids,
+                                  r.n_recordings))
         final.append(WindowResult(r.window, r.n_recordings, r.consensus, tuple(comps), r.in_baseline))
     return Tracking(name, base_window, base_cons, tuple(final), tuple(flags), params)
