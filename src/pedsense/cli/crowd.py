@@ -356,7 +356,8 @@ def _window_hint(status: dict, min_window: int) -> str:
     if 7 * weeks <= length:
         return ""
     if 7 * weeks > days / 2:
-        return f"{head}; this bridge has too few recordings ({rate:.2g} a day) for longer windows yet"
+        return (f"{head}; at this bridge's {rate:.2g} recordings a day a window needs about "
+                f"{7 * weeks} days: wait for more history")
     return (f"{head}: at this bridge's {rate:.2g} recordings a day, --window {7 * weeks} gives "
             f"about {rate * 7 * weeks:.0f} a window")
 

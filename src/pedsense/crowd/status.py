@@ -59,11 +59,11 @@ def bridge_status(
     are only as right as those times.
 
     With ``baseline_from_all`` (what ``bridge status --since/--until`` does), the windows are
-    tracked over all the bridge's recordings, so the baseline stays the first windows of its
-    whole history (or ``baseline``), and only the windows that overlap ``[since, until)`` and
-    their flags are kept: "what happened since July, against my baseline". Without it the
-    recordings outside ``[since, until)`` are left out of the tracking too, and the baseline
-    is the first windows from ``since``.
+    tracked over all the bridge's recordings before ``until``, so the baseline stays the first
+    windows of its history (or ``baseline``), and only the windows that overlap ``[since,
+    until)`` and their flags are kept: "what happened since July, against my baseline".
+    Without it the recordings before ``since`` are left out of the tracking too, and the
+    baseline is the first windows from ``since``.
     """
     parse_scheme(scheme)
     check_flag_settings(k_sigma, threshold_pct)
@@ -94,7 +94,8 @@ def bridge_status(
     if frame.n_recordings == 0:
         return out, None
     restricted = since is not None or until is not None
-    tr = track(store.peaks_frame(b.name) if baseline_from_all and restricted else frame,
+    tr = track(store.peaks_frame(b.name, until=until) if baseline_from_all and restricted
+               else frame,
                scheme=scheme, baseline=baseline, k_sigma=k_sigma,
                threshold_pct=threshold_pct, min_window_recordings=min_window_recordings,
                **consensus_kwargs)
