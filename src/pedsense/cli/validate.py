@@ -167,9 +167,6 @@ def _crowd(trials: int, seed: int, workers: int | None, as_json: bool, crossings
         return
     s = out["summary"]
 
-    def pct(x: float | None) -> str:
-        return "—" if x is None else f"{100 * x:.1f} %"
-
     def err(x: float | None) -> str:
         return "missed" if x is None else f"{x:.2f} %"
 
@@ -178,12 +175,12 @@ def _crowd(trials: int, seed: int, workers: int | None, as_json: bool, crossings
     for col in ("f_b1 within 0.5 %", "f_b1 found", "reachable", "oracle",
                 "median |err| f_b1", "p95 |err| f_b1", "f_b2 within 0.5 % (n)"):
         t.add_column(col, justify="right")
-    t.add_row(pct(s["f1_success"]), pct(s["f1_found"]), pct(s["f1_reachable"]),
-              pct(s.get("f1_oracle_success")),
+    t.add_row(_percent(s["f1_success"]), _percent(s["f1_found"]), _percent(s["f1_reachable"]),
+              _percent(s.get("f1_oracle_success")),
               err(s["f1_median_abs_error_pct"]), err(s["f1_p95_abs_error_pct"]),
-              f"{pct(s['f2_success'])} ({s['f2_considered']})")
+              f"{_percent(s['f2_success'])} ({s['f2_considered']})")
     console.print(t)
-    console.print(f"nearest: {pct(s.get('f1_nearest_success'))} of trials have the consensus mode "
+    console.print(f"nearest: {_percent(s.get('f1_nearest_success'))} of trials have the consensus mode "
                   "nearest f_b1 within 0.5 % (the looser reading used until 2026-12-15).")
     console.print("f_b1 is the consensus's lowest mode (its |err| too, however far off); found: "
                   "within 3 % of f_b1; reachable: trials in which some "
@@ -193,6 +190,11 @@ def _crowd(trials: int, seed: int, workers: int | None, as_json: bool, crossings
                   "oracle (blind runs): the same records averaged by a consensus that knew each "
                   "pedestrian's added mass exactly and which peak is f_b1, a reference for what "
                   "correcting the mass could reach with these per-record estimates.")
+
+
+def _percent(x: float | None) -> str:
+    """A share as a percentage (``0.953`` -> ``"95.3 %"``), ``"—"`` for none."""
+    return "—" if x is None else f"{100 * x:.1f} %"
 
 
 def _save(fig, out: Path) -> None:  # noqa: ANN001 - a Figure
@@ -257,12 +259,9 @@ def validation_figure(results: list, summary: dict, title: str):  # noqa: ANN201
         none_b = sum(r.blind_f1_hz is None for r in rs)
         none_h = sum(r.hinted_f1_hz is None for r in rs)
 
-        def pct(x: float | None) -> str:
-            return "—" if x is None else f"{100 * x:.1f} %"
-
         text = (f"{name}: {len(rs)} cases\n"
-                f"blind ok {pct(s['blind_f1_success'])} (ceiling {pct(s['blind_f1_ceiling'])})\n"
-                f"hinted ok {pct(s['hinted_f1_success'])}\n"
+                f"blind ok {_percent(s['blind_f1_success'])} (ceiling {_percent(s['blind_f1_ceiling'])})\n"
+                f"hinted ok {_percent(s['hinted_f1_success'])}\n"
                 f"beyond ±{PLOT_CLIP_PCT:g} %: blind {b_out}, hinted {h_out}\n"
                 f"no f_b1 found: blind {none_b}, hinted {none_h}")
         _error_panel(ax, PLOT_CLIP_PCT, 1.0, [
@@ -297,15 +296,12 @@ def crowd_validation_figure(out: dict, title: str):  # noqa: ANN201 - a Figure
                               if r.get("oracle_f1_error_pct") is not None], CROWD_PLOT_CLIP_PCT)
     none = sum(r["f1_error_pct"] is None for r in rs)
 
-    def pct(x: float | None) -> str:
-        return "—" if x is None else f"{100 * x:.1f} %"
-
     series = [("consensus (lowest mode)", cons, {"fill": True, "color": "tab:blue", "alpha": 0.55})]
     if oracle:
         series.append(("oracle (added masses known)", oracle,
                        {"color": "0.2", "ls": "--", "lw": 1.0}))
-    text = (f"{len(rs)} trials\nf_b1 within {tol:g} %: {pct(s['f1_success'])}\n"
-            f"oracle: {pct(s.get('f1_oracle_success'))}\n"
+    text = (f"{len(rs)} trials\nf_b1 within {tol:g} %: {_percent(s['f1_success'])}\n"
+            f"oracle: {_percent(s.get('f1_oracle_success'))}\n"
             f"beyond ±{CROWD_PLOT_CLIP_PCT:g} %: {c_out} (oracle {o_out})\nno mode: {none}")
     fig, ax = plt.subplots(figsize=(6.0, 4.1))
     _error_panel(ax, CROWD_PLOT_CLIP_PCT, tol, series, text)
