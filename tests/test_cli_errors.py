@@ -56,7 +56,7 @@ def _ingest_six_standing_records(tmp_path, run_cli, db, bridge):
 def test_bridge_status_checks_and_leaves_no_saved_windows(tmp_path, run_cli, monkeypatch):
     """Bad settings, and a plot that cannot be written, leave the history tables empty even
     with --save; a good --save fills them (so the check can see saved windows)."""
-    import pedsense.crowd.status as status_mod
+    import pedsense.cli._files as files_mod
     from pedsense.errors import InputError
     from pedsense.store import Store
 
@@ -78,7 +78,7 @@ def test_bridge_status_checks_and_leaves_no_saved_windows(tmp_path, run_cli, mon
     def no_disk(*_a, **_k):
         raise InputError("--plot h.png: No space left on device")
 
-    monkeypatch.setattr(status_mod, "plot_history", no_disk)
+    monkeypatch.setattr(files_mod, "write_figure", no_disk)
     r = run_cli("bridge", "status", "Foot A", "--db", db, "--window", "day", "--save",
                 "--plot", tmp_path / "h.png")
     assert r.code == 2 and "No space left on device" in r.err, r.err

@@ -174,7 +174,7 @@ def bridge_status_command(
 
     Also says how many recordings have a file's time for a start time (no clock of their own: a file's modification time, or a zip member's own time; JSON: start_times_from_file_mtime, start_time_sources) and how many of those are zip members' times with no time zone: their day/week windows are only as right as those times.
     """
-    from pedsense.crowd.status import bridge_status, plot_history, save_tracking
+    from pedsense.crowd.status import bridge_status, history_figure, save_tracking
     from pedsense.crowd.tracking import parse_scheme
 
     parse_scheme(window)
@@ -203,8 +203,11 @@ def bridge_status_command(
         if plot is not None:
             if tracking is None:
                 raise InputError(f"bridge {status['bridge']!r} has no recordings to plot")
-            plot_history(tracking, plot,
-                         title=f"{status['bridge']}: consensus per {_scheme_words(status)} window")
+            from pedsense.cli._files import write_figure
+
+            write_figure(history_figure(
+                tracking, title=f"{status['bridge']}: consensus per {_scheme_words(status)} window"),
+                plot, dpi=110)
         if save and tracking is not None:
             status["saved_windows"] = save_tracking(store, status["bridge"], tracking)
     if as_json:

@@ -4,15 +4,13 @@
 (:meth:`pedsense.store.Store.peaks_frame`), votes the consensus of all its
 recordings and tracks the windows (:func:`pedsense.crowd.tracking.track`). It
 returns a JSON-ready dict; :func:`save_tracking` stores the per-window
-consensus in the store's history tables; :func:`plot_history` draws it.
+consensus in the store's history tables; :func:`history_figure` draws it.
 """
 
 from __future__ import annotations
 
-import os
 from dataclasses import replace
 from datetime import datetime
-from pathlib import Path
 from typing import Any
 
 from pedsense.crowd.aggregate import CrowdPeaks, consensus
@@ -26,7 +24,7 @@ from pedsense.crowd.tracking import (
     track,
 )
 
-__all__ = ["FILE_TIME_SOURCES", "MTIME_SOURCE", "bridge_status", "plot_history", "save_tracking"]
+__all__ = ["FILE_TIME_SOURCES", "MTIME_SOURCE", "bridge_status", "history_figure", "save_tracking"]
 
 
 def bridge_status(
@@ -137,11 +135,14 @@ def save_tracking(store: Any, bridge: str, tracking: Tracking) -> int:
     return n
 
 
-def plot_history(tracking: Tracking, path: str | os.PathLike[str], title: str = "") -> Path:
+def history_figure(tracking: Tracking, title: str = ""):  # noqa: ANN201 - a Figure
     """Per-window consensus of each baseline mode with its CI, each compared window's band
     around the baseline, the baseline period shaded, and flags; windows not compared (too few recordings)
     and windows where the mode was not found are marked on the baseline line. One legend
-    below the panels, so that no marker is hidden behind it."""
+    below the panels, so that no marker is hidden behind it.
+
+    Returns the matplotlib figure; the caller saves and closes it (``pedsense bridge status
+    --plot`` writes it whole or not at all, in the format its name says)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -211,11 +212,4 @@ def plot_history(tracking: Tracking, path: str | os.PathLike[str], title: str = 
         fig.legend(list(legend.values()), list(legend), loc="lower center", ncol=4, fontsize=7,
                    frameon=False)
     fig.tight_layout(rect=(0, 0.2 * rows / fig.get_figheight(), 1, 1))
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.name}.tmp")
-    # the format from the name asked for: the temporary name's suffix would make every plot a PNG
-    fig.savefig(tmp, dpi=110, format=out.suffix.lstrip(".").lower() or "png")
-    plt.close(fig)
-    os.replace(tmp, out)
-    return out
+    return fig
