@@ -54,13 +54,8 @@ def looks_like_phyphox_header(names: tuple[str, ...] | list[str] | None) -> bool
         return False
     has_time = any(_TIME.match(n) for n in names)
     axes = {m.group("axis").lower() for n in names
-            if (m := _AXIS.match(n)) and _unit_kind(m.group("unit")) is not None}
+            if (m := _AXIS.match(n)) and acceleration_unit_kind(m.group("unit")) is not None}
     return has_time and axes >= {"x", "y", "z"}
-
-
-def _unit_kind(unit: str) -> str | None:
-    """``"g"``, ``"mps2"`` or ``None`` (not an acceleration unit: ``m``, ``m/s``, ``µT``)."""
-    return acceleration_unit_kind(unit)
 
 
 def parse_table_bytes(
@@ -90,8 +85,8 @@ def _axes(
         groups.setdefault(kind, {})[m.group("axis").lower()] = i
         units.setdefault(kind, m.group("unit"))
     groups = {k: v for k, v in groups.items() if set(v) >= {"x", "y", "z"}}
-    other = sorted({units[k] for k in groups if _unit_kind(units[k]) is None})
-    groups = {k: v for k, v in groups.items() if _unit_kind(units[k]) is not None}
+    other = sorted({units[k] for k in groups if acceleration_unit_kind(units[k]) is None})
+    groups = {k: v for k, v in groups.items() if acceleration_unit_kind(units[k]) is not None}
     if not groups and other:
         raise RecordingError(
             f"{label}: the x/y/z columns are in {', '.join(repr(u) for u in other)}, not an "
@@ -350,7 +345,7 @@ def _from_columns(
     meta["columns"] = {"time": names[t_idx], "acceleration": [names[idx[a]] for a in "xyz"]}
     if notes:
         meta["notes"] = list(notes)
-    unit = _unit_kind(units.get(key, ""))
+    unit = acceleration_unit_kind(units.get(key, ""))
     return build_recording(
         t,
         acc,
