@@ -75,8 +75,13 @@ def bench_ingest(n_files: int, workers: int, modes: list[str]) -> None:
                 rep = ingest_paths(store, "bench", [folder], workers=workers,
                                    identify_options=opts)
                 dt = time.perf_counter() - t
+                t = time.perf_counter()  # the same folder again: every file stored already
+                again = ingest_paths(store, "bench", [folder], workers=workers,
+                                     identify_options=opts)
+                dt_again = time.perf_counter() - t
             print(f"ingest [{mode} identify, {workers} workers]: {rep.stored} recordings in "
-                  f"{dt:.1f} s = {rep.stored / dt:.1f} recordings/s")
+                  f"{dt:.1f} s = {rep.stored / dt:.1f} recordings/s; the same folder again "
+                  f"({again.duplicates} already ingested, none read): {dt_again:.2f} s")
 
 
 def bench_consensus(n_rec: int, chunk: int = 5000, keep: str | None = None,

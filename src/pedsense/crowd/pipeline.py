@@ -746,13 +746,7 @@ def ingest_processed(
         peaks = [PeakRow(f, a if math.isfinite(a) else 0.0, s if math.isfinite(s) else None,
                          lab[:32], u if math.isfinite(u) and u >= 0 else None)
                  for f, a, s, u, lab in pr.peaks if math.isfinite(f) and f > 0]
-        if pr.path is not None and Path(pr.path).is_file():
-            raw: Any = pr.path
-        elif pr.path is not None and Path(pr.path).is_dir():
-            raw = _member_bytes(pr.path)
-        else:
-            raw = _member_bytes(pr.name)
-        good.append((i, IngestItem(raw, info, peaks)))
+        good.append((i, IngestItem(_raw_source(pr.path, pr.name), info, peaks)))
     for k in range(0, len(good), chunk_size):
         part = good[k : k + chunk_size]
         res = store.ingest_many(bridge, [it for _, it in part])
@@ -766,6 +760,32 @@ def ingest_processed(
         if progress:
             progress(len(part))
     return [o for o in outcomes if o is not None]
+
+
+def _raw_source(path: str | None, name: str) -> str | bytes:
+    """What the store keeps as a recording's raw file: the file itself; an export folder
+    zipped deterministically; an archive member's bytes (see :func:`_member_bytes`)."""
+    if path is not None and Path(path).is_file():
+        return path
+    if path is not None and Path(path).is_dir():
+        return _member_bytes(path)
+    return _member_bytes(name)
+
+
+def raw_sha256(task: RecordingTask) -> str | None:
+    """Hex SHA-256 of what the store would keep as ``task``'s raw file (its bytes as
+    :func:`ingest_processed` stores them), or None where there is none to hash (a task that
+    failed before reading, a file that cannot be read: processing reports those)."""
+    from pedsense.store.raw import sha256_of
+
+    if task.error is not None:
+        return None
+    try:
+        if task.data is not None:
+            return sha256_of(task.data)
+        return sha256_of(_raw_source(task.path, task.name))
+    except (OSError, InputError, zipfile.BadZipFile):
+        return None
 
 
 def _member_bytes(name: str) -> bytes:
@@ -846,15 +866,24 @@ def ingest_paths(
     ingest before anything is stored (:class:`InputError` naming the file(s)). A file
     found by walking a folder or zip that is plainly no recording is skipped instead
     (:attr:`IngestReport.skipped`); when every file is, that is an :class:`InputError`.
-    ``progress(stage, n)`` is called with ``("total", n_files)`` first, then
+    A file already stored for the bridge (the same bytes: :func:`raw_sha256`,
+    :meth:`pedsense.store.Store.stored_file_ids`) is not read or identified again; its
+    outcome is "already ingested". ``progress(stage, n)`` is called with
+    ``("total", n_files)`` first (the files to read: not those stored already), then
     ``("process", 1)`` per processed file and ``("store", n)`` per stored chunk.
     ``identify_options``: extra keyword arguments of :func:`pedsense.signal.identify`, over
     :data:`pedsense.crowd.aggregate.CROWD_IDENTIFY_OPTIONS`.
     """
     b = store.get_bridge(bridge)
     paths_list = list(paths)
-    tasks = expand_paths(paths_list, activity=activity, pedestrian_mass_kg=pedestrian_mass_kg,
-                         span_m=b.span_m, identify_options=identify_options)
+    all_tasks = expand_paths(paths_list, activity=activity,
+                             pedestrian_mass_kg=pedestrian_mass_kg, span_m=b.span_m,
+                             identify_options=identify_options)
+    # A file stored already (the same bytes) is not read or identified again.
+    shas = [raw_sha256(t) for t in all_tasks]
+    stored = store.stored_file_ids(b.name, [s for s in shas if s is not None])
+    known = {i: stored[s] for i, s in enumerate(shas) if s is not None and s in stored}
+    tasks = [t for i, t in enumerate(all_tasks) if i not in known]
     if progress:
         progress("total", len(tasks))
     processed = run_tasks(
@@ -862,7 +891,7 @@ def ingest_paths(
         progress=(lambda _r: progress("process", 1)) if progress else None,
     )
     skipped = [p for p in processed if p.skipped is not None]
-    if skipped and len(skipped) == len(processed):
+    if skipped and len(skipped) == len(processed) and not known:
         first = skipped[0]
         what = (f"{first.name} is not a recording" if len(skipped) == 1 else
                 f"the {len(skipped)} files found are not recordings, e.g. {first.name}")
@@ -872,8 +901,11 @@ def ingest_paths(
     if bad and not skip_bad:
         more = f" (and {len(bad) - 1} more)" if len(bad) > 1 else ""
         raise InputError(f"{bad[0].error}{more}; nothing stored (use --skip-bad to store the rest)")
-    outcomes = ingest_processed(
+    outcomes = iter(ingest_processed(
         store, b.name, processed,
         progress=(lambda n: progress("store", n)) if progress else None,
-    )
-    return IngestReport(tuple(outcomes))
+    ))
+    return IngestReport(tuple(
+        IngestOutcome(t.name, known[i], False) if i in known else next(outcomes)
+        for i, t in enumerate(all_tasks)
+    ))

@@ -637,6 +637,17 @@ class Store:
                 ) from exc
         raise AssertionError("unreachable")  # pragma: no cover
 
+    def stored_file_ids(self, bridge: BridgeRef, sha256s: Iterable[str]) -> dict[str, int]:
+        """``{sha256: recording id}`` of the files among ``sha256s`` (hex SHA-256 of a raw
+        file's bytes, :func:`pedsense.store.raw.sha256_of`) already stored for ``bridge``.
+
+        One query per few hundred hashes; lets a caller skip reading and identifying files
+        that :meth:`ingest_many` would find stored anyway."""
+        shas = sorted({str(s) for s in sha256s})
+        with self._read() as conn:
+            bid = self._get_bridge(conn, bridge).id
+            return self._existing_ids(conn, bid, shas)
+
     @staticmethod
     def _existing_ids(conn: sa.Connection, bridge_id: int, shas: Sequence[str]) -> dict[str, int]:
         r = S.recordings
