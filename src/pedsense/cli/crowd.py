@@ -1,4 +1,4 @@
-"""``pedsense bridge add/set/list/status`` and ``pedsense ingest``: the crowdsensing commands.
+"""``pedsense bridge add/set/list/status/recordings/remove-recordings`` and ``pedsense ingest``: the crowdsensing commands.
 
 Thin: parse, call :mod:`pedsense.store` / :mod:`pedsense.crowd`, print.
 """
@@ -21,7 +21,7 @@ from pedsense.crowd.start_times import (
 from pedsense.errors import InputError
 from pedsense.model.limits import PEDESTRIAN_MASS_RANGE_KG, check_range
 
-bridge = PedsenseTyper(help="Monitored bridges: add, set, list, status.", no_args_is_help=True)
+bridge = PedsenseTyper(help="Monitored bridges: add, set, list, status, recordings, remove-recordings.", no_args_is_help=True)
 app.add_typer(bridge, name="bridge")
 
 DbOption = Annotated[
@@ -138,6 +138,133 @@ def bridge_list(
         mass = "mass unknown" if b.mass_per_length_kgm is None else f"{b.mass_per_length_kgm:g} kg/m"
         typer.echo(f"{b.name}\tspan {b.span_m:g} m\t{mass}\t{n} recording(s)"
                    + (f"\t{b.notes}" if b.notes else ""))
+
+
+@bridge.command("recordings")
+def bridge_recordings(
+    name: Annotated[str, typer.Argument(help="Bridge name.")],
+    db: DbOption = None,
+    since: Annotated[str | None, typer.Option(
+        "--since", help="Only recordings from this time (ISO 8601 date or time, UTC unless it "
+                        "says).")] = None,
+    until: Annotated[str | None, typer.Option(
+        "--until", help="Only recordings before this time (as --since).")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="JSON output.")] = False,
+) -> None:
+    """List a bridge's recordings by start time: id, start time (UTC), duration, activity, format, the frequencies identification found, and the file each came from."""
+    t_since = _parse_time("--since", since)
+    t_until = _parse_time("--until", until)
+    with _open(db) as store:
+        b = store.get_bridge(name)
+        recs = store.recordings(b.name, since=t_since, until=t_until)
+    if as_json:
+        typer.echo(json.dumps([_recording_json(r) for r in recs], indent=2))
+        return
+    if not recs:
+        when = " in that time" if since or until else ""
+        typer.echo(f"bridge {b.name!r} has no recordings{when}")
+        return
+    typer.echo(f"{'id':>6}  {'start (UTC)':<16}  {'duration':>8}  {'activity':<8}  "
+               f"{'format':<16}  {'identified (Hz)':<26}  file")
+    for r in recs:
+        typer.echo(f"{r.id:>6}  {r.start_time:%Y-%m-%d %H:%M}  {r.duration_s:>6.1f} s  "
+                   f"{r.activity:<8}  {r.format:<16}  {_identified_text(r):<26}  "
+                   f"{r.source_name or '-'}")
+    typer.echo(f"{len(recs)} recording(s)")
+
+
+def _identified_text(r) -> str:  # noqa: ANN001 - a pedsense.store.StoredRecording
+    """The first three frequencies identification found in a stored recording, or ``-``."""
+    fs = r.metadata.get("identified_frequencies_hz") or []
+    text = ", ".join(f"{f:.3f}" for f in fs[:3] if isinstance(f, int | float))
+    return (text + (", ..." if len(fs) > 3 else "")) or "-"
+
+
+def _recording_json(r) -> dict:  # noqa: ANN001 - a pedsense.store.StoredRecording
+    return {"id": r.id, "start_time": r.start_time.isoformat(), "duration_s": r.duration_s,
+            "sample_rate_hz": r.sample_rate_hz, "activity": r.activity, "format": r.format,
+            "device": r.device, "pedestrian_mass_kg": r.pedestrian_mass_kg,
+            "source_name": r.source_name, "sha256": r.sha256,
+            "ingested_at": r.ingested_at.isoformat(),
+            "identified_frequencies_hz": r.metadata.get("identified_frequencies_hz"),
+            "start_time_source": r.metadata.get("start_time_source")}
+
+
+#: Removed recordings ``bridge remove-recordings`` names one by one (the rest are counted).
+REMOVED_LINES = 20
+#: The most ids one ``a-b`` range of ``bridge remove-recordings`` may span.
+MAX_RANGE = 1_000_000
+
+
+def parse_recording_ids(items: list[str]) -> list[int]:
+    """Recording ids from ``12``, ``12-40`` (inclusive) and comma-separated lists of them."""
+    ids: list[int] = []
+    for item in items:
+        for part in item.split(","):
+            text = part.strip()
+            lo, dash, hi = text.partition("-")
+            try:
+                a = int(lo)
+                b = int(hi) if dash else a
+            except ValueError:
+                raise InputError(f"not a recording id or range: {part!r} (give ids like 12, "
+                                 "ranges like 12-40, or --files PATH... for the recordings "
+                                 "ingested from those files)") from None
+            if a < 1 or b < a or b - a >= MAX_RANGE:
+                raise InputError(f"not a recording range: {part!r} (ids start at 1, a range "
+                                 f"runs upwards and spans at most {MAX_RANGE:,} ids)")
+            ids.extend(range(a, b + 1))
+    return ids
+
+
+@bridge.command("remove-recordings")
+def bridge_remove_recordings(
+    name: Annotated[str, typer.Argument(help="Bridge name.")],
+    items: Annotated[list[str], typer.Argument(
+        help="Recording ids (12), ranges (12-40) or lists (12,15), as `ingest` and `bridge "
+             "recordings` print them; with --files, the files, folders or zips ingested.")],
+    files: Annotated[bool, typer.Option(
+        "--files", help="The arguments are files, folders or zips: remove the recordings "
+                        "stored from them (found by their bytes, as ingest does).")] = False,
+    dry_run: Annotated[bool, typer.Option(
+        "--dry-run", help="Say what would be removed; remove nothing.")] = False,
+    db: DbOption = None,
+) -> None:
+    """Remove recordings from a bridge, e.g. ones ingested into the wrong bridge.
+
+    One transaction: every id must be a recording of this bridge, or nothing is removed. Their peaks go with them, and so do saved consensus windows (`bridge status --save`) whose time span holds a removed recording (they were computed with it). The raw files stay in the store's raw folder. To move recordings to the right bridge, ingest the same files there and remove them here.
+    """
+    from pedsense.crowd.pipeline import stored_recordings_of_files
+
+    not_stored: list[str] = []
+    with _open(db) as store:
+        b = store.get_bridge(name)
+        if files:
+            found = stored_recordings_of_files(store, b.name, items)
+            not_stored = [n for n, rid in found if rid is None]
+            ids = [rid for _, rid in found if rid is not None]
+            if not ids:
+                raise InputError(f"none of the {len(found)} recording file(s) found is stored "
+                                 f"for bridge {b.name!r} (by its bytes); nothing removed")
+        else:
+            ids = parse_recording_ids(items)
+        res = store.remove_recordings(b.name, ids, dry_run=dry_run)
+        left = store.recording_count(b.name)
+    for name_ in not_stored[:REMOVED_LINES]:
+        typer.echo(f"{name_}: not stored for bridge {b.name!r} (by its bytes); left alone")
+    if len(not_stored) > REMOVED_LINES:
+        typer.echo(f"... and {len(not_stored) - REMOVED_LINES} more file(s) not stored")
+    verb = "would remove" if dry_run else "removed"
+    for r in res.recordings[:REMOVED_LINES]:
+        typer.echo(f"{verb} recording {r.id}: {r.start_time:%Y-%m-%d %H:%M} UTC, "
+                   f"{r.activity}, {r.source_name or '-'}")
+    if len(res.recordings) > REMOVED_LINES:
+        typer.echo(f"... and {len(res.recordings) - REMOVED_LINES} more")
+    windows = (f" and {res.consensus_windows} saved consensus window(s) computed with them"
+               if res.consensus_windows else "")
+    typer.echo(f"{verb} {len(res.recordings)} recording(s) of bridge {b.name!r}{windows}"
+               + ("; nothing removed (--dry-run)" if dry_run else
+                  f"; {left} left"))
 
 
 @bridge.command("status")

@@ -788,6 +788,22 @@ def raw_sha256(task: RecordingTask) -> str | None:
         return None
 
 
+def stored_recordings_of_files(
+    store: Any, bridge: str, paths: Iterable[str | os.PathLike[str]]
+) -> list[tuple[str, int | None]]:
+    """``(name, recording id or None)`` per recording :func:`expand_paths` finds under
+    ``paths``, in its order: the bridge's recording stored from that file (the same bytes,
+    :func:`raw_sha256`), None where there is none. Nothing is read beyond hashing: for
+    undoing an ingest (``pedsense bridge remove-recordings --files``). A file that was not
+    stored because a recording with the same samples came from another file (a CSV and its
+    zip) is None here: its own bytes were never stored."""
+    tasks = expand_paths(paths)
+    shas = [raw_sha256(t) for t in tasks]
+    stored = store.stored_file_ids(bridge, [s for s in shas if s is not None])
+    return [(t.name, None if s is None else stored.get(s)) for t, s in zip(tasks, shas,
+                                                                           strict=True)]
+
+
 def _member_bytes(name: str) -> bytes:
     """The bytes of ``archive.zip/member`` (or a folder export, zipped deterministically)."""
     p = Path(name)

@@ -46,6 +46,7 @@ from pedsense.store.types import (
     PeakRow,
     PeaksFrame,
     RecordingInfo,
+    RemovalResult,
     StoredRecording,
     TimeWindow,
 )
@@ -62,6 +63,7 @@ __all__ = [
     "PeaksFrame",
     "RawStore",
     "RecordingInfo",
+    "RemovalResult",
     "SchemaVersionError",
     "Store",
     "StoreConnectionError",

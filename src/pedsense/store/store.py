@@ -23,6 +23,7 @@ import json
 import math
 import os
 import unicodedata
+from bisect import bisect_left
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from datetime import UTC, datetime
@@ -67,6 +68,7 @@ from pedsense.store.types import (
     PeaksFrame,
     RawSource,
     RecordingInfo,
+    RemovalResult,
     StoredRecording,
     TimeWindow,
     as_utc,
@@ -774,6 +776,62 @@ class Store:
             metadata=dict(m["metadata"]),
             signal_sha256=m["signal_sha256"],
         )
+
+    def remove_recordings(self, bridge: BridgeRef, recording_ids: Iterable[int], *,
+                          dry_run: bool = False) -> RemovalResult:
+        """Remove recordings of ``bridge`` (by id) and their peaks, in one transaction.
+
+        For undoing an ingest into the wrong bridge, or dropping recordings found bad. Every
+        id must be a recording of this bridge, or nothing is removed (:class:`InputError`
+        naming the first that is not). Saved consensus windows of the bridge whose time span
+        holds a removed recording's start time are removed too (they were computed with it;
+        ``bridge status --save`` computes them again). The raw files stay in the raw folder
+        (the same file may be kept for another bridge); :meth:`gc_raw` removes those no
+        recording refers to any more. ``dry_run``: check and report, remove nothing.
+        """
+        ids: list[int] = []
+        for v in recording_ids:
+            if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 1:
+                raise InputError(f"recording ids must be positive whole numbers, got {v!r}")
+            ids.append(int(v))
+        ids = sorted(set(ids))
+        if not ids:
+            raise InputError("no recording ids given: nothing to remove")
+        r, br, cw, cm = S.recordings, S.bridges, S.consensus_windows, S.consensus_modes
+
+        def tx(conn: sa.Connection) -> RemovalResult:
+            b = self._get_bridge(conn, bridge)
+            found: dict[int, Any] = {}
+            for chunk in _chunks(ids, _IN_CHUNK):
+                q = (sa.select(r, br.c.name.label("bridge_name"))
+                     .join(br, br.c.id == r.c.bridge_id).where(r.c.id.in_(chunk)))
+                found.update({int(row.id): row for row in conn.execute(q)})
+            for i in ids:
+                if i not in found:
+                    raise InputError(f"no recording with id {i}; nothing removed")
+                if found[i].bridge_id != b.id:
+                    raise InputError(f"recording {i} is of bridge {found[i].bridge_name!r}, "
+                                     f"not {b.name!r}; nothing removed")
+            starts = sorted(found[i].start_time for i in ids)
+            windows = conn.execute(sa.select(cw.c.id, cw.c.window_start, cw.c.window_end)
+                                   .where(cw.c.bridge_id == b.id)).all()
+            stale = [int(w.id) for w in windows
+                     if bisect_left(starts, w.window_end) > bisect_left(starts, w.window_start)]
+            result = RemovalResult(tuple(self._stored(found[i], b.name) for i in ids), len(stale))
+            if dry_run:
+                return result
+            for chunk in _chunks(stale, _IN_CHUNK):
+                conn.execute(sa.delete(cm).where(cm.c.window_id.in_(chunk)))
+                conn.execute(sa.delete(cw).where(cw.c.id.in_(chunk)))
+            for chunk in _chunks(ids, _IN_CHUNK):
+                conn.execute(sa.delete(S.peaks).where(S.peaks.c.recording_id.in_(chunk)))
+                conn.execute(sa.delete(r).where(r.c.id.in_(chunk)))
+            return result
+
+        if dry_run:
+            with self._read() as conn:
+                return tx(conn)
+        return self._retrying(tx)
 
     def peaks(self, recording_id: int) -> list[PeakRow]:
         """The peaks of one recording, in the order they were ingested."""

@@ -334,6 +334,24 @@ class StoredRecording:
 
 
 @dataclass(frozen=True)
+class RemovalResult:
+    """What :meth:`pedsense.store.Store.remove_recordings` removed.
+
+    Attributes
+    ----------
+    recordings
+        The removed recordings as they were stored, by id.
+    consensus_windows
+        Saved consensus windows of the bridge (``bridge status --save``) removed with them:
+        those whose time span held a removed recording's start time, since they were
+        computed with it.
+    """
+
+    recordings: tuple[StoredRecording, ...]
+    consensus_windows: int
+
+
+@dataclass(frozen=True)
 class TimeWindow:
     """A half-open time interval ``[start, end)`` in UTC."""
 

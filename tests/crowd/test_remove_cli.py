@@ -1,0 +1,83 @@
+"""`pedsense bridge recordings` and `bridge remove-recordings`: a folder ingested into the
+wrong bridge is found by its files, removed there and ingested into the right one."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from pedsense.cli.crowd import parse_recording_ids
+from pedsense.errors import InputError
+from pedsense.store import Store
+
+from .conftest import write_variants
+
+
+def _ids(run_cli, db, bridge):
+    r = run_cli("bridge", "recordings", bridge, "--db", db, "--json")
+    assert r.code == 0, r.err
+    return [rec["id"] for rec in json.loads(r.out)]
+
+
+def test_move_a_folder_ingested_into_the_wrong_bridge(tmp_path, run_cli, db, base_crowd):
+    assert run_cli("bridge", "add", "Right", "--span", "33", "--db", db).code == 0
+    paths = write_variants(tmp_path / "recs", base_crowd, 4)
+    other = write_variants(tmp_path / "other", base_crowd, 2, seed=3)
+    assert run_cli("ingest", tmp_path / "recs", *other, "--bridge", "B", "--db", db,
+                   "--quick", "-q").code == 0
+    listing = run_cli("bridge", "recordings", "B", "--db", db)
+    assert listing.code == 0 and "6 recording(s)" in listing.out
+    assert all(p.name in listing.out for p in paths)
+    recs = json.loads(run_cli("bridge", "recordings", "B", "--db", db, "--json").out)
+    assert [r["start_time"] for r in recs] == sorted(r["start_time"] for r in recs)
+    assert all(r["identified_frequencies_hz"] is not None for r in recs)
+
+    dry = run_cli("bridge", "remove-recordings", "B", "--files", tmp_path / "recs",
+                  "--dry-run", "--db", db)
+    assert dry.code == 0, dry.err
+    assert "would remove 4 recording(s) of bridge 'B'; nothing removed (--dry-run)" in dry.out
+    assert len(_ids(run_cli, db, "B")) == 6
+    gone = run_cli("bridge", "remove-recordings", "B", "--files", tmp_path / "recs", "--db", db)
+    assert gone.code == 0, gone.err
+    assert "removed 4 recording(s) of bridge 'B'; 2 left" in gone.out
+    with Store(db) as store:
+        assert sorted(r.source_name for r in store.recordings("B")) == [p.name for p in other]
+    ok = run_cli("ingest", tmp_path / "recs", "--bridge", "Right", "--db", db, "--quick", "-q")
+    assert ok.code == 0 and "4 stored, 0 already ingested" in ok.out
+    # files of the folder that are not stored on B are named, not an error
+    mixed = run_cli("bridge", "remove-recordings", "B", "--files", other[0], paths[0],
+                    "--db", db)
+    assert mixed.code == 0, mixed.err
+    assert f"{paths[0]}: not stored for bridge 'B' (by its bytes); left alone" in mixed.out
+    assert "removed 1 recording(s) of bridge 'B'; 1 left" in mixed.out
+
+
+def test_remove_by_id_and_bad_input(tmp_path, run_cli, db, base_crowd):
+    write_variants(tmp_path / "recs", base_crowd, 3)
+    assert run_cli("ingest", tmp_path / "recs", "--bridge", "B", "--db", db, "--quick",
+                   "-q").code == 0
+    ids = sorted(_ids(run_cli, db, "B"))
+    assert run_cli("bridge", "add", "C", "--span", "20", "--db", db).code == 0
+    for args, message in [
+        (["x"], "not a recording id or range: 'x'"),
+        (["5-2"], "not a recording range: '5-2'"),
+        ([str(ids[-1] + 50)], f"no recording with id {ids[-1] + 50}; nothing removed"),
+    ]:
+        r = run_cli("bridge", "remove-recordings", "B", *args, "--db", db)
+        assert r.code == 2 and message in r.err, r.err
+    r = run_cli("bridge", "remove-recordings", "C", str(ids[0]), "--db", db)
+    assert r.code == 2 and f"recording {ids[0]} is of bridge 'B', not 'C'" in r.err
+    r = run_cli("bridge", "remove-recordings", "C", "--files", tmp_path / "recs", "--db", db)
+    assert r.code == 2 and "none of the 3 recording file(s) found is stored for bridge 'C'" in r.err
+    assert len(_ids(run_cli, db, "B")) == 3  # nothing removed by any of these
+    r = run_cli("bridge", "remove-recordings", "B", f"{ids[0]}-{ids[1]}", "--db", db)
+    assert r.code == 0 and "removed 2 recording(s) of bridge 'B'; 1 left" in r.out
+    assert _ids(run_cli, db, "B") == ids[2:]
+
+
+def test_parse_recording_ids():
+    assert parse_recording_ids(["12", "3-5,9", " 7 "]) == [12, 3, 4, 5, 9, 7]
+    for bad in ("0", "2-", "-4", "1.5", "3-1", "1-2000000"):
+        with pytest.raises(InputError, match="not a recording"):
+            parse_recording_ids([bad])
