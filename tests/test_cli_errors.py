@@ -90,6 +90,15 @@ def test_bridge_status_checks_and_leaves_no_saved_windows(tmp_path, run_cli, mon
     saved = json.loads(r.out)["saved_windows"]
     with Store(db, create=False) as s:
         assert saved == 3 and len(s.consensus_history("Foot A", latest_only=False)) == saved
+    # again with nothing changed: no copies; with another setting: every window again
+    again = json.loads(run_cli("bridge", "status", "Foot A", "--db", db, "--window", "day",
+                               "--save", "--json").out)
+    assert (again["saved_windows"], again["unchanged_windows"]) == (0, 3)
+    other = run_cli("bridge", "status", "Foot A", "--db", db, "--window", "day", "--save",
+                    "--k-sigma", "4")
+    assert other.code == 0 and "saved 3 window(s)" in other.out, other.out
+    with Store(db, create=False) as s:
+        assert len(s.consensus_history("Foot A", latest_only=False)) == 6
 
 
 def test_version(run_cli):

@@ -337,6 +337,7 @@ def bridge_status_command(
                 plot, dpi=110)
         if save and tracking is not None:
             status["saved_windows"] = save_tracking(store, status["bridge"], tracking)
+            status["unchanged_windows"] = len(tracking.windows) - status["saved_windows"]
     if as_json:
         typer.echo(json.dumps(status, indent=2))
         return
@@ -346,7 +347,10 @@ def bridge_status_command(
     if plot is not None:
         typer.echo(f"  history plot: {plot}")
     if "saved_windows" in status:
-        typer.echo(f"  saved {status['saved_windows']} window(s) to the store's history tables")
+        same = status["unchanged_windows"]
+        typer.echo(f"  saved {status['saved_windows']} window(s) to the store's history tables"
+                   + (f" ({same} unchanged since they were last saved, not saved again)"
+                      if same else ""))
 
 
 def _parse_time(option: str, text: str | None):  # noqa: ANN202 - datetime | None

@@ -116,10 +116,21 @@ def _only_between(tr: Tracking, since: datetime | None, until: datetime | None) 
                    flags=tuple(f for f in tr.flags if keep(f.window)))
 
 
-def save_tracking(store: Any, bridge: str, tracking: Tracking) -> int:
-    """Store each window's consensus (history tables); returns the number of windows saved."""
+def save_tracking(store: Any, bridge: str, tracking: Tracking, *,
+                  only_changed: bool = True) -> int:
+    """Store each window's consensus (history tables); returns the number of windows saved.
+
+    ``only_changed``: a window whose latest saved result (same scheme and span) has the same
+    modes, recording count and parameters is not saved again, so running ``bridge status
+    --save`` every day adds the windows that changed, not a copy of the whole history."""
     from pedsense.store import ConsensusMode
 
+    latest = {}
+    if only_changed:
+        latest = {(c.window.start, c.window.end): c
+                  for c in store.consensus_history(bridge, scheme=tracking.scheme)}
+    params = {k: v for k, v in tracking.params.items()
+              if isinstance(v, str | int | float | bool | None)}
     n = 0
     for w in tracking.windows:
         modes = [
@@ -127,10 +138,14 @@ def save_tracking(store: Any, bridge: str, tracking: Tracking) -> int:
                           m.recording_ids)
             for m in w.consensus.modes
         ]
+        before = latest.get((w.window.start, w.window.end))
+        if (before is not None and before.n_recordings == w.n_recordings
+                and before.params == params
+                and before.modes == tuple(sorted(modes, key=lambda m: m.frequency_hz))):
+            continue
         store.save_consensus(bridge, (w.window.start, w.window.end), modes,
                              scheme=tracking.scheme, n_recordings=w.n_recordings,
-                             params={k: v for k, v in tracking.params.items()
-                                     if isinstance(v, str | int | float | bool | None)})
+                             params=params)
         n += 1
     return n
 
