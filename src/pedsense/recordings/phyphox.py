@@ -75,18 +75,26 @@ def _axes(
     t_idx = next((i for i, n in enumerate(names) if _TIME.match(n)), None)
     if t_idx is None:
         raise RecordingError(f"{label}: no 'Time (s)' column (header: {', '.join(names)[:80]})")
-    groups: dict[str, dict[str, int]] = {}
-    units: dict[str, str] = {}
+    # Columns are grouped by kind and unit, the first of each axis kept: a multi-sensor
+    # export names its accelerometer "X (m/s^2)" and its magnetometer "X (µT)", which must not
+    # take the accelerometer's place.
+    axes: dict[tuple[str, str], dict[str, int]] = {}
+    unit_of: dict[tuple[str, str], str] = {}
     for i, n in enumerate(names):
         m = _AXIS.match(n)
         if not m:
             continue
-        kind = m.group("kind").lower().strip() or "sensor"
-        groups.setdefault(kind, {})[m.group("axis").lower()] = i
-        units.setdefault(kind, m.group("unit"))
-    groups = {k: v for k, v in groups.items() if set(v) >= {"x", "y", "z"}}
-    other = sorted({units[k] for k in groups if acceleration_unit_kind(units[k]) is None})
-    groups = {k: v for k, v in groups.items() if acceleration_unit_kind(units[k]) is not None}
+        kind, unit = m.group("kind").lower().strip() or "sensor", m.group("unit")
+        key = (kind, acceleration_unit_kind(unit) or unit.strip().lower())
+        axes.setdefault(key, {}).setdefault(m.group("axis").lower(), i)
+        unit_of.setdefault(key, unit)
+    axes = {k: v for k, v in axes.items() if set(v) >= {"x", "y", "z"}}
+    other = sorted({unit_of[k] for k in axes if acceleration_unit_kind(unit_of[k]) is None})
+    groups: dict[str, dict[str, int]] = {}
+    units: dict[str, str] = {}
+    for key, idx in axes.items():
+        if acceleration_unit_kind(unit_of[key]) is not None and key[0] not in groups:
+            groups[key[0]], units[key[0]] = idx, unit_of[key]
     if not groups and other:
         raise RecordingError(
             f"{label}: the x/y/z columns are in {', '.join(repr(u) for u in other)}, not an "

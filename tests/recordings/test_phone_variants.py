@@ -1,0 +1,47 @@
+"""Files the way real apps and users make them (other apps' column layouts, wrong file names,
+other encodings, a saturated or silent sensor): each is read right or refused in one line.
+
+Truth comes from the synthetic walk (``recfixtures.walk``): the vertical a reader recovers must
+match the walk's own vertical acceleration.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from recfixtures import walk
+
+from pedsense.recordings import read_recording
+
+
+def _rel_error(rec, w) -> float:
+    """Relative RMS difference between a record's vertical and the walk's, on the walk's clock
+    (the low-pass vertical of a phone held at a fixed tilt is within 2 %, as in
+    test_rec_formats)."""
+    truth = np.interp(rec.time_s, w.time_s - w.time_s[0], w.vertical_mps2)
+    err = np.sqrt(np.mean((rec.acceleration_mps2 - truth) ** 2))
+    return float(err / np.sqrt(np.mean(truth**2)))
+
+
+def _csv(path, header, cols, sep=",", fmt="%.6f"):
+    lines = [sep.join(header)]
+    lines += [sep.join(c if isinstance(c, str) else fmt % c for c in row)
+              for row in zip(*cols, strict=True)]
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
+# ---------------------------------------------------------------- other sensors beside the axes
+
+
+def test_phyphox_multi_sensor_magnetometer_does_not_replace_the_accelerometer(tmp_path):
+    """A multi-sensor export names both sensors' axes bare: "X (m/s^2)" then "X (µT)". The
+    magnetometer's columns came later and took the accelerometer's place."""
+    w = walk(duration_s=12.0, roll_rad=0.4, pitch_rad=-0.2)
+    mag = np.column_stack([20 + 0.5 * np.sin(w.time_s), -5 + 0 * w.time_s, 40 + 0 * w.time_s])
+    header = ["Time (s)", *(f"{a} (m/s^2)" for a in "XYZ"), *(f"{a} (µT)" for a in "XYZ")]
+    p = _csv(tmp_path / "multi.csv", [f'"{h}"' for h in header],
+             [w.time_s, *w.total_mps2.T, *mag.T])
+    rec = read_recording(p)
+    assert rec.metadata["format"] == "phyphox"
+    assert rec.metadata["columns"]["acceleration"] == ["X (m/s^2)", "Y (m/s^2)", "Z (m/s^2)"]
+    assert _rel_error(rec, w) < 0.02
