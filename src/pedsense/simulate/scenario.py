@@ -39,6 +39,7 @@ from pedsense.model.pedestrians import (
     JUMPING_RANGE_HZ,
     PACING_RANGE_HZ,
     WALKING_HARMONICS,
+    walking_coefficients,
 )
 
 # the output rate's range (Hz) is the phone rates pedsense's CSV reader accepts, so that every
@@ -248,6 +249,11 @@ class Scenario(_Strict):
             if isinstance(p, StandingConfig) and pos in (0.0, span):
                 raise ValueError(f"pedestrians[{i}].position_m = {pos} m is on a support, where a "
                                  "standing person's phone feels no bridge motion (every sample 0)")
+            if isinstance(p, WalkingConfig):
+                try:  # Eq. (3) has no positive mass or stiffness for light, fast walkers
+                    walking_coefficients(p.mass_kg, p.resolved_pacing_hz)
+                except InputError as exc:
+                    raise ValueError(f"pedestrians[{i}]: {exc}") from None
             end = self.simulation.duration_s
             if end is not None and isinstance(p, WalkingConfig) and p.start_time_s >= end:
                 raise ValueError(f"pedestrians[{i}].start_time_s = {p.start_time_s:g} s is not "
@@ -276,12 +282,44 @@ class Scenario(_Strict):
                 f"output interval {dt_out} s"
             )
         self._check_size(duration)
+        self._check_newmark_stability()
         return self
+
+    def _stable_step_limit_s(self) -> float:
+        """The longest stable integration step: ``inf`` for an unconditionally stable Newmark rule
+        (2 beta >= gamma, the default), else the limit set by the model's highest mode
+        (:mod:`pedsense.simulate.newmark`)."""
+        from pedsense.model.pedestrians import standing_sdof, walking_sdof
+        from pedsense.simulate.newmark import highest_omega_rad_s, stable_time_step_s
+
+        sim = self.simulation
+        if 2 * sim.newmark_beta >= sim.newmark_gamma:
+            return math.inf
+        models = [walking_sdof(p.mass_kg, p.resolved_pacing_hz) if isinstance(p, WalkingConfig)
+                  else standing_sdof(p.mass_kg) for p in self.pedestrians]
+        return stable_time_step_s(sim.newmark_beta, sim.newmark_gamma,
+                                  highest_omega_rad_s(self.bridge.build(), models))
+
+    def _check_newmark_stability(self) -> None:
+        """Refuse a conditionally stable Newmark rule (2 beta < gamma) at a ``time_step_s`` too
+        long for the model's highest mode: the response would grow to inf and NaN."""
+        from pedsense.simulate.newmark import critical_omega_dt, newmark_instability
+
+        sim = self.simulation
+        if sim.time_step_s is None or 2 * sim.newmark_beta >= sim.newmark_gamma:
+            return  # the default step is chosen stable; average acceleration is always stable
+        dt, _ = self.resolved_time_step_s()
+        limit = self._stable_step_limit_s()
+        if dt >= limit:
+            omega = critical_omega_dt(sim.newmark_beta, sim.newmark_gamma) / limit
+            why = newmark_instability(dt, sim.newmark_beta, sim.newmark_gamma, omega)
+            raise ValueError(f"simulation.time_step_s: {why}; shorten it (or leave it out for a "
+                             "stable default), or set newmark_beta >= newmark_gamma / 2 = "
+                             f"{sim.newmark_gamma / 2:g}, stable at any step")
 
     def _check_size(self, duration: float) -> None:
         """Refuse a record too long (or a step too short) to hold in memory."""
-        fs = self.simulation.sample_rate_hz
-        dt = min(self.simulation.time_step_s or DEFAULT_TIME_STEP_S, 1.0 / fs)
+        dt, _ = self.resolved_time_step_s()
         bodies = max(1, len(self.pedestrians))
         samples = duration / dt * bodies  # float: inf for absurd requests
         if not samples <= MAX_STEP_SAMPLES:
@@ -346,9 +384,13 @@ class Scenario(_Strict):
         arctan(pi f dt) / (pi dt): at 0.5 ms a 32 Hz mode reads 0.08 % low
         (at 10 ms it would read 25 Hz), so 0.5 ms keeps every mode below a
         100 Hz phone's Nyquist accurate to better than a tenth of a percent.
+        With a conditionally stable rule (2 beta < gamma, e.g. beta = 1/6) the default is
+        also at most 90 % of the stable limit set by the model's highest mode
+        (0.30 ms for the paper's bridge at beta = 1/6, so 0.27 ms there).
         """
         dt_out = 1.0 / self.simulation.sample_rate_hz
-        target = self.simulation.time_step_s or DEFAULT_TIME_STEP_S
+        target = self.simulation.time_step_s or min(DEFAULT_TIME_STEP_S,
+                                                     0.9 * self._stable_step_limit_s())
         sub = max(1, math.ceil(dt_out / target - 1e-9))
         return dt_out / sub, sub
 

@@ -17,8 +17,10 @@ The integration step is independent of the output rate (see
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
+from numbers import Integral, Real
 from typing import Any
 
 import numpy as np
@@ -36,6 +38,7 @@ from pedsense.model.pedestrians import (
 )
 from pedsense.recordings.recording import Recording
 from pedsense.simulate.kernels import run_kernel
+from pedsense.simulate.newmark import highest_omega_rad_s, newmark_instability
 from pedsense.simulate.scenario import JumpingConfig, Scenario, StandingConfig, WalkingConfig
 
 N_TRUTH_MODES = 5
@@ -226,6 +229,107 @@ def anti_alias_sample(fine: np.ndarray, substeps: int) -> np.ndarray:
     return np.ascontiguousarray(out[:, ::substeps])
 
 
+def _check_steps(dt: float, substeps: int, n_out: int, beta: float, gamma: float) -> None:
+    """The step, sub-steps, sample count and Newmark parameters of :func:`integrate`."""
+    if not (isinstance(dt, Real) and math.isfinite(dt) and dt > 0):
+        raise InputError(f"the integration step dt must be a positive number of seconds, got {dt!r}")
+    for name, v, lo in (("substeps", substeps, 1), ("n_out", n_out, 2)):
+        if isinstance(v, bool) or not isinstance(v, Integral) or v < lo:
+            raise InputError(f"{name} must be an integer >= {lo}, got {v!r}")
+    if not (isinstance(gamma, Real) and 0.5 <= gamma <= 1.0):
+        raise InputError(f"Newmark gamma must be between 0.5 and 1, got {gamma!r}")
+    if not (isinstance(beta, Real) and 0.0 < beta <= 0.5):
+        raise InputError(f"Newmark beta must be in (0, 0.5], got {beta!r}")
+
+
+def _agent_arrays(
+    bridge: Footbridge, agents: list[Agent], n_steps: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Position, velocity, on-span flag and force of every agent at every step, checked: one
+    sample per step, finite numbers, and on the span wherever the agent touches it."""
+    npd = len(agents)
+    out = []
+    for name, dtype in (("position_m", float), ("velocity_mps", float), ("on_span", np.bool_),
+                        ("force_N", float)):
+        rows = [np.asarray(getattr(a, name), dtype=dtype) for a in agents]
+        for i, r in enumerate(rows):
+            if r.shape != (n_steps + 1,):
+                raise InputError(f"agent {i}: {name} has shape {r.shape}, expected "
+                                 f"({n_steps + 1},): one value per integration step")
+            if dtype is float and not np.all(np.isfinite(r)):
+                raise InputError(f"agent {i}: {name} holds NaN or inf")
+        out.append(np.ascontiguousarray(np.array(rows, dtype=dtype).reshape(npd, n_steps + 1)))
+    px, pv, pon, pf = out
+    off = pon & ((px < 0.0) | (px > bridge.length_m))
+    if off.any():
+        i, k = (int(v[0]) for v in np.nonzero(off))
+        raise InputError(f"agent {i} touches the bridge at x = {px[i, k]:g} m (step {k}), off the "
+                         f"span [0, {bridge.length_m:g}] m")
+    return px, pv, pon, pf
+
+
+def _first_non_finite_sample(by_sample: list[np.ndarray], by_row: list[np.ndarray]) -> int:
+    """The first output sample at which any array holds NaN or inf, or -1: ``by_sample``
+    arrays are (n, modes), ``by_row`` arrays (rows, n)."""
+    firsts = [int(np.argmax(~np.isfinite(a).all(axis=1))) for a in by_sample
+              if a.size and not np.isfinite(a).all()]
+    firsts += [int(np.argmax(~np.isfinite(a).all(axis=0))) for a in by_row
+               if a.size and not np.isfinite(a).all()]
+    return min(firsts, default=-1)
+
+
+def iteration_factor(
+    bridge: Footbridge, agents: list[Agent], x_m: np.ndarray, v_mps: np.ndarray,
+    on: np.ndarray, dt: float, beta: float = 0.25, gamma: float = 0.5,
+) -> float:
+    """How much one pass of the iterative scheme multiplies an error in the contact forces, for
+    bodies at ``x_m`` moving at ``v_mps`` (those ``on`` the span): the spectral radius of the
+    scheme's (linear) iteration matrix at one step. Below 1 the contact force converges, at 1
+    or more it diverges whatever ``max_iterations`` or the tolerance.
+
+    A bridge step with forces F moves the contact points by phi_q^T K_d^-1 phi_i F_i (K_d the
+    diagonal Newmark stiffness a0 + a1 c_n + omega_n^2 of the modes); the body answers with
+    dF_i = -(a0 m_i / d_i) [(k_i + a1 c_i) phi_i + c_i v_i phi_i']^T dq, d_i = a0 m_i + a1 c_i + k_i.
+    """
+    a0, a1 = 1.0 / (beta * dt * dt), gamma / (beta * dt)
+    w2 = bridge.modes.omega_rad_s ** 2
+    r0, b0 = bridge.rayleigh_coefficients
+    kd = a0 + a1 * (r0 + b0 * w2) + w2
+    rows, cols = [], []
+    for i, a in enumerate(agents):
+        if a.model is None or not on[i]:
+            continue
+        m, c, k = a.model.mass_kg, a.model.damping_Nspm, a.model.stiffness_Npm
+        phi, dphi = bridge.modal_shape(float(x_m[i]))
+        d = a0 * m + a1 * c + k
+        rows.append((a0 * m / d) * ((k + a1 * c) * phi + c * float(v_mps[i]) * dphi))
+        cols.append(phi)
+    if not rows:
+        return 0.0
+    r = (np.array(rows) / kd) @ np.array(cols).T
+    return float(np.max(np.abs(np.linalg.eigvals(r))))
+
+
+def _iteration_failure(bridge, agents, x, v, on, dt, beta, gamma, step, max_iterations,
+                       non_finite: bool) -> str:
+    """The one-line message for an iterative run that did not converge, or whose contact force
+    ran off to inf or NaN (where the kernel's convergence test cannot tell)."""
+    rho = iteration_factor(bridge, agents, x, v, on, dt, beta, gamma)
+    when = f"t = {step * dt:.4f} s"
+    if rho >= 1.0 or non_finite:
+        heavy = max((a for a, o in zip(agents, on, strict=True) if a.model is not None and o),
+                    key=lambda a: a.model.mass_kg, default=None)
+        who = (f" (a {heavy.model.mass_kg:.4g} kg body model on "
+               f"{bridge.mass_per_length_kgm * bridge.length_m:.4g} kg of bridge)" if heavy else "")
+        return (f"the iterative solver diverges at {when}: each iteration multiplies the change "
+                f"of contact force by {rho:.3g} (it converges only below 1){who}, so no "
+                "max_iterations or tolerance helps; use simulation.solver = \"coupled\" "
+                "(exact, no iteration)")
+    return (f"iterative solver did not converge within {max_iterations} iterations at {when} "
+            f"(each iteration shrinks the change of contact force only to {rho:.3g} of the last); "
+            "raise simulation.max_iterations or loosen tolerance_N")
+
+
 def integrate(
     bridge: Footbridge,
     agents: list[Agent],
@@ -257,6 +361,7 @@ def integrate(
     """
     if solver not in ("coupled", "iterative"):
         raise InputError(f"solver must be 'coupled' or 'iterative', got {solver!r}")
+    _check_steps(dt, substeps, n_out, beta, gamma)
     n_steps = (n_out - 1) * substeps
     modes = bridge.modes
     nm = modes.omega_rad_s.size
@@ -270,6 +375,8 @@ def integrate(
     else:
         if ambient_N.shape != (n_out, vert.size):
             raise InputError(f"ambient forces must have shape {(n_out, vert.size)}")
+        if not np.all(np.isfinite(ambient_N)):
+            raise InputError("ambient forces must be finite numbers (N); they hold NaN or inf")
         amb_modal = np.ascontiguousarray(ambient_N @ phi_full[vert, :])
 
     npd = len(agents)
@@ -277,12 +384,12 @@ def integrate(
     ped_c = np.array([a.model.damping_Nspm if a.model else 0.0 for a in agents], dtype=float)
     ped_k = np.array([a.model.stiffness_Npm if a.model else 0.0 for a in agents], dtype=float)
 
-    def stack(name: str, dtype=float) -> np.ndarray:
-        arr = np.array([getattr(a, name) for a in agents], dtype=dtype).reshape(npd, n_steps + 1)
-        return np.ascontiguousarray(arr)
-
-    px, pv, pon, pf = (stack("position_m"), stack("velocity_mps"),
-                       stack("on_span", np.bool_), stack("force_N"))  # fmt: skip
+    px, pv, pon, pf = _agent_arrays(bridge, agents, n_steps)
+    unstable = newmark_instability(dt, beta, gamma,
+                                   highest_omega_rad_s(bridge, [a.model for a in agents]))
+    if unstable:
+        raise InputError(f"{unstable}: shorten the step, or use beta >= gamma / 2 "
+                         f"({gamma / 2:.4g}), which is stable at any step")
     stations = np.zeros(0) if stations_m is None else np.asarray(stations_m, float)
     station_phi = np.array([bridge.modal_shape(s)[0] for s in stations]).reshape(stations.size, nm)
 
@@ -290,6 +397,8 @@ def integrate(
     etad = np.zeros(nm) if initial_modal_velocity is None else np.array(initial_modal_velocity, float)
     if eta.shape != (nm,) or etad.shape != (nm,):
         raise InputError(f"initial modal state must have {nm} entries")
+    if not (np.all(np.isfinite(eta)) and np.all(np.isfinite(etad))):
+        raise InputError("initial modal state must be finite numbers; it holds NaN or inf")
     z = np.zeros(npd)
     zd = np.zeros(npd)
 
@@ -321,11 +430,15 @@ def integrate(
     if n_fine:
         out_zdd = anti_alias_sample(fine_zdd, substeps)
         station_acc = anti_alias_sample(fine_sacc, substeps)
-    if failed >= 0:
-        raise InputError(
-            f"iterative solver did not converge within {max_iterations} iterations at "
-            f"t = {failed * dt:.4f} s; raise simulation.max_iterations or loosen tolerance_N"
-        )
+    bad = _first_non_finite_sample([out_eta, out_etad], [out_z, out_zd, out_zdd, station_acc])
+    if failed >= 0 or bad >= 0:
+        step = failed if failed >= 0 else max(bad * substeps, 1)
+        if solver == "iterative":
+            raise InputError(_iteration_failure(bridge, agents, px[:, step], pv[:, step],
+                                                pon[:, step], dt, beta, gamma, step,
+                                                max_iterations, non_finite=failed < 0))
+        raise InputError(f"the integration became non-finite (NaN or inf) at t = {step * dt:.4f} s; "
+                         "check the forces and initial state given to integrate()")
     info: dict[str, Any] = {
         "solver": solver,
         "time_step_s": dt,
