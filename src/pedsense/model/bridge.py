@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 from functools import cached_property
+from numbers import Integral, Real
 
 import numpy as np
 import scipy.linalg
@@ -145,6 +146,17 @@ class Footbridge:
     element_stiffness_factors: tuple[float, ...] | None = field(default=None)
 
     def __post_init__(self) -> None:
+        for name in (*PARAMETER_RANGES, "damping_ratio"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, Real):
+                raise InputError(f"bridge.{name} must be a number, got {v!r}")
+        e = self.elements
+        if isinstance(e, bool) or not isinstance(e, Integral):
+            if isinstance(e, Real) and float(e).is_integer():
+                object.__setattr__(self, "elements", int(e))  # 10.0 is 10 elements
+            else:
+                raise InputError(f"bridge.elements must be an integer from 2 to {MAX_ELEMENTS}, "
+                                 f"got {e!r}")
         for name, (lo, hi, unit) in PARAMETER_RANGES.items():
             v = getattr(self, name)
             if not (lo <= v <= hi):  # also NaN
@@ -161,7 +173,11 @@ class Footbridge:
         if not (0.0 <= self.damping_ratio < 1.0):
             raise InputError(f"bridge.damping_ratio must be in [0, 1), got {self.damping_ratio}")
         if self.element_stiffness_factors is not None:
-            f = tuple(float(x) for x in self.element_stiffness_factors)
+            try:
+                f = tuple(float(x) for x in self.element_stiffness_factors)
+            except (TypeError, ValueError):
+                raise InputError("bridge.element_stiffness_factors must be numbers, got "
+                                 f"{self.element_stiffness_factors!r}") from None
             if len(f) != self.elements:
                 raise InputError(
                     f"bridge.element_stiffness_factors has {len(f)} entries, expected {self.elements}"
@@ -304,8 +320,9 @@ class Footbridge:
 
     def with_stiffness_loss(self, element: int, fraction: float) -> Footbridge:
         """A copy with EI of ``element`` (0-based) reduced by ``fraction`` (0.1 = 10 % loss)."""
-        if not (0 <= element < self.elements):
-            raise InputError(f"element {element} does not exist (0..{self.elements - 1})")
+        if (isinstance(element, bool) or not isinstance(element, Integral)
+                or not (0 <= element < self.elements)):
+            raise InputError(f"element {element!r} does not exist (0..{self.elements - 1})")
         if not (0.0 <= fraction < 1.0):
             raise InputError(f"stiffness loss fraction must be in [0, 1), got {fraction}")
         f = list(self.element_stiffness_factors or (1.0,) * self.elements)

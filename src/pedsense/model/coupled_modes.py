@@ -9,10 +9,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from numbers import Integral
 
 import numpy as np
 import scipy.linalg
 
+from pedsense.errors import InputError
 from pedsense.model.bridge import Footbridge
 from pedsense.model.pedestrians import BiodynamicSDOF
 
@@ -61,8 +63,15 @@ def coupled_modes(
     attached: Sequence[tuple[BiodynamicSDOF, float]],
     n_modes: int = 3,
 ) -> CoupledModes:
-    """The first ``n_modes`` bridge-dominated modes with pedestrians ``(model, x_m)`` attached."""
+    """The first ``n_modes`` bridge-dominated modes with pedestrians ``(model, x_m)`` attached.
+
+    ``n_modes`` runs from 1 to the bridge's number of FE modes (2 per element); an
+    :class:`InputError` otherwise, as for a position off the span.
+    """
     nm = bridge.modes.omega_rad_s.size
+    if isinstance(n_modes, bool) or not isinstance(n_modes, Integral) or not 1 <= n_modes <= nm:
+        raise InputError(f"n_modes must be an integer from 1 to {nm} (the FE modes of "
+                         f"{bridge.elements} elements), got {n_modes!r}")
     m, c, k = _system(bridge, attached, damped=True)
     n = m.size
     a = np.zeros((2 * n, 2 * n))
@@ -104,6 +113,8 @@ def crossing_frequencies_hz(
     energy there. Positions are ``n_points`` evenly spaced from 0.5 m inside
     either support.
     """
+    if isinstance(n_points, bool) or not isinstance(n_points, Integral) or n_points < 2:
+        raise InputError(f"n_points must be an integer >= 2, got {n_points!r}")
     span = bridge.length_m
     xs = np.linspace(min(0.5, 0.25 * span), span - min(0.5, 0.25 * span), int(n_points))
     f = np.array([coupled_modes(bridge, [(pedestrian, float(x))], n_modes).frequencies_hz

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from numbers import Integral
+
 import numpy as np
 
 from pedsense.errors import InputError
@@ -15,6 +17,9 @@ def ambient_forces(
     The simulator holds each row over one output sample interval, so the
     realisation does not depend on the integration step.
     """
+    for name, v in (("n_samples", n_samples), ("n_points", n_points)):
+        if isinstance(v, bool) or not isinstance(v, Integral) or v < 0:
+            raise InputError(f"ambient {name} must be a whole number >= 0, got {v!r}")
     if not (np.isfinite(force_std_N) and force_std_N >= 0):
         raise InputError(f"ambient.force_std_N must be >= 0, got {force_std_N}")
     return force_std_N * rng.standard_normal((n_samples, n_points))

@@ -10,6 +10,7 @@ All forces are in newtons, positive downward (onto the bridge).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from numbers import Integral, Real
 
 import numpy as np
 
@@ -33,7 +34,10 @@ class BiodynamicSDOF:
     stiffness_Npm: float
 
     def __post_init__(self) -> None:
-        if not (self.mass_kg > 0 and self.stiffness_Npm > 0 and self.damping_Nspm >= 0):
+        values = (self.mass_kg, self.damping_Nspm, self.stiffness_Npm)
+        if not (all(isinstance(v, Real) and not isinstance(v, bool) for v in values)
+                and np.all(np.isfinite(values))
+                and self.mass_kg > 0 and self.stiffness_Npm > 0 and self.damping_Nspm >= 0):
             raise InputError(
                 "pedestrian model needs mass > 0, stiffness > 0 and damping >= 0; got "
                 f"m={self.mass_kg}, c={self.damping_Nspm}, k={self.stiffness_Npm}"
@@ -52,7 +56,8 @@ class BiodynamicSDOF:
 
 def _check_mass(mass_kg: float) -> None:
     lo, hi = PEDESTRIAN_MASS_RANGE_KG
-    if not (np.isfinite(mass_kg) and lo <= mass_kg <= hi):
+    if not (isinstance(mass_kg, Real) and not isinstance(mass_kg, bool)
+            and np.isfinite(mass_kg) and lo <= mass_kg <= hi):
         raise InputError(f"pedestrian mass_kg must be between {lo:g} and {hi:g} kg, got {mass_kg}")
 
 
@@ -116,7 +121,8 @@ PACING_RANGE_HZ = (1.0, 3.5)
 
 def check_pacing(pacing_hz: float) -> None:
     lo, hi = PACING_RANGE_HZ
-    if not (np.isfinite(pacing_hz) and lo <= pacing_hz <= hi):
+    if not (isinstance(pacing_hz, Real) and not isinstance(pacing_hz, bool)
+            and np.isfinite(pacing_hz) and lo <= pacing_hz <= hi):
         raise InputError(f"pacing_hz must be between {lo} and {hi} Hz, got {pacing_hz}")
 
 
@@ -126,7 +132,16 @@ def walking_force(
     pacing_hz: float,
     harmonics: tuple[tuple[float, float], ...] = WALKING_HARMONICS,
 ) -> np.ndarray:
-    """Eq. (4): F = M g + sum_i M g alpha_i sin(2 pi i f_p t - phi_i)."""
+    """Eq. (4): F = M g + sum_i M g alpha_i sin(2 pi i f_p t - phi_i).
+
+    ``mass_kg`` and ``pacing_hz`` must lie in the models' ranges (:class:`InputError`
+    otherwise), each harmonic's ``(alpha_i, phi_i)`` be finite.
+    """
+    _check_mass(mass_kg)
+    check_pacing(pacing_hz)
+    if not all(len(h) == 2 and np.all(np.isfinite(h)) for h in harmonics):
+        raise InputError(f"walking force harmonics must be finite (alpha_i, phi_i) pairs, "
+                         f"got {list(harmonics)}")
     t = np.asarray(t_s, dtype=float)
     w = mass_kg * G
     f = np.full_like(t, w)
@@ -163,8 +178,11 @@ def jumping_force(
     The default is the paper's single jump over 0-0.5 s; afterwards the
     pedestrian stands (the standing SDOF stays attached throughout).
     """
-    if jumps < 0:
-        raise InputError(f"jumps must be >= 0, got {jumps}")
+    _check_mass(mass_kg)
+    if isinstance(jumps, bool) or not isinstance(jumps, Integral) or jumps < 0:
+        raise InputError(f"jumps must be a whole number >= 0, got {jumps!r}")
+    if not (isinstance(start_s, Real) and np.isfinite(start_s)):
+        raise InputError(f"jump start_s must be a finite time in seconds, got {start_s!r}")
     lo, hi = JUMPING_RANGE_HZ
     if not (lo <= jumping_hz <= hi + 1e-12):
         raise InputError(
