@@ -45,3 +45,23 @@ def test_phyphox_multi_sensor_magnetometer_does_not_replace_the_accelerometer(tm
     assert rec.metadata["format"] == "phyphox"
     assert rec.metadata["columns"]["acceleration"] == ["X (m/s^2)", "Y (m/s^2)", "Z (m/s^2)"]
     assert _rel_error(rec, w) < 0.02
+
+
+def test_a_magnetometer_unit_is_no_time_column_and_time_in_ms_is_named_at_the_end(tmp_path):
+    """AndroSensor's layout: every sensor's axes first ("MAGNETIC FIELD X (μT)"), the clock last
+    ("Time since start in ms", then a date text). The "t" of "(μT)" was taken for a time name,
+    so the magnetometer was the clock ("time column does not advance")."""
+    w = walk(duration_s=12.0, roll_rad=0.4, pitch_rad=-0.2)
+    n = w.time_s.size
+    header = [*(f"ACCELEROMETER {a} (m/s²)" for a in "XYZ"),
+              *(f"MAGNETIC FIELD {a} (μT)" for a in "XYZ"),
+              "Time since start in ms ", "YYYY-MO-DD HH-MI-SS_SSS"]
+    ms = [str(int(round(1000 * t))) for t in w.time_s]
+    date = [f"2025-12-22 10:40:{int(t):02d}:{int(round(1000 * t)) % 1000:03d}" for t in w.time_s]
+    p = _csv(tmp_path / "Sensor_record_20251222_104000_AndroSensor.csv", header,
+             [*w.total_mps2.T, *np.full((3, n), 20.0), ms, date], sep=";", fmt="%.4f")
+    rec = read_recording(p)
+    assert rec.metadata["columns"]["time"] == "Time since start in ms"
+    assert rec.metadata["time_unit"] == "ms" and rec.metadata["time_unit_from"] == "column name"
+    assert rec.sample_rate_hz == 100.0
+    assert _rel_error(rec, w) < 0.02

@@ -224,6 +224,8 @@ def time_to_seconds(
             unit = "ms"
         elif u in ("sec", "secs", "seconds"):
             unit = "s"
+        elif u is None and (last := re.split(r"[\s_]+", low.strip())[-1]) in _TIME_SCALES:
+            unit = last  # "Time since start in ms" (AndroSensor)
     if np.issubdtype(col.dtype, np.integer):
         rel = (col - col[0]).astype(float)
     else:
@@ -296,7 +298,9 @@ def choose_columns(
         )
     t_idx = 0
     if names is not None:
-        t_idx = next((i for i, nm in enumerate(names) if _TIME_NAME.search(nm.lower())), -1)
+        # the name without its unit: a magnetometer's "(µT)" holds no time "t"
+        t_idx = next((i for i, nm in enumerate(names)
+                      if _TIME_NAME.search(_UNIT_IN_NAME.sub(" ", nm).lower())), -1)
         if t_idx < 0:
             first = _norm(names[0])
             if _AXIS_NAME.match(first) or _VERTICAL_NAME.search(first):
