@@ -173,3 +173,18 @@ def test_the_crowd_package_still_gives_its_names():
     assert set(crowd.__all__) <= set(dir(crowd))
     with pytest.raises(AttributeError):
         crowd.no_such_name  # noqa: B018
+
+
+def test_json_text_puts_scalar_lists_on_one_line_and_parses_the_same():
+    import json
+
+    from pedsense.cli import json_text
+
+    obj = {"bridge": "B", "ids": [1, 2, 3], "ci_hz": (3.5, 3.6), "empty": [], "none": {},
+           "modes": [{"f": 3.5, "ids": [7, 8]}, {"f": float("nan"), "ids": []}],
+           "mixed": [1, [2, 3]], "text": ['a "quote"', "é"]}
+    text = json_text(obj)
+    assert '"ids": [1, 2, 3]' in text and '"ci_hz": [3.5, 3.6]' in text
+    assert '      "ids": [7, 8]' in text  # nested dicts still indented
+    assert text.count("\n") == json.dumps(obj, indent=2).count("\n") - 16  # 4+3+3+3+3 lines
+    assert json.dumps(json.loads(text)) == json.dumps(json.loads(json.dumps(obj)))

@@ -8,6 +8,7 @@ on stderr and exit code 2.
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import sys
 import typing
@@ -310,6 +311,24 @@ def check_position(position: float | None, span: float | None) -> None:
     if not position >= 0.0:
         raise InputError(f"--position must lie on the span (0 m or more from the left support), "
                          f"got {position:g}")
+
+
+def json_text(obj: object, indent: int = 2, _level: int = 0) -> str:
+    """``obj`` as indented JSON with every list of scalars on one line (``[3, 17, 42]``).
+
+    ``json.dumps(indent=2)`` puts each element on its own line: a recording-id list of 200
+    ids took 200 lines of ``bridge status --json``, a CI two. The text parses to what
+    ``json.dumps`` gives (a year of 312 recordings: 99 KB instead of 113 KB; the bulk is the
+    per-window comparisons)."""
+    pad, inner = " " * (indent * _level), " " * (indent * (_level + 1))
+    if isinstance(obj, dict) and obj:
+        items = [f"{inner}{json.dumps(str(k))}: {json_text(v, indent, _level + 1)}"
+                 for k, v in obj.items()]
+        return "{\n" + ",\n".join(items) + "\n" + pad + "}"
+    if isinstance(obj, list | tuple) and any(isinstance(v, dict | list | tuple) for v in obj):
+        items = [inner + json_text(v, indent, _level + 1) for v in obj]
+        return "[\n" + ",\n".join(items) + "\n" + pad + "]"
+    return json.dumps(obj)
 
 
 def fail(message: str) -> typer.Exit:

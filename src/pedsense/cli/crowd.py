@@ -11,7 +11,14 @@ from typing import Annotated
 
 import typer
 
-from pedsense.cli import PedsenseTyper, app, check_activity, check_plot_path, check_workers
+from pedsense.cli import (
+    PedsenseTyper,
+    app,
+    check_activity,
+    check_plot_path,
+    check_workers,
+    json_text,
+)
 from pedsense.crowd.start_times import (
     INGEST_TIME_SOURCE,
     MTIME_SOURCE,
@@ -158,7 +165,7 @@ def bridge_recordings(
         b = store.get_bridge(name)
         recs = store.recordings(b.name, since=t_since, until=t_until)
     if as_json:
-        typer.echo(json.dumps([_recording_json(r) for r in recs], indent=2))
+        typer.echo(json_text([_recording_json(r) for r in recs]))
         return
     if not recs:
         when = " in that time" if since or until else ""
@@ -339,7 +346,7 @@ def bridge_status_command(
             status["saved_windows"] = save_tracking(store, status["bridge"], tracking)
             status["unchanged_windows"] = len(tracking.windows) - status["saved_windows"]
     if as_json:
-        typer.echo(json.dumps(status, indent=2))
+        typer.echo(json_text(status))
         return
     for line in status_lines(status, min_window, since=since, until=until,
                              table_rows=None if all_windows else TABLE_ROWS):
