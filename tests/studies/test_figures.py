@@ -152,6 +152,49 @@ def test_fig19_damping_lowers_bridge_peaks_not_pacing(outdir):
     assert all(0.75 < b / a < 1.25 for a, b in zip(p1, p5, strict=True))
 
 
+def test_fig18_case4_higher_modes_judged_like_cases_1_to_3(outdir):
+    """The paper reads "the higher footbridge frequencies can still be identified" off its plot,
+    knowing where they are, as for cases 1-3 ("visible"); only f_b1 is about telling the mode
+    from the pacing line without that knowledge. The case-4 check once asked blind
+    identification for f_b2/f_b3 (8.0 and 18.0 Hz = 4 and 9 x 2 Hz, which pedsense blanks as
+    pacing multiples) and so differed although both modes stand > 25 dB over their floor."""
+    r = study("fig18", outdir)
+    c4 = r.findings["cases"]["4"]
+    assert c4["visible"][1] and c4["visible"][2]
+    assert min(c4["snr_db"][1:]) > 20.0
+    expected = c4["visible"][1] and c4["visible"][2] and c4["blind_identified_hz"][0] is None
+    (check,) = [c for c in r.checks if c.statement.startswith("case 4: f_b2 and f_b3")]
+    assert check.passed == expected
+
+
+def test_fig19_mode3_damping_is_rayleighs_and_its_visibility_is_measured_outside_its_band(outdir):
+    f = study("fig19", outdir).findings
+    # Rayleigh on modes 1-2 (omega_2 = 4 omega_1, omega_3 = 9 omega_1 for the SS beam):
+    # xi_3 / xi = 4/45 + 9/5 = 1.889; the standing body adds ~0.02 %
+    assert 1.85 < f["mode_damping_ratios"]["standing"]["0.01"][2] / 0.01 < 1.95
+    # measured outside its own half-power band, the broad f_b3 bump at xi = 1 % reads a few dB
+    # short of 13.5 dB (an isolated noise-free mode of that width), not ~1 dB (its own skirt)
+    assert 5.0 < f["snr_db"]["standing"]["0.01"][2] < 13.5
+    # what carries the walker's f_b1 at xi = 5 %: the ambient force (it falls > 30x without it)
+    assert f["walking_fb1_amplitude_without_ambient_at_5pct_mps2"] < f["amplitudes_mps2"]["walking"]["0.05"][0] / 30
+
+
+def test_fig14_body_transmissibility_does_not_depend_on_mass(outdir):
+    """Eq. (1) scales m, c, k with M_p: the body's transmissibility |T(f)| is mass-free, while
+    the damping it adds to a mode grows with mass (the f_b3 trend's explanation)."""
+    f = study("fig14", outdir).findings
+    t = f["pedestrian_over_bridge_ratio"]["standing_9.9m"]
+    for n in range(3):
+        v = [t[k][n] for k in ("40", "60", "80", "100")]
+        assert max(v) / min(v) < 1.02, (n, v)
+    # closed form at 32.34 Hz: |k + i c w| / |k - m w^2 + i c w| per kg = 0.249
+    w = 2 * np.pi * 32.34
+    closed = abs(1340 + 51.6j * w) / abs(1340 - 1.03 * w**2 + 51.6j * w)
+    assert abs(t["60"][2] - closed) < 0.01
+    z = [f["coupled_damping_ratios"]["standing_9.9m"][k][2] for k in ("40", "60", "80", "100")]
+    assert np.all(np.diff(z) > 0)
+
+
 def test_report_is_written_last_and_links_exist(tmp_path):
     from pedsense.studies.report import reproduce_all
 

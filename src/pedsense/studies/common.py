@@ -115,10 +115,30 @@ def local_floor(spec: Spectrum, f_hz: float, half_width_hz: float = 1.5,
     return float(np.median(spec.amplitude[m])) if m.any() else float("nan")
 
 
-def peak_snr_db(spec: Spectrum, f_hz: float, half_width_hz: float | None = None) -> float:
-    """Peak amplitude near ``f`` over the local median floor, in dB (NaN beyond Nyquist)."""
-    a = peak_amplitude(spec, f_hz, half_width_hz)
-    fl = local_floor(spec, f_hz)
+def peak_snr_db(spec: Spectrum, f_hz: float, half_width_hz: float | None = None,
+                damping_ratio: float = 0.0) -> float:
+    """Peak amplitude near ``f`` over the local median floor, in dB (NaN beyond Nyquist).
+
+    ``damping_ratio`` ξ of the mode at ``f``: a mode whose half-power half-width ξ f is
+    wider than two bins is a broad bump, and the default floor (0.18-1.5 Hz away at
+    Δf = 1/22 Hz) would lie inside it, so that the mode is compared with its own skirt (a
+    noise-free mode of ξ = 1.9 % at 32 Hz would score about 5 dB). For such a mode the level
+    is the median amplitude within ``f ± ξ f`` and the floor the median within 4 ξ f to
+    4 ξ f + 1.5 Hz on either side (an isolated noise-free mode then scores about 13.5 dB:
+    a broad bump never stands as far out of its surroundings as a narrow line).
+    """
+    if f_hz >= spec.nyquist_hz:
+        return float("nan")
+    h = float(damping_ratio) * f_hz
+    if h > 2.0 * spec.resolution_hz:
+        d = np.abs(spec.frequency_hz - f_hz)
+        inner, outer = d <= h, (d > 4.0 * h) & (d <= 4.0 * h + 1.5)
+        if not (inner.any() and outer.any()):
+            return float("nan")
+        a, fl = float(np.median(spec.amplitude[inner])), float(np.median(spec.amplitude[outer]))
+    else:
+        a = peak_amplitude(spec, f_hz, half_width_hz)
+        fl = local_floor(spec, f_hz)
     if not (np.isfinite(a) and np.isfinite(fl) and fl > 0):
         return float("nan")
     return float(20.0 * np.log10(a / fl))

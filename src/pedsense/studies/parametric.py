@@ -64,8 +64,20 @@ def _blind(sim: Simulation, modes: list[float]) -> tuple[list[float | None], flo
 VISIBLE_SNR_DB = 10.0
 
 
-def _visible(spec, modes: list[float]) -> list[bool]:
-    return [bool(peak_snr_db(spec, f) >= VISIBLE_SNR_DB) for f in modes]
+def _damping(sim: Simulation) -> list[float]:
+    """Damping ratios of :func:`_modes` (coupled for a fixed pedestrian, the bridge's for a walker)."""
+    c = sim.truth.get("coupled_damping_ratios")
+    return list(c) if c else list(sim.truth["modal_damping_ratios"][:3])
+
+
+def _snr(spec, modes: list[float], zetas: list[float]) -> list[float]:
+    """Each mode's level over the spectrum around it (dB), the floor taken outside a damped
+    mode's own half-power band (:func:`~pedsense.studies.common.peak_snr_db`)."""
+    return [peak_snr_db(spec, f, damping_ratio=z) for f, z in zip(modes, zetas, strict=True)]
+
+
+def _visible(spec, modes: list[float], zetas: list[float]) -> list[bool]:
+    return [bool(v >= VISIBLE_SNR_DB) for v in _snr(spec, modes, zetas)]
 
 
 def _monotone(values: list[float], increasing: bool) -> bool:
@@ -75,6 +87,11 @@ def _monotone(values: list[float], increasing: bool) -> bool:
 
 def _fmt(values: list[float]) -> str:
     return ", ".join(f"{v:.3g}" for v in values)
+
+
+def _spread_pct(values: list[float]) -> float:
+    """(max - min) / min of ``values``, in percent."""
+    return 100.0 * (max(values) - min(values)) / min(values)
 
 
 def _fmt_hz(values: list[float | None]) -> str:
@@ -113,10 +130,12 @@ def fig14(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
     peaks: dict[str, list[float]] = {}
     detected: dict[str, dict[str, list[float | None]]] = {}
     visible: dict[str, dict[str, list[bool]]] = {}
+    transfer: dict[str, dict[str, list[float]]] = {}
+    zeta: dict[str, dict[str, list[float]]] = {}
     spectra = {}
     for i, (act, x, label) in enumerate(cases):
         key = f"{act}_{x:g}m" if x is not None else act
-        amps[key] = {}
+        amps[key], transfer[key], zeta[key] = {}, {}, {}
         peaks[key] = []
         detected[key] = {}
         visible[key] = {}
@@ -126,13 +145,16 @@ def fig14(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
             if x is not None:
                 kw["position_m"] = x
             sim = simulate(paper_scenario(act, seed=seed, **kw))  # type: ignore[arg-type]
-            ped, _ = spectra_of(sim, station=None)
+            ped, br = spectra_of(sim, station=None if act == "walking" else 0)
             modes = _modes(sim)
             probe = modes + ([2.0, 4.0, 6.0] if act == "walking" else [])
             amps[key][f"{m:g}"] = [peak_amplitude(ped, f) for f in probe]
+            if br is not None:  # the station is at the pedestrian: the body's transmissibility
+                transfer[key][f"{m:g}"] = [peak_amplitude(ped, f) / peak_amplitude(br, f) for f in modes]
+                zeta[key][f"{m:g}"] = _damping(sim)
             peaks[key].append(float(np.abs(sim.pedestrian_acceleration_mps2[0]).max()))
             detected[key][f"{m:g}"] = _blind(sim, modes)[0]
-            visible[key][f"{m:g}"] = _visible(ped, modes)
+            visible[key][f"{m:g}"] = _visible(ped, modes, _damping(sim))
             tseries.append((f"{m:g} kg", sim.pedestrian_acceleration_mps2[0]))
             sseries.append((f"{m:g} kg", ped))
             spectra[f"{key}_{m:g}kg"] = ped
@@ -148,22 +170,29 @@ def fig14(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
 
     r.findings = {"masses_kg": list(MASSES_KG), "amplitudes_mps2": amps,
                   "peak_abs_acceleration_mps2": peaks, "blind_identified_hz": detected,
-                  "visible": visible}
+                  "visible": visible, "pedestrian_over_bridge_ratio": transfer,
+                  "coupled_damping_ratios": zeta}
     for key in ("standing_9.9m", "jumping_9.9m"):
         r.check(f"{key}: amplitude at f_b1 increases with mass", _monotone(trend(key, 0), True),
                 _fmt(trend(key, 0)))
+        t3 = [transfer[key][f"{m:g}"][2] for m in MASSES_KG]
+        z3 = [100 * zeta[key][f"{m:g}"][2] for m in MASSES_KG]
         r.check(f"{key}: amplitude at f_b3 increases with mass", _monotone(trend(key, 2), True),
                 _fmt(trend(key, 2)),
-                why="not known: the coupled FE model gives the opposite trend on every ambient "
-                    "seed tried (0, 1, 2)")
+                why="not what the paper's model gives: Eq. (1) scales every body parameter with "
+                    "M_p, so the body passes f_b3 alike at every mass (pedestrian/bridge "
+                    f"{_fmt(t3)}), while the damping it adds to mode 3 grows with mass "
+                    f"(ξ3 = {_fmt(z3)} %), so the bridge's f_b3, and the body's with it, falls; "
+                    "the same on ambient seeds 0, 1, 2")
         r.check(f"{key}: amplitude at f_b2 decreases with mass", _monotone(trend(key, 1), False),
                 _fmt(trend(key, 1)))
     r.check("standing/jumping at 9.9 m: vibration amplitude (peak |a|) increases with mass",
             _monotone(peaks["standing_9.9m"], True) and _monotone(peaks["jumping_9.9m"], True),
             f"standing {_fmt(peaks['standing_9.9m'])}; jumping {_fmt(peaks['jumping_9.9m'])}",
-            why="the standing case is ambient-only: the standing body puts no load on the "
-                "bridge, so a heavier one adds mass and damping to mode 1, not force (the "
-                "jumping amplitude, where the body is the load, grows with mass)")
+            why="the standing case is ambient-only: by Eq. (7) the standing body puts no load on "
+                "the bridge (F_c = F_p'), so a heavier one adds mass and damping, not force: the "
+                f"standing peak stays within {_spread_pct(peaks['standing_9.9m']):.0f} % over "
+                "40-100 kg (the jumping peak, where the body is the load, grows with mass)")
     r.check("walking: heavier pedestrians give larger amplitudes at the pacing lines and f_b1",
             all(_monotone(trend("walking", n), True) for n in (0, 3, 4, 5)),
             f"f_b1 {_fmt(trend('walking', 0))}; 2 Hz {_fmt(trend('walking', 3))}")
@@ -295,6 +324,7 @@ def fig17(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
     snr: dict[str, dict[str, list[float]]] = {}
     amp_ratio: dict[str, list[float]] = {}
     spectra = {}
+    rel3_db = float("nan")  # standing, clean: f_b3 over f_b1 in the pedestrian spectrum (dB)
     for i, act in enumerate(runs):
         found[act], snr[act] = {}, {}
         series = []
@@ -307,6 +337,8 @@ def fig17(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
             snr[act][f"{lv:g}"] = [peak_snr_db(ped, f) for f in modes]
             if lv == 0.0:
                 base = [peak_amplitude(ped, f) for f in modes]
+            if lv == 0.0 and act == "standing":
+                rel3_db = 20.0 * np.log10(base[2] / base[0])
             if lv == NOISE_LEVELS[-1] and base is not None:
                 amp_ratio[act] = [peak_amplitude(ped, f) / b for f, b in zip(modes, base, strict=True)]
             series.append((f"{lv * 100:g} %", ped))  # every level, as the paper's Fig. 17
@@ -319,19 +351,25 @@ def fig17(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
                   "amplitude_ratio_20pct_over_clean": amp_ratio}
     hi = f"{NOISE_LEVELS[-1]:g}"
     st = found["standing"][hi]
+    s0, s20 = snr["standing"]["0"], snr["standing"][hi]
     r.check("standing, 20 %: f_b1 and f_b2 still identified blind, f_b3 lost",
             st[0] and st[1] and not st[2], f"found f_b1..3 = {st}",
-            why="a difference of criterion: pedsense's blind detector (noise floor from the "
-                "spectrum, a peak's SNR) can find a mode that the paper's reading of its plot "
-                "called lost")
+            why=f"not a matter of criterion: f_b3 stands {s20[2]:.1f} dB over its local floor at "
+                f"20 % ({s0[2]:.1f} dB clean), a peak any reading finds; in this standing record "
+                f"f_b3 is only {-rel3_db:.1f} dB below f_b1 (the ambient force on every DOF excites the "
+                "higher modes' accelerations as strongly as mode 1), so noise of 20 % of the "
+                "record's σ cannot bury it; the paper's f_b3 must have been far weaker relative "
+                "to f_b1, which its stated excitation does not explain")
     ju = found["jumping"][hi]
     r.check("jumping, 20 %: f_b3 unidentifiable", not ju[2], f"found f_b1..3 = {ju}")
     wa = found["walking"][hi]
+    w0, w20 = snr["walking"]["0"], snr["walking"][hi]
     r.check("walking, 20 %: f_b2 and f_b3 lost, f_b1 remains", wa[0] and not wa[1] and not wa[2],
             f"found f_b1..3 = {wa}",
-            why="pedsense's blind identification of this one noisy crossing misses or finds "
-                "modes by its own criterion (noise floor, SNR); which of f_b1 and f_b2 survives "
-                "20 % noise is not the paper's here")
+            why=f"at 20 % all three modes stand alike over their local floors ({_fmt(w20)} dB), at "
+                "the margin of blind detection, so which survives is decided by a dB or two; clean, "
+                f"this walker's f_b2 and f_b3 stand higher than f_b1 ({_fmt(w0)} dB), where the "
+                "paper's f_b1 outlasts them")
     r.check("noise does not alter the spectral amplitude at f_b1 (20 %/clean within ±20 %)",
             all(0.8 < v[0] < 1.2 for v in amp_ratio.values()),
             "; ".join(f"{k} {v[0]:.2f}" for k, v in amp_ratio.items()))
@@ -366,7 +404,7 @@ def fig18(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
             "above_nyquist": [f >= ped.nyquist_hz for f in true],
             "paper_method_hz": [paper_bin(ped, f) for f in modes],
             "blind_identified_hz": blind, "blind_pacing_hz": fp,
-            "snr_db": [peak_snr_db(ped, f) for f in modes], "visible": _visible(ped, modes),
+            "snr_db": _snr(ped, modes, _damping(sim)), "visible": _visible(ped, modes, _damping(sim)),
             "amplitude_pacing_mps2": [peak_amplitude(ped, k * 2.0) for k in (1, 2, 3)],
         }
         spectra[f"case{case}"] = ped
@@ -399,13 +437,17 @@ def fig18(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
     gain = c4["amplitude_pacing_mps2"][0] / a2_normal
     r.check("case 4: resonance greatly amplifies the 2 Hz line (> 5x the normal case)", gain > 5,
             f"x{gain:.1f}")
-    r.check("case 4: f_b2 and f_b3 still identified; f_b1 hard to separate from the pacing line "
+    # "the higher footbridge frequencies can still be identified" is the paper reading its plot
+    # knowing where the modes are, as in cases 1-3: "visible"; "identification of the
+    # fundamental frequency becomes challenging" is about telling it from the pacing line
+    # without that knowledge: not reported blind
+    r.check("case 4: f_b2 and f_b3 still visible; f_b1 hard to separate from the pacing line "
             "(not reported as a bridge frequency blind)",
-            c4["blind_identified_hz"][1] is not None and c4["blind_identified_hz"][2] is not None
-            and c4["blind_identified_hz"][0] is None, f"blind {_fmt_hz(c4['blind_identified_hz'])}",
-            why="in case 4 f_b2 = 8.0 Hz and f_b3 = 18.0 Hz are the 4th and 9th harmonics of the "
-                "2 Hz pacing: their lines (and humps) are labelled pacing and blanked; telling a "
-                "bridge mode from a pacing line at k f_p is left open")
+            c4["visible"][1] and c4["visible"][2] and c4["blind_identified_hz"][0] is None,
+            f"SNR f_b2, f_b3 {_fmt(c4['snr_db'][1:])} dB; blind {_fmt_hz(c4['blind_identified_hz'])}"
+            + ("" if c4["blind_identified_hz"][1] is not None else
+               " (blind misses f_b2 = 8.0 Hz and f_b3 = 18.0 Hz, the 4th and 9th multiples of the "
+               "2 Hz pacing, whose lines pedsense blanks)"))
     r.files.append(write_spectra(out / "fig18_spectra.csv", spectra))
     r.files.append(write_json(out / "fig18.json", r.to_dict()))
     return r
@@ -421,9 +463,11 @@ def fig19(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
     amps: dict[str, dict[str, list[float]]] = {}
     found: dict[str, dict[str, list[bool]]] = {}
     visible: dict[str, dict[str, list[bool]]] = {}
+    snr: dict[str, dict[str, list[float]]] = {}
+    zeta: dict[str, dict[str, list[float]]] = {}
     spectra = {}
     for i, act in enumerate(("standing", "jumping", "walking")):
-        amps[act], found[act], visible[act] = {}, {}, {}
+        amps[act], found[act], visible[act], snr[act], zeta[act] = {}, {}, {}, {}, {}
         series = []
         for xi in DAMPING_RATIOS:
             sim = simulate(paper_scenario(act, seed=seed, bridge={"damping_ratio": xi}))  # type: ignore[arg-type]
@@ -432,25 +476,42 @@ def fig19(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
             probe = modes + ([2.0, 4.0, 6.0] if act == "walking" else [])
             amps[act][f"{xi:g}"] = [peak_amplitude(ped, f) for f in probe]
             found[act][f"{xi:g}"] = [b is not None for b in _blind(sim, modes)[0]]
-            visible[act][f"{xi:g}"] = _visible(ped, modes)
+            visible[act][f"{xi:g}"] = _visible(ped, modes, _damping(sim))
+            snr[act][f"{xi:g}"] = _snr(ped, modes, _damping(sim))
+            zeta[act][f"{xi:g}"] = _damping(sim)
             series.append((f"ξ = {xi * 100:g} %", ped))
             spectra[f"{act}_xi{xi:g}"] = ped
             _tick(progress)
         P.spectrum_panel(ax[i, 0], series, modes=sim.truth["bridge_frequencies_hz"][:3], log=True,
                          pacing=[2, 4, 6] if act == "walking" else (), title=f"({'abc'[i]}) {act}")
     r.files.append(P.save(fig, out / "fig19.png"))
+    # control: the walker at ξ = 5 % without the ambient force (what carries f_b1 there?)
+    quiet = simulate(paper_scenario("walking", seed=seed, bridge={"damping_ratio": DAMPING_RATIOS[-1]},
+                                    ambient_std_N=0.0))
+    q_ped, _ = spectra_of(quiet, station=None)
+    a_quiet = peak_amplitude(q_ped, _modes(quiet)[0])
+    _tick(progress)
     r.findings = {"damping_ratios": list(DAMPING_RATIOS), "amplitudes_mps2": amps, "blind_found": found,
-                  "visible": visible}
+                  "visible": visible, "snr_db": snr, "mode_damping_ratios": zeta,
+                  "walking_fb1_amplitude_without_ambient_at_5pct_mps2": a_quiet}
     levels = [f"{x:g}" for x in DAMPING_RATIOS if x > 0]
     for act in ("standing", "jumping"):
         dec = all(_monotone([amps[act][lv][n] for lv in levels], False) for n in range(3))
         r.check(f"{act}: higher damping lowers all three bridge peaks (1 → 2 → 5 %)", dec,
                 "; ".join(f"f_b{n + 1}: {_fmt([amps[act][lv][n] for lv in levels])}" for n in range(3)))
+        z3 = zeta[act]["0.01"][2]
+        f3 = _modes(sim)[2]
         r.check(f"{act}: ξ = 1 %: f_b1..f_b3 remain visible (>= 10 dB over the local floor)",
                 all(visible[act]["0.01"]),
-                f"visible {visible[act]['0.01']}; blind {found[act]['0.01']}",
-                why="Rayleigh damping fitted to ξ at modes 1 and 2 gives mode 3 about 1.9 ξ, which "
-                    "buries f_b3 under the ambient floor already at ξ = 1 %")
+                f"visible {visible[act]['0.01']} ({_fmt(snr[act]['0.01'])} dB); "
+                f"blind {found[act]['0.01']}",
+                why=f"Rayleigh damping fitted to ξ at modes 1 and 2 gives mode 3 ξ3 = {100 * z3:.2f} %: "
+                    f"a bump ±{z3 * f3:.2f} Hz wide (half power), which stands "
+                    f"{snr[act]['0.01'][2]:.1f} dB over the spectrum 4 to {4 + 1.5 / (z3 * f3):.1f} "
+                    "half-widths away, where an "
+                    "isolated noise-free mode of that width reaches 13.5 dB; a broad bump this low "
+                    "is a judgement call of the plot reader, and pedsense's blind identification "
+                    "does not report it either")
     pace = [amps["walking"][lv][3:] for lv in levels]
     change = [p5 / p1 for p1, p5 in zip(pace[0], pace[-1], strict=True)]
     r.check("walking: the pacing peaks are unaffected by damping (5 %/1 % within ±25 %)",
@@ -460,9 +521,11 @@ def fig19(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
             vw["0.01"][0] and vw["0.02"][0] and not vw["0.05"][0],
             "visible " + "; ".join(f"ξ={lv}: {vw[lv][0]}" for lv in levels)
             + " | blind " + "; ".join(f"ξ={lv}: {found['walking'][lv][0]}" for lv in levels),
-            why="the walker's forced response at f_b1, beside the 2nd pacing harmonic, stays "
-                "10 dB over the floor at ξ = 5 % in this simulation; the paper's plot reading "
-                "called it lost")
+            why=f"not known: at ξ = 5 % f_b1 stands {snr['walking']['0.05'][0]:.1f} dB over the "
+                "spectrum around it; it is the ambient force's resonance, not the walker's (without "
+                f"the ambient force its amplitude falls from {amps['walking']['0.05'][0]:.2g} to "
+                f"{a_quiet:.2g} m/s²), so its level over the ambient floor does not depend on how "
+                "strong the paper's ambient force was; the paper's reading of its plot called it lost")
     r.files.append(write_spectra(out / "fig19_spectra.csv", spectra))
     r.files.append(write_json(out / "fig19.json", r.to_dict()))
     return r

@@ -53,6 +53,7 @@ def paper_scenario_dict(
     stations_m: list[float] | None = None,
     bridge: dict[str, Any] | None = None,
     solver: str = "coupled",
+    ambient_std_N: float = paper.AMBIENT_STD_N,
     **pedestrian: Any,
 ) -> dict[str, Any]:
     """The §3 scenario for ``activity`` as a plain dict (the TOML layout).
@@ -61,7 +62,8 @@ def paper_scenario_dict(
     every vertical DOF (``seed``), 100 Hz, 22 s, undamped, the pedestrian of
     :func:`pedestrian_dict`. Walkers keep ``duration_s`` at 22 s, one crossing
     of 33 m at 1.5 m/s; for other gaits pass ``duration_s=None`` (one crossing).
-    ``stations_m`` defaults to the pedestrian's position (9.9 m).
+    ``stations_m`` defaults to the pedestrian's position (9.9 m). ``ambient_std_N``: the
+    ambient force's standard deviation (the paper's 1 N; 0 for a control run without it).
     """
     b = copy.deepcopy(paper.BRIDGE)
     if bridge:
@@ -75,7 +77,7 @@ def paper_scenario_dict(
         sim["duration_s"] = duration_s
     return {
         "bridge": b,
-        "ambient": {"force_std_N": paper.AMBIENT_STD_N, "seed": int(seed)},
+        "ambient": {"force_std_N": float(ambient_std_N), "seed": int(seed)},
         "noise": {"level": float(noise_level),
                   "seed": int(seed + 1 if noise_seed is None else noise_seed)},
         "simulation": sim,

@@ -218,6 +218,60 @@ def run_table3(seed: int = 0, n_seeds: int = 0, time_step_s: float = PAPER_TIME_
     return out
 
 
+def _bin_spread(scenario: dict[str, Any], rows: list[ScenarioResult]) -> str:
+    """Where the paper method's bin of each mode outside one bin of the paper fell over seeds."""
+    if not rows:
+        return ""
+    parts = []
+    for n, ok in enumerate(scenario["within_one_bin_of_paper"]):
+        if ok:
+            continue
+        bins = [round(x.paper_method_hz[n] / x.resolution_hz) for x in rows
+                if x.paper_method_hz[n] is not None]
+        paper_bin_ = round(paper.TABLE3_HZ[scenario["name"]][n] / rows[0].resolution_hz)
+        counts = ", ".join(f"{b}: {bins.count(b)}" for b in sorted(set(bins)))
+        parts.append(f"f_b{n + 1} over seeds {rows[0].seed}-{rows[-1].seed} lands in bin {counts} "
+                     f"(the paper's is bin {paper_bin_}; seed {scenario['seed']}: bin "
+                     f"{round(scenario['paper_method_hz'][n] / rows[0].resolution_hz)})")
+    return ("; " + "; ".join(parts)) if parts else ""
+
+
+def _target_why(activity: str, rows: list[ScenarioResult]) -> str:
+    """Why pedsense's f_b1 misses 0.3 % on some seeds, in numbers of these seeds."""
+    if not rows:
+        return ""
+    from math import erf, pi, sqrt
+
+    from pedsense.model import standing_sdof
+    from pedsense.model.coupled_modes import coupled_modes
+
+    c = rows[0].coupled_hz[0]
+    err = np.array([np.nan if x.pedsense_hz[0] is None else 100 * (x.pedsense_hz[0] - c) / c
+                    for x in rows])
+    err = err[np.isfinite(err)]
+    if err.size == 0:
+        return ""
+    worst = rows[int(np.nanargmax(np.abs([np.nan if x.pedsense_hz[0] is None
+                                          else x.pedsense_hz[0] - c for x in rows])))].seed
+    if activity == "walking":
+        return (f"the errors lean low (mean {err.mean():+.2f} %, {int((err < 0).sum())} of "
+                f"{err.size} below), so part of it is the reference: a walker has no single "
+                "coupled frequency, and the crossing mean weighted by φ1(x)² is an assumption of "
+                f"what the record holds; the spread (σ = {err.std(ddof=1):.2f} %) is as large")
+    sc = table3_scenario(activity, rows[0].seed)
+    bridge = sc.bridge.build()
+    xi = float(coupled_modes(bridge, [(standing_sdof(sc.pedestrians[0].mass_kg),
+                                       sc.pedestrians[0].position_m)], 1).damping_ratios[0])
+    floor = 100 * sqrt(xi / (2 * pi * c * paper.DURATION_S))
+    share = erf(0.3 / (floor * sqrt(2)))
+    return (f"mode 1 is damped only by the body (ξ = {100 * xi:.2f} %); the output-only variance "
+            f"floor sqrt(ξ / (2π f T)) of one 22 s record is σ = {floor:.2f} %, which leaves "
+            f"{share:.0%} of seeds within 0.3 % at best, so 95 % is out of reach for one record"
+            + (f"; the worst seed ({worst}, {np.abs(err).max():.2f} %) is "
+               f"{np.abs(err).max() / floor:.0f} σ out, more than that scatter"
+               if np.abs(err).max() > 3 * floor else ""))
+
+
 def table3_study(out, seed: int = 0, progress: Any = None, n_seeds: int = 20):
     """Table 3 as a study: files, findings and the issue's targets checked on computed data."""
     from pathlib import Path
@@ -239,7 +293,7 @@ def table3_study(out, seed: int = 0, progress: Any = None, n_seeds: int = 20):
                 + f" vs {', '.join(f'{v:.3f}' for v in s['paper_hz'])} Hz",
                 why="the ambient force's realisation moves the highest bin of a random response "
                     "by a bin or two; the paper's seed is unknown (the medians over seeds are "
-                    "the check below)")
+                    "the check below)" + _bin_spread(s, per.get(s["name"], [])))
     for s in data.get("over_seeds", []):
         med = [x.get("median") for x in s["paper_method_hz"]]
         ok = within_one_bin(med, paper.TABLE3_HZ[s["name"]], 1.0 / (WALKING_DURATION_S if s["name"] == "walking" else paper.DURATION_S))
@@ -249,13 +303,13 @@ def table3_study(out, seed: int = 0, progress: Any = None, n_seeds: int = 20):
                 + ", ".join(f"{x:.0%}" for x in s["paper_method_within_one_bin_fraction"]))
         e = s["pedsense_fb1_abs_error_vs_coupled_pct"]
         r.check(f"{s['name']}, {len(s['seeds'])} seeds: pedsense f_b1 within 0.3 % of the coupled "
-                "frequency (issue target)", s["pedsense_fb1_within_0p3pct_of_coupled_fraction"] >= 0.95,
+                "frequency on >= 95 % of seeds (pedsense's own accuracy target, not a statement of "
+                "the paper, whose Table 3 errors are 0.1-1.4 %)",
+                s["pedsense_fb1_within_0p3pct_of_coupled_fraction"] >= 0.95,
                 f"{s['pedsense_fb1_within_0p3pct_of_coupled_fraction']:.0%} of seeds; median abs. error "
                 f"{e.get('median', float('nan')):.3f} %, max {e.get('max', float('nan')):.3f} % "
                 f"(vs {s['coupled_hz'][0]:.4f} Hz)",
-                why="one 22 s record of a lightly damped mode cannot pin its frequency to 0.3 % on "
-                    "every seed: the output-only variance floor sqrt(xi / (2 pi f T)) is of that "
-                    "order (docs/identification.md); combining crossings closes it")
+                why=_target_why(s["name"], per.get(s["name"], [])))
     rows = []
     for s in data["scenarios"]:
         for n in range(3):
