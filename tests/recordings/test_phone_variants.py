@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 from recfixtures import walk
 
+from clihelpers import one_error_line
 from pedsense.recordings import read_recording
 
 
@@ -65,3 +66,17 @@ def test_a_magnetometer_unit_is_no_time_column_and_time_in_ms_is_named_at_the_en
     assert rec.metadata["time_unit"] == "ms" and rec.metadata["time_unit_from"] == "column name"
     assert rec.sample_rate_hz == 100.0
     assert _rel_error(rec, w) < 0.02
+
+
+# ---------------------------------------------------------------- a silent sensor
+
+
+def test_an_all_zero_accelerometer_is_named_so(tmp_path, run_cli):
+    """Leading all-zero rows are a sensor's warm-up and are dropped; when every row is zero the
+    refusal said 'only 0 usable data row(s)' of a file with 1200 rows."""
+    t = np.arange(1200) / 100.0
+    z = np.zeros_like(t)
+    p = _csv(tmp_path / "zeros.csv", ['"Time (s)"', *(f'"Acceleration {a} (m/s^2)"' for a in "xyz")],
+             [t, z, z, z])
+    for cmd in ("inspect", "identify"):
+        one_error_line(run_cli(cmd, str(p)), "zeros.csv", "exactly 0 (1200 rows)", "no data")

@@ -138,7 +138,13 @@ def regularise(
     n_zero = 0
     if drop_leading_zeros and t.size:
         nz = np.flatnonzero(np.any(v[:, :zero_check_columns] != 0.0, axis=1))
-        n_zero = int(nz[0]) if nz.size else int(t.size)
+        if not nz.size:
+            raise _fail(
+                source,
+                f"every row's acceleration is exactly 0 ({t.size} rows): the sensor gave no "
+                "data (was it off, or did the app lack access to it?)",
+            )
+        n_zero = int(nz[0])
         t, v = t[n_zero:], v[n_zero:]
     info["dropped_leading_zero_rows"] = n_zero
     n_neg = 0
