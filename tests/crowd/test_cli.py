@@ -101,7 +101,8 @@ def test_cli_errors_are_one_line_and_exit_2(tmp_path, run_cli, base_crowd, monke
     write_variants(tmp_path / "recs", base_crowd, 2)
     assert run_cli("bridge", "add", "B", "--span", "20", "--db", db).code == 0
     unknown = "unknown bridge 'Unknown' (known: B); add it with: pedsense bridge add 'Unknown'"
-    one_of = "give exactly one of --mass-per-length KG/M and --unknown-mass"
+    nothing = "nothing to change: give --mass-per-length, --unknown-mass, --span, --notes or --rename"
+    one_of = "give either --mass-per-length KG/M or --unknown-mass, not both"
     cases = [
         (("ingest", tmp_path / "nope.csv", "--bridge", "B", "--db", db),
          f"{tmp_path / 'nope.csv'}: no such file or folder"),
@@ -119,11 +120,16 @@ def test_cli_errors_are_one_line_and_exit_2(tmp_path, run_cli, base_crowd, monke
          "bridge mass per length must be a positive number of kg/m, got -400.0"),
         (("bridge", "add", "C", "--span", "30", "--mass-per-length", "nan", "--db", db),
          "bridge mass per length must be a positive number of kg/m, got nan"),
-        (("bridge", "set", "B", "--db", db), one_of),
+        (("bridge", "set", "B", "--db", db), nothing),
         (("bridge", "set", "B", "--mass-per-length", "300", "--unknown-mass", "--db", db), one_of),
         (("bridge", "set", "B", "--mass-per-length", "0", "--db", db),
          "bridge mass per length must be a positive number of kg/m, got 0.0"),
         (("bridge", "set", "Unknown", "--mass-per-length", "300", "--db", db), unknown),
+        (("bridge", "set", "B", "--span", "0.5", "--db", db),
+         "bridge span must be between 1 and 5000 m, got 0.5"),
+        (("bridge", "set", "B", "--rename", " ", "--db", db),
+         "bridge name must be a non-empty string"),
+        (("bridge", "remove", "Unknown", "--db", db), unknown),
     ]
     for args, says in cases:
         r = run_cli(*args)

@@ -81,3 +81,21 @@ def test_parse_recording_ids():
     for bad in ("0", "2-", "-4", "1.5", "3-1", "1-2000000"):
         with pytest.raises(InputError, match="not a recording"):
             parse_recording_ids([bad])
+
+
+def test_rename_respan_and_remove_a_bridge(tmp_path, run_cli, db, base_crowd):
+    write_variants(tmp_path / "recs", base_crowd, 2)
+    assert run_cli("ingest", tmp_path / "recs", "--bridge", "B", "--db", db, "--quick",
+                   "-q").code == 0
+    r = run_cli("bridge", "set", "B", "--rename", "Millbrook", "--span", "34", "--db", db)
+    assert r.code == 0, r.err
+    assert "bridge 'B' is now 'Millbrook'" in r.out
+    assert "span 34 m (was 33 m)" in r.out
+    assert "its 2 stored recording(s) were identified with the span 33 m" in r.out
+    listed = json.loads(run_cli("bridge", "list", "--db", db, "--json").out)
+    assert [(x["name"], x["span_m"], x["recordings"]) for x in listed] == [("Millbrook", 34.0, 2)]
+    r = run_cli("bridge", "remove", "Millbrook", "--db", db)
+    assert r.code == 2 and "has 2 recording(s)" in r.err and "nothing removed" in r.err
+    r = run_cli("bridge", "remove", "millbrook", "--with-recordings", "--db", db)
+    assert r.code == 0 and "removed bridge 'Millbrook' and its 2 recording(s)" in r.out
+    assert json.loads(run_cli("bridge", "list", "--db", db, "--json").out) == []

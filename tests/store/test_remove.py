@@ -65,3 +65,33 @@ def test_remove_is_all_or_nothing(store: Store) -> None:
     dry = store.remove_recordings("B", b_ids[:3], dry_run=True)
     assert [r.id for r in dry.recordings] == sorted(b_ids[:3])
     assert store.recording_count("B") == 10 and store.recording_count("C") == 2
+
+
+def test_update_and_remove_a_bridge(store: Store) -> None:
+    from pedsense.store import DuplicateBridgeError
+
+    b_ids, c_ids = _setup(store)
+    store.save_consensus("C", TimeWindow(T0, T0 + timedelta(days=1)), [], scheme="day")
+    b = store.update_bridge("b", new_name="Millbrook", span_m=34.0, notes="typo fixed",
+                            mass_per_length_kgm=224.0)
+    assert (b.name, b.span_m, b.notes, b.mass_per_length_kgm) == ("Millbrook", 34.0,
+                                                                  "typo fixed", 224.0)
+    assert store.recording_count("Millbrook") == len(b_ids)  # the recordings follow the name
+    assert store.update_bridge("Millbrook", new_name="MILLBROOK").name == "MILLBROOK"
+    assert store.update_bridge("MILLBROOK", mass_per_length_kgm=None).mass_per_length_kgm is None
+    assert store.update_bridge("MILLBROOK").span_m == 34.0  # nothing given: nothing changes
+    with pytest.raises(DuplicateBridgeError, match="bridge 'c' already exists as 'C'"):
+        store.update_bridge("MILLBROOK", new_name="c")
+    with pytest.raises(InputError, match="bridge span must be between"):
+        store.update_bridge("MILLBROOK", span_m=1e9)
+    with pytest.raises(InputError, match="bridge 'C' has 2 recording"):
+        store.remove_bridge("C")
+    assert store.recording_count("C") == 2
+    assert store.remove_bridge("C", with_recordings=True) == 2
+    assert [x.name for x in store.list_bridges()] == ["MILLBROOK"]
+    assert store.recording_count("MILLBROOK") == len(b_ids)
+    with pytest.raises(InputError, match="no recording with id"):
+        store.get_recording(c_ids[0])
+    store.add_bridge("C", 20.0)  # the name is free again, with no history
+    assert store.consensus_history("C") == [] and store.recording_count("C") == 0
+    assert store.remove_bridge("C") == 0

@@ -1,4 +1,4 @@
-"""``pedsense bridge add/set/list/status/recordings/remove-recordings`` and ``pedsense ingest``: the crowdsensing commands.
+"""``pedsense bridge add/set/remove/list/status/recordings/remove-recordings`` and ``pedsense ingest``: the crowdsensing commands.
 
 Thin: parse, call :mod:`pedsense.store` / :mod:`pedsense.crowd`, print.
 """
@@ -28,7 +28,7 @@ from pedsense.crowd.start_times import (
 from pedsense.errors import InputError
 from pedsense.model.limits import PEDESTRIAN_MASS_RANGE_KG, check_range
 
-bridge = PedsenseTyper(help="Monitored bridges: add, set, list, status, recordings, remove-recordings.", no_args_is_help=True)
+bridge = PedsenseTyper(help="Monitored bridges: add, set, remove, list, status, recordings, remove-recordings.", no_args_is_help=True)
 app.add_typer(bridge, name="bridge")
 
 DbOption = Annotated[
@@ -104,17 +104,68 @@ def bridge_set(
     mass: Annotated[float | None, typer.Option("--mass-per-length", help=MASS_HELP)] = None,
     unknown_mass: Annotated[bool, typer.Option(
         "--unknown-mass", help="Forget a stored mass per length (back to the blind consensus).")] = False,
+    span: Annotated[float | None, typer.Option(
+        "--span", help="Main span in metres (recordings ingested from now on are identified "
+                       "with it; stored ones keep their peaks).")] = None,
+    notes: Annotated[str | None, typer.Option("--notes", help="Free text (replaces the notes).")] = None,
+    rename: Annotated[str | None, typer.Option("--rename", help="New name for the bridge.")] = None,
     db: DbOption = None,
 ) -> None:
-    """Set or forget a bridge's deck mass per length."""
-    if (mass is None) == (not unknown_mass):
-        raise InputError("give exactly one of --mass-per-length KG/M and --unknown-mass")
-    from pedsense.store.store import check_mass_per_length
+    """Change a bridge's deck mass per length, span, notes or name (one transaction)."""
+    from pedsense.store.store import (
+        check_bridge_name,
+        check_bridge_notes,
+        check_bridge_span,
+        check_mass_per_length,
+    )
 
+    if mass is not None and unknown_mass:
+        raise InputError("give either --mass-per-length KG/M or --unknown-mass, not both")
+    if mass is None and not unknown_mass and span is None and notes is None and rename is None:
+        raise InputError("nothing to change: give --mass-per-length, --unknown-mass, --span, "
+                         "--notes or --rename")
     check_mass_per_length(mass)
+    for value, check in ((span, check_bridge_span), (notes, check_bridge_notes),
+                         (rename, check_bridge_name)):
+        if value is not None:
+            check(value)
     with _open(db) as store:
-        b = store.set_bridge_mass(name, mass)
-    typer.echo(f"bridge {b.name!r}: mass per length {_mass_text(b) or 'unknown'}")
+        before = store.get_bridge(name)
+        b = store.update_bridge(
+            before.name, new_name=rename, span_m=span, notes=notes,
+            **({"mass_per_length_kgm": None if unknown_mass else mass}
+               if mass is not None or unknown_mass else {}))
+        n = store.recording_count(b.name) if span is not None else 0
+    if rename is not None:
+        typer.echo(f"bridge {before.name!r} is now {b.name!r}")
+    if span is not None:
+        typer.echo(f"bridge {b.name!r}: span {b.span_m:g} m (was {before.span_m:g} m)")
+        if n and b.span_m != before.span_m:
+            typer.echo(f"note: its {n} stored recording(s) were identified with the span "
+                       f"{before.span_m:g} m and keep those peaks; recordings ingested from now "
+                       "on use the new span")
+    if notes is not None:
+        typer.echo(f"bridge {b.name!r}: notes {b.notes!r}")
+    if mass is not None or unknown_mass:
+        typer.echo(f"bridge {b.name!r}: mass per length {_mass_text(b) or 'unknown'}")
+
+
+@bridge.command("remove")
+def bridge_remove(
+    name: Annotated[str, typer.Argument(help="Bridge name.")],
+    with_recordings: Annotated[bool, typer.Option(
+        "--with-recordings", help="Remove its recordings too (else a bridge with recordings is "
+                                  "left as it is).")] = False,
+    db: DbOption = None,
+) -> None:
+    """Remove a bridge from the monitoring database (one transaction).
+
+    A bridge with recordings is removed only with --with-recordings; their peaks and the bridge's saved consensus windows go too. The raw files stay in the store's raw folder.
+    """
+    with _open(db) as store:
+        b = store.get_bridge(name)
+        n = store.remove_bridge(b.name, with_recordings=with_recordings)
+    typer.echo(f"removed bridge {b.name!r}" + (f" and its {n} recording(s)" if n else ""))
 
 
 @bridge.command("list")

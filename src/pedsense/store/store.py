@@ -29,6 +29,7 @@ from contextlib import contextmanager
 from datetime import UTC, datetime
 from operator import itemgetter
 from pathlib import Path
+from types import EllipsisType
 from typing import Any, TypeVar
 
 import numpy as np
@@ -197,9 +198,8 @@ def _insert_peaks(conn: sa.Connection, rows: list[dict[str, Any]]) -> None:
         conn.execute(sa.insert(S.peaks), rows)
 
 
-def check_bridge_fields(name: Any, span_m: Any, notes: Any = "") -> tuple[str, float]:
-    """The stripped name and the span of a new bridge, or :class:`InputError` (what
-    :meth:`Store.add_bridge` accepts; callable before any database is opened)."""
+def check_bridge_name(name: Any) -> str:
+    """A bridge name, stripped, or :class:`InputError`."""
     if not isinstance(name, str) or not name.strip():
         raise InputError("bridge name must be a non-empty string")
     name = name.strip()
@@ -207,15 +207,33 @@ def check_bridge_fields(name: Any, span_m: Any, notes: Any = "") -> tuple[str, f
         raise InputError(f"bridge name is {len(name)} characters long; at most {NAME_MAX}")
     if any(unicodedata.category(ch) == "Cc" for ch in name):
         raise InputError(f"bridge name {name!r} contains a control character (a line break?)")
+    return name
+
+
+def check_bridge_span(span_m: Any) -> float:
+    """A bridge's span (m) as a float, or :class:`InputError`."""
     try:
         span = float(span_m)
     except (TypeError, ValueError):
         raise InputError(f"bridge span must be a number of metres, got {span_m!r}") from None
     if not math.isfinite(span) or span <= 0:
         raise InputError(f"bridge span must be a positive number of metres, got {span_m!r}")
-    check_range("bridge span", span, SPAN_RANGE_M, "m")
+    return check_range("bridge span", span, SPAN_RANGE_M, "m")
+
+
+def check_bridge_notes(notes: Any) -> str:
+    """A bridge's notes (a string), or :class:`InputError`."""
     if not isinstance(notes, str):
         raise InputError("bridge notes must be a string")
+    return notes
+
+
+def check_bridge_fields(name: Any, span_m: Any, notes: Any = "") -> tuple[str, float]:
+    """The stripped name and the span of a new bridge, or :class:`InputError` (what
+    :meth:`Store.add_bridge` accepts; callable before any database is opened)."""
+    name = check_bridge_name(name)
+    span = check_bridge_span(span_m)
+    check_bridge_notes(notes)
     return name, span
 
 
@@ -449,14 +467,79 @@ class Store:
         UnknownBridgeError, InputError
             No such bridge; a mass that is not a positive finite number.
         """
-        mass = check_mass_per_length(mass_per_length_kgm)
+        return self.update_bridge(name, mass_per_length_kgm=mass_per_length_kgm)
+
+    def update_bridge(self, name: BridgeRef, *, new_name: str | None = None,
+                      span_m: float | None = None, notes: str | None = None,
+                      mass_per_length_kgm: float | None | EllipsisType = ...) -> Bridge:
+        """Change a bridge's name, span, notes or deck mass per length (one transaction);
+        what is not given stays. ``mass_per_length_kgm=None`` forgets the mass (``...``, the
+        default, keeps it). Returns the bridge as changed.
+
+        A new span changes what later ingests pass to identification and the modal mass the
+        consensus derives from a mass per length; peaks stored before were identified with
+        the old span and are not redone.
+
+        Raises
+        ------
+        UnknownBridgeError, DuplicateBridgeError, InputError
+            No such bridge; the new name is another bridge's (regardless of case); a bad value.
+        """
+        values: dict[str, Any] = {}
+        if new_name is not None:
+            values["name"] = check_bridge_name(new_name)
+        if span_m is not None:
+            values["span_m"] = check_bridge_span(span_m)
+        if notes is not None:
+            values["notes"] = check_bridge_notes(notes)
+        if mass_per_length_kgm is not ...:
+            values["mass_per_length_kgm"] = check_mass_per_length(mass_per_length_kgm)
         b = S.bridges
 
         def tx(conn: sa.Connection) -> Bridge:
             bridge = self._get_bridge(conn, name)
-            conn.execute(sa.update(b).where(b.c.id == bridge.id)
-                         .values(mass_per_length_kgm=mass))
-            return self._get_bridge(conn, bridge.name)
+            if "name" in values:
+                folded = values["name"].casefold()
+                for (bid, other) in conn.execute(sa.select(b.c.id, b.c.name)):
+                    if bid != bridge.id and other.casefold() == folded:
+                        raise DuplicateBridgeError(f"bridge {values['name']!r} already exists"
+                                                   + ("" if other == values["name"]
+                                                      else f" as {other!r}"))
+            if values:
+                conn.execute(sa.update(b).where(b.c.id == bridge.id).values(**values))
+            return self._get_bridge(conn, values.get("name", bridge.name))
+
+        try:
+            return self._retrying(tx)
+        except sa.exc.IntegrityError:
+            raise DuplicateBridgeError(f"bridge {values.get('name')!r} already exists") from None
+
+    def remove_bridge(self, name: BridgeRef, *, with_recordings: bool = False) -> int:
+        """Remove a bridge (one transaction); returns how many recordings went with it.
+
+        A bridge with recordings is removed only with ``with_recordings=True``
+        (:class:`InputError` otherwise, saying how many it has); their peaks and the
+        bridge's saved consensus windows go too. Raw files stay in the raw folder
+        (:meth:`gc_raw` removes those no recording refers to any more).
+        """
+        b, r, cw, cm = S.bridges, S.recordings, S.consensus_windows, S.consensus_modes
+
+        def tx(conn: sa.Connection) -> int:
+            bridge = self._get_bridge(conn, name)
+            n = int(conn.execute(sa.select(sa.func.count()).select_from(r)
+                                 .where(r.c.bridge_id == bridge.id)).scalar_one())
+            if n and not with_recordings:
+                raise InputError(f"bridge {bridge.name!r} has {n} recording(s); remove them "
+                                 "with it (--with-recordings) or first on their own "
+                                 "(bridge remove-recordings); nothing removed")
+            wins = sa.select(cw.c.id).where(cw.c.bridge_id == bridge.id)
+            conn.execute(sa.delete(cm).where(cm.c.window_id.in_(wins)))
+            conn.execute(sa.delete(cw).where(cw.c.bridge_id == bridge.id))
+            recs = sa.select(r.c.id).where(r.c.bridge_id == bridge.id)
+            conn.execute(sa.delete(S.peaks).where(S.peaks.c.recording_id.in_(recs)))
+            conn.execute(sa.delete(r).where(r.c.bridge_id == bridge.id))
+            conn.execute(sa.delete(b).where(b.c.id == bridge.id))
+            return n
 
         return self._retrying(tx)
 
