@@ -38,6 +38,11 @@ def test_crowd_validation_structure_and_scoring():
     assert r == crowd_validation(5, 2, seed=1, workers=1, identify_options=FAST)
     with pytest.raises(InputError, match="crossings must be at least 1, got 0"):
         crowd_validation(0, 1)
+    # the library names its own parameters, not the command line's options
+    with pytest.raises(InputError, match="^trials must be at least 1, got 0$"):
+        crowd_validation(5, 0)
+    with pytest.raises(InputError, match="^seed must be a non-negative integer, got -1$"):
+        crowd_validation(5, 1, seed=-1)
 
 
 def test_hinted_crowds_vote_every_corrected_record():

@@ -80,6 +80,15 @@ def test_cli_validate_bad_cases(run_cli):
     assert "--cases must be between 1 and 100,000, got 0" in r.err, r.err
 
 
+def test_library_errors_name_its_parameters():
+    from pedsense.errors import InputError
+
+    with pytest.raises(InputError, match="^cases must be at least 1, got 0$"):
+        validate(0, 1)
+    with pytest.raises(InputError, match="^seed must be a non-negative integer, got -2$"):
+        validate(1, -2)
+
+
 def test_ceiling_is_the_variance_floor_probability_with_and_without_the_mass_shift():
     from scipy.stats import norm
 

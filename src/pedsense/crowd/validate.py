@@ -424,9 +424,9 @@ def crowd_validation(
     if crossings < 1:
         raise InputError(f"crossings must be at least 1, got {crossings}")
     if trials < 1:
-        raise InputError(f"--cases (trials) must be at least 1, got {trials}")
+        raise InputError(f"trials must be at least 1, got {trials}")
     if seed < 0:
-        raise InputError(f"--seed must be a non-negative integer, got {seed}")
+        raise InputError(f"seed must be a non-negative integer, got {seed}")
     if workers is not None and workers < 1:
         raise InputError(f"workers must be at least 1, got {workers}")
     results: list[TrialResult] = []

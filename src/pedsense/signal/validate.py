@@ -322,9 +322,9 @@ def validate(
     from pedsense.errors import InputError
 
     if cases < 1:
-        raise InputError(f"--cases must be at least 1, got {cases}")
+        raise InputError(f"cases must be at least 1, got {cases}")
     if seed < 0:
-        raise InputError(f"--seed must be a non-negative integer, got {seed}")
+        raise InputError(f"seed must be a non-negative integer, got {seed}")
     results: list[CaseResult] = []
     if workers == 1:
         for i in range(cases):
