@@ -233,3 +233,32 @@ def test_an_interrupted_ingest_says_what_it_stored(tmp_path, run_cli, db, base_c
     assert r.code == 0, r.err
     assert "2 stored, 1 already ingested, 0 failed" in r.out
     assert paths[0].name in r.out  # the one stored before the interruption
+
+
+def test_history_csv_is_the_json_windows_one_row_per_mode(run_cli, year_db, tmp_path):
+    import csv
+
+    out = tmp_path / "sheets" / "history.csv"
+    r = run_cli("bridge", "status", "Millbrook", "--db", year_db, "--csv", out, "--json")
+    assert r.code == 0, r.err
+    status = json.loads(r.out)
+    with open(out, newline="", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    n_modes = len(status["baseline"]["modes"])
+    assert n_modes == 2 and len(rows) == len(status["windows"]) * n_modes
+    for row in rows:
+        w = next(w for w in status["windows"] if w["start"] == row["window_start"])
+        c = w["comparisons"][int(row["mode"]) - 1]
+        assert int(row["n_recordings"]) == w["n_recordings"]
+        assert row["status"] == c["status"] and (row["flagged"] == "True") == c["flagged"]
+        if c["frequency_hz"] is None:
+            assert row["frequency_hz"] == "" and row["shift_pct"] == ""
+        else:
+            assert float(row["shift_pct"]) == pytest.approx(c["shift_pct"], rel=1e-12)
+    flagged = {(r["window_start"], int(r["mode"])) for r in rows if r["flagged"] == "True"}
+    assert flagged == {(f["window"]["start"], f["mode"]) for f in status["flags"]}
+    assert len(flagged) >= 5  # mode 1's drop from week 16 on
+    # a folder for a file: refused before any work, nothing written
+    (tmp_path / "adir").mkdir()
+    bad = run_cli("bridge", "status", "Millbrook", "--db", year_db, "--csv", tmp_path / "adir")
+    assert bad.code == 2 and "--csv" in bad.err and "is a folder" in bad.err

@@ -331,6 +331,7 @@ def bridge_status_command(
     db: DbOption = None,
     as_json: Annotated[bool, typer.Option("--json", help="JSON output.")] = False,
     plot: Annotated[Path | None, typer.Option("--plot", help="Write the frequency history as an image (.png, .pdf, .svg, .jpg or .jpeg).")] = None,
+    csv_out: Annotated[Path | None, typer.Option("--csv", help="Write the history as a CSV table: one row per window and baseline mode (frequency, shift, band, flagged, support, status).")] = None,
     window: Annotated[str, typer.Option("--window", help="Tracking window: day, week or a number of days.")] = "week",
     baseline_windows: Annotated[int | None, typer.Option("--baseline-windows", help="Leading windows forming the baseline (default 4, or all but the last when 4 or fewer windows have data).")] = None,
     k_sigma: Annotated[float, typer.Option("--k-sigma", help="Flag when a shift exceeds k sigma ...")] = 3.0,
@@ -369,6 +370,10 @@ def bridge_status_command(
         raise InputError(f"--estimator must be one of {', '.join(ESTIMATORS)}, got {estimator!r}")
     if plot is not None:
         check_plot_path(plot)
+    if csv_out is not None:
+        from pedsense.cli._files import check_output_file
+
+        check_output_file("--csv", csv_out)
     if baseline_windows is not None and baseline_windows < 1:
         raise InputError("--baseline-windows must be at least 1")
     if min_window < 1:
@@ -393,6 +398,10 @@ def bridge_status_command(
             write_figure(history_figure(
                 tracking, title=f"{status['bridge']}: consensus per {_scheme_words(status)} window"),
                 plot, dpi=110)
+        if csv_out is not None:
+            if tracking is None:
+                raise InputError(f"bridge {status['bridge']!r} has no recordings to tabulate")
+            _write_history_csv(tracking, csv_out)
         if save and tracking is not None:
             status["saved_windows"] = save_tracking(store, status["bridge"], tracking)
             status["unchanged_windows"] = len(tracking.windows) - status["saved_windows"]
@@ -404,11 +413,32 @@ def bridge_status_command(
         typer.echo(line)
     if plot is not None:
         typer.echo(f"  history plot: {plot}")
+    if csv_out is not None:
+        typer.echo(f"  history table: {csv_out}")
     if "saved_windows" in status:
         same = status["unchanged_windows"]
         typer.echo(f"  saved {status['saved_windows']} window(s) to the store's history tables"
                    + (f" ({same} unchanged since they were last saved, not saved again)"
                       if same else ""))
+
+
+def _write_history_csv(tracking, out: Path) -> None:  # noqa: ANN001 - a crowd Tracking
+    """``bridge status --csv``: :func:`pedsense.crowd.status.history_rows`, whole or not at all."""
+    import csv
+
+    from pedsense.cli._files import write_staged
+    from pedsense.crowd.status import HISTORY_COLUMNS, history_rows
+
+    rows = history_rows(tracking)
+
+    def write(stage: Path) -> list[Path]:
+        with open(stage / out.name, "w", newline="", encoding="utf-8") as f:
+            w = csv.DictWriter(f, fieldnames=HISTORY_COLUMNS)
+            w.writeheader()
+            w.writerows({k: "" if v is None else v for k, v in r.items()} for r in rows)
+        return [stage / out.name]
+
+    write_staged([("--csv", out.parent, write)])
 
 
 def _parse_time(option: str, text: str | None):  # noqa: ANN202 - datetime | None

@@ -24,7 +24,8 @@ from pedsense.crowd.tracking import (
     track,
 )
 
-__all__ = ["FILE_TIME_SOURCES", "MTIME_SOURCE", "bridge_status", "history_figure", "save_tracking"]
+__all__ = ["FILE_TIME_SOURCES", "HISTORY_COLUMNS", "MTIME_SOURCE", "bridge_status",
+           "history_figure", "history_rows", "save_tracking"]
 
 
 def bridge_status(
@@ -105,6 +106,27 @@ def bridge_status(
     out["baseline"] = d["baseline"]
     out["scheme"] = tr.scheme
     return out, tr
+
+
+#: Columns of :func:`history_rows` (``bridge status --csv``), in order.
+HISTORY_COLUMNS = ("window_start", "window_end", "n_recordings", "in_baseline", "mode",
+                   "baseline_hz", "frequency_hz", "shift_pct", "z", "band_low_hz",
+                   "band_high_hz", "flagged", "support", "status")
+
+
+def history_rows(tracking: Tracking) -> list[dict[str, Any]]:
+    """One row per window and baseline mode (mode from 1): the window, its recordings, the
+    mode's frequency in it and its shift from the baseline, the band, whether it was flagged
+    and why not compared (``status``, :mod:`pedsense.crowd.tracking`); for a spreadsheet.
+    Columns :data:`HISTORY_COLUMNS`; a value that is not there (a mode not found) is None."""
+    rows = []
+    for w in tracking.windows:
+        for j, c in enumerate(w.comparisons):
+            rows.append(dict(zip(HISTORY_COLUMNS, (
+                w.window.start.isoformat(), w.window.end.isoformat(), w.n_recordings,
+                w.in_baseline, j + 1, c.baseline_hz, c.frequency_hz, c.shift_pct, c.z,
+                c.band_hz[0], c.band_hz[1], c.flagged, c.support, c.status), strict=True)))
+    return rows
 
 
 def _only_between(tr: Tracking, since: datetime | None, until: datetime | None) -> Tracking:
