@@ -7,8 +7,11 @@ match the walk's own vertical acceleration.
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
-from recfixtures import walk
+import pytest
+from recfixtures import phyphox_table, phyphox_workbook, walk
 
 from clihelpers import one_error_line
 from pedsense.recordings import read_recording
@@ -80,3 +83,50 @@ def test_an_all_zero_accelerometer_is_named_so(tmp_path, run_cli):
              [t, z, z, z])
     for cmd in ("inspect", "identify"):
         one_error_line(run_cli(cmd, str(p)), "zeros.csv", "exactly 0 (1200 rows)", "no data")
+
+
+# ---------------------------------------------------------------- a file under the wrong name
+
+
+def _phyphox_csv(path, w):
+    path.write_text(phyphox_table(w.time_s, w.total_mps2), encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize("name", ["walk.json", "walk.xlsx"])
+def test_a_table_under_a_json_or_xlsx_name_is_read_as_the_table(tmp_path, name):
+    """The name said JSON or xlsx, so the content went to that reader: 'not valid JSON
+    (JSONDecodeError)', 'not a readable xlsx workbook (BadZipFile)'."""
+    w = walk(duration_s=12.0, roll_rad=0.4, pitch_rad=-0.2)
+    rec = read_recording(_phyphox_csv(tmp_path / name, w))
+    assert rec.metadata["format"] == "phyphox"
+    assert _rel_error(rec, w) < 0.02
+
+
+def test_a_workbook_named_csv_is_read_as_a_workbook(tmp_path):
+    """An xlsx renamed .csv was taken for a zip export: 'not a recognised export (no CSV files
+    and 10 other files ...)'."""
+    pytest.importorskip("openpyxl")
+    w = walk(duration_s=12.0, roll_rad=0.4, pitch_rad=-0.2)
+    xlsx = phyphox_workbook(tmp_path / "walk.xlsx", w, [["START", 0.0, 1_700_000_000.0, ""]])
+    p = tmp_path / "walk.csv"
+    p.write_bytes(xlsx.read_bytes())
+    rec = read_recording(p)
+    ref = read_recording(xlsx)
+    assert rec.metadata["format"] == "phyphox" and rec.metadata["start_time_utc"]
+    np.testing.assert_array_equal(rec.acceleration_mps2, ref.acceleration_mps2)
+    assert _rel_error(rec, w) < 0.02
+
+
+def test_a_sensor_logger_json_named_csv_is_read_as_json(tmp_path):
+    """The JSON export renamed .csv went to the table parser: 'no data rows'."""
+    w = walk(duration_s=12.0, roll_rad=0.4, pitch_rad=-0.2)
+    ns = 1_698_000_000_000_000_000 + np.round(w.time_s * 1e9).astype(np.int64)
+    recs = [{"sensor": "TotalAcceleration", "time": str(n), "seconds_elapsed": f"{t:.6f}",
+             "z": f"{a[2]:.9g}", "y": f"{a[1]:.9g}", "x": f"{a[0]:.9g}"}
+            for n, t, a in zip(ns, w.time_s, w.total_mps2, strict=True)]
+    p = tmp_path / "export.csv"
+    p.write_text(json.dumps(recs), encoding="utf-8")
+    rec = read_recording(p)
+    assert rec.metadata["format"] == "sensor-logger"
+    assert _rel_error(rec, w) < 0.02

@@ -128,7 +128,7 @@ def test_unknown_format(tmp_path, run_cli):
     ("phyphox", "no x/y/z acceleration columns (header: time (s), ax (m/s^2)"),
     ("sensor-logger", "no numeric 'time' or 'seconds_elapsed' column"),
     ("pedsense-csv", "not a pedsense simulation CSV (header 'time (s),ax (m/s^2)"),
-    ("xlsx", "not a readable xlsx workbook"),
+    ("xlsx", "not an xlsx workbook (an xlsx file is a zip archive"),
 ])
 def test_forcing_wrong_format(tmp_path, run_cli, fmt, says):
     """A generic CSV forced through another reader: that reader says what it missed."""

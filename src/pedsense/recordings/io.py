@@ -9,7 +9,7 @@ format                    recognised by
 ========================  ==========================================================
 ``pedsense-csv``          header ``time_s,pedestrian_1_acceleration_mps2,...``
 ``phyphox``               zip/folder with ``meta/``, or a ``"Time (s)"`` header with
-                          x/y/z acceleration columns; ``.xlsx`` workbooks
+                          x/y/z acceleration columns; xlsx workbooks (by content)
 ``sensor-logger``         folder/zip with ``Accelerometer.csv`` or
                           ``TotalAcceleration.csv``; ``time,seconds_elapsed,...``
                           headers; ``.json`` exports
@@ -40,7 +40,14 @@ from pedsense.recordings.pedsense_csv import (
 )
 from pedsense.recordings.plausibility import check_analysable
 from pedsense.recordings.recording import Recording
-from pedsense.recordings.tabular import HEAD_BYTES, TableShapeError, decode_head, sniff
+from pedsense.recordings.tabular import (
+    HEAD_BYTES,
+    TableShapeError,
+    decode_head,
+    is_xlsx_zip,
+    sniff,
+    starts_like_json,
+)
 
 #: Values accepted by ``format=`` (``"auto"`` detects).
 FORMATS: tuple[str, ...] = ("auto", "pedsense-csv", "phyphox", "sensor-logger", "csv", "xlsx")
@@ -141,9 +148,9 @@ def detect_format(path: str | os.PathLike) -> str:
     )
 
     path = Path(path)
-    if path.is_dir() or (
-        path.is_file() and zipfile.is_zipfile(path) and path.suffix.lower() != ".xlsx"
-    ):
+    if path.is_file() and zipfile.is_zipfile(path) and is_xlsx_zip(path):
+        return "xlsx"  # a workbook, also one named .csv
+    if path.is_dir() or (path.is_file() and zipfile.is_zipfile(path)):
         bundle = Bundle(path)
         fmt = app_export_format(bundle)
         if fmt is not None:
@@ -180,11 +187,9 @@ def detect_format(path: str | os.PathLike) -> str:
             f"{path}: not a recognised export ({_contents(bundle)}; "
             f"expected phyphox meta/ or Sensor Logger Accelerometer.csv{hint})"
         )
-    suffix = path.suffix.lower()
-    if suffix in (".xlsx", ".xlsm"):
-        return "xlsx"
+    # by content, not by name: a table named .json or .xlsx is read as the table it is
     raw = _head(path)
-    if suffix == ".json" or raw.lstrip()[:1] in (b"[", b"{"):
+    if starts_like_json(raw):
         decode_head(raw, str(path))
         return "sensor-logger"
     text = decode_head(raw, str(path))
@@ -424,7 +429,7 @@ def _read_one(path: Path, format: str, column: str | None) -> Recording:
     if fmt == "phyphox" or fmt == "xlsx":
         from pedsense.recordings.phyphox import read_phyphox, read_phyphox_xlsx
 
-        if fmt == "xlsx" or path.suffix.lower() in (".xlsx", ".xlsm"):
+        if fmt == "xlsx" or (path.is_file() and is_xlsx_zip(path)):
             return _guard(path, lambda: read_phyphox_xlsx(path))
         return _guard(path, lambda: read_phyphox(path))
     if fmt == "sensor-logger":

@@ -34,6 +34,7 @@ from pedsense.recordings.tabular import (
     HEAD_BYTES,
     Dialect,
     decode_head,
+    is_xlsx_zip,
     numeric_column,
     read_table,
     sniff,
@@ -371,7 +372,7 @@ def _from_columns(
 def read_phyphox(path: str | Path) -> Recording:
     """Read a phyphox CSV file, zip export, export folder or xlsx workbook."""
     path = Path(path)
-    if path.suffix.lower() in (".xlsx", ".xlsm"):
+    if path.is_file() and is_xlsx_zip(path):
         return read_phyphox_xlsx(path)
     bundle = Bundle(path)
     device: dict[str, str] = {}
@@ -409,9 +410,18 @@ def read_phyphox_xlsx(path: str | Path) -> Recording:
         raise RecordingError(
             f"{path}: reading xlsx needs openpyxl (pip install pedsense[xlsx])"
         ) from exc
+    import zipfile
+
+    if not zipfile.is_zipfile(path):
+        raise RecordingError(
+            f"{path}: not an xlsx workbook (an xlsx file is a zip archive, this one is not); "
+            "a text table is read with --format auto"
+        )
+    fh = open(path, "rb")  # a handle, so that a workbook named .csv is read too
     try:
-        wb = openpyxl.load_workbook(path, read_only=True, data_only=True)
+        wb = openpyxl.load_workbook(fh, read_only=True, data_only=True)
     except Exception as exc:  # openpyxl raises many unrelated types for damaged files
+        fh.close()
         raise RecordingError(
             f"{path}: not a readable xlsx workbook ({type(exc).__name__})"
         ) from exc
@@ -466,6 +476,7 @@ def read_phyphox_xlsx(path: str | Path) -> Recording:
         cols = [arr[:, j] for j in range(n)]
     finally:
         wb.close()
+        fh.close()
     return _from_columns(header, cols, str(path), str(path), device, events, None, "phyphox",
                          notes)
 

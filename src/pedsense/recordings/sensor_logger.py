@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import io
 import json
+import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -28,7 +29,14 @@ from pedsense.recordings.assemble import (
 )
 from pedsense.recordings.bundle import Bundle
 from pedsense.recordings.recording import Recording
-from pedsense.recordings.tabular import HEAD_BYTES, decode_head, numeric_column, read_table, sniff
+from pedsense.recordings.tabular import (
+    HEAD_BYTES,
+    decode_head,
+    numeric_column,
+    read_table,
+    sniff,
+    starts_like_json,
+)
 
 STREAMS = {
     "total": ("TotalAcceleration.csv", "AccelerometerTotal.csv"),
@@ -44,6 +52,11 @@ _JSON_NAMES = {
     "orientation": "orientation",
     "metadata": "metadata",
 }
+
+
+def _starts_like_json(path: Path) -> bool:
+    with open(path, "rb") as fh:
+        return starts_like_json(fh.read(HEAD_BYTES))
 
 
 def looks_like_sensor_logger_header(names: tuple[str, ...] | list[str] | None) -> bool:
@@ -188,10 +201,12 @@ def read_sensor_logger(path: str | Path) -> Recording:
     labels: dict[str, str] = {}
     meta_raw: dict[str, str] = {}
     notes: list[str] = []
-    if path.is_file() and path.suffix.lower() == ".json":
+    if path.is_file() and not zipfile.is_zipfile(path) and (
+        path.suffix.lower() == ".json" or _starts_like_json(path)
+    ):  # the JSON export, also one named .csv
         streams, meta_raw = _json_streams(path.read_bytes(), str(path))
         labels = {k: str(path) for k in streams}
-    elif path.is_file() and path.suffix.lower() == ".csv":
+    elif path.is_file() and not zipfile.is_zipfile(path):  # one CSV, whatever its name
         stream_names = {n.lower() for names in STREAMS.values() for n in names}
         parent = Bundle(path.parent)
         if path.name.lower() in stream_names and is_sensor_logger_bundle(parent):

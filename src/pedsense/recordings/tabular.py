@@ -79,6 +79,24 @@ def decode_head(raw: bytes, name: str) -> str:
     return text
 
 
+def starts_like_json(raw: bytes) -> bool:
+    """True when the first bytes of a file (after a UTF-8 byte-order mark and white space) open a
+    JSON array or object: how a JSON export is told from a table, whatever its file name."""
+    return raw.removeprefix(b"\xef\xbb\xbf").lstrip()[:1] in (b"[", b"{")
+
+
+def is_xlsx_zip(path: str | os.PathLike) -> bool:
+    """True for an Excel workbook (an xlsx is a zip holding ``xl/workbook.xml``), whatever its
+    file name."""
+    import zipfile
+
+    try:
+        with zipfile.ZipFile(path) as zf:
+            return "xl/workbook.xml" in zf.namelist()
+    except (OSError, zipfile.BadZipFile, ValueError):
+        return False
+
+
 def split_fields(line: str, sep: str) -> list[str]:
     """Split one line into unquoted, stripped fields."""
     parts = line.split() if sep == r"\s+" else line.split(sep)
