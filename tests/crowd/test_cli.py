@@ -30,6 +30,11 @@ def test_bridge_ingest_status_roundtrip(tmp_path, run_cli, base_crowd, monkeypat
     assert r.code == 0, r.err
     assert "already ingested" in r.out and paths[3].name in r.out
     assert "0 stored, 1 already ingested" in r.out
+    r = run_cli("ingest", recs, "--bridge", "Millbrook", "--db", db)  # ten named, the rest counted
+    assert r.code == 0, r.err
+    assert r.out.count("nothing to do") == 11 and r.out.count(": already ingested (recording") == 10
+    assert "... and 2 more file(s) already ingested (nothing to do)" in r.out
+    assert "0 stored, 12 already ingested" in r.out
 
     r = run_cli("bridge", "list", "--db", db)
     assert "Millbrook" in r.out and "12 recording(s)" in r.out

@@ -687,10 +687,14 @@ def ingest_command(
                 typer.echo(_interrupted(done), err=True)
                 raise
     if not quiet:
-        n_said = 0
+        n_said = n_known = 0
         for o in report.outcomes:
-            if o.error is None and not o.created:
-                typer.echo(o.message)  # already ingested, or not a recording
+            if o.error is None and not o.created and o.skipped is None:
+                n_known += 1  # already ingested: the first few by name, the rest counted
+                if n_known <= MTIME_LINES:
+                    typer.echo(o.message)
+            elif o.error is None and not o.created:
+                typer.echo(o.message)  # not a recording
             for note in o.notes if o.created else ():
                 typer.echo(f"{o.name}: note: {note}")
             if o.created and o.start_time_from_mtime:
@@ -699,6 +703,9 @@ def ingest_command(
                     typer.echo(f"{o.name}: start time {o.start_time} is "
                                f"{_FILE_TIME_WORDS.get(o.start_time_source or '', 'a file time')} "
                                "(the recording has no clock of its own)")
+        if n_known > MTIME_LINES:
+            typer.echo(f"... and {n_known - MTIME_LINES} more file(s) already ingested "
+                       "(nothing to do)")
         if n_said > MTIME_LINES:
             typer.echo(f"... and {n_said - MTIME_LINES} more recording(s) whose start time is a "
                        "file's time (counted below; their times are in the store's metadata)")
@@ -718,7 +725,8 @@ def ingest_command(
                    + ", which day/week tracking (`bridge status`) takes as when they were recorded")
 
 
-#: Recordings whose file-time start time ``ingest`` names one by one (the rest are counted).
+#: Recordings whose file-time start time ``ingest`` names one by one, and files found
+#: already ingested it names (the rest of each are counted).
 MTIME_LINES = 10
 
 
