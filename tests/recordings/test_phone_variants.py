@@ -7,6 +7,7 @@ match the walk's own vertical acceleration.
 
 from __future__ import annotations
 
+import gzip
 import json
 
 import numpy as np
@@ -130,3 +131,21 @@ def test_a_sensor_logger_json_named_csv_is_read_as_json(tmp_path):
     rec = read_recording(p)
     assert rec.metadata["format"] == "sensor-logger"
     assert _rel_error(rec, w) < 0.02
+
+
+# ---------------------------------------------------------------- other encodings
+
+
+@pytest.mark.parametrize("encode, says", [
+    (lambda text: gzip.compress(text.encode()), "gzip-compressed data, not a text table"),
+    (lambda text: text.encode("utf-16"), "UTF-16 text"),
+    (lambda text: text.encode("utf-16-le"), "UTF-16 text"),
+])
+def test_compressed_or_utf16_text_is_named(tmp_path, run_cli, encode, says):
+    """Both were 'binary data, not a text table', which a text file saved by Excel as
+    'Unicode Text' plainly is not."""
+    w = walk(duration_s=12.0)
+    p = tmp_path / "walk.txt"
+    p.write_bytes(encode(phyphox_table(w.time_s, w.total_mps2, sep="\t")))
+    for cmd in ("inspect", "identify"):
+        one_error_line(run_cli(cmd, str(p)), "walk.txt", says)

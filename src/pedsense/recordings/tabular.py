@@ -56,10 +56,33 @@ class Dialect:
     skip_rows: int
 
 
+def _utf16_without_bom(raw: bytes) -> bool:
+    """Text in UTF-16 without a byte-order mark: every other byte of the first ones is 0 and
+    the rest printable ASCII (binary numbers have zeros too, but not only text between)."""
+    head = raw[:512]
+    head = head[: len(head) // 2 * 2]
+    if len(head) < 8:
+        return False
+    for zeros, chars in ((head[1::2], head[0::2]), (head[0::2], head[1::2])):
+        if zeros.count(0) == len(zeros) and all(c in (9, 10, 13) or 32 <= c < 127
+                                                 for c in chars):
+            return True
+    return False
+
+
 def decode_head(raw: bytes, name: str) -> str:
     """Decode the first bytes of a file as text, refusing binary data and empty files."""
     if not raw.strip():
         raise RecordingError(f"{name}: file is empty")
+    if raw[:2] == b"\x1f\x8b":
+        raise RecordingError(
+            f"{name}: gzip-compressed data, not a text table; decompress it first (gunzip)"
+        )
+    if raw[:2] in (b"\xff\xfe", b"\xfe\xff") or _utf16_without_bom(raw):
+        raise RecordingError(
+            f"{name}: UTF-16 text (what Excel's 'Unicode Text' writes), not UTF-8; save it "
+            "again as UTF-8 (Excel: 'CSV UTF-8')"
+        )
     if b"\x00" in raw:
         raise RecordingError(f"{name}: binary data, not a text table")
     try:
