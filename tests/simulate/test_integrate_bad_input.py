@@ -33,7 +33,7 @@ def _agent(position=4.0, force=0.0, n=N):
      "agent 0 touches the bridge at x = 40 m (step 0), off the span [0, 33] m"),
     ({"agents": [_agent(force=math.nan)]}, "agent 0: force_N holds NaN or inf"),
     ({"agents": [_agent(n=N - 1)]}, "agent 0: position_m has shape (9,), expected (10,)"),
-    ({"ambient_N": np.full((N, 9), math.nan)}, "ambient forces must be finite numbers"),
+    ({"ambient_N": np.full((N, 9), math.nan)}, "ambient_N contains NaN or infinite values"),
     ({"initial_modal_displacement": np.full(20, math.inf)}, "initial modal state must be finite"),
 ])
 def test_impossible_integration_requests_are_one_line_input_errors(kwargs, says):

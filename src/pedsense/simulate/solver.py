@@ -376,7 +376,8 @@ def integrate(
         if ambient_N.shape != (n_out, vert.size):
             raise InputError(f"ambient forces must have shape {(n_out, vert.size)}")
         if not np.all(np.isfinite(ambient_N)):
-            raise InputError("ambient forces must be finite numbers (N); they hold NaN or inf")
+            raise InputError("ambient_N contains NaN or infinite values; the ambient forces "
+                             "must be finite numbers of newtons")
         amb_modal = np.ascontiguousarray(ambient_N @ phi_full[vert, :])
 
     npd = len(agents)
@@ -494,6 +495,9 @@ def simulate(
 
     rng = np.random.default_rng(scenario.ambient.seed)
     amb = ambient_forces(n_out, bridge.elements - 1, scenario.ambient.force_std_N, rng)
+    if not np.all(np.isfinite(amb)):
+        raise InputError(f"ambient.force_std_N = {scenario.ambient.force_std_N:g} N is too large: "
+                         "the ambient force array contains NaN or infinite values")
     peds = scenario.pedestrians
     models = tuple(_pedestrian_model(p) for p in peds)
     npd = len(peds)
