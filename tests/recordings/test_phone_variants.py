@@ -12,7 +12,7 @@ import json
 
 import numpy as np
 import pytest
-from recfixtures import phyphox_table, phyphox_workbook, walk
+from recfixtures import G, phyphox_table, phyphox_workbook, walk
 
 from clihelpers import one_error_line
 from pedsense.recordings import read_recording
@@ -149,3 +149,26 @@ def test_compressed_or_utf16_text_is_named(tmp_path, run_cli, encode, says):
     p.write_bytes(encode(phyphox_table(w.time_s, w.total_mps2, sep="\t")))
     for cmd in ("inspect", "identify"):
         one_error_line(run_cli(cmd, str(p)), "walk.txt", says)
+
+
+# ---------------------------------------------------------------- a saturated sensor
+
+
+def test_a_saturated_axis_gets_a_note_and_an_unclipped_one_none(tmp_path, run_cli):
+    """A phone with a +-2 g range shaken hard (a jump) clips at 19.61 m/s^2: the clipped, flat
+    tops add harmonics that no bridge has, and nothing said so."""
+    w = walk(duration_s=12.0, roll_rad=0.0, pitch_rad=0.0)
+    shaken = w.total_mps2.copy()
+    shaken[:, 2] += 15.0 * np.sin(2 * np.pi * 2.0 * w.time_s)  # z is up: peaks at 2.5 g
+    limit = 2 * G
+    n_over = int(np.sum(shaken[:, 2] >= limit))  # the samples the sensor cannot give
+    header = ['"Time (s)"', *(f'"Acceleration {a} (m/s^2)"' for a in "xyz")]
+    plain = _csv(tmp_path / "plain.csv", header, [w.time_s, *shaken.T], fmt="%.9g")
+    clipped = _csv(tmp_path / "clipped.csv", header,
+                   [w.time_s, *np.clip(shaken, -limit, limit).T], fmt="%.9g")
+    assert not [n for n in read_recording(plain).metadata.get("notes", []) if "saturat" in n]
+    notes = [n for n in read_recording(clipped).metadata["notes"] if "saturat" in n]
+    assert len(notes) == 1, notes
+    assert f"z stays at {limit:.4g} m/s^2 (2 g" in notes[0] and f"in {n_over} samples" in notes[0]
+    res = run_cli("identify", str(clipped))
+    assert res.code == 0 and "saturated" in res.out

@@ -17,7 +17,7 @@ import numpy as np
 
 from pedsense.errors import RecordingError
 from pedsense.recordings import vertical as vert
-from pedsense.recordings.plausibility import check_acceleration_scale
+from pedsense.recordings.plausibility import check_acceleration_scale, saturation_note
 from pedsense.recordings.recording import Recording
 from pedsense.recordings.timing import regularise
 
@@ -235,6 +235,9 @@ def build_recording(
     check_acceleration_scale(a, src, vert.STANDARD_GRAVITY_MPS2 if units == "g" else 1.0)
     if units == "g":
         a = a * vert.STANDARD_GRAVITY_MPS2
+    clipped = saturation_note(a, src)
+    if clipped is not None:
+        meta["notes"] = [*(meta.get("notes") or []), clipped]
     if g is not None:
         g = _checked_gravity(g, src)
     if q is not None:

@@ -73,6 +73,41 @@ def check_acceleration_scale(acc: np.ndarray, source: str, to_mps2: float = 1.0)
         )
 
 
+#: An axis that sits at its extreme value this big (m/s^2, 1.9 g) in a run of samples has hit
+#: the end of the accelerometer's range (2, 4, 8 or 16 g).
+SATURATION_MIN_MPS2 = 1.9 * STANDARD_GRAVITY_MPS2
+
+
+def saturation_note(acc_mps2: np.ndarray, source: str) -> str | None:
+    """A note when an axis of ``acc_mps2`` (``(n, k)``, m/s^2) saturated: its largest (or
+    smallest) value, at least :data:`SATURATION_MIN_MPS2` in size, recurs exactly in 3 or more
+    samples with two of them in a row (a clipped, flat top); else ``None``. Clipping adds
+    harmonics of whatever shook the phone, which no bridge has; the record is still read."""
+    a = np.asarray(acc_mps2, float)
+    if a.ndim == 1:
+        a = a[:, None]
+    found = []
+    for j in range(a.shape[1]):
+        col = a[:, j]
+        for e in (float(np.max(col)), float(np.min(col))):
+            if not abs(e) >= SATURATION_MIN_MPS2:
+                continue
+            at = col == e
+            n = int(at.sum())
+            if n >= 3 and bool(np.any(at[1:] & at[:-1])):
+                found.append((n, j, e))
+    if not found:
+        return None
+    n, j, e = max(found)
+    axis = "xyz"[j] if a.shape[1] == 3 else f"column {j + 1}"
+    total = sum(f[0] for f in found)
+    return (f"{source}: the accelerometer saturated: {axis} stays at {e:.4g} m/s^2 "
+            f"({e / STANDARD_GRAVITY_MPS2:.3g} g, the end of its range) in {n} samples"
+            + (f" ({total} at a range end on all axes)" if total > n else "")
+            + f", {total / a.shape[0]:.1%} of the record; the signal is clipped there, which "
+            "adds harmonics of what shook the phone that are no bridge modes")
+
+
 def check_analysable(rec: Recording) -> Recording:
     """Refuse a record that is implausibly large, constant, or too short to identify from.
 
