@@ -152,7 +152,7 @@ def test_format_help_lists_every_reader_format(run_cli, cmd):
 
 
 def test_the_command_line_starts_without_identification_or_scipy_signal():
-    """`pedsense --help` took 1.5 s: cli.crowd imported pedsense.crowd, whose package
+    """`pedsense --help` took 1.5 s: the crowd commands imported pedsense.crowd, whose package
     imported identification and scipy.signal (0.55 s without). In a fresh interpreter."""
     import subprocess
     import sys

@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from pedsense.cli.crowd import parse_recording_ids
+from pedsense.cli.bridge import parse_recording_ids
 from pedsense.errors import InputError
 from pedsense.store import Store
 

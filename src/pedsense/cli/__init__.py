@@ -229,7 +229,8 @@ def _register() -> None:
     # Imported for their side effect of adding commands to ``app``.
     import importlib
 
-    for name in ("simulate", "identify", "inspect", "reproduce", "crowd", "validate"):
+    for name in ("simulate", "identify", "inspect", "reproduce", "bridge", "bridge_status",
+                 "ingest", "validate"):
         importlib.import_module(f"pedsense.cli.{name}")
 
 
