@@ -229,7 +229,7 @@ def fig15(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
         res[g] = {
             "pacing_hz": gait.pacing_hz, "speed_mps": gait.speed_mps, "duration_s": duration,
             "resolution_hz": ped.resolution_hz,
-            "paper_method_fb1_hz": paper_bin(ped, true[0]),
+            "paper_method_fb1_hz": paper_bin(ped, true[0]), "true_fb1_hz": true[0],
             "strongest_peak_3_to_4hz": strongest_3_4,
             "amplitude_2nd_harmonic_mps2": peak_amplitude(ped, 2 * gait.pacing_hz),
             "amplitude_fb1_mps2": peak_amplitude(ped, true[0]),
@@ -255,7 +255,12 @@ def fig15(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
     r.check("jogging (3.3 m/s): f_b1 identified (paper method) within one bin of the paper's 3.4965 Hz",
             jog["paper_method_fb1_hz"] is not None
             and abs(jog["paper_method_fb1_hz"] - paper.JOG_IDENTIFIED_FB1_HZ) <= jog["resolution_hz"] + 5e-4,
-            f"{jog['paper_method_fb1_hz']:.4f} Hz (Δf = {jog['resolution_hz']:.4f} Hz)")
+            f"{jog['paper_method_fb1_hz']:.4f} Hz (Δf = {jog['resolution_hz']:.4f} Hz), the bin "
+            f"{'nearest' if abs(jog['paper_method_fb1_hz'] - jog['true_fb1_hz']) <= jog['resolution_hz'] / 2 else 'next to'} "
+            f"the true {jog['true_fb1_hz']:.4f} Hz; the paper's 3.4965 Hz (0.1 Hz low) lies "
+            f"{(jog['paper_method_fb1_hz'] - paper.JOG_IDENTIFIED_FB1_HZ) / jog['resolution_hz']:.1f} "
+            "bin(s) below it: the coarse resolution shows as a bin's difference, not as the paper's "
+            "low estimate")
     splits = [res[g]["hump_mode2"]["half_split_hz"] if res[g]["hump_mode2"] else float("nan")
               for g in GAIT_ORDER]
     r.check("the camel hump widens with speed (mode-2 half split increases)",
