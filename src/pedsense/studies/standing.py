@@ -90,8 +90,8 @@ def fig4(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
 def standing_with_damping(scenario: Scenario, damping_ratio_scale: float) -> np.ndarray:
     """Phone acceleration of the scenario's standing pedestrian with damping scaled by ``c̄/c``.
 
-    Mirrors :func:`pedsense.simulate.simulate` (same ambient realisation, same
-    step, same anti-aliasing) with a custom :class:`BiodynamicSDOF`.
+    Mirrors :func:`pedsense.simulate.simulate` (same ambient realisation, step, Newmark rule,
+    solver settings and anti-aliasing) with a custom :class:`BiodynamicSDOF`.
     """
     bridge = scenario.bridge.build()
     cfg = scenario.simulation
@@ -107,7 +107,10 @@ def standing_with_damping(scenario: Scenario, damping_ratio_scale: float) -> np.
     n = n_steps + 1
     agent = Agent(model, np.full(n, p.position_m), np.zeros(n), np.ones(n, bool), np.zeros(n))
     res = integrate(bridge, [agent], dt=dt, substeps=sub, n_out=n_out, ambient_N=amb,
-                    solver=cfg.solver, anti_alias=cfg.anti_alias)
+                    solver=cfg.solver, anti_alias=cfg.anti_alias, beta=cfg.newmark_beta,
+                    gamma=cfg.newmark_gamma, tolerance_N=cfg.tolerance_N,
+                    relative_tolerance=cfg.relative_tolerance,
+                    max_iterations=cfg.max_iterations)
     return 0.0 - res.pedestrian_acceleration[0]
 
 
