@@ -386,8 +386,10 @@ def integrate(
     ped_k = np.array([a.model.stiffness_Npm if a.model else 0.0 for a in agents], dtype=float)
 
     px, pv, pon, pf = _agent_arrays(bridge, agents, n_steps)
-    unstable = newmark_instability(dt, beta, gamma,
-                                   highest_omega_rad_s(bridge, [a.model for a in agents]))
+    # the bound on the highest mode costs a scan of the span: only for a conditionally
+    # stable rule (the default, average acceleration, is stable at any step)
+    unstable = None if 2.0 * beta >= gamma else newmark_instability(
+        dt, beta, gamma, highest_omega_rad_s(bridge, [a.model for a in agents]))
     if unstable:
         raise InputError(f"{unstable}: shorten the step, or use beta >= gamma / 2 "
                          f"({gamma / 2:.4g}), which is stable at any step")
