@@ -176,3 +176,34 @@ def test_lost_unique_race_becomes_a_noop(store: Store, monkeypatch: pytest.Monke
     assert res[2].recording_id == first[0].recording_id
     monkeypatch.undo()
     _assert_intact(store, [1, 2, 3])
+
+
+def test_many_lost_races_in_a_row_still_store_each_file_once(
+    store: Store, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Another process ingesting the same folder one file at a time can commit one of our
+    chunk's files before each of our attempts; five attempts were too few for a chunk of
+    seven (a PostgreSQL run of test_two_processes_ingesting_at_once failed so). Here the
+    existence check inside the transaction is stale six times running."""
+    store.add_bridge("B", 33.0)
+    first = store.ingest_many("B", [make_item(i) for i in range(7)])
+    real = Store._existing_ids
+    calls = {"tx": 0}
+
+    def stale(conn: sa.Connection, bridge_id: int, shas: Any) -> dict[str, int]:
+        import inspect
+
+        in_tx = any(f.function == "tx" for f in inspect.stack()[1:4])
+        if in_tx:
+            calls["tx"] += 1
+            if calls["tx"] <= 6:
+                return {}
+        return real(conn, bridge_id, shas)
+
+    monkeypatch.setattr(Store, "_existing_ids", staticmethod(stale))
+    res = store.ingest_many("B", [make_item(i) for i in range(7)] + [make_item(7)])
+    assert calls["tx"] == 7
+    assert [r.created for r in res] == [False] * 7 + [True]
+    assert [r.recording_id for r in res[:7]] == [r.recording_id for r in first]
+    monkeypatch.undo()
+    _assert_intact(store, list(range(8)))

@@ -703,16 +703,20 @@ class Store:
         """Run an ingest transaction; if it lost a unique race to another process, redo it.
 
         The redo sees the other process's committed rows and turns them into no-ops.
-        A unique violation that is not such a race is reported as a StoreError.
+        A unique violation that is not such a race is reported as a StoreError. Each lost
+        race means another process committed one more of these files (the redo leaves out
+        those it sees), so there can be at most ``len(shas)`` of them in a row: with two
+        processes ingesting overlapping folders, five attempts were sometimes too few.
         """
-        for attempt in range(_MAX_ATTEMPTS):
+        attempts = max(_MAX_ATTEMPTS, len(shas) + 1)
+        for attempt in range(attempts):
             try:
                 return self._retrying(tx)
             except sa.exc.IntegrityError as exc:
                 with self._read() as conn:
                     raced = bool(self._existing_ids(conn, bridge_id, shas)
                                  or self._existing_signals(conn, bridge_id, sigs))
-                if not raced or attempt + 1 == _MAX_ATTEMPTS:
+                if not raced or attempt + 1 == attempts:
                     raise StoreError(
                         f"database refused the ingest (nothing stored): {_first_line(exc)}"
                     ) from exc
