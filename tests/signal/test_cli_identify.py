@@ -288,3 +288,13 @@ def test_plot_creates_missing_folders_as_its_help_says(run_cli, tmp_path):
     cmd = typer.main.get_command(app).commands["identify"]
     plot_help = next(p.help for p in cmd.params if "--plot" in getattr(p, "opts", ()))
     assert "folders missing on its path are created" in plot_help
+
+
+def test_uncertainties_are_printed_with_two_significant_digits():
+    """A 20-minute record's 3e-5 Hz uncertainty was printed as '3.5700 ± 0.0000'."""
+    from pedsense.cli.identify import _with_uncertainty
+
+    assert _with_uncertainty(3.57, 3.2e-5) == "3.570000 ± 0.000032"
+    assert _with_uncertainty(3.5, 9.9e-4) == "3.50000 ± 0.00099"
+    assert _with_uncertainty(3.5919, 0.0123) == "3.5919 ± 0.0123"  # at least 4 decimals
+    assert _with_uncertainty(3.5, 0.0) == "3.5000 ± 0.0000"

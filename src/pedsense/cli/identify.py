@@ -163,7 +163,8 @@ def _table(ident, title: str, reader_notes: list[str]) -> None:
         if p.label == "pacing" and id(p) not in shown:
             hidden += 1
             continue
-        t.add_row(f"{p.frequency_hz:.4f}", f"{p.uncertainty_hz:.4f}", f"{p.snr_db:.1f}",
+        d = _decimals(p.uncertainty_hz)
+        t.add_row(f"{p.frequency_hz:.{d}f}", f"{p.uncertainty_hz:.{d}f}", f"{p.snr_db:.1f}",
                   p.label, "" if p.harmonic is None else str(p.harmonic),
                   style=style.get(p.label))
     console.print(t)
@@ -171,7 +172,7 @@ def _table(ident, title: str, reader_notes: list[str]) -> None:
                   "multiple of f_p/2), order n of a camel hump"
                   + (f"; {hidden} weaker pacing peak(s) not listed (--json lists all)" if hidden
                      else "") + "[/dim]")
-    fb = ", ".join(f"{m.frequency_hz:.4f} ± {m.uncertainty_hz:.4f}" for m in ident.modes) \
+    fb = ", ".join(_with_uncertainty(m.frequency_hz, m.uncertainty_hz) for m in ident.modes) \
         or "none found"
     console.print(f"bridge frequencies (Hz): [bold]{fb}[/bold]")
     if ident.modes:
@@ -186,15 +187,30 @@ def _table(ident, title: str, reader_notes: list[str]) -> None:
                       "fitted centre may differ from its highest peak in the table)[/dim]")
     if ident.empty_bridge_frequencies_hz is not None:
         console.print("estimated empty-bridge frequencies (Hz): " + ", ".join(
-            f"{m.empty_bridge_frequency_hz:.4f}" + (
-                "" if m.empty_bridge_uncertainty_hz is None
-                else f" ± {m.empty_bridge_uncertainty_hz:.4f}")
+            f"{m.empty_bridge_frequency_hz:.4f}" if m.empty_bridge_uncertainty_hz is None
+            else _with_uncertainty(m.empty_bridge_frequency_hz, m.empty_bridge_uncertainty_hz)
             for m in ident.modes if m.empty_bridge_frequency_hz is not None))
     console.print(f"pacing: {'none' if ident.pacing_hz is None else f'{ident.pacing_hz:.4f} Hz'}"
                   f"   resolution: {ident.resolution_hz:.4f} Hz"
                   f"   band: {ident.band_hz[0]:g}-{ident.band_hz[1]:g} Hz")
     for n in [*reader_notes, *ident.notes]:
         console.print(f"note: {n}", style="dim", markup=False)
+
+
+def _decimals(u: float) -> int:
+    """Decimals that show an uncertainty ``u`` (Hz) with two significant digits: at least 4
+    (0.1 mHz), at most 8; a 20-minute record's 3e-5 Hz printed as 0.0000 before."""
+    import math
+
+    if not (math.isfinite(u) and u > 0):
+        return 4
+    return min(8, max(4, 1 - math.floor(math.log10(u))))
+
+
+def _with_uncertainty(f: float, u: float) -> str:
+    """``3.5700 ± 0.0123``, both to the decimals of :func:`_decimals`."""
+    d = _decimals(u)
+    return f"{f:.{d}f} ± {u:.{d}f}"
 
 
 def _p_text(p: float | None) -> str:
