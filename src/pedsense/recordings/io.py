@@ -437,7 +437,7 @@ def _read_one(path: Path, format: str, column: str | None) -> Recording:
 
         return _guard(path, lambda: read_sensor_logger(path))
     try:
-        return _guard(path, lambda: _read_csv(path, column))
+        rec = _guard(path, lambda: _read_csv(path, column))
     except TableShapeError as exc:
         # a text file (notes, a letter) fails the CSV parser with a parser's complaint
         # ("rows have more fields than the header"); the probe says what it plainly is
@@ -445,6 +445,32 @@ def _read_one(path: Path, format: str, column: str | None) -> Recording:
         if why is None:
             raise
         raise RecordingError(f"{path}: {why}") from exc
+    note = _orphaned_sidecar_note(path)
+    if note is not None:
+        rec.metadata["notes"] = [*rec.metadata.get("notes", ()), note]
+    return rec
+
+
+def _orphaned_sidecar_note(path: Path) -> str | None:
+    """A note when a CSV read as a generic table has a pedsense sidecar beside it: a pedsense
+    CSV re-saved by a spreadsheet (``;`` and decimal commas) is read right as a generic CSV,
+    but its sidecar's activity, mass and start time were dropped without a word."""
+    side = path.with_suffix(".json")
+    if path.suffix.lower() != ".csv" or not side.is_file():
+        return None
+    try:
+        if side.stat().st_size > _SIDECAR_MAX_BYTES:
+            return None
+        doc = json.loads(side.read_text(encoding="utf-8-sig"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError):
+        return None
+    if not (isinstance(doc, dict) and (is_simulation_sidecar(doc)
+                                       or isinstance(doc.get("pedestrians"), list))):
+        return None
+    return (f"{side.name} beside it is a pedsense sidecar, but {path.name} is not in "
+            "pedsense's CSV format (re-saved by a spreadsheet?), so it was read as a generic "
+            "CSV and the sidecar's activity, mass and start time were not used: give them as "
+            "options, or write the file back as pedsense's CSV")
 
 
 def _plainly_not_a_recording(path: Path) -> str | None:
