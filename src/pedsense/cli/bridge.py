@@ -253,8 +253,8 @@ def parse_recording_ids(items: list[str]) -> list[int]:
 def bridge_remove_recordings(
     name: Annotated[str, typer.Argument(help="Bridge name.")],
     items: Annotated[list[str], typer.Argument(
-        help="Recording ids (12), ranges (12-40) or lists (12,15), as `ingest` and `bridge "
-             "recordings` print them; with --files, the files, folders or zips ingested.")],
+        help="Recording ids (12), ranges (12-40) or lists (12,15), as `bridge recordings` "
+             "lists them; with --files, the files, folders or zips ingested.")],
     files: Annotated[bool, typer.Option(
         "--files", help="The arguments are files, folders or zips: remove the recordings "
                         "stored from them (found by their bytes, as ingest does).")] = False,
