@@ -77,12 +77,20 @@ def ingest_command(
             tasks: dict[str, int] = {}
             done = {"total": 0, "process": 0, "store": 0}
 
+            parallel = (workers or 1) > 1 or scheduler is not None
+
             def progress(stage: str, n: int) -> None:
                 done[stage] += n
                 if stage == "total":
-                    tasks["process"] = prog.add_task("identify", total=n)
+                    # worker processes take a few seconds to start (imports, compiled code)
+                    # and report in chunks: say so while the bar still stands at 0
+                    tasks["process"] = prog.add_task(
+                        "identify (starting the workers)" if parallel and n > 1 else "identify",
+                        total=n)
                     tasks["store"] = prog.add_task("store", total=n)
                 else:
+                    if stage == "process" and done["process"] == n:
+                        prog.update(tasks["process"], description="identify")
                     prog.advance(tasks[stage], n)
 
             try:
