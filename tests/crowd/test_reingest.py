@@ -96,3 +96,13 @@ def test_only_stored_files_and_non_recordings_is_no_error(tmp_path, base_crowd, 
     (tmp_path / "recs" / "notes.txt").write_text("walked twice, windy\n")
     rep = ingest_paths(store, "B", [tmp_path / "recs"], identify_options=FAST)
     assert (rep.stored, rep.duplicates, len(rep.skipped)) == (0, 2, 1)
+
+
+def test_nothing_new_needs_no_scheduler(tmp_path, base_crowd, store):
+    """A re-run with every file stored has nothing to send: it must not try the cluster (here
+    an address where no scheduler listens, which would fail after the connect timeout)."""
+    paths = write_variants(tmp_path / "recs", base_crowd, 2)
+    assert ingest_paths(store, "B", paths, identify_options=FAST).stored == 2
+    rep = ingest_paths(store, "B", paths, identify_options=FAST,
+                       scheduler="tcp://127.0.0.1:9")
+    assert (rep.stored, rep.duplicates) == (0, 2)

@@ -566,6 +566,8 @@ def run_tasks(
         raise InputError(f"workers must be at least 1, got {workers}")
     if scheduler is not None and workers is not None:
         raise InputError("give either workers or a scheduler, not both")
+    if not tasks:  # e.g. every file stored already: no scheduler to connect to, no processes
+        return []
     if scheduler is not None:
         return _run_dask(tasks, scheduler, progress)
     out: list[ProcessedRecording] = []
