@@ -69,7 +69,7 @@ def test_remove_by_id_and_bad_input(tmp_path, run_cli, db, base_crowd):
     r = run_cli("bridge", "remove-recordings", "C", str(ids[0]), "--db", db)
     assert r.code == 2 and f"recording {ids[0]} is of bridge 'B', not 'C'" in r.err
     r = run_cli("bridge", "remove-recordings", "C", "--files", tmp_path / "recs", "--db", db)
-    assert r.code == 2 and "none of the 3 recording file(s) found is stored for bridge 'C'" in r.err
+    assert r.code == 2 and "none of the 3 file(s) found is stored for bridge 'C'" in r.err
     assert len(_ids(run_cli, db, "B")) == 3  # nothing removed by any of these
     r = run_cli("bridge", "remove-recordings", "B", f"{ids[0]}-{ids[1]}", "--db", db)
     assert r.code == 0 and "removed 2 recording(s) of bridge 'B'; 1 left" in r.out
@@ -77,10 +77,35 @@ def test_remove_by_id_and_bad_input(tmp_path, run_cli, db, base_crowd):
 
 
 def test_parse_recording_ids():
-    assert parse_recording_ids(["12", "3-5,9", " 7 "]) == [12, 3, 4, 5, 9, 7]
-    for bad in ("0", "2-", "-4", "1.5", "3-1", "1-2000000"):
+    assert parse_recording_ids(["12", "3-5,9", " 7 "]) == [(12, 12), (3, 5), (9, 9), (7, 7)]
+    for bad in ("0", "2-", "-4", "1.5", "3-1"):
         with pytest.raises(InputError, match="not a recording"):
             parse_recording_ids([bad])
+
+
+def test_a_range_is_the_bridges_own_ids_when_two_bridges_alternate(tmp_path, run_cli, db,
+                                                                  base_crowd):
+    """Ids are shared by all bridges: ingesting into B and C in turn gives B ids 1, 3, 5, and
+    a range 1-5 of B meant its own three, not 'recording 2 is of bridge C'."""
+    assert run_cli("bridge", "add", "C", "--span", "20", "--db", db).code == 0
+    paths = write_variants(tmp_path / "recs", base_crowd, 6)
+    for k, p in enumerate(paths):
+        assert run_cli("ingest", p, "--bridge", "BC"[k % 2], "--db", db, "--quick",
+                       "-q").code == 0
+    b_ids, c_ids = _ids(run_cli, db, "B"), _ids(run_cli, db, "C")
+    assert sorted(b_ids + c_ids) == list(range(min(b_ids + c_ids), max(b_ids + c_ids) + 1))
+    lo, hi = min(b_ids), max(b_ids)
+    r = run_cli("bridge", "remove-recordings", "B", f"{lo}-{hi}", "--db", db)
+    assert r.code == 0, r.err
+    assert "removed 3 recording(s) of bridge 'B'; 0 left" in r.out
+    assert sorted(_ids(run_cli, db, "C")) == sorted(c_ids)
+    r = run_cli("bridge", "remove-recordings", "B", f"{lo}-{hi}", "--db", db)
+    assert r.code == 2 and f"no recording of bridge 'B' has an id in {lo}-{hi}" in r.err
+    for huge in ("99999999999999999999999", "2147483648"):
+        r = run_cli("bridge", "remove-recordings", "C", huge, "--dry-run", "--db", db)
+        assert r.code == 2 and f"no recording with id {huge}; nothing removed" in r.err, r.err
+    r = run_cli("bridge", "remove-recordings", "C", f"1-{huge}", "--dry-run", "--db", db)
+    assert r.code == 0 and "would remove 3 recording(s) of bridge 'C'" in r.out, r.err
 
 
 def test_rename_respan_and_remove_a_bridge(tmp_path, run_cli, db, base_crowd):

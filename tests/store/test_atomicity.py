@@ -207,3 +207,25 @@ def test_many_lost_races_in_a_row_still_store_each_file_once(
     assert [r.recording_id for r in res[:7]] == [r.recording_id for r in first]
     monkeypatch.undo()
     _assert_intact(store, list(range(8)))
+
+
+def test_a_unique_violation_that_is_no_race_is_reported_at_once(
+    store: Store, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Retrying makes sense only while other processes commit more of the call's files: with
+    one file of the chunk stored before and an integrity error of another cause, the ingest
+    must fail on its first attempt, not retry once per file."""
+    store.add_bridge("B", 33.0)
+    store.ingest_many("B", [make_item(0)])
+    calls = {"n": 0}
+
+    def refuse(conn: sa.Connection, rows: Any) -> dict[str, int]:
+        calls["n"] += 1
+        raise sa.exc.IntegrityError("INSERT INTO recordings", {}, Exception("check failed"))
+
+    monkeypatch.setattr(store_mod, "_insert_recordings", refuse)
+    with pytest.raises(StoreError, match="database refused the ingest .nothing stored.: "):
+        store.ingest_many("B", [make_item(i) for i in range(12)])
+    assert calls["n"] == 1
+    monkeypatch.undo()
+    _assert_intact(store, [0])

@@ -57,6 +57,10 @@ def test_remove_is_all_or_nothing(store: Store) -> None:
     missing = max(b_ids + c_ids) + 100
     with pytest.raises(InputError, match=f"no recording with id {missing}; nothing removed"):
         store.remove_recordings("B", [b_ids[0], missing])
+    with pytest.raises(InputError, match="no recording with id 2147483648; nothing removed"):
+        store.remove_recordings("B", [2**31])  # beyond the 32-bit id column: no such recording
+    assert store.recording_ids("B", 1, 10**30) == sorted(b_ids)
+    assert store.recording_ids("C", 5, 4) == []
     for bad in ([0], [-3], [1.5], ["7"], [True]):
         with pytest.raises(InputError, match="positive whole numbers"):
             store.remove_recordings("B", bad)

@@ -117,7 +117,9 @@ def bridge_set(
         if n and b.span_m != before.span_m:
             typer.echo(f"note: its {n} stored recording(s) were identified with the span "
                        f"{before.span_m:g} m and keep those peaks; recordings ingested from now "
-                       "on use the new span")
+                       "on use the new span (to identify stored ones again with it: "
+                       f"`pedsense bridge remove-recordings {b.name!r} --files PATH...`, then "
+                       "ingest PATH again)")
     if notes is not None:
         typer.echo(f"bridge {b.name!r}: notes {b.notes!r}")
     if mass is not None or unknown_mass:
@@ -224,13 +226,12 @@ def _recording_json(r) -> dict:  # noqa: ANN001 - a pedsense.store.StoredRecordi
 
 #: Removed recordings ``bridge remove-recordings`` names one by one (the rest are counted).
 REMOVED_LINES = 20
-#: The most ids one ``a-b`` range of ``bridge remove-recordings`` may span.
-MAX_RANGE = 1_000_000
 
 
-def parse_recording_ids(items: list[str]) -> list[int]:
-    """Recording ids from ``12``, ``12-40`` (inclusive) and comma-separated lists of them."""
-    ids: list[int] = []
+def parse_recording_ids(items: list[str]) -> list[tuple[int, int]]:
+    """``(low, high)`` per id (``12``: ``(12, 12)``) or inclusive range (``12-40``) in
+    ``items``, which may hold comma-separated lists of them."""
+    out: list[tuple[int, int]] = []
     for item in items:
         for part in item.split(","):
             text = part.strip()
@@ -242,10 +243,27 @@ def parse_recording_ids(items: list[str]) -> list[int]:
                 raise InputError(f"not a recording id or range: {part!r} (give ids like 12, "
                                  "ranges like 12-40, or --files PATH... for the recordings "
                                  "ingested from those files)") from None
-            if a < 1 or b < a or b - a >= MAX_RANGE:
-                raise InputError(f"not a recording range: {part!r} (ids start at 1, a range "
-                                 f"runs upwards and spans at most {MAX_RANGE:,} ids)")
-            ids.extend(range(a, b + 1))
+            if a < 1 or b < a:
+                raise InputError(f"not a recording range: {part!r} (ids start at 1, and a "
+                                 "range runs upwards)")
+            out.append((a, b))
+    return out
+
+
+def _ids_to_remove(store, bridge_name: str, spans: list[tuple[int, int]]) -> list[int]:  # noqa: ANN001 - a Store
+    """A single id as given (the store refuses one that is not the bridge's); a range as the
+    bridge's own recordings in it: ids are shared by all bridges, so one bridge's ingests
+    alternating with another's leave gaps in its ids."""
+    ids: list[int] = []
+    for a, b in spans:
+        if a == b:
+            ids.append(a)
+            continue
+        mine = store.recording_ids(bridge_name, a, b)
+        if not mine:
+            raise InputError(f"no recording of bridge {bridge_name!r} has an id in {a}-{b}; "
+                             "nothing removed (`bridge recordings` lists them)")
+        ids.extend(mine)
     return ids
 
 
@@ -253,8 +271,9 @@ def parse_recording_ids(items: list[str]) -> list[int]:
 def bridge_remove_recordings(
     name: Annotated[str, typer.Argument(help="Bridge name.")],
     items: Annotated[list[str], typer.Argument(
-        help="Recording ids (12), ranges (12-40) or lists (12,15), as `bridge recordings` "
-             "lists them; with --files, the files, folders or zips ingested.")],
+        help="Recording ids (12), ranges (12-40: the bridge's recordings with ids in it) or "
+             "lists (12,15), as `bridge recordings` lists them; with --files, the files, "
+             "folders or zips ingested.")],
     files: Annotated[bool, typer.Option(
         "--files", help="The arguments are files, folders or zips: remove the recordings "
                         "stored from them (found by their bytes, as ingest does).")] = False,
@@ -276,10 +295,10 @@ def bridge_remove_recordings(
             not_stored = [n for n, rid in found if rid is None]
             ids = [rid for _, rid in found if rid is not None]
             if not ids:
-                raise InputError(f"none of the {len(found)} recording file(s) found is stored "
-                                 f"for bridge {b.name!r} (by its bytes); nothing removed")
+                raise InputError(f"none of the {len(found)} file(s) found is stored for "
+                                 f"bridge {b.name!r} (by its bytes); nothing removed")
         else:
-            ids = parse_recording_ids(items)
+            ids = _ids_to_remove(store, b.name, parse_recording_ids(items))
         res = store.remove_recordings(b.name, ids, dry_run=dry_run)
         left = store.recording_count(b.name)
     for name_ in not_stored[:REMOVED_LINES]:

@@ -29,13 +29,15 @@ def critical_omega_dt(beta: float, gamma: float) -> float:
 
 
 def highest_omega_rad_s(bridge: Footbridge, models: Sequence[BiodynamicSDOF | None] = ()) -> float:
-    """An upper bound on the highest natural circular frequency of the bridge with ``models``
-    attached anywhere on it (rad/s).
+    """The highest natural circular frequency of the bridge with ``models`` attached anywhere on
+    it (rad/s), bounded from above up to a sampling of the span.
 
     Each body of mass m and stiffness k adds the rank-1 form k (phi^T eta - z)^2 to the
     stiffness, whose largest eigenvalue against the mass is k (|phi(x)|^2 + 1/m); by Weyl's
     inequality the system's largest omega^2 is at most the bridge's plus the sum of these, with
-    |phi(x)|^2 taken at its largest over the span.
+    |phi(x)|^2 taken at its largest over the span. That largest value is sampled (16 points
+    per element), so it can lie a little below the true one between points; the default step,
+    90 % of the limit, leaves room for that.
     """
     w2 = float(bridge.modes.omega_rad_s[-1] ** 2)
     bodies = [m for m in models if m is not None]

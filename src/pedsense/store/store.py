@@ -82,6 +82,8 @@ BridgeRef = str | Bridge
 
 #: Largest number of bound values in one ``IN (...)`` list.
 _IN_CHUNK = 500
+#: Largest recording id the schema holds (``recordings.id`` is a 32-bit integer on PostgreSQL).
+MAX_RECORDING_ID = 2**31 - 1
 #: Attempts for a write transaction that loses a race (unique violation, deadlock).
 _MAX_ATTEMPTS = 5
 #: PostgreSQL SQLSTATEs worth retrying: deadlock, serialization failure.
@@ -616,8 +618,9 @@ class Store:
         # Sorted by hash: concurrent bulk ingests take index locks in the same
         # order on PostgreSQL, so they cannot deadlock each other.
         unique = sorted(first)
-        unique_sigs = sorted({s for s in (sigs[first[sha]] for sha in unique) if s is not None})
         now = utcnow()
+
+        seen = {"stored": -1}
 
         def tx(conn: sa.Connection) -> dict[str, tuple[int, bool, bool]]:
             existing = self._existing_ids(conn, bridge_row.id, unique)
@@ -631,6 +634,7 @@ class Store:
                 if sig in raced:
                     out[sha] = (raced[sig][0], False, True)
             new = [sha for sha in new if sigs[first[sha]] not in raced]
+            seen["stored"] = len(unique) - len(new)  # what this attempt found stored
             if not new:
                 return out
             rec_rows = []
@@ -670,7 +674,8 @@ class Store:
             out.update({sha: (ids[sha], True, False) for sha in new})
             return out
 
-        outcome = self._ingest_with_race_retry(bridge_row.id, unique, unique_sigs, tx)
+        outcome = self._ingest_with_race_retry(
+            bridge_row.id, {sha: sigs[first[sha]] for sha in unique}, tx, seen)
         results: list[IngestResult] = []
         for i, blob in enumerate(blobs):
             if blob is not None:
@@ -696,27 +701,35 @@ class Store:
     def _ingest_with_race_retry(
         self,
         bridge_id: int,
-        shas: list[str],
-        sigs: list[str],
+        sig_of: dict[str, str | None],
         tx: Callable[[sa.Connection], dict[str, tuple[int, bool, bool]]],
+        seen: dict[str, int],
     ) -> dict[str, tuple[int, bool, bool]]:
         """Run an ingest transaction; if it lost a unique race to another process, redo it.
 
-        The redo sees the other process's committed rows and turns them into no-ops.
-        A unique violation that is not such a race is reported as a StoreError. Each lost
-        race means another process committed one more of these files (the redo leaves out
-        those it sees), so there can be at most ``len(shas)`` of them in a row: with two
-        processes ingesting overlapping folders, five attempts were sometimes too few.
+        ``sig_of`` maps the call's file hashes to their sample hashes; ``tx`` puts into
+        ``seen["stored"]`` how many of those files it found stored (by file or samples). A
+        unique violation is a lost race when more of them are stored now than the transaction
+        saw: another process committed one meanwhile. The redo sees those rows and turns
+        them into no-ops. Each lost race accounts for one more file, so there can be at most
+        ``len(sig_of)`` in a row (with two processes ingesting overlapping folders, five
+        attempts were sometimes too few); any other unique violation is reported at once as a
+        StoreError.
         """
+        shas = sorted(sig_of)
+        sigs = sorted({s for s in sig_of.values() if s is not None})
         attempts = max(_MAX_ATTEMPTS, len(shas) + 1)
         for attempt in range(attempts):
+            seen["stored"] = -1
             try:
                 return self._retrying(tx)
             except sa.exc.IntegrityError as exc:
                 with self._read() as conn:
-                    raced = bool(self._existing_ids(conn, bridge_id, shas)
-                                 or self._existing_signals(conn, bridge_id, sigs))
-                if not raced or attempt + 1 == attempts:
+                    by_file = self._existing_ids(conn, bridge_id, shas)
+                    by_samples = self._existing_signals(conn, bridge_id, sigs)
+                stored = sum(1 for sha in shas
+                             if sha in by_file or sig_of[sha] in by_samples)
+                if stored <= seen["stored"] or seen["stored"] < 0 or attempt + 1 == attempts:
                     raise StoreError(
                         f"database refused the ingest (nothing stored): {_first_line(exc)}"
                     ) from exc
@@ -864,6 +877,20 @@ class Store:
             signal_sha256=m["signal_sha256"],
         )
 
+    def recording_ids(self, bridge: BridgeRef, low: int = 1,
+                      high: int = MAX_RECORDING_ID) -> list[int]:
+        """Ids of the bridge's recordings in ``[low, high]``, ascending (ids are shared by all
+        bridges, so a bridge's own need not be consecutive)."""
+        r = S.recordings
+        low, high = max(int(low), 1), min(int(high), MAX_RECORDING_ID)
+        with self._read() as conn:
+            bid = self._get_bridge(conn, bridge).id
+            if high < low:
+                return []
+            q = (sa.select(r.c.id).where(r.c.bridge_id == bid, r.c.id >= low, r.c.id <= high)
+                 .order_by(r.c.id))
+            return [int(i) for (i,) in conn.execute(q)]
+
     def remove_recordings(self, bridge: BridgeRef, recording_ids: Iterable[int], *,
                           dry_run: bool = False) -> RemovalResult:
         """Remove recordings of ``bridge`` (by id) and their peaks, in one transaction.
@@ -880,6 +907,8 @@ class Store:
         for v in recording_ids:
             if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 1:
                 raise InputError(f"recording ids must be positive whole numbers, got {v!r}")
+            if v > MAX_RECORDING_ID:  # the column is a 32-bit integer on PostgreSQL
+                raise InputError(f"no recording with id {v}; nothing removed")
             ids.append(int(v))
         ids = sorted(set(ids))
         if not ids:
