@@ -124,3 +124,34 @@ def test_rename_respan_and_remove_a_bridge(tmp_path, run_cli, db, base_crowd):
     r = run_cli("bridge", "remove", "millbrook", "--with-recordings", "--db", db)
     assert r.code == 0 and "removed bridge 'Millbrook' and its 2 recording(s)" in r.out
     assert json.loads(run_cli("bridge", "list", "--db", db, "--json").out) == []
+
+
+def test_prune_raw_deletes_only_files_no_recording_refers_to(tmp_path, run_cli, db, base_crowd):
+    import os
+    import time
+
+    assert run_cli("bridge", "add", "C", "--span", "20", "--db", db).code == 0
+    paths = write_variants(tmp_path / "recs", base_crowd, 3)
+    for bridge in ("B", "C"):  # paths[0] is stored for both bridges, once in the raw folder
+        assert run_cli("ingest", *(paths if bridge == "B" else paths[:1]), "--bridge", bridge,
+                       "--db", db, "--quick", "-q").code == 0
+    r = run_cli("bridge", "remove-recordings", "B", "--files", *paths, "--db", db)
+    assert r.code == 0 and "raw files stay until `pedsense bridge prune-raw`" in r.out
+    with Store(db) as store:
+        raw = store.raw.root
+        blobs = [p for _, p in store.raw.iter_blobs()]
+    assert len(blobs) == 3
+    r = run_cli("bridge", "prune-raw", "--db", db)  # all written within the hour: kept
+    assert r.code == 0 and "no raw file to delete" in r.out
+    old = time.time() - 7200
+    for p in blobs:
+        os.utime(p, (old, old))
+    r = run_cli("bridge", "prune-raw", "--dry-run", "--db", db)
+    assert r.code == 0 and "would delete 2 raw file(s)" in r.out and "nothing deleted" in r.out
+    assert all(p.exists() for p in blobs)
+    r = run_cli("bridge", "prune-raw", "--db", db)
+    assert r.code == 0 and f"deleted 2 raw file(s) no recording refers to, in {raw}" in r.out
+    with Store(db) as store:
+        assert store.check_raw(deep=True) == []  # C's recording still has its file
+        (kept,) = store.recordings("C")
+        assert kept.raw_path.is_file() and sum(1 for _ in store.raw.iter_blobs()) == 1

@@ -1,4 +1,5 @@
-"""``pedsense bridge add/set/remove/list/recordings/remove-recordings``: the monitored bridges.
+"""``pedsense bridge add/set/remove/list/recordings/remove-recordings/prune-raw``: the monitored
+bridges.
 
 Thin: parse, call :mod:`pedsense.store` / :mod:`pedsense.crowd`, print. Also what the
 crowdsensing commands share (``--db``, opening the store, ``--since``/``--until``):
@@ -15,7 +16,7 @@ import typer
 from pedsense.cli import PedsenseTyper, app, json_text
 from pedsense.errors import InputError
 
-bridge = PedsenseTyper(help="Monitored bridges: add, set, remove, list, status, recordings, remove-recordings.", no_args_is_help=True)
+bridge = PedsenseTyper(help="Monitored bridges: add, set, remove, list, status, recordings, remove-recordings, prune-raw.", no_args_is_help=True)
 app.add_typer(bridge, name="bridge")
 
 DbOption = Annotated[
@@ -141,7 +142,33 @@ def bridge_remove(
     with _open(db) as store:
         b = store.get_bridge(name)
         n = store.remove_bridge(b.name, with_recordings=with_recordings)
-    typer.echo(f"removed bridge {b.name!r}" + (f" and its {n} recording(s)" if n else ""))
+    typer.echo(f"removed bridge {b.name!r}" + (f" and its {n} recording(s); their raw files "
+                                               "stay until `pedsense bridge prune-raw`"
+                                               if n else ""))
+
+
+@bridge.command("prune-raw")
+def bridge_prune_raw(
+    dry_run: Annotated[bool, typer.Option(
+        "--dry-run", help="Say what would be deleted; delete nothing.")] = False,
+    db: DbOption = None,
+) -> None:
+    """Delete raw files no recording refers to any more (left by remove-recordings, bridge remove or a failed ingest).
+
+    Only files untouched for an hour are deleted, so an ingest running meanwhile (which writes its raw files before its database rows) is safe; run it again later for files of recordings removed within the hour.
+    """
+    with _open(db) as store:
+        victims = store.gc_raw(min_age_s=3600.0, dry_run=dry_run)
+        root = store.raw.root
+    size = sum(p.stat().st_size for p in victims if p.exists()) if dry_run else None
+    if not victims:
+        typer.echo(f"no raw file to delete in {root}")
+        return
+    if dry_run:
+        typer.echo(f"would delete {len(victims)} raw file(s), {size / 1e6:.1f} MB, in {root}; "
+                   "nothing deleted (--dry-run)")
+    else:
+        typer.echo(f"deleted {len(victims)} raw file(s) no recording refers to, in {root}")
 
 
 @bridge.command("list")
@@ -315,7 +342,7 @@ def bridge_remove_recordings(
                if res.consensus_windows else "")
     typer.echo(f"{verb} {len(res.recordings)} recording(s) of bridge {b.name!r}{windows}"
                + ("; nothing removed (--dry-run)" if dry_run else
-                  f"; {left} left"))
+                  f"; {left} left (their raw files stay until `pedsense bridge prune-raw`)"))
 
 
 def _parse_time(option: str, text: str | None):  # noqa: ANN202 - datetime | None
