@@ -262,3 +262,27 @@ def test_history_csv_is_the_json_windows_one_row_per_mode(run_cli, year_db, tmp_
     (tmp_path / "adir").mkdir()
     bad = run_cli("bridge", "status", "Millbrook", "--db", year_db, "--csv", tmp_path / "adir")
     assert bad.code == 2 and "--csv" in bad.err and "is a folder" in bad.err
+
+
+def test_a_baseline_period_instead_of_leading_windows(run_cli, year_db):
+    r = run_cli("bridge", "status", "Millbrook", "--db", year_db, "--json",
+                "--baseline-since", "2025-12-22", "--baseline-until", "2026-03-02")
+    assert r.code == 0, r.err
+    status = json.loads(r.out)
+    assert status["baseline"]["window"] == {"start": "2025-12-22T00:00:00+00:00",
+                                            "end": "2026-03-02T00:00:00+00:00"}
+    assert sum(w["in_baseline"] for w in status["windows"]) == 10
+    first_flag = min(f["window"]["start"] for f in status["flags"] if f["mode"] == 1)
+    drop = T0 + timedelta(days=7 * DROP_WEEK)
+    assert first_flag == drop.isoformat()  # mode 1's drop, flagged in its first week
+    for args, says in [
+        (["--baseline-since", "2025-12-22"], "give both --baseline-since and --baseline-until"),
+        (["--baseline-since", "2026-03-02", "--baseline-until", "2025-12-22"],
+         "--baseline-until (2025-12-22) must be after --baseline-since (2026-03-02)"),
+        (["--baseline-since", "2025-12-22", "--baseline-until", "2026-03-02",
+          "--baseline-windows", "3"], "give either --baseline-windows or a baseline period"),
+        (["--baseline-since", "March", "--baseline-until", "2026-03-02"],
+         "--baseline-since must be an ISO 8601 date or time"),
+    ]:
+        bad = run_cli("bridge", "status", "Millbrook", "--db", year_db, *args)
+        assert bad.code == 2 and says in bad.err, bad.err

@@ -28,6 +28,12 @@ def bridge_status_command(
     csv_out: Annotated[Path | None, typer.Option("--csv", help="Write the history as a CSV table: one row per window and baseline mode (frequency, shift, band, flagged, support, status).")] = None,
     window: Annotated[str, typer.Option("--window", help="Tracking window: day, week or a number of days.")] = "week",
     baseline_windows: Annotated[int | None, typer.Option("--baseline-windows", help="Leading windows forming the baseline (default 4, or all but the last when 4 or fewer windows have data).")] = None,
+    baseline_since: Annotated[str | None, typer.Option(
+        "--baseline-since", help="The baseline as a period instead, from this time (ISO 8601, "
+                                 "as --since; with --baseline-until): e.g. a whole first year, "
+                                 "so that it spans the seasons.")] = None,
+    baseline_until: Annotated[str | None, typer.Option(
+        "--baseline-until", help="End of the baseline period (as --baseline-since).")] = None,
     k_sigma: Annotated[float, typer.Option("--k-sigma", help="Flag when a shift exceeds k sigma ...")] = 3.0,
     threshold: Annotated[float, typer.Option("--threshold-pct", help="... and this many percent.")] = 0.5,
     min_window: Annotated[int, typer.Option("--min-window-recordings", help="Windows with fewer recordings are listed but not compared with the baseline.")] = 5,
@@ -70,6 +76,19 @@ def bridge_status_command(
         check_output_file("--csv", csv_out)
     if baseline_windows is not None and baseline_windows < 1:
         raise InputError("--baseline-windows must be at least 1")
+    baseline: tuple | int | None = baseline_windows
+    if baseline_since is not None or baseline_until is not None:
+        if baseline_since is None or baseline_until is None:
+            raise InputError("give both --baseline-since and --baseline-until (the baseline "
+                             "period), or --baseline-windows N")
+        if baseline_windows is not None:
+            raise InputError("give either --baseline-windows or a baseline period "
+                             "(--baseline-since/--baseline-until), not both")
+        baseline = (_parse_time("--baseline-since", baseline_since),
+                    _parse_time("--baseline-until", baseline_until))
+        if baseline[1] <= baseline[0]:
+            raise InputError(f"--baseline-until ({baseline_until}) must be after "
+                             f"--baseline-since ({baseline_since})")
     if min_window < 1:
         raise InputError(f"--min-window-recordings must be at least 1, got {min_window}")
     t_since = _parse_time("--since", since)
@@ -77,7 +96,7 @@ def bridge_status_command(
     if t_since is not None and t_until is not None and t_until <= t_since:
         raise InputError(f"--until ({until}) must be after --since ({since})")
     with _open(db) as store:
-        status, tracking = bridge_status(store, name, scheme=window, baseline=baseline_windows,
+        status, tracking = bridge_status(store, name, scheme=window, baseline=baseline,
                                          k_sigma=k_sigma, threshold_pct=threshold,
                                          min_window_recordings=min_window,
                                          estimator=estimator, since=t_since, until=t_until,
