@@ -141,6 +141,11 @@ def bridge_remove(
     """
     with _open(db) as store:
         b = store.get_bridge(name)
+        held = store.recording_count(b.name)
+        if held and not with_recordings:
+            raise InputError(f"bridge {b.name!r} has {held} recording(s); remove them with it "
+                             "(--with-recordings) or first on their own (bridge "
+                             "remove-recordings); nothing removed")
         n = store.remove_bridge(b.name, with_recordings=with_recordings)
     typer.echo(f"removed bridge {b.name!r}" + (f" and its {n} recording(s); their raw files "
                                                "stay until `pedsense bridge prune-raw`"

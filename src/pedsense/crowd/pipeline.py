@@ -800,10 +800,16 @@ def stored_recordings_of_files(
     stored because a recording with the same samples came from another file (a CSV and its
     zip) is None here: its own bytes were never stored."""
     tasks = expand_paths(paths)
+    return [(t.name, rid) for t, rid in zip(tasks, _stored_ids(store, bridge, tasks),
+                                            strict=True)]
+
+
+def _stored_ids(store: Any, bridge: str, tasks: Sequence[RecordingTask]) -> list[int | None]:
+    """Per task, the bridge's recording stored from the same bytes (:func:`raw_sha256`), or
+    None; one store query for all."""
     shas = [raw_sha256(t) for t in tasks]
     stored = store.stored_file_ids(bridge, [s for s in shas if s is not None])
-    return [(t.name, None if s is None else stored.get(s)) for t, s in zip(tasks, shas,
-                                                                           strict=True)]
+    return [None if s is None else stored.get(s) for s in shas]
 
 
 def _member_bytes(name: str) -> bytes:
@@ -898,9 +904,8 @@ def ingest_paths(
                              pedestrian_mass_kg=pedestrian_mass_kg, span_m=b.span_m,
                              identify_options=identify_options)
     # A file stored already (the same bytes) is not read or identified again.
-    shas = [raw_sha256(t) for t in all_tasks]
-    stored = store.stored_file_ids(b.name, [s for s in shas if s is not None])
-    known = {i: stored[s] for i, s in enumerate(shas) if s is not None and s in stored}
+    known = {i: rid for i, rid in enumerate(_stored_ids(store, b.name, all_tasks))
+             if rid is not None}
     tasks = [t for i, t in enumerate(all_tasks) if i not in known]
     if progress:
         progress("total", len(tasks))

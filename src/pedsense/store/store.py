@@ -524,26 +524,37 @@ class Store:
         bridge's saved consensus windows go too. Raw files stay in the raw folder
         (:meth:`gc_raw` removes those no recording refers to any more).
         """
-        b, r, cw, cm = S.bridges, S.recordings, S.consensus_windows, S.consensus_modes
+        b, r, cw = S.bridges, S.recordings, S.consensus_windows
 
         def tx(conn: sa.Connection) -> int:
             bridge = self._get_bridge(conn, name)
             n = int(conn.execute(sa.select(sa.func.count()).select_from(r)
                                  .where(r.c.bridge_id == bridge.id)).scalar_one())
             if n and not with_recordings:
-                raise InputError(f"bridge {bridge.name!r} has {n} recording(s); remove them "
-                                 "with it (--with-recordings) or first on their own "
-                                 "(bridge remove-recordings); nothing removed")
-            wins = sa.select(cw.c.id).where(cw.c.bridge_id == bridge.id)
-            conn.execute(sa.delete(cm).where(cm.c.window_id.in_(wins)))
-            conn.execute(sa.delete(cw).where(cw.c.bridge_id == bridge.id))
-            recs = sa.select(r.c.id).where(r.c.bridge_id == bridge.id)
-            conn.execute(sa.delete(S.peaks).where(S.peaks.c.recording_id.in_(recs)))
-            conn.execute(sa.delete(r).where(r.c.bridge_id == bridge.id))
+                raise InputError(f"bridge {bridge.name!r} has {n} recording(s); nothing removed "
+                                 "(remove them with it, or first on their own)")
+            self._delete_rows(
+                conn, [int(i) for (i,) in conn.execute(sa.select(r.c.id)
+                                                       .where(r.c.bridge_id == bridge.id))],
+                [int(i) for (i,) in conn.execute(sa.select(cw.c.id)
+                                                 .where(cw.c.bridge_id == bridge.id))])
             conn.execute(sa.delete(b).where(b.c.id == bridge.id))
             return n
 
         return self._retrying(tx)
+
+    @staticmethod
+    def _delete_rows(conn: sa.Connection, recording_ids: Sequence[int],
+                     window_ids: Sequence[int]) -> None:
+        """Delete saved consensus windows (their modes first) and recordings (their peaks
+        first), in chunks of ids."""
+        cw, cm, r = S.consensus_windows, S.consensus_modes, S.recordings
+        for chunk in _chunks(list(window_ids), _IN_CHUNK):
+            conn.execute(sa.delete(cm).where(cm.c.window_id.in_(chunk)))
+            conn.execute(sa.delete(cw).where(cw.c.id.in_(chunk)))
+        for chunk in _chunks(list(recording_ids), _IN_CHUNK):
+            conn.execute(sa.delete(S.peaks).where(S.peaks.c.recording_id.in_(chunk)))
+            conn.execute(sa.delete(r).where(r.c.id.in_(chunk)))
 
     def list_bridges(self) -> list[Bridge]:
         """All bridges, by name."""
@@ -913,7 +924,7 @@ class Store:
         ids = sorted(set(ids))
         if not ids:
             raise InputError("no recording ids given: nothing to remove")
-        r, br, cw, cm = S.recordings, S.bridges, S.consensus_windows, S.consensus_modes
+        r, br, cw = S.recordings, S.bridges, S.consensus_windows
 
         def tx(conn: sa.Connection) -> RemovalResult:
             b = self._get_bridge(conn, bridge)
@@ -936,12 +947,7 @@ class Store:
             result = RemovalResult(tuple(self._stored(found[i], b.name) for i in ids), len(stale))
             if dry_run:
                 return result
-            for chunk in _chunks(stale, _IN_CHUNK):
-                conn.execute(sa.delete(cm).where(cm.c.window_id.in_(chunk)))
-                conn.execute(sa.delete(cw).where(cw.c.id.in_(chunk)))
-            for chunk in _chunks(ids, _IN_CHUNK):
-                conn.execute(sa.delete(S.peaks).where(S.peaks.c.recording_id.in_(chunk)))
-                conn.execute(sa.delete(r).where(r.c.id.in_(chunk)))
+            self._delete_rows(conn, ids, stale)
             return result
 
         if dry_run:
