@@ -811,3 +811,21 @@ def test_chance_coincidences_of_strong_modes_do_not_become_consensus_modes():
     after, missed_after = spurious_and_missed(0.7)
     assert before >= 100 and after <= 30
     assert missed_after <= missed_before <= 2
+
+
+def test_identical_votes_make_a_mode():
+    """Three recordings with the same 3.591 Hz (deck sensors, say) made no mode at all: their
+    vote density is a plateau 2 tol wide, and its right end, taken as the centre, lay a whole
+    tolerance above the votes (found 2026-12-22). The plateau's middle is the centre."""
+    n = 3
+    pk = CrowdPeaks(np.arange(n), np.full(n, 3.591), np.full(n, 24.0), np.full(n, 0.004),
+                    np.full(n, "mode"), np.arange(n))
+    for tol in (0.006, 0.01, 0.02):
+        (m,) = consensus(pk, tolerance_rel=tol, estimator="trimmed-mean").modes
+        assert m.frequency_hz == pytest.approx(3.591, rel=1e-9) and m.support == 3
+    # two groups of identical votes 3 tol apart: two modes, each at its votes
+    f = np.r_[np.full(3, 3.591), np.full(3, 3.591 * 1.03)]
+    pk2 = CrowdPeaks(np.arange(6), f, np.full(6, 24.0), np.full(6, 0.004), np.full(6, "mode"),
+                     np.arange(6))
+    modes = consensus(pk2, tolerance_rel=0.01, estimator="trimmed-mean").modes
+    assert [round(m.frequency_hz, 4) for m in modes] == [3.591, round(3.591 * 1.03, 4)]

@@ -860,10 +860,15 @@ def consensus(
     right = np.r_[dens[1:], -1]
     is_max = (dens >= left) & (dens > right) & (dens >= need)
     cands = np.flatnonzero(is_max)
+    # a maximum is the right end of its run of equal densities (few votes make such plateaus):
+    # its centre is the middle of the run, not its end, which can lie a tolerance off the votes
+    runs = np.r_[0, np.flatnonzero(np.diff(dens) != 0) + 1]
+    run_start = runs[np.searchsorted(runs, cands, side="right") - 1]
     # non-maximum suppression: strongest first, centres at least 2 tol apart
-    order = cands[np.lexsort((cands, -dens[cands]))]
+    by_strength = np.lexsort((cands, -dens[cands]))
+    order = cands[by_strength]
     centres: list[float] = []
-    centre_x = lo + (order + 0.5) * h
+    centre_x = lo + (0.5 * (run_start[by_strength] + order) + 0.5) * h
     for cx in centre_x:  # loop over clusters, not peaks
         if all(abs(cx - y) >= 2 * tol for y in centres):
             centres.append(float(cx))
