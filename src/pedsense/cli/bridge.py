@@ -163,13 +163,13 @@ def bridge_prune_raw(
     Only files untouched for an hour are deleted, so an ingest running meanwhile (which writes its raw files before its database rows) is safe; run it again later for files of recordings removed within the hour.
     """
     with _open(db) as store:
-        victims = store.gc_raw(min_age_s=3600.0, dry_run=dry_run)
+        victims = store.gc_raw(dry_run=dry_run)  # its default age: files untouched for an hour
         root = store.raw.root
-    size = sum(p.stat().st_size for p in victims if p.exists()) if dry_run else None
     if not victims:
         typer.echo(f"no raw file to delete in {root}")
         return
     if dry_run:
+        size = sum(p.stat().st_size for p in victims if p.exists())
         typer.echo(f"would delete {len(victims)} raw file(s), {size / 1e6:.1f} MB, in {root}; "
                    "nothing deleted (--dry-run)")
     else:
