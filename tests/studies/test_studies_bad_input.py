@@ -124,3 +124,34 @@ def test_a_study_failing_half_way_leaves_nothing(tmp_path, run_cli, monkeypatch)
         assert res.err.count("error") == 1
     assert files(tmp_path) == {"fig4.png"}
     assert (tmp_path / "fig4.png").read_text() == "from an earlier run"
+
+
+# ------------------------------------------------------------------ gait baseline without a walker
+STANDING_ONLY = "[simulation]\nduration_s = 5.0\n" + BASE.split("\n", 3)[3]
+
+
+def test_gait_baseline_library_message_names_its_parameter_not_a_flag(tmp_path):
+    """GUIDE §2: the library knows nothing of the CLI, so its message names its own parameter
+    (it said "--gait-baseline applies to ...", a flag an API caller never gave)."""
+    from pedsense.simulate import Scenario
+    from pedsense.studies.gait_baseline import simulate_with_baseline
+
+    base = tmp_path / "walk.csv"
+    base.write_text("")  # never read: the scenario is refused first
+    sc = Scenario.from_dict(tomllib.loads(STANDING_ONLY))
+    with pytest.raises(InputError) as e:
+        simulate_with_baseline(sc, base)
+    msg = str(e.value)
+    assert "baseline_path" in msg and "walking pedestrians" in msg and "--" not in msg, msg
+
+
+def test_simulate_gait_baseline_without_a_walker_names_the_flag(tmp_path, run_cli):
+    scen = tmp_path / "stand.toml"
+    scen.write_text(STANDING_ONLY)
+    base = tmp_path / "walk.csv"
+    base.write_text("")
+    out = tmp_path / "s.csv"
+    res = run_cli("simulate", scen, "--out", out, "--gait-baseline", base)
+    one_line_error(res, "--gait-baseline applies to walking pedestrians", str(scen))
+    assert "baseline_path" not in res.err
+    assert files(tmp_path) == {"stand.toml", "walk.csv"}

@@ -101,6 +101,9 @@ def simulate_cmd(
     if details is not None and not sc.pedestrians and not sc.simulation.stations_m:
         raise fail(f"{scenario}: nothing for --details: no [[pedestrians]] and no "
                    "simulation.stations_m")
+    if gait_baseline is not None and not any(p.activity == "walking" for p in sc.pedestrians):
+        raise fail(f"{scenario}: --gait-baseline applies to walking pedestrians; the scenario "
+                   "has none")
     if gait_baseline is not None:
         sim, recordings, extra = simulate_with_baseline(sc, gait_baseline, baseline_offset_s)
     else:

@@ -85,7 +85,8 @@ def simulate_with_baseline(
 
     if not any(p.activity == "walking" for p in scenario.pedestrians):
         # nothing to add it to: the sidecar would claim a baseline that is in no record
-        raise InputError("--gait-baseline applies to walking pedestrians; the scenario has none")
+        raise InputError(f"baseline_path {baseline_path}: a gait baseline applies to walking "
+                         "pedestrians; the scenario has none")
     baseline = read_recording(baseline_path)
     extra: dict[str, Any] = {"gait_baseline": {"file": str(baseline_path), "offset_s": offset_s}}
     if match_pacing:
