@@ -42,6 +42,7 @@ def test_sidecar_of_the_wrong_shape_fails_only_its_file(tmp_path, run_cli, db, b
     res = run_cli("ingest", recs, "--bridge", "B", "--db", db, "--quick", "-q")
     assert res.code == 2 and len(res.err.strip().splitlines()) == 1, res.err
     assert "Traceback" not in res.err and "nothing stored" in res.err
+    assert res.err.rstrip().endswith("(use --skip-bad to store the rest)"), res.err
     assert str(paths[1].with_suffix(".json")) in res.err
     assert _stored(run_cli, db) == 0
     res = run_cli("ingest", recs, "--bridge", "B", "--db", db, "--quick", "-q", "--skip-bad",

@@ -107,7 +107,7 @@ def test_bad_file_stops_the_ingest_before_anything_is_stored(tmp_path, base_crow
     Path(tmp_path / "recs" / "zz-broken.csv").write_text("time_s,x\n0,1\n")
     with Store(f"sqlite:///{tmp_path / 'm.db'}", raw_dir=tmp_path / "raw", durable=False) as s:
         s.add_bridge("B", span_m=33.0)
-        with pytest.raises(InputError, match="nothing stored"):
+        with pytest.raises(InputError, match=r"nothing stored \(skip_bad=True stores the rest\)$"):
             ingest_paths(s, "B", [tmp_path / "recs"], identify_options=FAST)
         assert s.recording_count("B") == 0
         rep = ingest_paths(s, "B", [tmp_path / "recs"], identify_options=FAST, skip_bad=True)

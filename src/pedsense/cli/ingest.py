@@ -5,6 +5,7 @@ Thin: parse, call :func:`pedsense.crowd.pipeline.ingest_paths`, print.
 
 from __future__ import annotations
 
+import importlib.util
 from pathlib import Path
 from typing import Annotated
 
@@ -57,7 +58,7 @@ def ingest_command(
 
     from pedsense.cli import progress_bar
     from pedsense.crowd.aggregate import QUICK_IDENTIFY_OPTIONS
-    from pedsense.crowd.pipeline import ingest_paths
+    from pedsense.crowd.pipeline import UnreadableFilesError, ingest_paths
 
     check_activity(activity)
     if mass is not None:
@@ -65,6 +66,8 @@ def ingest_command(
     if workers is not None and scheduler is not None:
         raise InputError("give either --workers or --scheduler, not both")
     check_workers(workers)
+    if scheduler is not None and importlib.util.find_spec("distributed") is None:
+        raise InputError("--scheduler needs Dask distributed: pip install 'pedsense[dask]'")
     for p in paths:
         if not p.exists():
             raise InputError(f"{p}: no such file or folder")
@@ -100,6 +103,8 @@ def ingest_command(
                                       scheduler=scheduler, skip_bad=skip_bad, progress=progress,
                                       identify_options=dict(QUICK_IDENTIFY_OPTIONS) if quick
                                       else None)
+            except UnreadableFilesError as exc:  # the library names its skip_bad=True
+                raise InputError(f"{exc.summary} (use --skip-bad to store the rest)") from None
             except KeyboardInterrupt:
                 prog.stop()
                 typer.echo(_interrupted(done), err=True)

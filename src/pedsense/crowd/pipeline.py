@@ -644,7 +644,8 @@ def _run_dask(
         from distributed import Client, as_completed
     except ImportError:
         raise InputError(
-            "--scheduler needs Dask distributed: pip install 'pedsense[dask]'"
+            "running on a Dask scheduler (scheduler=...) needs Dask distributed: "
+            "pip install 'pedsense[dask]'"
         ) from None
     own = not hasattr(scheduler, "submit")
     client = _connect(Client, scheduler) if own else scheduler
@@ -841,6 +842,27 @@ def _member_bytes(name: str) -> bytes:
     raise InputError(f"{name}: cannot find its bytes")
 
 
+class UnreadableFilesError(InputError):
+    """:func:`ingest_paths` without ``skip_bad`` found files it cannot read or identify, and
+    stored nothing.
+
+    ``errors``: each such file's one-line message, in input order (at least one);
+    :attr:`summary` says the first and how many more, and the message adds that
+    ``skip_bad=True`` stores the rest (a caller with its own name for that, such as
+    ``pedsense ingest --skip-bad``, says :attr:`summary` with it).
+    """
+
+    def __init__(self, errors: Sequence[str]) -> None:
+        self.errors = tuple(errors)
+        super().__init__(f"{self.summary} (skip_bad=True stores the rest)")
+
+    @property
+    def summary(self) -> str:
+        """``"<first file's error> (and N more); nothing stored"``."""
+        more = f" (and {len(self.errors) - 1} more)" if len(self.errors) > 1 else ""
+        return f"{self.errors[0]}{more}; nothing stored"
+
+
 @dataclass(frozen=True)
 class IngestReport:
     """Outcome of :func:`ingest_paths`."""
@@ -887,7 +909,8 @@ def ingest_paths(
     """Read, identify and store every recording under ``paths`` for ``bridge``.
 
     Without ``skip_bad``, a file that cannot be read or identified stops the
-    ingest before anything is stored (:class:`InputError` naming the file(s)). A file
+    ingest before anything is stored (:class:`UnreadableFilesError`, an :class:`InputError`
+    naming the file(s)). A file
     found by walking a folder or zip that is plainly no recording is skipped instead
     (:attr:`IngestReport.skipped`); when every file is, that is an :class:`InputError`.
     A file already stored for the bridge (the same bytes: :func:`raw_sha256`,
@@ -922,8 +945,7 @@ def ingest_paths(
                          + f": {what}: {first.skipped}")
     bad = [p for p in processed if p.error is not None]
     if bad and not skip_bad:
-        more = f" (and {len(bad) - 1} more)" if len(bad) > 1 else ""
-        raise InputError(f"{bad[0].error}{more}; nothing stored (use --skip-bad to store the rest)")
+        raise UnreadableFilesError(tuple(p.error for p in bad if p.error is not None))
     outcomes = iter(ingest_processed(
         store, b.name, processed,
         progress=(lambda n: progress("store", n)) if progress else None,
