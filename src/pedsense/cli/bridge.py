@@ -105,9 +105,10 @@ def bridge_set(
         if value is not None:
             check(value)
     with _open(db) as store:
-        before = store.get_bridge(name)
-        b = store.update_bridge(
-            before.name, new_name=rename, span_m=span, notes=notes,
+        # before and after from the change's own transaction: another process changing the
+        # bridge meanwhile cannot make "(was ...)" wrong
+        before, b = store.change_bridge(
+            name, new_name=rename, span_m=span, notes=notes,
             **({"mass_per_length_kgm": None if unknown_mass else mass}
                if mass is not None or unknown_mass else {}))
         n = store.recording_count(b.name) if span is not None else 0

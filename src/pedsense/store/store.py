@@ -30,7 +30,7 @@ from datetime import UTC, datetime
 from operator import itemgetter
 from pathlib import Path
 from types import EllipsisType
-from typing import Any, TypeVar
+from typing import Any, NamedTuple, TypeVar
 
 import numpy as np
 import sqlalchemy as sa
@@ -76,6 +76,13 @@ from pedsense.store.types import (
 )
 
 T = TypeVar("T")
+
+
+class BridgeChange(NamedTuple):
+    """What :meth:`Store.change_bridge` did: the bridge just before and just after."""
+
+    before: Bridge
+    after: Bridge
 
 #: A bridge given by name or as returned by the store.
 BridgeRef = str | Bridge
@@ -476,7 +483,8 @@ class Store:
                       mass_per_length_kgm: float | None | EllipsisType = ...) -> Bridge:
         """Change a bridge's name, span, notes or deck mass per length (one transaction);
         what is not given stays. ``mass_per_length_kgm=None`` forgets the mass (``...``, the
-        default, keeps it). Returns the bridge as changed.
+        default, keeps it). Returns the bridge as changed (:meth:`change_bridge` also returns
+        it as it was).
 
         A new span changes what later ingests pass to identification and the modal mass the
         consensus derives from a mass per length; peaks stored before were identified with
@@ -486,6 +494,22 @@ class Store:
         ------
         UnknownBridgeError, DuplicateBridgeError, InputError
             No such bridge; the new name is another bridge's (regardless of case); a bad value.
+        """
+        return self.change_bridge(name, new_name=new_name, span_m=span_m, notes=notes,
+                                  mass_per_length_kgm=mass_per_length_kgm).after
+
+    def change_bridge(self, name: BridgeRef, *, new_name: str | None = None,
+                      span_m: float | None = None, notes: str | None = None,
+                      mass_per_length_kgm: float | None | EllipsisType = ...) -> BridgeChange:
+        """:meth:`update_bridge`, returning the bridge as it was just before the change and
+        as changed, both read in the change's own transaction (the bridge's row locked on
+        PostgreSQL, the database on SQLite): "span 34 m (was 33 m)" is then what this change
+        did, even with another process changing the bridge meanwhile.
+
+        Raises
+        ------
+        UnknownBridgeError, DuplicateBridgeError, InputError
+            As :meth:`update_bridge`.
         """
         values: dict[str, Any] = {}
         if new_name is not None:
@@ -498,8 +522,12 @@ class Store:
             values["mass_per_length_kgm"] = check_mass_per_length(mass_per_length_kgm)
         b = S.bridges
 
-        def tx(conn: sa.Connection) -> Bridge:
-            bridge = self._get_bridge(conn, name)
+        def tx(conn: sa.Connection) -> BridgeChange:
+            found = self._get_bridge(conn, name)
+            # the row as this transaction changes it: another writer waits (PostgreSQL's
+            # FOR UPDATE; SQLite's BEGIN IMMEDIATE already excludes every other writer)
+            bridge = _bridge_from_row(conn.execute(
+                sa.select(b).where(b.c.id == found.id).with_for_update()).one())
             if "name" in values:
                 folded = values["name"].casefold()
                 for (bid, other) in conn.execute(sa.select(b.c.id, b.c.name)):
@@ -509,7 +537,8 @@ class Store:
                                                       else f" as {other!r}"))
             if values:
                 conn.execute(sa.update(b).where(b.c.id == bridge.id).values(**values))
-            return self._get_bridge(conn, values.get("name", bridge.name))
+            return BridgeChange(bridge, _bridge_from_row(
+                conn.execute(sa.select(b).where(b.c.id == bridge.id)).one()))
 
         try:
             return self._retrying(tx)
