@@ -30,6 +30,11 @@ def _default_workers() -> int:
     return max(1, min(2, os.cpu_count() or 1))
 
 
+def _notes(n: int) -> str:
+    """``, N note(s)`` (statements the data cannot test), or nothing."""
+    return f", {n} note{'s' * (n > 1)}" if n else ""
+
+
 #: what the studies write: ``<study>.<ext>`` and ``<study>_<what>.<ext>``
 STUDY_FILE_TYPES = (".png", ".csv", ".json")
 
@@ -106,13 +111,14 @@ def reproduce_cmd(
 
             summary: dict = {}
             write_staged([("reproduce all", out, write_all)])
-        checks = [c for s in summary["studies"] for c in s["checks"]]
-        agree = sum(c["agrees"] for c in checks)
+        verdicts = [c["agrees"] for s in summary["studies"] for c in s["checks"]]
+        agree = sum(v is True for v in verdicts)
+        total = sum(v is not None for v in verdicts)
         if json_out:
             typer.echo(json.dumps(summary, indent=2))
         else:
             typer.echo(f"wrote {out / 'report.md'} and {out / 'report.html'}: "
-                       f"{agree}/{len(checks)} checks agree with the paper "
+                       f"{agree}/{total} checks agree with the paper{_notes(len(verdicts) - total)} "
                        f"({summary['meta']['wall_time_s']:.0f} s)")
         return
     _check_targets(out, [what])
@@ -135,10 +141,12 @@ def reproduce_cmd(
         else:
             typer.echo(json.dumps(result.to_dict(), indent=2))
         return
-    agree = sum(c.passed for c in result.checks)
+    from pedsense.studies.common import count_checks
+
+    agree, total, notes = count_checks(result.checks)
     for c in result.checks:
-        typer.echo(f"[{'agrees' if c.passed else 'differs'}] {c.statement}: {c.measured}")
-    typer.echo(f"{what}: {agree}/{len(result.checks)} checks agree; wrote "
+        typer.echo(f"[{c.verdict}] {c.statement}: {c.measured}")
+    typer.echo(f"{what}: {agree}/{total} checks agree{_notes(notes)}; wrote "
                + ", ".join(str(p) for p in files))
 
 

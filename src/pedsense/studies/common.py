@@ -23,18 +23,39 @@ Progress = Callable[[], None] | None
 
 @dataclass
 class Check:
-    """One of the paper's statements tested on computed data."""
+    """One of the paper's statements tested on computed data, or a note: a statement the
+    computed data cannot test (a reading of a plot, or a consequence of the set-up alone),
+    shown with what was measured and counted neither as agreeing nor as differing."""
 
     statement: str
-    passed: bool
+    #: the verdict; ``None`` for a note
+    passed: bool | None
     measured: str
     #: why the computation differs from the statement, where that is known (the report shows
     #: it beside a check that differs)
     why: str = ""
 
+    @property
+    def is_note(self) -> bool:
+        return self.passed is None
+
+    @property
+    def verdict(self) -> str:
+        """``"agrees"``, ``"differs"`` or ``"note"``."""
+        return "note" if self.passed is None else ("agrees" if self.passed else "differs")
+
     def to_dict(self) -> dict[str, Any]:
-        return {"statement": self.statement, "agrees": bool(self.passed), "measured": self.measured,
+        return {"statement": self.statement,
+                "agrees": None if self.passed is None else bool(self.passed),
+                "verdict": self.verdict, "measured": self.measured,
                 "why_it_may_differ": self.why}
+
+
+def count_checks(checks: Sequence[Check]) -> tuple[int, int, int]:
+    """(agreeing, checks, notes) of ``checks``; notes are not checks."""
+    agree = sum(c.passed is True for c in checks)
+    notes = sum(c.is_note for c in checks)
+    return agree, len(checks) - notes, notes
 
 
 @dataclass
@@ -53,9 +74,14 @@ class StudyResult:
         statement (shown in the report where it does)."""
         self.checks.append(Check(statement, bool(passed), measured, why))
 
+    def note(self, statement: str, measured: str) -> None:
+        """Record a statement the computed data cannot test, with what was measured and why
+        it cannot test it (``measured``); the report shows it as a note, not a verdict."""
+        self.checks.append(Check(statement, None, measured))
+
     @property
     def agrees(self) -> bool:
-        return all(c.passed for c in self.checks)
+        return all(c.passed for c in self.checks if not c.is_note)
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -142,6 +168,18 @@ def peak_snr_db(spec: Spectrum, f_hz: float, half_width_hz: float | None = None,
     if not (np.isfinite(a) and np.isfinite(fl) and fl > 0):
         return float("nan")
     return float(20.0 * np.log10(a / fl))
+
+
+def isolated_mode_snr_db(spec: Spectrum, f_hz: float, damping_ratio: float) -> float:
+    """:func:`peak_snr_db` of a noise-free mode alone on ``spec``'s frequency grid: the
+    acceleration response |f² / (f₀² − f² + 2iξ f₀ f)| of a mode at ``f_hz`` with
+    ``damping_ratio`` to a white force. The most a mode of that width can score; a broad bump
+    scores far less than a narrow line (about 13 dB at ξ = 1.9 %, 32 Hz, Δf = 1/22 Hz)."""
+    f = spec.frequency_hz
+    a = f**2 / np.hypot(f_hz**2 - f**2, 2.0 * damping_ratio * f_hz * f)
+    alone = Spectrum(f, a, spec.resolution_hz, spec.bin_spacing_hz, spec.kind, spec.window,
+                     spec.sample_rate_hz, spec.n_samples)
+    return peak_snr_db(alone, f_hz, damping_ratio=damping_ratio)
 
 
 def prominence_db(spec: Spectrum, f_hz: float, half_width_hz: float = 0.3,

@@ -21,7 +21,9 @@ from typing import Any
 from pedsense.recordings.writers import atomic_write_text
 from pedsense.studies import paper
 from pedsense.studies.common import (
+    Check,
     StudyResult,
+    count_checks,
     limit_blas_threads,
     process_pool,
     write_json,
@@ -146,10 +148,35 @@ NO_REASON = "no reason known; docs/reproduction.md discusses the study"
 
 
 def _why(c: Any) -> str:
-    """The "why it differs" cell: empty for a check that agrees."""
-    if c.passed:
+    """The "why it differs" cell: empty for a check that agrees and for a note."""
+    if c.passed or c.is_note:
         return ""
     return c.why or NO_REASON
+
+
+#: the verdict column: markdown mark and HTML text per verdict
+_MARK = {"agrees": "✅", "differs": "❌", "note": "ℹ️ note"}
+
+
+def _all_checks(results: list[StudyResult]) -> list[Check]:
+    return [c for r in results for c in r.checks]
+
+
+def _count_cell(checks: list[Check]) -> str:
+    """``agreeing/checks``, with the notes beside them when there are any."""
+    agree, total, notes = count_checks(checks)
+    return f"{agree}/{total}" + (f" (+{notes} note{'s' * (notes > 1)})" if notes else "")
+
+
+def _headline(results: list[StudyResult]) -> str:
+    agree, total, notes = count_checks(_all_checks(results))
+    out = f"{agree} of {total} checks agree with the paper."
+    if notes == 1:
+        out += " 1 statement is a note: the computed data cannot test it (shown, not counted)."
+    elif notes:
+        out += (f" {notes} statements are notes: the computed data cannot test them (shown, not "
+                "counted).")
+    return out
 
 
 def _pngs(r: StudyResult) -> list[str]:
@@ -157,23 +184,22 @@ def _pngs(r: StudyResult) -> list[str]:
 
 
 def render_markdown(results: list[StudyResult], meta: dict[str, Any]) -> str:
-    agree = sum(c.passed for r in results for c in r.checks)
-    total = sum(len(r.checks) for r in results)
     out = [
         "# pedsense: reproduction of *Pedestrian-sensed indirect footbridge frequency identification*",
         "",
         f"Generated {meta['generated_utc']} UTC by `pedsense reproduce all` (seed {meta['seed']}, "
         f"{meta['workers']} worker(s), {meta['wall_time_s']:.0f} s). Each study shows the paper's "
         "statement, the figure reproduced from simulation, and each statement checked on the "
-        "computed data (✅ agrees, ❌ differs — differences are reported, not hidden).",
+        "computed data (✅ agrees, ❌ differs — differences are reported, not hidden; ℹ️ note: a "
+        "statement the computed data cannot test, such as a reading of a plot or a consequence "
+        "of the set-up alone).",
         "",
-        f"**{agree} of {total} checks agree with the paper.**",
+        f"**{_headline(results)}**",
         "",
         "| study | checks agreeing |",
         "|---|---|",
     ]
-    out += [f"| [{r.name}](#{r.name}) {r.title} | {sum(c.passed for c in r.checks)}/{len(r.checks)} |"
-            for r in results]
+    out += [f"| [{r.name}](#{r.name}) {r.title} | {_count_cell(r.checks)} |" for r in results]
     for r in results:
         out += ["", f"## {r.name}", "", f"### {r.title}", "", f"> **Paper:** {r.paper_statement}", ""]
         if r.name == "table3":
@@ -195,13 +221,16 @@ def render_markdown(results: list[StudyResult], meta: dict[str, Any]) -> str:
         for png in _pngs(r):
             out += [f"![{r.name}]({png})", ""]
         out += ["| paper's statement | agrees | measured | why it differs |", "|---|---|---|---|"]
-        out += [f"| {_md_cell(c.statement)} | {'✅' if c.passed else '❌'} | {_md_cell(c.measured)} "
+        out += [f"| {_md_cell(c.statement)} | {_MARK[c.verdict]} | {_md_cell(c.measured)} "
                 f"| {_md_cell(_why(c))} |" for c in r.checks]
         data = [p.name for p in r.files if p.suffix != ".png"]
         out += ["", "Data: " + ", ".join(f"[{d}]({d})" for d in data)]
     out += ["", "---", "", "All numbers above are computed by this run; see `summary.json` for every "
             "finding.", ""]
     return "\n".join(out)
+
+
+_CLASS = {"agrees": "ok", "differs": "bad", "note": "note"}
 
 
 def _h(s: Any) -> str:
@@ -216,18 +245,16 @@ def _html_table(head: list[str], rows: list[list[str]]) -> str:
 
 def render_html(results: list[StudyResult], meta: dict[str, Any], out: Path) -> str:
     """One HTML file with every PNG embedded (base64), no external resources."""
-    agree = sum(c.passed for r in results for c in r.checks)
-    total = sum(len(r.checks) for r in results)
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'><title>pedsense reproduction</title>",
         "<style>body{font-family:sans-serif;max-width:1100px;margin:auto;padding:1em}"
         "table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:3px 6px;"
-        "font-size:90%}.ok{color:#070}.bad{color:#b00}blockquote{background:#f4f4f4;padding:.5em;"
+        "font-size:90%}.ok{color:#070}.bad{color:#b00}.note{color:#555}blockquote{background:#f4f4f4;padding:.5em;"
         "margin:.5em 0}img{max-width:100%}</style></head><body>",
         "<h1>pedsense: reproduction of <i>Pedestrian-sensed indirect footbridge frequency "
         "identification</i></h1>",
         f"<p>Generated {_h(meta['generated_utc'])} UTC, seed {meta['seed']}, "
-        f"{meta['wall_time_s']:.0f} s. <b>{agree} of {total} checks agree with the paper.</b></p>",
+        f"{meta['wall_time_s']:.0f} s. <b>{_h(_headline(results))}</b></p>",
     ]
     for r in results:
         parts.append(f"<h2 id='{r.name}'>{_h(r.name)}: {_h(r.title)}</h2>")
@@ -241,8 +268,8 @@ def render_html(results: list[StudyResult], meta: dict[str, Any], out: Path) -> 
             b64 = base64.b64encode((out / png).read_bytes()).decode("ascii")
             parts.append(f"<img alt='{_h(png)}' src='data:image/png;base64,{b64}'>")
         rows = "".join(
-            f"<tr><td>{_h(c.statement)}</td><td class='{'ok' if c.passed else 'bad'}'>"
-            f"{'agrees' if c.passed else 'differs'}</td><td>{_h(c.measured)}</td>"
+            f"<tr><td>{_h(c.statement)}</td><td class='{_CLASS[c.verdict]}'>"
+            f"{c.verdict}</td><td>{_h(c.measured)}</td>"
             f"<td>{_h(_why(c))}</td></tr>"
             for c in r.checks)
         parts.append("<table><tr><th>paper's statement</th><th></th><th>measured</th>"
