@@ -101,7 +101,8 @@ STATEMENTS: dict[str, str] = {
     "fig15": (
         "Fig. 15: at 1.1 m/s (f_p = 1.7 Hz) the 2nd harmonic 3.4 Hz masks f_b1; faster "
         "gaits separate f_b1 from the harmonics but widen the camel hump and coarsen the "
-        "resolution; at 3.3 m/s f_b1 is identified as 3.4965 Hz (about 0.1 Hz low)."
+        "resolution, lowering the identification accuracy (conclusion v); at 3.3 m/s f_b1 is "
+        "identified as 3.4965 Hz (about 0.1 Hz low)."
     ),
     "fig16": (
         "Fig. 16: with 2 % noise the signal keeps its shape; at 20 % it becomes irregular."

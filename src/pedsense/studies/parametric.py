@@ -19,6 +19,7 @@ from pedsense.studies.common import (
     Progress,
     StudyResult,
     hump_pair,
+    isolated_mode_snr_db,
     peak_amplitude,
     peak_snr_db,
     spectra_of,
@@ -49,14 +50,46 @@ def _modes(sim: Simulation) -> list[float]:
     return list(c) if c else list(sim.truth["bridge_frequencies_hz"][:3])
 
 
-def _blind(sim: Simulation, modes: list[float]) -> tuple[list[float | None], float | None]:
-    """pedsense's identify() (activity hint, plus speed/span for walkers), matched to ``modes``."""
+def _identify(sim: Simulation) -> Any:
+    """pedsense's identify() on pedestrian 0's record (activity hint, plus speed/span for
+    walkers)."""
     p = sim.scenario.pedestrians[0]
     hints: dict[str, Any] = {"activity": p.activity}
     if p.activity == "walking":
         hints.update(speed_mps=p.resolved_speed_mps, span_m=sim.scenario.bridge.length_m)  # type: ignore[union-attr]
-    idn = blind_identify(sim.recording(0), **hints)
+    return blind_identify(sim.recording(0), **hints)
+
+
+def _blind(sim: Simulation, modes: list[float]) -> tuple[list[float | None], float | None]:
+    """:func:`_identify`'s bridge frequencies matched to ``modes``, and its pacing rate."""
+    idn = _identify(sim)
     return match(idn.bridge_frequencies_hz, modes, DETECT_FRACTION), idn.pacing_hz
+
+
+def _label_near(idn: Any, f_hz: float) -> str | None:
+    """What identification called its peak nearest ``f_hz`` (within :data:`DETECT_FRACTION`):
+    ``"pacing k=4"``, ``"hump"``, ``"unknown"``, ...; None without a peak there."""
+    near = [p for p in idn.peaks if abs(p.frequency_hz - f_hz) <= DETECT_FRACTION * f_hz]
+    if not near:
+        return None
+    p = min(near, key=lambda q: abs(q.frequency_hz - f_hz))
+    return f"{p.label} k={p.harmonic}" if p.label == "pacing" and p.harmonic else p.label
+
+
+def missed_modes_text(modes: list[float], blind: list[float | None], labels: list[str | None],
+                      pacing_hz: float | None, first: int = 0) -> str:
+    """What blind identification made of each mode from ``first`` on that it did not report:
+    the label of its peak there and the mode's ratio to the pacing rate."""
+    parts = []
+    for n in range(first, len(modes)):
+        if blind[n] is not None:
+            continue
+        f = modes[n]
+        ratio = f" = {f / pacing_hz:.2f} f_p" if pacing_hz else ""
+        what = ("no peak reported there" if labels[n] is None else
+                f"its peak labelled {labels[n]}")
+        parts.append(f"f_b{n + 1} = {f:.2f} Hz{ratio}: {what}")
+    return ("; blind misses " + "; ".join(parts)) if parts else ""
 
 
 #: a bridge peak is "visible" (identifiable knowing where to look, as in the paper's plots)
@@ -181,9 +214,11 @@ def fig14(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
                 _fmt(trend(key, 2)),
                 why="not what the paper's model gives: Eq. (1) scales every body parameter with "
                     "M_p, so the body passes f_b3 alike at every mass (pedestrian/bridge "
-                    f"{_fmt(t3)}), while the damping it adds to mode 3 grows with mass "
-                    f"(ξ3 = {_fmt(z3)} %), so the bridge's f_b3, and the body's with it, falls; "
-                    "the same on ambient seeds 0, 1, 2")
+                    f"{_fmt(t3)}, within {_spread_pct(t3):.1f} %), while the damping it adds to "
+                    f"mode 3 {'grows' if _monotone(z3, True) else 'changes'} with mass "
+                    f"(ξ3 = {_fmt(z3)} %), so the bridge's f_b3, and the body's with it, "
+                    f"{'falls' if _monotone(trend(key, 2), False) else 'does not rise steadily'}"
+                    " (docs/reproduction.md: the same on ambient seeds 0, 1, 2)")
         r.check(f"{key}: amplitude at f_b2 decreases with mass", _monotone(trend(key, 1), False),
                 _fmt(trend(key, 1)))
     r.check("standing/jumping at 9.9 m: vibration amplitude (peak |a|) increases with mass",
@@ -207,6 +242,36 @@ def fig14(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
 
 
 # ------------------------------------------------------------------ Fig. 15: gait
+def accuracy_with_speed(gaits: list[dict[str, Any]]) -> tuple[bool, str, str]:
+    """The check of "a higher walking speed reduces frequency resolution, thereby lowering
+    identification accuracy" (§4.2, conclusion v): (verdict, measured, why).
+
+    ``gaits``, slowest first, each with ``paper_method_fb1_hz`` (None: no peak found),
+    ``true_fb1_hz`` and ``resolution_hz`` (1/T of its record). The resolution itself is the
+    record's length, set by the crossing time T = L/v, so it cannot be a result; what the
+    record decides is the error, which must be larger at the fastest gait than at the slowest.
+    """
+    res_hz = [g["resolution_hz"] for g in gaits]
+    true = [g["true_fb1_hz"] for g in gaits]
+    est = [g["paper_method_fb1_hz"] for g in gaits]
+    err = [None if e is None else e - t for e, t in zip(est, true, strict=True)]
+    passed = err[0] is not None and err[-1] is not None and abs(err[-1]) > abs(err[0])
+    measured = (f"Δf = {_fmt(res_hz)} Hz (1/T with T = L/v, the crossing time: set by the "
+                "speed, not a result); paper-method f_b1 − true = "
+                + ", ".join("no peak" if e is None else f"{e:+.4f}" for e in err) + " Hz")
+    # the error of an FFT bin: where the true frequency falls on the record's grid k/T, plus
+    # whole bins where the random response tops a bin beside the nearest one
+    grid = [round(t / d) * d - t for t, d in zip(true, res_hz, strict=True)]
+    off = [None if e is None else round((e - q) / d) for e, q, d in zip(err, grid, res_hz, strict=True)]
+    why = (f"an FFT bin's error is where the true f_b1 ({true[0]:.4f} Hz) falls on each record's "
+           f"grid k/T, whose nearest bin lies {_fmt([abs(q) for q in grid])} Hz from it, plus a "
+           "whole bin where the random response tops the bin beside it ("
+           + ", ".join("—" if k is None else f"{k:+d}" if k else "0" for k in off) + " bins); what grows "
+           f"with speed is the bound Δf/2 ({_fmt([d / 2 for d in res_hz])} Hz), not the error "
+           "of a given frequency")
+    return passed, measured, why
+
+
 def fig15(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
     """Fig. 15: the four gaits of Table 2, one crossing each."""
     from pedsense.studies import plotting as P
@@ -246,36 +311,75 @@ def fig15(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
     r.files.append(P.save(fig, out / "fig15.png"))
     r.findings = res
     slow = res["slow"]
+    s34 = slow["strongest_peak_3_to_4hz"]
     r.check("slow walk (1.1 m/s): the 2nd harmonic 3.4 Hz is the strongest peak near f_b1 (masks it)",
-            slow["strongest_peak_3_to_4hz"] is not None
-            and abs(slow["strongest_peak_3_to_4hz"] - 3.4) <= slow["resolution_hz"],
-            f"strongest peak in 3-4 Hz at {slow['strongest_peak_3_to_4hz']:.3f} Hz; "
-            f"blind f_b1: {_fmt_hz(slow['blind_identified_hz'][:1])}")
+            s34 is not None and abs(s34 - 3.4) <= slow["resolution_hz"],
+            ("no peak in 3-4 Hz" if s34 is None else f"strongest peak in 3-4 Hz at {s34:.3f} Hz")
+            + f"; blind f_b1: {_fmt_hz(slow['blind_identified_hz'][:1])}")
     jog = res["jog"]
     r.check("jogging (3.3 m/s): f_b1 identified (paper method) within one bin of the paper's 3.4965 Hz",
             jog["paper_method_fb1_hz"] is not None
             and abs(jog["paper_method_fb1_hz"] - paper.JOG_IDENTIFIED_FB1_HZ) <= jog["resolution_hz"] + 5e-4,
-            f"{jog['paper_method_fb1_hz']:.4f} Hz (Δf = {jog['resolution_hz']:.4f} Hz), the bin "
-            f"{'nearest' if abs(jog['paper_method_fb1_hz'] - jog['true_fb1_hz']) <= jog['resolution_hz'] / 2 else 'next to'} "
-            f"the true {jog['true_fb1_hz']:.4f} Hz; the paper's 3.4965 Hz (0.1 Hz low) lies "
-            f"{(jog['paper_method_fb1_hz'] - paper.JOG_IDENTIFIED_FB1_HZ) / jog['resolution_hz']:.1f} "
-            "bin(s) below it: the coarse resolution shows as a bin's difference, not as the paper's "
-            "low estimate")
+            _jog_measured(jog))
     splits = [res[g]["hump_mode2"]["half_split_hz"] if res[g]["hump_mode2"] else float("nan")
               for g in GAIT_ORDER]
     r.check("the camel hump widens with speed (mode-2 half split increases)",
             bool(np.all(np.diff(splits) > 0)),
             "half splits " + _fmt(splits) + " Hz vs theory " + _fmt(
                 [2 * GAITS[g].speed_mps / 66 for g in GAIT_ORDER]))
-    res_hz = [res[g]["resolution_hz"] for g in GAIT_ORDER]
-    r.check("faster crossings give a coarser resolution 1/T", bool(np.all(np.diff(res_hz) > 0)),
-            _fmt(res_hz) + " Hz")
+    ok, measured, why = accuracy_with_speed([res[g] for g in GAIT_ORDER])
+    r.check("faster crossings coarsen the resolution 1/T and so lower the identification "
+            "accuracy: the paper method's f_b1 error at 3.3 m/s exceeds the one at 1.1 m/s",
+            ok, measured, why=why)
     r.files.append(write_spectra(out / "fig15_spectra.csv", spectra))
     r.files.append(write_json(out / "fig15.json", r.to_dict()))
     return r
 
 
+def _jog_measured(jog: dict[str, Any]) -> str:
+    """Where the jog's paper-method f_b1 lies, in bins, from the true f_b1 and from the paper's."""
+    pm, d, true = jog["paper_method_fb1_hz"], jog["resolution_hz"], jog["true_fb1_hz"]
+    if pm is None:
+        return f"no peak within ±5 % of the true {true:.4f} Hz (Δf = {d:.4f} Hz)"
+    from_true = round((pm - true) / d)
+    from_paper = round((pm - paper.JOG_IDENTIFIED_FB1_HZ) / d)
+    where = ("the bin nearest" if from_true == 0 else
+             f"{abs(from_true)} bin(s) {'above' if from_true > 0 else 'below'}")
+    out = f"{pm:.4f} Hz (Δf = {d:.4f} Hz), {where} the true {true:.4f} Hz; "
+    if from_paper == 0:
+        return out + "the paper's bin"
+    out += (f"the paper's 3.4965 Hz (0.1 Hz low) lies {abs(from_paper)} bin(s) "
+            f"{'below' if from_paper > 0 else 'above'} it")
+    if from_true == 0 and from_paper == 1:
+        out += (": the check holds by its one-bin tolerance, not by reading f_b1 a bin low as "
+                "the paper did")
+    return out
+
+
 # ------------------------------------------------------------------ Figs. 16-17: noise
+#: Eq. (10)'s noise has the standard deviation E_c σ_s; n samples estimate a standard deviation
+#: to 1/sqrt(2(n − 1)) (1.5 % for a 22 s record at 100 Hz), so 5 % is over three of those
+EQ10_TOLERANCE = 0.05
+
+
+def eq10_noise_ratios(series: dict[str, dict[float, tuple[np.ndarray, np.ndarray]]],
+                      ) -> dict[str, dict[str, float]]:
+    """std(s_c − s) / (E_c σ_s) per record and noise level E_c > 0: 1 for Eq. (10)'s noise.
+
+    ``series``: name -> {E_c: (contaminated s_c, noise-free s)}.
+    """
+    return {name: {f"{lv:g}": float(np.std(np.asarray(sc, float) - np.asarray(s, float))
+                                    / (lv * np.std(np.asarray(s, float))))
+                   for lv, (sc, s) in levels.items() if lv > 0}
+            for name, levels in series.items()}
+
+
+def eq10_check(ratios: dict[str, dict[str, float]], tolerance: float = EQ10_TOLERANCE) -> bool:
+    """Every ratio of :func:`eq10_noise_ratios` within ``tolerance`` of 1."""
+    vals = [v for d in ratios.values() for v in d.values()]
+    return bool(vals) and all(np.isfinite(v) and abs(v - 1.0) <= tolerance for v in vals)
+
+
 def _noise_runs(seed: int, progress: Progress) -> dict[str, dict[float, Simulation]]:
     runs: dict[str, dict[float, Simulation]] = {}
     for act in ("standing", "jumping", "walking"):
@@ -294,28 +398,81 @@ def fig16(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
     fig, ax = P.figure(3, 1, width=10)
     corr: dict[str, dict[str, float]] = {}
     cols: dict[str, np.ndarray] = {}
+    pairs: dict[str, dict[float, tuple[np.ndarray, np.ndarray]]] = {}
     for i, act in enumerate(("standing", "jumping", "walking")):
-        corr[act] = {}
+        corr[act], pairs[act] = {}, {}
         series = []
         for lv in (0.0, 0.02, 0.20):
             sim = simulate(paper_scenario(act, seed=seed, noise_level=lv))  # type: ignore[arg-type]
             a = sim.pedestrian_acceleration_mps2[0]
             c = sim.pedestrian_acceleration_clean_mps2[0]
             corr[act][f"{lv:g}"] = float(np.corrcoef(a, c)[0, 1])
+            pairs[act][lv] = (a, c)
             series.append((f"{lv * 100:g} % noise", a))
             cols[f"{act}_{lv * 100:g}pct"] = a
             _tick(progress)
         P.time_panel(ax[i, 0], sim.time_s, series, tmax=5.0, title=f"({'abc'[i]}) {act}")
     r.files.append(P.save(fig, out / "fig16.png"))
-    r.findings = {"correlation_with_clean": corr}
-    r.check("2 % noise keeps the signal shape (correlation with the clean signal > 0.999)",
-            all(v["0.02"] > 0.999 for v in corr.values()),
-            _fmt([v["0.02"] for v in corr.values()]))
-    r.check("20 % noise makes it visibly irregular (correlation < 0.99)",
-            all(v["0.2"] < 0.99 for v in corr.values()), _fmt([v["0.2"] for v in corr.values()]))
+    ratios = eq10_noise_ratios(pairs)
+    r.findings = {"correlation_with_clean": corr, "noise_std_over_level_times_signal_std": ratios}
+    r.check("the noise is Eq. (10)'s: the contaminated signal deviates from the noise-free one by "
+            f"E_c σ_s at 2 % and 20 % (standard deviation within {100 * EQ10_TOLERANCE:g} %)",
+            eq10_check(ratios), "std(s_c − s) / (E_c σ_s) = " + "; ".join(
+                f"{act} " + ", ".join(f"{x:.3f}" for x in v.values()) for act, v in ratios.items()))
+    # Eq. (10) fixes the correlation of s_c with s at 1/sqrt(1 + E_c²) whatever s is, so no
+    # number computed from the simulation can test "keeps its shape" / "irregular"
+    r.note("2 % noise keeps the signal shape; 20 % makes it irregular",
+           "correlation with the noise-free signal "
+           + ", ".join(f"{v['0.02']:.4f}" for v in corr.values()) + " at 2 %, "
+           + ", ".join(f"{v['0.2']:.3f}" for v in corr.values()) + " at 20 % (standing, jumping, "
+           "walking); "
+           f"by Eq. (10) it is 1/√(1 + E_c²) = {1 / np.sqrt(1 + 0.02**2):.4f} and "
+           f"{1 / np.sqrt(1 + 0.2**2):.3f} for any signal, so it measures the noise level, not "
+           "the simulation: \"similar\" and \"irregular\" are readings of Fig. 16")
     r.files.append(write_columns(out / "fig16_time.csv", {"time_s": sim.time_s, **cols}))
     r.files.append(write_json(out / "fig16.json", r.to_dict()))
     return r
+
+
+def _lost(found: list[bool], snr0: list[float], snr20: list[float], modes: range) -> list[str]:
+    return [f"blind identification lost f_b{n + 1} at 20 % ({snr20[n]:.1f} dB over its floor, "
+            f"{snr0[n]:.1f} dB clean)" for n in modes if not found[n]]
+
+
+def _standing_noise_why(found: list[bool], snr0: list[float], snr20: list[float],
+                        fb3_below_fb1_db: float) -> str:
+    """Why the standing record at 20 % differs from "f_b1, f_b2 remain, f_b3 lost", from its
+    numbers (blind finds, SNR over the local floor clean and at 20 %)."""
+    parts = _lost(found, snr0, snr20, range(2))
+    if found[2]:
+        if snr20[2] >= VISIBLE_SNR_DB:
+            parts.append(
+                f"not a matter of criterion: f_b3 stands {snr20[2]:.1f} dB over its local floor at "
+                f"20 % ({snr0[2]:.1f} dB clean), a peak any reading finds; in this standing record "
+                f"f_b3 is only {-fb3_below_fb1_db:.1f} dB below f_b1 (the ambient force on every "
+                "DOF excites the higher modes' accelerations about as strongly as mode 1), so "
+                "noise of 20 % of the record's σ does not bury it; the paper's f_b3 must have "
+                "been far weaker relative to f_b1, which its stated excitation does not explain")
+        else:
+            parts.append(f"blind identification still reports f_b3 although it stands only "
+                         f"{snr20[2]:.1f} dB over its local floor at 20 % ({snr0[2]:.1f} dB clean)")
+    return "; ".join(parts)
+
+
+def _walking_noise_why(found: list[bool], snr0: list[float], snr20: list[float]) -> str:
+    """Why the walker at 20 % differs from "f_b1 remains, f_b2 and f_b3 lost", from its numbers."""
+    spread = max(snr20) - min(snr20)
+    if spread <= 3.0:
+        head = (f"at 20 % all three modes stand within {spread:.1f} dB of each other over their "
+                f"local floors ({_fmt(snr20)} dB), so which survives blind is decided by a dB or "
+                "two")
+    else:
+        head = f"at 20 % the modes stand {_fmt(snr20)} dB over their local floors"
+    parts = [head + " (found f_b1..3 = " + ", ".join(str(bool(f)) for f in found) + ")"]
+    if snr0[1] > snr0[0] and snr0[2] > snr0[0]:
+        parts.append(f"clean, this walker's f_b2 and f_b3 stand higher than f_b1 ({_fmt(snr0)} dB), "
+                     "where the paper's f_b1 outlasts them")
+    return "; ".join(parts)
 
 
 def fig17(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
@@ -359,22 +516,14 @@ def fig17(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
     s0, s20 = snr["standing"]["0"], snr["standing"][hi]
     r.check("standing, 20 %: f_b1 and f_b2 still identified blind, f_b3 lost",
             st[0] and st[1] and not st[2], f"found f_b1..3 = {st}",
-            why=f"not a matter of criterion: f_b3 stands {s20[2]:.1f} dB over its local floor at "
-                f"20 % ({s0[2]:.1f} dB clean), a peak any reading finds; in this standing record "
-                f"f_b3 is only {-rel3_db:.1f} dB below f_b1 (the ambient force on every DOF excites the "
-                "higher modes' accelerations as strongly as mode 1), so noise of 20 % of the "
-                "record's σ cannot bury it; the paper's f_b3 must have been far weaker relative "
-                "to f_b1, which its stated excitation does not explain")
+            why=_standing_noise_why(st, s0, s20, rel3_db))
     ju = found["jumping"][hi]
     r.check("jumping, 20 %: f_b3 unidentifiable", not ju[2], f"found f_b1..3 = {ju}")
     wa = found["walking"][hi]
     w0, w20 = snr["walking"]["0"], snr["walking"][hi]
     r.check("walking, 20 %: f_b2 and f_b3 lost, f_b1 remains", wa[0] and not wa[1] and not wa[2],
             f"found f_b1..3 = {wa}",
-            why=f"at 20 % all three modes stand alike over their local floors ({_fmt(w20)} dB), at "
-                "the margin of blind detection, so which survives is decided by a dB or two; clean, "
-                f"this walker's f_b2 and f_b3 stand higher than f_b1 ({_fmt(w0)} dB), where the "
-                "paper's f_b1 outlasts them")
+            why=_walking_noise_why(wa, w0, w20))
     r.check("noise does not alter the spectral amplitude at f_b1 (20 %/clean within ±20 %)",
             all(0.8 < v[0] < 1.2 for v in amp_ratio.values()),
             "; ".join(f"{k} {v[0]:.2f}" for k, v in amp_ratio.items()))
@@ -402,13 +551,15 @@ def fig18(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
         ped, _ = spectra_of(sim, station=None)
         true = sim.truth["bridge_frequencies_hz"][:3]
         modes = _modes(sim)
-        blind, fp = _blind(sim, modes)
+        idn = _identify(sim)
+        blind, fp = match(idn.bridge_frequencies_hz, modes, DETECT_FRACTION), idn.pacing_hz
         res[str(case)] = {
             "activity": spec["activity"], "ei_Nm2": spec["ei"], "fe_hz": true,
             "paper_hz": list(spec["paper_hz"]), "modes_seen_hz": modes,
             "above_nyquist": [f >= ped.nyquist_hz for f in true],
             "paper_method_hz": [paper_bin(ped, f) for f in modes],
             "blind_identified_hz": blind, "blind_pacing_hz": fp,
+            "blind_label_near_modes": [_label_near(idn, f) for f in modes],
             "snr_db": _snr(ped, modes, _damping(sim)), "visible": _visible(ped, modes, _damping(sim)),
             "amplitude_pacing_mps2": [peak_amplitude(ped, k * 2.0) for k in (1, 2, 3)],
         }
@@ -450,15 +601,58 @@ def fig18(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
             "(not reported as a bridge frequency blind)",
             c4["visible"][1] and c4["visible"][2] and c4["blind_identified_hz"][0] is None,
             f"SNR f_b2, f_b3 {_fmt(c4['snr_db'][1:])} dB; blind {_fmt_hz(c4['blind_identified_hz'])}"
-            + ("" if c4["blind_identified_hz"][1] is not None else
-               " (blind misses f_b2 = 8.0 Hz and f_b3 = 18.0 Hz, the 4th and 9th multiples of the "
-               "2 Hz pacing, whose lines pedsense blanks)"))
+            + missed_modes_text(c4["modes_seen_hz"], c4["blind_identified_hz"],
+                                c4["blind_label_near_modes"], c4["blind_pacing_hz"], first=1))
     r.files.append(write_spectra(out / "fig18_spectra.csv", spectra))
     r.files.append(write_json(out / "fig18.json", r.to_dict()))
     return r
 
 
 # ------------------------------------------------------------------ Fig. 19: damping
+def _damped_invisible_why(spec, modes: list[float], zetas: list[float], snr_db: list[float],
+                          found: list[bool]) -> str:
+    """Why a mode at ξ = 1 % is not "visible", from the record: each such mode's level over
+    the spectrum around it beside what the same mode alone and noise-free would score."""
+    parts = []
+    for n, (f, z, v) in enumerate(zip(modes, zetas, snr_db, strict=True)):
+        if v >= VISIBLE_SNR_DB:
+            continue
+        h = z * f
+        ref = isolated_mode_snr_db(spec, f, z)
+        text = (f"f_b{n + 1} (ξ{n + 1} = {100 * z:.2f} %, Rayleigh damping fitted to ξ at modes 1 "
+                f"and 2) is a bump ±{h:.2f} Hz wide (half power) that stands {v:.1f} dB over the "
+                f"spectrum 4 to {4 + 1.5 / h:.1f} half-widths away, where the same mode alone and "
+                f"noise-free scores {ref:.1f} dB")
+        if ref >= VISIBLE_SNR_DB:
+            text += ("; a broad bump this low is a judgement call of the plot reader, and "
+                     "pedsense's blind identification " + ("reports it" if found[n] else
+                                                           "does not report it either"))
+        else:
+            text += ": so broad a mode cannot reach the visibility threshold at all"
+        parts.append(text)
+    return "; ".join(parts)
+
+
+def _walker_damping_why(visible: dict[str, list[bool]], snr_db: dict[str, list[float]],
+                        amp_5pct: float, amp_5pct_quiet: float) -> str:
+    """Why the walker's f_b1 differs from "visible at ξ = 1 % and 2 %, not at 5 %"."""
+    parts = [f"f_b1 is not visible at ξ = {lv} ({snr_db[lv][0]:.1f} dB)" for lv in ("0.01", "0.02")
+             if not visible[lv][0]]
+    if visible["0.05"][0]:
+        text = f"not known: at ξ = 5 % f_b1 stands {snr_db['0.05'][0]:.1f} dB over the spectrum around it"
+        if amp_5pct_quiet < 0.1 * amp_5pct:
+            text += ("; it is the ambient force's resonance, not the walker's (without the "
+                     f"ambient force its amplitude falls from {amp_5pct:.2g} to "
+                     f"{amp_5pct_quiet:.2g} m/s²), so its level over the ambient floor does not "
+                     "depend on how strong the paper's ambient force was; the paper's reading of "
+                     "its plot called it lost")
+        else:
+            text += (f"; without the ambient force its amplitude is {amp_5pct_quiet:.2g} against "
+                     f"{amp_5pct:.2g} m/s², so the walker's own force carries much of it")
+        parts.append(text)
+    return "; ".join(parts)
+
+
 def fig19(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
     """Fig. 19: Rayleigh damping ξ = 1/2/5 % (and 0 for reference)."""
     from pedsense.studies import plotting as P
@@ -470,6 +664,7 @@ def fig19(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
     visible: dict[str, dict[str, list[bool]]] = {}
     snr: dict[str, dict[str, list[float]]] = {}
     zeta: dict[str, dict[str, list[float]]] = {}
+    modes_of: dict[str, list[float]] = {}
     spectra = {}
     for i, act in enumerate(("standing", "jumping", "walking")):
         amps[act], found[act], visible[act], snr[act], zeta[act] = {}, {}, {}, {}, {}
@@ -486,6 +681,7 @@ def fig19(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
             zeta[act][f"{xi:g}"] = _damping(sim)
             series.append((f"ξ = {xi * 100:g} %", ped))
             spectra[f"{act}_xi{xi:g}"] = ped
+            modes_of[act] = modes
             _tick(progress)
         P.spectrum_panel(ax[i, 0], series, modes=sim.truth["bridge_frequencies_hz"][:3], log=True,
                          pacing=[2, 4, 6] if act == "walking" else (), title=f"({'abc'[i]}) {act}")
@@ -504,19 +700,13 @@ def fig19(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
         dec = all(_monotone([amps[act][lv][n] for lv in levels], False) for n in range(3))
         r.check(f"{act}: higher damping lowers all three bridge peaks (1 → 2 → 5 %)", dec,
                 "; ".join(f"f_b{n + 1}: {_fmt([amps[act][lv][n] for lv in levels])}" for n in range(3)))
-        z3 = zeta[act]["0.01"][2]
-        f3 = _modes(sim)[2]
         r.check(f"{act}: ξ = 1 %: f_b1..f_b3 remain visible (>= 10 dB over the local floor)",
                 all(visible[act]["0.01"]),
                 f"visible {visible[act]['0.01']} ({_fmt(snr[act]['0.01'])} dB); "
                 f"blind {found[act]['0.01']}",
-                why=f"Rayleigh damping fitted to ξ at modes 1 and 2 gives mode 3 ξ3 = {100 * z3:.2f} %: "
-                    f"a bump ±{z3 * f3:.2f} Hz wide (half power), which stands "
-                    f"{snr[act]['0.01'][2]:.1f} dB over the spectrum 4 to {4 + 1.5 / (z3 * f3):.1f} "
-                    "half-widths away, where an "
-                    "isolated noise-free mode of that width reaches 13.5 dB; a broad bump this low "
-                    "is a judgement call of the plot reader, and pedsense's blind identification "
-                    "does not report it either")
+                why=_damped_invisible_why(spectra[f"{act}_xi0.01"], modes_of[act],
+                                          zeta[act]["0.01"], snr[act]["0.01"],
+                                          found[act]["0.01"]))
     pace = [amps["walking"][lv][3:] for lv in levels]
     change = [p5 / p1 for p1, p5 in zip(pace[0], pace[-1], strict=True)]
     r.check("walking: the pacing peaks are unaffected by damping (5 %/1 % within ±25 %)",
@@ -526,11 +716,7 @@ def fig19(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
             vw["0.01"][0] and vw["0.02"][0] and not vw["0.05"][0],
             "visible " + "; ".join(f"ξ={lv}: {vw[lv][0]}" for lv in levels)
             + " | blind " + "; ".join(f"ξ={lv}: {found['walking'][lv][0]}" for lv in levels),
-            why=f"not known: at ξ = 5 % f_b1 stands {snr['walking']['0.05'][0]:.1f} dB over the "
-                "spectrum around it; it is the ambient force's resonance, not the walker's (without "
-                f"the ambient force its amplitude falls from {amps['walking']['0.05'][0]:.2g} to "
-                f"{a_quiet:.2g} m/s²), so its level over the ambient floor does not depend on how "
-                "strong the paper's ambient force was; the paper's reading of its plot called it lost")
+            why=_walker_damping_why(vw, snr["walking"], amps["walking"]["0.05"][0], a_quiet))
     r.files.append(write_spectra(out / "fig19_spectra.csv", spectra))
     r.files.append(write_json(out / "fig19.json", r.to_dict()))
     return r
