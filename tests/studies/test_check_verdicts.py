@@ -116,6 +116,9 @@ def test_standing_noise_reason_names_what_was_lost():
     # f_b3 still found and far over its floor: the reason the report gave for seed 0
     why = _standing_noise_why([True, True, True], [38.2, 24.1, 33.8], [34.2, 23.5, 28.5], -7.5)
     assert why.startswith("not a matter of criterion: f_b3 stands 28.5 dB")
+    assert "f_b3 is only 7.5 dB below f_b1" in why
+    why = _standing_noise_why([True, True, True], [32.0, 24.1, 32.4], [30.0, 23.5, 33.2], 0.7)
+    assert "f_b3 stands 0.7 dB above f_b1" in why and "below" not in why
     # f_b1 lost instead (seed 2): the f_b3 story is not the reason
     why = _standing_noise_why([False, True, False], [38.0, 24.0, 20.0], [9.0, 20.0, 6.0], -7.5)
     assert why == "blind identification lost f_b1 at 20 % (9.0 dB over its floor, 38.0 dB clean)"

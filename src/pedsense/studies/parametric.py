@@ -440,7 +440,7 @@ def _lost(found: list[bool], snr0: list[float], snr20: list[float], modes: range
 
 
 def _standing_noise_why(found: list[bool], snr0: list[float], snr20: list[float],
-                        fb3_below_fb1_db: float) -> str:
+                        fb3_over_fb1_db: float) -> str:
     """Why the standing record at 20 % differs from "f_b1, f_b2 remain, f_b3 lost", from its
     numbers (blind finds, SNR over the local floor clean and at 20 %)."""
     parts = _lost(found, snr0, snr20, range(2))
@@ -449,7 +449,9 @@ def _standing_noise_why(found: list[bool], snr0: list[float], snr20: list[float]
             parts.append(
                 f"not a matter of criterion: f_b3 stands {snr20[2]:.1f} dB over its local floor at "
                 f"20 % ({snr0[2]:.1f} dB clean), a peak any reading finds; in this standing record "
-                f"f_b3 is only {-fb3_below_fb1_db:.1f} dB below f_b1 (the ambient force on every "
+                + (f"f_b3 is only {-fb3_over_fb1_db:.1f} dB below f_b1" if fb3_over_fb1_db < 0
+                   else f"f_b3 stands {fb3_over_fb1_db:.1f} dB above f_b1")
+                + " (the ambient force on every "
                 "DOF excites the higher modes' accelerations about as strongly as mode 1), so "
                 "noise of 20 % of the record's σ does not bury it; the paper's f_b3 must have "
                 "been far weaker relative to f_b1, which its stated excitation does not explain")
