@@ -9,6 +9,7 @@ crowdsensing commands share (``--db``, opening the store, ``--since``/``--until`
 from __future__ import annotations
 
 import json
+from contextlib import contextmanager
 from typing import Annotated
 
 import typer
@@ -29,10 +30,12 @@ MASS_HELP = ("Deck mass per length in kg/m, if known (drawings). The consensus t
              "pedestrian's added-mass shift from it: more accurate than blind.")
 
 
-def _open(db: str | None, *, create: bool = False):  # noqa: ANN202 - returns a pedsense.store.Store
-    """The store at ``db``; only ``bridge add`` creates a SQLite file (a mistyped path for any
-    other command is an error, not a new empty database)."""
-    from pedsense.store import Store, StoreNotFoundError
+@contextmanager
+def _open(db: str | None, *, create: bool = False):  # noqa: ANN202 - yields a pedsense.store.Store
+    """``with _open(db) as store``: the store at ``db``, closed at the end; only ``bridge add``
+    creates a SQLite file (a mistyped path for any other command is an error, not a new
+    empty database). An unknown bridge is said with the command that adds it."""
+    from pedsense.store import Store, StoreNotFoundError, UnknownBridgeError
     from pedsense.store.engine import parse_url, sqlite_path
 
     url = parse_url(db)
@@ -40,11 +43,21 @@ def _open(db: str | None, *, create: bool = False):  # noqa: ANN202 - returns a 
         raise InputError(f"--db {db} is an in-memory database, which keeps nothing "
                          "after the command ends; give a file, e.g. sqlite:///pedsense.db")
     try:
-        return Store(db, create=create)
+        store = Store(db, create=create)
     except StoreNotFoundError as exc:
         where = f" --db {db}" if db is not None else ""
         raise StoreNotFoundError(f"{exc}; `pedsense bridge add NAME --span M{where}` creates it",
                                  default_location=exc.default_location) from None
+    with store:
+        try:
+            yield store
+        except UnknownBridgeError as exc:
+            name = getattr(exc, "bridge", None)
+            if name is None:
+                raise
+            # the store's message says Store.add_bridge; a command line adds it so
+            raise UnknownBridgeError(f"{exc.summary}; add it with: pedsense bridge add "
+                                     f"{name!r} --span M") from None
 
 
 @bridge.command("add")

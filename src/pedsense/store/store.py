@@ -440,7 +440,10 @@ class Store:
         Raises
         ------
         UnknownBridgeError
-            Naming the bridge and the ones that exist.
+            Naming the bridge and the ones that exist, and saying to add it with
+            :meth:`add_bridge`. Every method given an unknown bridge raises it so; its
+            ``bridge`` attribute is the name asked for and ``summary`` the message without
+            that advice (for a caller, such as the CLI, with its own way to add a bridge).
         """
         with self._read() as conn:
             return self._get_bridge(conn, name)
@@ -463,9 +466,10 @@ class Store:
                 if known
                 else "no bridges yet"
             )
-            raise UnknownBridgeError(
-                f"unknown bridge {name!r} ({hint}); add it with: pedsense bridge add {name!r} --span M"
-            )
+            summary = f"unknown bridge {name!r} ({hint})"
+            exc = UnknownBridgeError(f"{summary}; add it with add_bridge({name!r}, span_m=...)")
+            exc.bridge, exc.summary = name, summary  # see get_bridge
+            raise exc
         return _bridge_from_row(row)
 
     def set_bridge_mass(self, name: BridgeRef, mass_per_length_kgm: float | None) -> Bridge:
