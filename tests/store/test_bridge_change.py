@@ -42,17 +42,18 @@ def test_a_refused_change_changes_nothing(store: Store) -> None:
     assert store.get_bridge("B").span_m == 20.0
 
 
+@pytest.mark.parametrize("db_url", ["postgresql"], indirect=True)
 def test_before_is_read_after_a_concurrent_change_commits(store: Store) -> None:
     """On PostgreSQL (READ COMMITTED) a plain read of the row would not wait for another
     transaction's uncommitted change: ``before`` would be the value that change replaces.
-    The change locks the row first, so it waits and sees the other change."""
+    The change locks the row first, so it waits and sees the other change. (PostgreSQL
+    only: on SQLite, BEGIN IMMEDIATE lets no other writer in at all.)"""
     import threading
     import time
 
     import sqlalchemy as sa
 
-    if store.backend != "postgresql":
-        pytest.skip("SQLite: BEGIN IMMEDIATE lets no other writer in at all")
+    assert store.backend == "postgresql"
     store.add_bridge("B", 33.0)
     other = sa.create_engine(store.engine.url)
     result: list[object] = []
