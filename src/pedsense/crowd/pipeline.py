@@ -422,8 +422,6 @@ def _zip_tasks(path: Path, hints: dict[str, Any], exports: Sequence[str] = ()) -
     A member's start-time stand-in is its own time
     (:func:`pedsense.crowd.start_times.zip_member_time`; an export folder, or a member that is
     itself a zip export: the earliest of its files'), else the archive's modification time."""
-    from pedsense.store.raw import HashedBytes  # ingest hashes them: once, here
-
     tasks = []
     mtime = path.stat().st_mtime
     with zipfile.ZipFile(path) as zf:
@@ -432,15 +430,15 @@ def _zip_tasks(path: Path, hints: dict[str, Any], exports: Sequence[str] = ()) -
         for folder, files in folders.items():
             t, source = earliest_time(files.values()) or (mtime, MTIME_SOURCE)
             tasks.append(RecordingTask(f"{path}/{folder.rstrip('/')}", None,
-                                       HashedBytes(_folder_zip(zf, files)), None, t, **hints,
-                                       walked=True, mtime_source=source))
+                                       _folder_zip(zf, files), None, t, **hints, walked=True,
+                                       mtime_source=source))
         for n in sorted(members):
             if not n.lower().endswith(RECORDING_SUFFIXES) or n.lower().endswith(".json"):
                 continue
             if is_junk(n) or _export_of(n, folders.keys()) is not None:
                 continue
             side = str(PurePosixPath(n).with_suffix(".json"))
-            data = HashedBytes(zf.read(members[n]))
+            data = zf.read(members[n])
             csv = n.lower().endswith(".csv")
             sidecar = zf.read(members[side]) if csv and side in members else None
             own = _export_zip_time(data) if n.lower().endswith(".zip") else None
@@ -718,15 +716,12 @@ def ingest_processed(
     *,
     chunk_size: int = 200,
     progress: Callable[[int], None] | None = None,
-    raws: Sequence[Any] | None = None,
 ) -> list[IngestOutcome]:
     """Store processed recordings (not failed or skipped ones) in chunks; outcomes in input order.
 
     Each chunk is one :meth:`Store.ingest_many` transaction; a file already stored
     for the bridge, or the same samples from another file (:func:`signal_fingerprint`), is a
-    no-op reported as such. ``raws``: per processed recording, its raw file as hashed
-    already (a :class:`pedsense.store.raw.HashedFile` or ``HashedBytes``, which the store
-    does not hash again), or None to read it again from ``path``/``name``.
+    no-op reported as such.
     """
     from pedsense.store import IngestItem, PeakRow, RecordingInfo
 
@@ -754,9 +749,7 @@ def ingest_processed(
         peaks = [PeakRow(f, a if math.isfinite(a) else 0.0, s if math.isfinite(s) else None,
                          lab[:32], u if math.isfinite(u) and u >= 0 else None)
                  for f, a, s, u, lab in pr.peaks if math.isfinite(f) and f > 0]
-        raw = raws[i] if raws is not None and raws[i] is not None else None
-        good.append((i, IngestItem(raw if raw is not None else _raw_source(pr.path, pr.name),
-                                   info, peaks)))
+        good.append((i, IngestItem(_raw_source(pr.path, pr.name), info, peaks)))
     for k in range(0, len(good), chunk_size):
         part = good[k : k + chunk_size]
         res = store.ingest_many(bridge, [it for _, it in part])
@@ -786,30 +779,16 @@ def raw_sha256(task: RecordingTask) -> str | None:
     """Hex SHA-256 of what the store would keep as ``task``'s raw file (its bytes as
     :func:`ingest_processed` stores them), or None where there is none to hash (a task that
     failed before reading, a file that cannot be read: processing reports those)."""
-    return _hashed_raw(task)[0]
-
-
-def _hashed_raw(task: RecordingTask) -> tuple[str | None, Any]:
-    """``(raw_sha256(task), the raw source as hashed)``: for the store to keep without
-    hashing it again, a ``HashedBytes`` of the task's bytes (a zip member's) or a
-    ``HashedFile`` (a file, whose hash the store uses only if the file is unchanged since:
-    :class:`pedsense.store.raw.HashedFile`); None for an export folder, whose zip is made
-    and hashed again when stored rather than kept in memory until then."""
-    from pedsense.store.raw import HashedBytes, hash_file, sha256_of
+    from pedsense.store.raw import sha256_of
 
     if task.error is not None:
-        return None, None
+        return None
     try:
-        if task.data is not None:  # expand_paths's are HashedBytes already
-            data = task.data if isinstance(task.data, HashedBytes) else HashedBytes(task.data)
-            return data.sha256, data
-        src = _raw_source(task.path, task.name)
-        if isinstance(src, str):
-            hashed = hash_file(src)
-            return hashed.sha256, hashed
-        return sha256_of(src), None
+        if task.data is not None:
+            return sha256_of(task.data)
+        return sha256_of(_raw_source(task.path, task.name))
     except (OSError, InputError, zipfile.BadZipFile):
-        return None, None
+        return None
 
 
 def stored_recordings_of_files(
@@ -829,15 +808,9 @@ def stored_recordings_of_files(
 def _stored_ids(store: Any, bridge: str, tasks: Sequence[RecordingTask]) -> list[int | None]:
     """Per task, the bridge's recording stored from the same bytes (:func:`raw_sha256`), or
     None; one store query for all."""
-    return [rid for rid, _ in _look_up(store, bridge, tasks)]
-
-
-def _look_up(store: Any, bridge: str, tasks: Sequence[RecordingTask]) -> list[tuple[int | None, Any]]:
-    """Per task, ``(the recording stored from the same bytes or None, the raw source as
-    hashed or None)`` (:func:`_hashed_raw`); one store query for all."""
-    hashed = [_hashed_raw(t) for t in tasks]
-    stored = store.stored_file_ids(bridge, [s for s, _ in hashed if s is not None])
-    return [(None if s is None else stored.get(s), raw) for s, raw in hashed]
+    shas = [raw_sha256(t) for t in tasks]
+    stored = store.stored_file_ids(bridge, [s for s in shas if s is not None])
+    return [None if s is None else stored.get(s) for s in shas]
 
 
 def _member_bytes(name: str) -> bytes:
@@ -953,13 +926,10 @@ def ingest_paths(
     all_tasks = expand_paths(paths_list, activity=activity,
                              pedestrian_mass_kg=pedestrian_mass_kg, span_m=b.span_m,
                              identify_options=identify_options)
-    # A file stored already (the same bytes) is not read or identified again. Each file is
-    # hashed once, here: the store keeps the new ones under this hash (a zip member's bytes
-    # as hashed; a file only if unchanged since, else hashed again: HashedFile).
-    looked_up = _look_up(store, b.name, all_tasks)
-    known = {i: rid for i, (rid, _) in enumerate(looked_up) if rid is not None}
+    # A file stored already (the same bytes) is not read or identified again.
+    known = {i: rid for i, rid in enumerate(_stored_ids(store, b.name, all_tasks))
+             if rid is not None}
     tasks = [t for i, t in enumerate(all_tasks) if i not in known]
-    raws = [raw for i, (_, raw) in enumerate(looked_up) if i not in known]
     if progress:
         progress("total", len(tasks))
     processed = run_tasks(
@@ -978,7 +948,7 @@ def ingest_paths(
         raise UnreadableFilesError(tuple(p.error for p in bad if p.error is not None))
     outcomes = iter(ingest_processed(
         store, b.name, processed,
-        progress=(lambda n: progress("store", n)) if progress else None, raws=raws,
+        progress=(lambda n: progress("store", n)) if progress else None,
     ))
     return IngestReport(tuple(
         IngestOutcome(t.name, known[i], False) if i in known else next(outcomes)
