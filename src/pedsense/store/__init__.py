@@ -39,6 +39,7 @@ from pedsense.store.raw import RawStore, sha256_of
 from pedsense.store.store import BridgeRef, Store, default_raw_dir
 from pedsense.store.types import (
     Bridge,
+    BridgeChange,
     ConsensusMode,
     ConsensusResult,
     IngestItem,
@@ -53,6 +54,7 @@ from pedsense.store.types import (
 
 __all__ = [
     "Bridge",
+    "BridgeChange",
     "BridgeRef",
     "ConsensusMode",
     "ConsensusResult",

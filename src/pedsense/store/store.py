@@ -30,7 +30,7 @@ from datetime import UTC, datetime
 from operator import itemgetter
 from pathlib import Path
 from types import EllipsisType
-from typing import Any, NamedTuple, TypeVar
+from typing import Any, TypeVar
 
 import numpy as np
 import sqlalchemy as sa
@@ -61,6 +61,7 @@ from pedsense.store.raw import RawBlob, RawStore, sha256_of
 from pedsense.store.types import (
     NAME_MAX,
     Bridge,
+    BridgeChange,
     ConsensusMode,
     ConsensusResult,
     IngestItem,
@@ -77,12 +78,6 @@ from pedsense.store.types import (
 
 T = TypeVar("T")
 
-
-class BridgeChange(NamedTuple):
-    """What :meth:`Store.change_bridge` did: the bridge just before and just after."""
-
-    before: Bridge
-    after: Bridge
 
 #: A bridge given by name or as returned by the store.
 BridgeRef = str | Bridge

@@ -334,6 +334,18 @@ class StoredRecording:
 
 
 @dataclass(frozen=True)
+class BridgeChange:
+    """What :meth:`pedsense.store.Store.change_bridge` did: the bridge just before and just
+    after the change, both read in its transaction."""
+
+    before: Bridge
+    after: Bridge
+
+    def __iter__(self) -> Iterator[Bridge]:  # ``before, after = store.change_bridge(...)``
+        return iter((self.before, self.after))
+
+
+@dataclass(frozen=True)
 class RemovalResult:
     """What :meth:`pedsense.store.Store.remove_recordings` removed.
 
