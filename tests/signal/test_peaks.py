@@ -6,7 +6,13 @@ from sigfixtures import FS, recording, time_axis, walker
 
 from pedsense.errors import InputError
 from pedsense.signal import identify, spectrum
-from pedsense.signal.peaks import false_alarm_probability, find_peaks, noise_floor, resolve_band
+from pedsense.signal.peaks import (
+    FLOOR_RELATIVE_WINDOW,
+    false_alarm_probability,
+    find_peaks,
+    noise_floor,
+    resolve_band,
+)
 
 
 def test_noise_floor_of_white_noise_is_the_rayleigh_median():
@@ -21,6 +27,65 @@ def test_noise_floor_of_white_noise_is_the_rayleigh_median():
     expected = sig_bin * np.sqrt(2 * np.log(2))
     mid = (s.frequency_hz > 5) & (s.frequency_hz < 45)
     assert np.median(fl[mid]) == pytest.approx(expected, rel=0.05)
+
+
+def _damped_mode_spectrum(f0, xi, duration=30.0, peak_over_background=1e4):
+    """The expected (noise-free) amplitude spectrum of one damped mode on a flat background:
+    sqrt(B + P / (1 + ((f - f0) / g)^2)), g = xi f0, with P / B = ``peak_over_background``."""
+    from pedsense.signal.types import Spectrum
+
+    df = 1.0 / duration
+    f = np.arange(0.0, FS / 2 + df / 2, df)
+    g = xi * f0
+    amp = np.sqrt(1.0 + peak_over_background / (1.0 + ((f - f0) / g) ** 2))
+    return Spectrum(f, amp, df, df, "amplitude", "hann", FS, int(duration * FS)), g
+
+
+def test_a_damped_modes_floor_does_not_cap_its_snr():
+    """Where a damped mode dominates the floor's window W, the running median is the mode's
+    own level W/4 from its centre, so its peak stands 10 log10(1 + (W / (4 g))^2) dB above the
+    floor however strong it is. A 2 %-damped mode at 7 Hz under the fixed 2 Hz window: 11.5 dB,
+    below the 12 dB a bridge mode needs; under the window widened to half the frequency
+    (3.5 Hz, or down to a 1.25 step narrower): 14-16 dB."""
+    spec, g = _damped_mode_spectrum(7.0, 0.02)
+    k = int(np.argmin(np.abs(spec.frequency_hz - 7.0)))
+    peak = spec.amplitude[k]
+
+    def snr_db(floor):
+        return 20 * np.log10(peak / floor[k])
+
+    def closed_form(w_hz):
+        return 10 * np.log10((1 + 1e4) / (1 + 1e4 / (1 + (w_hz / (4 * g)) ** 2)))
+
+    fixed = snr_db(noise_floor(spec, relative_window=0.0))
+    assert fixed == pytest.approx(closed_form(2.0), abs=0.3)
+    assert fixed < 12.0
+    widened = snr_db(noise_floor(spec, relative_window=FLOOR_RELATIVE_WINDOW))
+    assert closed_form(3.5 / 1.25) - 0.3 <= widened <= closed_form(3.5) + 0.3
+    assert widened > 14.0
+    # below 4 Hz half the frequency is under 2 Hz: the floor there is the fixed window's
+    low, _ = _damped_mode_spectrum(3.0, 0.02)
+    assert np.array_equal(noise_floor(low, relative_window=FLOOR_RELATIVE_WINDOW)[low.frequency_hz < 4.0],
+                          noise_floor(low, relative_window=0.0)[low.frequency_hz < 4.0])
+
+
+def test_the_widened_floor_stays_inside_the_band():
+    """Outside the analysis band the spectrum is drift or the anti-alias filter's roll-off:
+    the widened window never reaches there, so a roll-off above the band's top (here the
+    spectrum 60 dB down above 45 Hz) leaves the floor unchanged below the top's last 1 Hz
+    (half the fixed 2 Hz window, which does reach across)."""
+    rng = np.random.default_rng(5)
+    s = spectrum(rng.standard_normal(3000), FS)
+    from dataclasses import replace
+
+    cut = replace(s, amplitude=np.where(s.frequency_hz > 45.0, 1e-3, 1.0) * s.amplitude)
+    inside = s.frequency_hz <= 44.0
+    assert np.array_equal(noise_floor(s, relative_window=FLOOR_RELATIVE_WINDOW)[inside],
+                          noise_floor(cut, relative_window=FLOOR_RELATIVE_WINDOW)[inside])
+    # without the band limit a 0.5 f window at 40 Hz (30-50 Hz) would take in the roll-off
+    assert np.median(noise_floor(cut, band_hz=(1.0, 50.0), relative_window=FLOOR_RELATIVE_WINDOW)
+                     [(s.frequency_hz > 40) & inside]) < \
+        0.9 * np.median(noise_floor(s, relative_window=FLOOR_RELATIVE_WINDOW)[(s.frequency_hz > 40) & inside])
 
 
 def test_sinusoid_snr_matches_amplitude_over_floor():
@@ -116,13 +181,15 @@ def test_noise_p_value_is_calibrated_on_white_noise(duration):
     The share of white-noise records with a false mode must agree with the predicted
     probability at the 12 dB threshold, and a p-value below 0.05 must be about as rare as
     it says, in a short record (whose running median scatters most) and a long one.
-    Measured (600 / 200 seeds): 5 s 0.108 with a mode (predicted 0.122), 4.5 % with
-    p < 0.05; 22 s 0.150 (0.148), 4.5 %.
+    Measured (200 seeds): 5 s 0.100 with a mode (predicted 0.105), 5.5 % with p < 0.05;
+    22 s 0.055 (0.081), 3.5 %. With the fixed 2 Hz floor window before step 2's widening
+    (600 / 200 seeds): 5 s 0.108 (0.122), 4.5 %; 22 s 0.150 (0.148), 4.5 %: the wider median
+    scatters less, so fewer noise peaks pass 12 dB in the longer record.
     """
     t = time_axis(duration)
     n_bins = (45.0 - 1.0) * duration
-    expected = false_alarm_probability(12.0, n_bins, duration)
-    assert 0.08 < expected < 0.2
+    expected = false_alarm_probability(12.0, n_bins, duration, widened=True)  # blind, no comb
+    assert 0.05 < expected < 0.2
     with_mode, small_p = 0, 0
     seeds = 200
     for seed in range(seeds):

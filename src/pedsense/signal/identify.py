@@ -91,6 +91,7 @@ from pedsense.signal.pacing import (
     with_stride_lines,
 )
 from pedsense.signal.peaks import (
+    FLOOR_RELATIVE_WINDOW,
     false_alarm_probability,
     find_peaks,
     noise_floor,
@@ -395,6 +396,13 @@ def _body_gain(activity: str | None, mass: float | None, pacing: Any):
 BODY_RIPPLE_BELOW_DB = 6.0
 #: ... a candidate with less than this margin over the bridge threshold (dB) is a ripple.
 BODY_RIPPLE_MARGIN_DB = 2.0
+#: The stronger mode is looked for up to this frequency (Hz): sqrt(2) times the standing body's
+#: natural frequency (paper Eq. 1, mass-free: 5.74 Hz), where a base-driven body's
+#: transmissibility falls through 1 whatever its damping; above it the body no longer
+#: amplifies the deck's motion.
+_M, _, _K = standing_pedestrian(TYPICAL_BODY_MASS_KG)
+BODY_RIPPLE_TOP_HZ = float(np.sqrt(2.0) * natural_frequency_hz(_M, _K))
+del _M, _K
 
 
 def _body_mode_ripples(peaks: list[Peak], mode_of: dict[int, BridgeMode],
@@ -408,10 +416,19 @@ def _body_mode_ripples(peaks: list[Peak], mode_of: dict[int, BridgeMode],
     2026): 10 reported a lowest mode more than 3 % below the coupled f_b1; 5 of
     them were under 14 dB and 7-13 dB below the record's strongest mode, a
     combination none of the 487 true lowest modes showed.
+
+    The stronger mode stands for f_b1, so it is the strongest mode in the body's own band
+    (up to :data:`BODY_RIPPLE_TOP_HZ`, where the body's transmissibility falls through 1):
+    with the widened noise floor of step 2 a damped mode 2 at 4 f_b1 often reads 20-27 dB,
+    and as the record's strongest mode it made a true 13-14 dB f_b1 below it a "ripple" (4 of
+    2 100 dev validation records, seeds 1, 11, 5, 6, 21, 31, 41).
     """
     if len(mode_of) < 2:
         return []
-    top = max(mode_of, key=lambda i: peaks[i].snr)
+    in_band = [i for i in mode_of if peaks[i].frequency_hz <= BODY_RIPPLE_TOP_HZ]
+    if not in_band:
+        return []
+    top = max(in_band, key=lambda i: peaks[i].snr)
     top_f, top_db = peaks[top].frequency_hz, peaks[top].snr_db
     return [i for i in mode_of
             if peaks[i].frequency_hz < top_f
@@ -873,8 +890,11 @@ def identify(
     notes += step_notes
     spec = spectrum(rec)
     band = resolve_band(spec, band_hz)
-    # steps 2-3: noise floor, peaks with their sub-bin frequency (step 5b replaces all three)
-    floor = noise_floor(spec)
+    # steps 2-3: noise floor, peaks with their sub-bin frequency (step 5b replaces all three);
+    # a fixed sensor's record (declared standing, jumping or deck) has the floor widened with
+    # the frequency (:data:`peaks.FLOOR_RELATIVE_WINDOW`), a walker's keeps the 2 Hz window
+    widened = activity in FIXED_SENSOR
+    floor = _step_floor(spec, band, widened)
     peaks = find_peaks(spec, band_hz=band, floor=floor, min_snr_db=min_peak_snr_db)
     res = spec.resolution_hz
 
@@ -882,6 +902,13 @@ def identify(
     notes += step_notes
     base_lines, pacing, step_notes = _baseline_mask(baseline, band, pacing, activity)  # step 5
     notes += step_notes
+    if activity is None and pacing is None:
+        # blind, and no gait comb (nor a baseline's): no walker, so a fixed sensor's record;
+        # steps 2-3 again with the widened floor (the comb was looked for on the 2 Hz one, as
+        # in a walker's record)
+        widened = True
+        floor = _step_floor(spec, band, widened)
+        peaks = find_peaks(spec, band_hz=band, floor=floor, min_snr_db=min_peak_snr_db)
     half = blank_half_width_hz(res, blank_hz)
     stride_seen_hz = () if pacing is None else pacing.stride_lines_hz  # before own gait adds f_p/2
     pacing, own_gait, gait_mps2, rms_mps2 = _own_gait(rec, peaks, pacing, half, activity)
@@ -894,7 +921,8 @@ def identify(
     analysed = rec  # the record behind ``spec`` (the residual once pacing lines are removed)
     if remove_pacing_lines and pacing is not None:
         lines, analysed, spec, floor, peaks, labels, step_notes = _regress_pacing_lines(
-            rec, spec, floor, peaks, labels, pacing, base_lines, band, res, half, min_peak_snr_db)
+            rec, spec, floor, peaks, labels, pacing, base_lines, band, res, half, min_peak_snr_db,
+            widened)
         notes += step_notes
 
     labels = _pedestrian_labels(spec, peaks, labels, activity, mass, pacing, res)  # step 7
@@ -917,7 +945,7 @@ def identify(
         spec, fit_spec, peaks, labels, pairs, band, sel, activity, pacing, half)
     notes += step_notes
     mode_of, kept_pairs, duplicate_peaks, step_notes = _one_report_each(
-        spec, fit_spec, peaks, mode_of, pairs, band, sel["gain"], res)
+        spec, fit_spec, peaks, mode_of, pairs, band, sel["gain"], res, widened)
     notes += step_notes
     labelled, modes = _labelled_peaks(peaks, labels, mode_of, duplicate_peaks)
     modes.extend(m_ for _, m_ in kept_pairs)
@@ -926,7 +954,7 @@ def identify(
         body_filter)
     modes.extend(found)
     notes += step_notes
-    modes = _with_noise_p_values(modes, spec, band)  # step 9's p-values, in frequency order
+    modes = _with_noise_p_values(modes, spec, band, widened)  # step 9's p-values, in order
     if ripples_count:  # step 8
         notes.append(f"{ripples_count} peak(s) left 'unknown' as skirt ripples of a stronger peak")
     if pacing is not None and activity not in FIXED_SENSOR:  # step 6's: a moving sensor
@@ -1156,10 +1184,24 @@ def _pacing_labels(peaks: list[Peak], pacing: PacingEstimate | None, base_lines:
     return labels
 
 
+def _step_floor(spec: Spectrum, band: tuple[float, float], widened: bool,
+                ignore: np.ndarray | None = None) -> np.ndarray:
+    """Step 2's noise floor: the 2 Hz running median (:func:`peaks.noise_floor`), widened
+    with the frequency to :data:`peaks.FLOOR_RELATIVE_WINDOW` f inside ``band`` for a fixed
+    sensor's record (``widened``: declared standing, jumping or deck, or blind with no gait
+    comb). A damped bridge mode at 5-8 Hz fills a 2 Hz window and lifts its median, so its
+    peak cannot stand 12 dB over it; a walker's record keeps the 2 Hz window, which its
+    narrow pacing lines and their remnants were tuned with (widened there too, the walking
+    example listed 10 modes instead of 3)."""
+    return noise_floor(spec, ignore=ignore, band_hz=band,
+                       relative_window=FLOOR_RELATIVE_WINDOW if widened else 0.0)
+
+
 def _regress_pacing_lines(
     rec: Recording, spec: Spectrum, floor: np.ndarray, peaks: list[Peak],
     labels: dict[int, tuple[str, int | None]], pacing: PacingEstimate, base_lines: list[float],
     band: tuple[float, float], res: float, half: float, min_peak_snr_db: float,
+    widened: bool = False,
 ) -> tuple[list[tuple[float, float]], Recording, Spectrum, np.ndarray, list[Peak],
            dict[int, tuple[str, int | None]], list[str]]:
     """Step 5b: regress the narrow observed pacing lines (:func:`_pacing_lines`) out of ``rec``
@@ -1171,6 +1213,7 @@ def _regress_pacing_lines(
     and the residual's new ones (not on the comb, a baseline line or a line's remnant), in
     frequency order, with their labels re-indexed. Where no line is regressed (none narrow
     enough, or the record too long: :data:`MAX_LINE_REMOVAL_CELLS`) the inputs come back.
+    ``widened``: a fixed sensor's record, whose floor widens with the frequency (:func:`_step_floor`).
     """
     notes: list[str] = []
     analysed = rec
@@ -1191,7 +1234,7 @@ def _regress_pacing_lines(
         emptied = np.zeros(spec.frequency_hz.size, bool)
         for f_line, _ in lines:
             emptied |= np.abs(spec.frequency_hz - f_line) <= LINE_EMPTIED_BINS * spec.resolution_hz
-        floor = noise_floor(spec, ignore=emptied)
+        floor = _step_floor(spec, band, widened, ignore=emptied)
         kept = [(p, labels[i]) for i, p in enumerate(peaks) if i in labels]
         # what the envelope basis cannot hold of a line (entry/exit transients) leaks to
         # just beyond its +-2 bins: measured 2.6-3 bins out and 39-48 dB under the line,
@@ -1347,7 +1390,7 @@ def _bridge_modes(
 
 def _one_report_each(
     spec: Spectrum, fit_spec: Spectrum, peaks: list[Peak], mode_of: dict[int, BridgeMode],
-    pairs: list[Any], band: tuple[float, float], gain: Any, res: float,
+    pairs: list[Any], band: tuple[float, float], gain: Any, res: float, widened: bool = False,
 ) -> tuple[dict[int, BridgeMode], list[tuple[Any, BridgeMode]], set[int], list[str]]:
     """Step 9's one report per mode: each hump pair's mode (:func:`_hump_fit`, with its noise
     p-value :func:`humps.pair_false_alarm_probability`), the single-peak modes inside a fitted
@@ -1362,7 +1405,8 @@ def _one_report_each(
     n_band = band_bins(spec, band)
     pair_fits = [(h, _hump_fit(h, fit_spec, gain)) for h in pairs]
     pair_modes = [(h, replace(m_, noise_p_value=pair_false_alarm_probability(
-                      h, n_band, 1.0 / spec.resolution_hz))) for h, (m_, _, _) in pair_fits]
+                      h, n_band, 1.0 / spec.resolution_hz, widened)))
+                  for h, (m_, _, _) in pair_fits]
     in_pairs = _inside_pair_responses(peaks, mode_of, pair_fits, res)
     kept_singles, kept_pairs = _one_report_per_mode(
         {i: m_ for i, m_ in mode_of.items() if i not in in_pairs}, pair_modes, res)
@@ -1430,15 +1474,15 @@ def _resonant_modes(rec: Recording, lines: list[tuple[float, float]],
 
 
 def _with_noise_p_values(modes: list[BridgeMode], spec: Spectrum,
-                         band: tuple[float, float]) -> list[BridgeMode]:
+                         band: tuple[float, float], widened: bool = False) -> list[BridgeMode]:
     """``modes`` in frequency order, each with its noise p-value: a single peak's from its SNR
     (:func:`peaks.false_alarm_probability` over the band's independent bins); a hump pair's
-    and a resonant line's carry their own."""
+    and a resonant line's carry their own. ``widened``: SNRs over the widened floor."""
     n_band = band_bins(spec, band)
     return sorted((m_ if m_.noise_p_value is not None else replace(
         m_, noise_p_value=false_alarm_probability(
             20.0 * np.log10(m_.snr) if m_.snr > 0 else float("-inf"), n_band,
-            1.0 / spec.resolution_hz)) for m_ in modes),
+            1.0 / spec.resolution_hz, widened)) for m_ in modes),
         key=lambda m_: m_.frequency_hz)
 
 

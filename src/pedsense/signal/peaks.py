@@ -48,14 +48,41 @@ def resolve_band(spec: Spectrum, band_hz: tuple[float, float | None] | None) -> 
     return lo, hi
 
 
+#: The noise floor's window widens with frequency to this fraction of it (Hz per Hz; the
+#: window ``f -+ 0.25 f``), where that is wider than ``window_hz``: a damped mode's bandwidth
+#: grows as xi f (:func:`noise_floor`).
+FLOOR_RELATIVE_WINDOW = 0.5
+#: Successive window widths of the widening, as a factor (the window at f is the widest of
+#: these that fits ``FLOOR_RELATIVE_WINDOW f``, so up to this factor narrower).
+_FLOOR_WIDTH_STEP = 1.25
+
+
 def noise_floor(spec: Spectrum, window_hz: float = 2.0, min_bins: int = 31,
-                ignore: np.ndarray | None = None) -> np.ndarray:
-    """Running median of the spectrum over ``window_hz`` (at least ``min_bins`` bins, odd).
+                ignore: np.ndarray | None = None, *,
+                relative_window: float = 0.0,
+                band_hz: tuple[float, float | None] | None = None) -> np.ndarray:
+    """Running median of the spectrum over ``window_hz`` (at least ``min_bins`` bins, odd),
+    widened to ``relative_window`` times the frequency where that is wider (0, the default:
+    not widened; :func:`pedsense.signal.identify.identify` widens it to
+    :data:`FLOOR_RELATIVE_WINDOW` for a fixed sensor's record).
 
     A running median ignores narrow peaks (a lightly damped mode occupies a few
     bins), so it follows the broadband level that noise and the pedestrian's own
     heavily damped response produce. For a noise-only amplitude spectrum it
     equals the Rayleigh median, 1.18 sigma.
+
+    A damped mode is not narrow: its half-power half-width is xi f. Where such a mode
+    dominates a window of width W, the median over it is the mode's own level at W/4
+    from its centre, so the peak can stand no more than 10 log10(1 + (W / (4 xi f))^2) dB
+    over the floor, however strong it is: with W = 2 Hz, 11.5 dB at xi = 2 % and 7 Hz,
+    under the 12 dB a bridge mode needs. So the window widens with the frequency, to
+    ``relative_window`` f (0.5 f: 16 dB at 2 %, 12.7 dB at 3 %), but not beyond the analysis
+    band ``band_hz`` (default :func:`resolve_band`'s, 1 Hz to 90 % of Nyquist): outside it
+    the spectrum is drift or the anti-alias filter's roll-off, not the band's noise, and a
+    window reaching into the roll-off would lower the floor near the band's top. The
+    widened window is the widest of steps of ``_FLOOR_WIDTH_STEP`` from the ``window_hz``
+    one that fits; ``relative_window = 0`` keeps ``window_hz`` everywhere. A walker's record
+    keeps it: its narrow pacing lines and their remnants are what the 2 Hz median is for.
 
     ``ignore`` (a boolean mask over the bins) leaves bins out of every window: the
     median runs over the remaining bins in order and each ignored bin takes the
@@ -66,6 +93,8 @@ def noise_floor(spec: Spectrum, window_hz: float = 2.0, min_bins: int = 31,
     """
     if window_hz <= 0:
         raise InputError(f"noise-floor window must be positive, got {window_hz}")
+    if not relative_window >= 0:
+        raise InputError(f"noise-floor relative window must be 0 or more, got {relative_window}")
     size = max(int(min_bins), int(round(window_hz / spec.bin_spacing_hz)))
     amp = spec.amplitude
     keep = None
@@ -80,8 +109,23 @@ def noise_floor(spec: Spectrum, window_hz: float = 2.0, min_bins: int = 31,
         else:
             amp = amp[keep]
     size += 1 - size % 2
-    size = min(size, amp.size - (1 - amp.size % 2))
+    top = amp.size - (1 - amp.size % 2)  # the widest odd window the spectrum holds
+    size = min(size, top)
     floor = scipy.ndimage.median_filter(amp, size=max(size, 1), mode="nearest")
+    if relative_window > 0:
+        f = spec.frequency_hz if keep is None else spec.frequency_hz[keep]
+        lo, hi = resolve_band(spec, band_hz)
+        # the widest window (Hz) wanted at each bin: relative_window f, inside the band
+        want = np.minimum(relative_window * f, 2.0 * np.minimum(f - lo, hi - f))
+        width = size
+        while True:
+            width = int(round(width * _FLOOR_WIDTH_STEP))
+            width += 1 - width % 2
+            wider = want >= width * spec.bin_spacing_hz
+            if width > top or not wider.any():
+                break
+            floor = np.where(wider, scipy.ndimage.median_filter(amp, size=width, mode="nearest"),
+                             floor)
     if keep is None:
         return floor
     idx = np.flatnonzero(keep)
@@ -112,21 +156,50 @@ NOISE_PEAK_RATE_TABLE: tuple[tuple[float, float, float, float], ...] = (
     (256.0, -5.2789, 1.10205, -0.085898),
 )
 
+#: The same calibration with the widened floor (``noise_floor(relative_window=
+#: FLOOR_RELATIVE_WINDOW)``, which :func:`pedsense.signal.identify.identify` uses for a fixed
+#: sensor's record; Hann amplitude spectrum, log-parabola SNR): noise peaks per independent
+#: bin with SNR >= s dB, for records of T seconds, log10(rate) = c0 + c1 s + c2 s^2, rows
+#: ``(T, c0, c1, c2)``. Fitted (weighted by counts) to 2 million bins of white noise per
+#: length (100 Hz, band 1-45 Hz; ``scripts/calibrate_noise_peaks.py --widened``), within
+#: +-10 % of the measured rates where 100 or more peaks were counted (-23 % on the 85 at 6 s,
+#: 14 dB). The tail depends on T as the fixed window's does (at 12 dB: 8.3e-4 per bin at 4 s, 8.7e-5 at 22 s,
+#: 4.3e-5 at 256 s); the fixed 2 Hz window's table says 0.9-2.5 times these rates at 12 dB
+#: (most at 11-64 s: a wider median scatters less). Between rows the coefficients are
+#: interpolated in log T; outside 4-256 s the nearest row is used.
+NOISE_PEAK_RATE_TABLE_WIDENED: tuple[tuple[float, float, float, float], ...] = (
+    (4.0, 1.4706, -0.42489, 0.003785),
+    (6.0, 0.5334, -0.18547, -0.012355),
+    (8.0, -0.9287, 0.13579, -0.030665),
+    (11.0, -1.5588, 0.28783, -0.040028),
+    (16.0, -2.4231, 0.47697, -0.050599),
+    (22.0, -2.4934, 0.49873, -0.052452),
+    (32.0, -3.7973, 0.78395, -0.068064),
+    (45.0, -3.8039, 0.80245, -0.070167),
+    (64.0, -4.4764, 0.94701, -0.078004),
+    (90.0, -4.0841, 0.86696, -0.073896),
+    (128.0, -4.6797, 0.99037, -0.080453),
+    (180.0, -4.1518, 0.87972, -0.074653),
+    (256.0, -3.4729, 0.74965, -0.068705),
+)
 
-def noise_peak_rate(snr_db: float, duration_s: float) -> float:
+
+def noise_peak_rate(snr_db: float, duration_s: float, widened: bool = False) -> float:
     """Expected noise peaks per independent bin at ``snr_db`` or more in a ``duration_s`` record.
 
-    White-noise calibration (:data:`NOISE_PEAK_RATE_TABLE`); below 9 dB, where it was not
+    White-noise calibration (:data:`NOISE_PEAK_RATE_TABLE`; with ``widened``, of SNRs over the
+    widened floor, :data:`NOISE_PEAK_RATE_TABLE_WIDENED`); below 9 dB, where it was not
     fitted, the 9 dB rate is used (an upper bound there).
     """
-    tab = np.asarray(NOISE_PEAK_RATE_TABLE)
+    tab = np.asarray(NOISE_PEAK_RATE_TABLE_WIDENED if widened else NOISE_PEAK_RATE_TABLE)
     lt = np.log(np.clip(float(duration_s), tab[0, 0], tab[-1, 0]))
     c0, c1, c2 = (float(np.interp(lt, np.log(tab[:, 0]), tab[:, j])) for j in (1, 2, 3))
     s = max(float(snr_db), 9.0)
     return float(min(10.0 ** (c0 + c1 * s + c2 * s * s), 1.0))
 
 
-def false_alarm_probability(snr_db: float, n_bins: float, duration_s: float) -> float:
+def false_alarm_probability(snr_db: float, n_bins: float, duration_s: float,
+                            widened: bool = False) -> float:
     """Probability that noise alone puts a peak of ``snr_db`` or more somewhere in ``n_bins`` bins.
 
     ``n_bins`` counts independent bins (band width times the record length
@@ -134,12 +207,13 @@ def false_alarm_probability(snr_db: float, n_bins: float, duration_s: float) -> 
     ``1 - exp(-rate * n_bins)``. It judges a peak against white noise at the local floor
     only; a walker's record has other structure, and there a weak mode is wrong more
     often than this says (docs/identification.md, "Noise p-value"). NaN SNR gives 1.
+    ``widened``: the SNR is over the widened floor (``noise_floor(relative_window=...)``).
     """
     if np.isnan(snr_db):
         return 1.0
     if not np.isfinite(snr_db):
         return 1.0 if snr_db < 0 else 0.0
-    return float(-np.expm1(-noise_peak_rate(snr_db, duration_s) * max(float(n_bins), 0.0)))
+    return float(-np.expm1(-noise_peak_rate(snr_db, duration_s, widened) * max(float(n_bins), 0.0)))
 
 
 def find_peaks(
@@ -161,7 +235,7 @@ def find_peaks(
     """
     lo, hi = resolve_band(spec, band_hz)
     if floor is None:
-        floor = noise_floor(spec, floor_window_hz)
+        floor = noise_floor(spec, floor_window_hz, band_hz=(lo, hi))
     db = _db(spec, spec.amplitude)
     idx, props = scipy.signal.find_peaks(db, prominence=min_prominence_db)
     f = spec.frequency_hz
