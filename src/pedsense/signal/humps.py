@@ -94,27 +94,6 @@ PAIR_NOISE_RATE_TABLE: tuple[tuple[float, float, float, float], ...] = (
     (64.0, -8.9944, 0.91347, -0.033943),
     (90.0, -9.8599, 1.01601, -0.037067),
 )
-#: The same calibration over the widened noise floor (a fixed sensor's record in
-#: :func:`pedsense.signal.identify.identify`, :func:`pedsense.signal.peaks.noise_floor` with
-#: ``relative_window``). Fitted (weighted by counts) to 2 million bins of white noise per
-#: length (100 Hz, band 1-45 Hz; ``scripts/calibrate_pair_noise.py --bins 2e6``), within
-#: +-9 % of the measured rates where 100 or more pairs were counted (up to +-41 % in the sparse
-#: tail), with the widened noise floor of :func:`pedsense.signal.peaks.noise_floor` (the
-#: table before it, 10 million bins with the fixed 2 Hz floor, said 1.02-1.37 times these
-#: rates at 18 dB). Two humps of 8.8 and 10.4 dB gave p = 0.16 in a 24 s record with the old table,
-#: where the weaker hump alone, as a lone peak, gave p = 1.
-PAIR_NOISE_RATE_TABLE_WIDENED: tuple[tuple[float, float, float, float], ...] = (
-    (4.0, -0.7621, -0.08687, -0.002652),
-    (6.0, -0.9532, -0.01427, -0.006644),
-    (8.0, -2.5988, 0.17639, -0.012461),
-    (11.0, -1.7649, 0.13100, -0.012514),
-    (16.0, -7.8309, 0.74384, -0.027954),
-    (22.0, -11.0377, 1.11560, -0.038879),
-    (32.0, -11.4063, 1.14610, -0.039575),
-    (45.0, -12.3122, 1.27003, -0.043631),
-    (64.0, -15.9525, 1.68744, -0.055665),
-    (90.0, -9.5168, 1.02086, -0.038529),
-)
 #: The weaker hump's SNR the pair calibration counts from: ``identify``'s default gate
 #: (min_peak_snr_db 6 dB + 2 dB). A weaker hump below it gets no calibrated p-value.
 PAIR_CALIBRATED_WEAKER_DB = 8.0
@@ -122,27 +101,24 @@ PAIR_CALIBRATED_WEAKER_DB = 8.0
 _PAIR_MIN_SUM_DB = 18.0
 
 
-def pair_noise_rate(weaker_db: float, stronger_db: float, duration_s: float,
-                    widened: bool = False) -> float:
+def pair_noise_rate(weaker_db: float, stronger_db: float, duration_s: float) -> float:
     """Expected white-noise hump pairs per independent bin at least this strong.
 
     "At least this strong": a weaker hump of :data:`PAIR_CALIBRATED_WEAKER_DB` or more and an
     SNR sum of ``weaker_db + stronger_db`` or more (:data:`PAIR_NOISE_RATE_TABLE`). Each row's
     fitted log-rate is interpolated in log T (rows' coefficients trade off against each other,
     their predictions do not); outside 4-90 s the nearest row is used. NaN gives 1.
-    ``widened``: the SNRs are over the widened floor (:data:`PAIR_NOISE_RATE_TABLE_WIDENED`).
     """
     if np.isnan(weaker_db) or np.isnan(stronger_db) or weaker_db < PAIR_CALIBRATED_WEAKER_DB:
         return 1.0
     s = max(float(weaker_db) + float(stronger_db), _PAIR_MIN_SUM_DB)
-    tab = np.asarray(PAIR_NOISE_RATE_TABLE_WIDENED if widened else PAIR_NOISE_RATE_TABLE)
+    tab = np.asarray(PAIR_NOISE_RATE_TABLE)
     log_rate = tab[:, 1] + tab[:, 2] * s + tab[:, 3] * s * s
     lt = np.log(np.clip(float(duration_s), tab[0, 0], tab[-1, 0]))
     return float(min(10.0 ** np.interp(lt, np.log(tab[:, 0]), log_rate), 1.0))
 
 
-def pair_false_alarm_probability(pair: HumpPair, n_bins: float, duration_s: float,
-                                 widened: bool = False) -> float:
+def pair_false_alarm_probability(pair: HumpPair, n_bins: float, duration_s: float) -> float:
     """Probability that white noise alone makes a hump pair at least as strong as ``pair``.
 
     Poisson in :func:`pair_noise_rate` over ``n_bins`` independent bins of a ``duration_s``
@@ -153,14 +129,13 @@ def pair_false_alarm_probability(pair: HumpPair, n_bins: float, duration_s: floa
     :func:`pedsense.signal.peaks.false_alarm_probability`: two weak peaks at the right
     spacing are much less likely than either alone, so the weaker hump's lone-peak p-value
     (the earlier rule) said 1 for pairs that noise makes in one record in five.
-    ``widened`` as for :func:`pair_noise_rate`.
     """
     weaker = min(pair.left.snr_db, pair.right.snr_db)
     stronger = max(pair.left.snr_db, pair.right.snr_db)
     if not np.isfinite(weaker + stronger):
         return 0.0 if weaker == np.inf else 1.0
     scale = max(1.0, pair.split_unit_hz * float(duration_s)) if pair.split_unit_hz > 0 else 1.0
-    rate = pair_noise_rate(weaker, stronger, duration_s, widened)
+    rate = pair_noise_rate(weaker, stronger, duration_s)
     return float(-np.expm1(-min(rate * scale, 1.0) * max(float(n_bins), 0.0)))
 
 

@@ -6,7 +6,9 @@ below cite ("step 5c", "step 9"):
 1. Hann amplitude spectrum of the longest continuous segment (paper §3.2), without an
    exactly still start or end (:func:`_without_silent_ends`); for a standing, jumping or
    deck record, its longest still part.
-2. Running-median noise floor; every local maximum in the band >= 6 dB above it is a peak.
+2. Running-median noise floor over 2 Hz, widened with the frequency for a fixed sensor's
+   record once step 4 found no gait comb (:func:`_fixed_sensor`, :func:`_step_floor`);
+   every local maximum in the band >= 6 dB above it is a peak.
 3. Sub-bin frequency by log-parabolic interpolation, with an uncertainty.
 4. Pacing comb (walkers, repeated jumps): f_p and its harmonics are labelled ``pacing``
    within +-max(0.12 Hz, 2.5 bins).
@@ -97,6 +99,7 @@ from pedsense.signal.peaks import (
     noise_floor,
     resolve_band,
     skirt_peaks,
+    widened_share,
 )
 from pedsense.signal.resonance import fit_resonant_line
 from pedsense.signal.spectrum import spectrum
@@ -890,10 +893,9 @@ def identify(
     notes += step_notes
     spec = spectrum(rec)
     band = resolve_band(spec, band_hz)
-    # steps 2-3: noise floor, peaks with their sub-bin frequency (step 5b replaces all three);
-    # a fixed sensor's record (declared standing, jumping or deck) has the floor widened with
-    # the frequency (:data:`peaks.FLOOR_RELATIVE_WINDOW`), a walker's keeps the 2 Hz window
-    widened = activity in FIXED_SENSOR
+    # steps 2-3: noise floor (2 Hz window), peaks with their sub-bin frequency (step 5b
+    # replaces all three)
+    widened = False
     floor = _step_floor(spec, band, widened)
     peaks = find_peaks(spec, band_hz=band, floor=floor, min_snr_db=min_peak_snr_db)
     res = spec.resolution_hz
@@ -902,10 +904,9 @@ def identify(
     notes += step_notes
     base_lines, pacing, step_notes = _baseline_mask(baseline, band, pacing, activity)  # step 5
     notes += step_notes
-    if activity is None and pacing is None:
-        # blind, and no gait comb (nor a baseline's): no walker, so a fixed sensor's record;
-        # steps 2-3 again with the widened floor (the comb was looked for on the 2 Hz one, as
-        # in a walker's record)
+    if _fixed_sensor(activity, pacing, speed):
+        # steps 2-3 again on the floor widened with the frequency (:func:`_step_floor`); the
+        # comb was looked for on the 2 Hz one in every record
         widened = True
         floor = _step_floor(spec, band, widened)
         peaks = find_peaks(spec, band_hz=band, floor=floor, min_snr_db=min_peak_snr_db)
@@ -945,7 +946,7 @@ def identify(
         spec, fit_spec, peaks, labels, pairs, band, sel, activity, pacing, half)
     notes += step_notes
     mode_of, kept_pairs, duplicate_peaks, step_notes = _one_report_each(
-        spec, fit_spec, peaks, mode_of, pairs, band, sel["gain"], res, widened)
+        spec, fit_spec, peaks, mode_of, pairs, band, sel["gain"], res)
     notes += step_notes
     labelled, modes = _labelled_peaks(peaks, labels, mode_of, duplicate_peaks)
     modes.extend(m_ for _, m_ in kept_pairs)
@@ -954,7 +955,9 @@ def identify(
         body_filter)
     modes.extend(found)
     notes += step_notes
-    modes = _with_noise_p_values(modes, spec, band, widened)  # step 9's p-values, in order
+    # step 9's p-values, in frequency order (the widened floor's table where that floor is
+    # widened over most of the band, :func:`_widened_table`)
+    modes = _with_noise_p_values(modes, spec, band, widened and _widened_table(spec, band))
     if ripples_count:  # step 8
         notes.append(f"{ripples_count} peak(s) left 'unknown' as skirt ripples of a stronger peak")
     if pacing is not None and activity not in FIXED_SENSOR:  # step 6's: a moving sensor
@@ -1184,15 +1187,43 @@ def _pacing_labels(peaks: list[Peak], pacing: PacingEstimate | None, base_lines:
     return labels
 
 
+def _fixed_sensor(activity: str | None, pacing: PacingEstimate | None,
+                  speed: float | None) -> bool:
+    """Whether steps 2-3 judge the record as a fixed sensor's, on the widened floor
+    (:func:`_step_floor`): declared standing, jumping or deck, or blind with neither a gait
+    comb (step 4, or a baseline's), nor a speed (step 6 treats either as a moving sensor)."""
+    return activity in FIXED_SENSOR or (activity is None and pacing is None and speed is None)
+
+
+#: A fixed sensor's noise p-values take the widened floor's white-noise table
+#: (:data:`peaks.NOISE_PEAK_RATE_TABLE_WIDENED`) where the floor widens over at least this
+#: share of the band's bins, relative to the share in the table's own calibration (100 Hz, band
+#: 1-45 Hz: 47-88 % of the bins, by the record's length); else the 2 Hz floor's table. With a
+#: narrow band or a low sample rate the floor hardly widens (blind white noise, 22 s: 20 Hz
+#: sampling, 32 % widened, 4.0 % of records with a false mode where the 2 Hz table predicts
+#: 2.9 % and the widened one 1.5 %; a 1-10 Hz band at 100 Hz, 39 %: 3.3, 3.2 and 1.7 %).
+WIDENED_TABLE_MIN_SHARE = 0.8
+
+
+def _widened_table(spec: Spectrum, band: tuple[float, float]) -> bool:
+    """Whether a fixed sensor's record's p-values take the widened floor's table
+    (:data:`WIDENED_TABLE_MIN_SHARE`)."""
+    df = spec.bin_spacing_hz
+    f = np.arange(0.0, 50.0 + 0.5 * df, df)  # the calibration's grid: 100 Hz, the same bins
+    calibration = Spectrum(f, np.ones_like(f), df, spec.resolution_hz, "amplitude", "hann",
+                           100.0, int(round(100.0 / spec.resolution_hz)))
+    reference = widened_share(calibration, (1.0, 45.0))  # the calibration's band
+    return widened_share(spec, band) >= WIDENED_TABLE_MIN_SHARE * reference
+
+
 def _step_floor(spec: Spectrum, band: tuple[float, float], widened: bool,
                 ignore: np.ndarray | None = None) -> np.ndarray:
     """Step 2's noise floor: the 2 Hz running median (:func:`peaks.noise_floor`), widened
     with the frequency to :data:`peaks.FLOOR_RELATIVE_WINDOW` f inside ``band`` for a fixed
-    sensor's record (``widened``: declared standing, jumping or deck, or blind with no gait
-    comb). A damped bridge mode at 5-8 Hz fills a 2 Hz window and lifts its median, so its
-    peak cannot stand 12 dB over it; a walker's record keeps the 2 Hz window, which its
-    narrow pacing lines and their remnants were tuned with (widened there too, the walking
-    example listed 10 modes instead of 3)."""
+    sensor's record (``widened``, :func:`_fixed_sensor`). A damped bridge mode at 5-8 Hz fills
+    a 2 Hz window and lifts its median, so its peak cannot stand 12 dB over it; a walker's
+    record keeps the 2 Hz window, which its narrow pacing lines and their remnants were tuned
+    with (widened there too, the walking example listed 10 modes instead of 3)."""
     return noise_floor(spec, ignore=ignore, band_hz=band,
                        relative_window=FLOOR_RELATIVE_WINDOW if widened else 0.0)
 
@@ -1390,7 +1421,7 @@ def _bridge_modes(
 
 def _one_report_each(
     spec: Spectrum, fit_spec: Spectrum, peaks: list[Peak], mode_of: dict[int, BridgeMode],
-    pairs: list[Any], band: tuple[float, float], gain: Any, res: float, widened: bool = False,
+    pairs: list[Any], band: tuple[float, float], gain: Any, res: float,
 ) -> tuple[dict[int, BridgeMode], list[tuple[Any, BridgeMode]], set[int], list[str]]:
     """Step 9's one report per mode: each hump pair's mode (:func:`_hump_fit`, with its noise
     p-value :func:`humps.pair_false_alarm_probability`), the single-peak modes inside a fitted
@@ -1405,8 +1436,7 @@ def _one_report_each(
     n_band = band_bins(spec, band)
     pair_fits = [(h, _hump_fit(h, fit_spec, gain)) for h in pairs]
     pair_modes = [(h, replace(m_, noise_p_value=pair_false_alarm_probability(
-                      h, n_band, 1.0 / spec.resolution_hz, widened)))
-                  for h, (m_, _, _) in pair_fits]
+                      h, n_band, 1.0 / spec.resolution_hz))) for h, (m_, _, _) in pair_fits]
     in_pairs = _inside_pair_responses(peaks, mode_of, pair_fits, res)
     kept_singles, kept_pairs = _one_report_per_mode(
         {i: m_ for i, m_ in mode_of.items() if i not in in_pairs}, pair_modes, res)

@@ -57,6 +57,56 @@ FLOOR_RELATIVE_WINDOW = 0.5
 _FLOOR_WIDTH_STEP = 1.25
 
 
+def _widening(f: np.ndarray, df: float, size: int, top: int, lo: float, hi: float,
+              relative_window: float, kept: bool = False):
+    """The rungs of :func:`noise_floor`'s widening: ``(width, mask)`` for odd window widths
+    (bins) growing by :data:`_FLOOR_WIDTH_STEP` from ``size`` (each at least 2 bins wider),
+    ``mask`` the bins whose window of that width fits ``relative_window f`` inside the band
+    ``(lo, hi)``. ``f``: the frequencies of the bins the median runs over; ``kept``: some bins
+    were left out (``ignore``), so a window's extent is read from the kept bins' own
+    frequencies, which then lie further apart than ``df``."""
+    n = f.size
+    # the widest window (Hz) wanted at each bin: relative_window f, inside the band
+    want = np.minimum(relative_window * f, 2.0 * np.minimum(f - lo, hi - f))
+    width = size
+    while True:
+        width = max(width + 2, int(round(width * _FLOOR_WIDTH_STEP)))
+        width += 1 - width % 2
+        if width > top:
+            return
+        if not kept:
+            wider = want >= width * df
+        else:
+            h = (width - 1) // 2
+            i = np.arange(n)
+            inside = (i >= h) & (i + h < n)
+            a, b = f[np.clip(i - h, 0, n - 1)], f[np.clip(i + h, 0, n - 1)]
+            wider = (inside & (a - 0.5 * df >= lo) & (b + 0.5 * df <= hi)
+                     & (b - a + df <= relative_window * f))
+        if not wider.any():
+            return
+        yield width, wider
+
+
+def widened_share(spec: Spectrum, band_hz: tuple[float, float | None] | None = None, *,
+                  window_hz: float = 2.0, min_bins: int = 31,
+                  relative_window: float = FLOOR_RELATIVE_WINDOW) -> float:
+    """The share of the band's bins whose :func:`noise_floor` window ``relative_window``
+    widens at all (0 to 1). :func:`pedsense.signal.identify.identify` uses it to choose the
+    white-noise table of a fixed sensor's p-values (:func:`noise_peak_rate`)."""
+    lo, hi = resolve_band(spec, band_hz)
+    f = spec.frequency_hz
+    in_band = (f >= lo) & (f <= hi)
+    size = max(int(min_bins), int(round(window_hz / spec.bin_spacing_hz)))
+    size += 1 - size % 2
+    top = f.size - (1 - f.size % 2)
+    first = next(_widening(f, spec.bin_spacing_hz, min(size, top), top, lo, hi,
+                           relative_window), None)
+    if first is None or not in_band.any():
+        return 0.0
+    return float(np.mean(first[1][in_band]))
+
+
 def noise_floor(spec: Spectrum, window_hz: float = 2.0, min_bins: int = 31,
                 ignore: np.ndarray | None = None, *,
                 relative_window: float = 0.0,
@@ -74,14 +124,15 @@ def noise_floor(spec: Spectrum, window_hz: float = 2.0, min_bins: int = 31,
     A damped mode is not narrow: its half-power half-width is xi f. Where such a mode
     dominates a window of width W, the median over it is the mode's own level at W/4
     from its centre, so the peak can stand no more than 10 log10(1 + (W / (4 xi f))^2) dB
-    over the floor, however strong it is: with W = 2 Hz, 11.5 dB at xi = 2 % and 7 Hz,
+    over the floor, however strong it is: with W = 2 Hz, 11.4 dB at xi = 2 % and 7 Hz,
     under the 12 dB a bridge mode needs. So the window widens with the frequency, to
-    ``relative_window`` f (0.5 f: 16 dB at 2 %, 12.7 dB at 3 %), but not beyond the analysis
+    ``relative_window`` f (0.5 f: 16.0 dB at 2 %, 12.6 dB at 3 %), but not beyond the analysis
     band ``band_hz`` (default :func:`resolve_band`'s, 1 Hz to 90 % of Nyquist): outside it
     the spectrum is drift or the anti-alias filter's roll-off, not the band's noise, and a
     window reaching into the roll-off would lower the floor near the band's top. The
     widened window is the widest of steps of ``_FLOOR_WIDTH_STEP`` from the ``window_hz``
-    one that fits; ``relative_window = 0`` keeps ``window_hz`` everywhere. A walker's record
+    one (or ``min_bins``) that fits, so 0.4-0.5 f wide where it widens at all (:func:`_widening`);
+    ``relative_window = 0`` keeps ``window_hz`` everywhere. A walker's record
     keeps it: its narrow pacing lines and their remnants are what the 2 Hz median is for.
 
     ``ignore`` (a boolean mask over the bins) leaves bins out of every window: the
@@ -113,17 +164,10 @@ def noise_floor(spec: Spectrum, window_hz: float = 2.0, min_bins: int = 31,
     size = min(size, top)
     floor = scipy.ndimage.median_filter(amp, size=max(size, 1), mode="nearest")
     if relative_window > 0:
-        f = spec.frequency_hz if keep is None else spec.frequency_hz[keep]
         lo, hi = resolve_band(spec, band_hz)
-        # the widest window (Hz) wanted at each bin: relative_window f, inside the band
-        want = np.minimum(relative_window * f, 2.0 * np.minimum(f - lo, hi - f))
-        width = size
-        while True:
-            width = int(round(width * _FLOOR_WIDTH_STEP))
-            width += 1 - width % 2
-            wider = want >= width * spec.bin_spacing_hz
-            if width > top or not wider.any():
-                break
+        f = spec.frequency_hz if keep is None else spec.frequency_hz[keep]
+        for width, wider in _widening(f, spec.bin_spacing_hz, size, top, lo, hi,
+                                      relative_window, kept=keep is not None):
             floor = np.where(wider, scipy.ndimage.median_filter(amp, size=width, mode="nearest"),
                              floor)
     if keep is None:
