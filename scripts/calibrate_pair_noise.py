@@ -5,13 +5,9 @@ For each record length T, white-noise records (100 Hz) go through the peak picke
 are covered; the rate of pairs per bin whose weaker hump has >= 8 dB and whose SNR sum is
 >= s is fitted as log10(rate) = c0 + c1 s + c2 s^2 (weighted by counts). Prints the
 measured counts, the fit's deviation from them, and the table rows. The shipped table was
-made with the defaults (10 million bins per length; ~10 min on one core). ``--widened`` runs it
-over the noise floor widened with the frequency that a fixed sensor's record is judged against
-(``noise_floor(relative_window=FLOOR_RELATIVE_WINDOW)``), for
-``PAIR_NOISE_RATE_TABLE_WIDENED`` (made with ``--widened --bins 2e6``).
+made with the defaults (10 million bins per length; ~10 min on one core).
 
     python scripts/calibrate_pair_noise.py [--bins 1e7] [--lengths 4,6,8,11,16,22,32,45,64,90]
-                                           [--widened]
 """
 
 from __future__ import annotations
@@ -23,15 +19,14 @@ import numpy as np
 from pedsense.recordings import Recording
 from pedsense.signal.humps import PAIR_CALIBRATED_WEAKER_DB, find_hump_pairs
 from pedsense.signal.identify import band_bins
-from pedsense.signal.peaks import FLOOR_RELATIVE_WINDOW, find_peaks, noise_floor, resolve_band
+from pedsense.signal.peaks import find_peaks, noise_floor, resolve_band
 from pedsense.signal.spectrum import spectrum
 
 FS = 100.0
 
 
-def pairs_of_noise(duration_s: float, n_bins: float, seed: int = 0, widened: bool = False):
-    """(weaker, stronger) SNRs of every white-noise pair, and the bins covered; ``widened``:
-    over the fixed sensor's widened floor."""
+def pairs_of_noise(duration_s: float, n_bins: float, seed: int = 0):
+    """(weaker, stronger) SNRs of every white-noise pair, and the bins covered."""
     rng = np.random.default_rng([int(duration_s * 1000), seed])
     n = int(duration_s * FS)
     out, covered = [], 0.0
@@ -40,9 +35,7 @@ def pairs_of_noise(duration_s: float, n_bins: float, seed: int = 0, widened: boo
                         sample_rate_hz=FS)
         spec = spectrum(rec)
         band = resolve_band(spec, None)
-        floor = noise_floor(spec, band_hz=band,
-                            relative_window=FLOOR_RELATIVE_WINDOW if widened else 0.0)
-        peaks = find_peaks(spec, band_hz=band, floor=floor, min_snr_db=6.0)
+        peaks = find_peaks(spec, band_hz=band, floor=noise_floor(spec), min_snr_db=6.0)
         for h in find_hump_pairs(spec, peaks, crossing_s=rec.duration_s):
             a, b = h.left.snr_db, h.right.snr_db
             out.append((min(a, b), max(a, b)))
@@ -54,13 +47,11 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--bins", type=float, default=1e7)
     ap.add_argument("--lengths", default="4,6,8,11,16,22,32,45,64,90")
-    ap.add_argument("--widened", action="store_true",
-                    help="over the widened floor of a fixed sensor's record")
     args = ap.parse_args()
     grid = np.arange(18.0, 28.01, 0.5)
     rows = []
     for T in (float(t) for t in args.lengths.split(",")):
-        pairs, covered = pairs_of_noise(T, args.bins, widened=args.widened)
+        pairs, covered = pairs_of_noise(T, args.bins)
         weaker, total = pairs[:, 0], pairs.sum(axis=1)
         cnt = np.array([np.sum((weaker >= PAIR_CALIBRATED_WEAKER_DB) & (total >= g)) for g in grid])
         ok = cnt >= 5
