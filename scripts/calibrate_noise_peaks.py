@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
+from _calibration import fit_rate, print_rows
 
 from pedsense.recordings import Recording
 from pedsense.signal.identify import band_bins
@@ -57,14 +58,8 @@ def main() -> None:
     for T in (float(t) for t in args.lengths.split(",")):
         snr, covered = peaks_of_noise(T, args.bins, widened=args.widened)
         cnt = np.array([np.sum(snr >= g) for g in GRID_DB])
-        ok = cnt >= 5
-        c = np.polyfit(GRID_DB[ok], np.log10(cnt[ok] / covered), 2, w=np.sqrt(cnt[ok]))
-        dev = 10 ** np.polyval(c, GRID_DB) / np.maximum(cnt / covered, 1e-300) - 1
-        print(f"T = {T:g} s, {covered:.3g} bins: " + " ".join(
-            f"{g:g}:{n}({d:+.0%})" for g, n, d, o in zip(GRID_DB, cnt, dev, ok, strict=True) if o))
-        rows.append((T, c[2], c[1], c[0]))
-    for T, c0, c1, c2 in rows:
-        print(f"    ({T:.1f}, {c0:.4f}, {c1:.5f}, {c2:.6f}),")
+        rows.append(fit_rate(T, GRID_DB, cnt, covered))
+    print_rows(rows)
 
 
 if __name__ == "__main__":

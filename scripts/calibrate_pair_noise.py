@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
+from _calibration import fit_rate, print_rows
 
 from pedsense.recordings import Recording
 from pedsense.signal.humps import PAIR_CALIBRATED_WEAKER_DB, find_hump_pairs
@@ -54,14 +55,8 @@ def main() -> None:
         pairs, covered = pairs_of_noise(T, args.bins)
         weaker, total = pairs[:, 0], pairs.sum(axis=1)
         cnt = np.array([np.sum((weaker >= PAIR_CALIBRATED_WEAKER_DB) & (total >= g)) for g in grid])
-        ok = cnt >= 5
-        c = np.polyfit(grid[ok], np.log10(cnt[ok] / covered), 2, w=np.sqrt(cnt[ok]))
-        dev = 10 ** np.polyval(c, grid) / np.maximum(cnt / covered, 1e-300) - 1
-        print(f"T = {T:g} s, {covered:.3g} bins: " + " ".join(
-            f"{g:g}:{n}({d:+.0%})" for g, n, d, o in zip(grid, cnt, dev, ok, strict=True) if o))
-        rows.append((T, c[2], c[1], c[0]))
-    for T, c0, c1, c2 in rows:
-        print(f"    ({T:.1f}, {c0:.4f}, {c1:.5f}, {c2:.6f}),")
+        rows.append(fit_rate(T, grid, cnt, covered))
+    print_rows(rows)
 
 
 if __name__ == "__main__":
