@@ -4,7 +4,35 @@ to counts per independent bin, and printing the fit and the table rows
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
+
+from pedsense.recordings import Recording
+from pedsense.signal.identify import band_bins
+from pedsense.signal.peaks import resolve_band
+from pedsense.signal.spectrum import spectrum
+from pedsense.signal.types import Spectrum
+
+FS = 100.0
+
+
+class NoiseSpectra:
+    """White-noise records (100 Hz) of ``duration_s`` until ``n_bins`` independent bins of the
+    default band (1-45 Hz) are covered: iterating yields each record, its spectrum and the
+    band; ``covered`` is the bins covered so far."""
+
+    def __init__(self, duration_s: float, n_bins: float, rng: np.random.Generator) -> None:
+        self.n, self.n_bins, self.rng, self.covered = int(duration_s * FS), n_bins, rng, 0.0
+
+    def __iter__(self) -> Iterator[tuple[Recording, Spectrum, tuple[float, float]]]:
+        while self.covered < self.n_bins:
+            x = self.rng.standard_normal(self.n)
+            rec = Recording(time_s=np.arange(self.n) / FS, acceleration_mps2=x, sample_rate_hz=FS)
+            spec = spectrum(rec)
+            band = resolve_band(spec, None)
+            self.covered += band_bins(spec, band)
+            yield rec, spec, band
 
 
 def fit_rate(T: float, grid: np.ndarray, cnt: np.ndarray, covered: float) -> tuple[float, ...]:

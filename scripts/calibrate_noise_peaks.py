@@ -18,33 +18,24 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
-from _calibration import fit_rate, print_rows
+from _calibration import NoiseSpectra, fit_rate, print_rows
 
-from pedsense.recordings import Recording
-from pedsense.signal.identify import band_bins
-from pedsense.signal.peaks import FLOOR_RELATIVE_WINDOW, find_peaks, noise_floor, resolve_band
-from pedsense.signal.spectrum import spectrum
+from pedsense.signal.peaks import FLOOR_RELATIVE_WINDOW, find_peaks, noise_floor
 
-FS = 100.0
 GRID_DB = np.arange(9.0, 14.01, 0.5)
 
 
 def peaks_of_noise(duration_s: float, n_bins: float, seed: int = 0, widened: bool = False):
     """SNRs (dB) of every white-noise peak of 6 dB or more, and the bins covered; ``widened``:
     over the fixed sensor's widened floor."""
+    out = []
     rng = np.random.default_rng([int(duration_s * 1000), seed, 1])
-    n = int(duration_s * FS)
-    out, covered = [], 0.0
-    while covered < n_bins:
-        rec = Recording(time_s=np.arange(n) / FS, acceleration_mps2=rng.standard_normal(n),
-                        sample_rate_hz=FS)
-        spec = spectrum(rec)
-        band = resolve_band(spec, None)
+    records = NoiseSpectra(duration_s, n_bins, rng)
+    for _, spec, band in records:
         floor = noise_floor(spec, band_hz=band,
                             relative_window=FLOOR_RELATIVE_WINDOW if widened else 0.0)
         out.extend(p.snr_db for p in find_peaks(spec, band_hz=band, floor=floor, min_snr_db=6.0))
-        covered += band_bins(spec, band)
-    return np.asarray(out), covered
+    return np.asarray(out), records.covered
 
 
 def main() -> None:

@@ -15,33 +15,23 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
-from _calibration import fit_rate, print_rows
+from _calibration import NoiseSpectra, fit_rate, print_rows
 
-from pedsense.recordings import Recording
 from pedsense.signal.humps import PAIR_CALIBRATED_WEAKER_DB, find_hump_pairs
-from pedsense.signal.identify import band_bins
-from pedsense.signal.peaks import find_peaks, noise_floor, resolve_band
-from pedsense.signal.spectrum import spectrum
-
-FS = 100.0
+from pedsense.signal.peaks import find_peaks, noise_floor
 
 
 def pairs_of_noise(duration_s: float, n_bins: float, seed: int = 0):
     """(weaker, stronger) SNRs of every white-noise pair, and the bins covered."""
+    out = []
     rng = np.random.default_rng([int(duration_s * 1000), seed])
-    n = int(duration_s * FS)
-    out, covered = [], 0.0
-    while covered < n_bins:
-        rec = Recording(time_s=np.arange(n) / FS, acceleration_mps2=rng.standard_normal(n),
-                        sample_rate_hz=FS)
-        spec = spectrum(rec)
-        band = resolve_band(spec, None)
+    records = NoiseSpectra(duration_s, n_bins, rng)
+    for rec, spec, band in records:
         peaks = find_peaks(spec, band_hz=band, floor=noise_floor(spec), min_snr_db=6.0)
         for h in find_hump_pairs(spec, peaks, crossing_s=rec.duration_s):
             a, b = h.left.snr_db, h.right.snr_db
             out.append((min(a, b), max(a, b)))
-        covered += band_bins(spec, band)
-    return np.array(out).reshape(-1, 2), covered
+    return np.array(out).reshape(-1, 2), records.covered
 
 
 def main() -> None:
