@@ -666,10 +666,10 @@ def fig19(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
     visible: dict[str, dict[str, list[bool]]] = {}
     snr: dict[str, dict[str, list[float]]] = {}
     zeta: dict[str, dict[str, list[float]]] = {}
-    modes_of: dict[str, list[float]] = {}
+    modes_of: dict[str, dict[str, list[float]]] = {}  # per activity and damping level
     spectra = {}
     for i, act in enumerate(("standing", "jumping", "walking")):
-        amps[act], found[act], visible[act], snr[act], zeta[act] = {}, {}, {}, {}, {}
+        amps[act], found[act], visible[act], snr[act], zeta[act], modes_of[act] = {}, {}, {}, {}, {}, {}
         series = []
         for xi in DAMPING_RATIOS:
             sim = simulate(paper_scenario(act, seed=seed, bridge={"damping_ratio": xi}))  # type: ignore[arg-type]
@@ -683,7 +683,7 @@ def fig19(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
             zeta[act][f"{xi:g}"] = _damping(sim)
             series.append((f"ξ = {xi * 100:g} %", ped))
             spectra[f"{act}_xi{xi:g}"] = ped
-            modes_of[act] = modes
+            modes_of[act][f"{xi:g}"] = modes
             _tick(progress)
         P.spectrum_panel(ax[i, 0], series, modes=sim.truth["bridge_frequencies_hz"][:3], log=True,
                          pacing=[2, 4, 6] if act == "walking" else (), title=f"({'abc'[i]}) {act}")
@@ -706,7 +706,7 @@ def fig19(out: Path, seed: int = 0, progress: Progress = None) -> StudyResult:
                 all(visible[act]["0.01"]),
                 f"visible {visible[act]['0.01']} ({_fmt(snr[act]['0.01'])} dB); "
                 f"blind {found[act]['0.01']}",
-                why=_damped_invisible_why(spectra[f"{act}_xi0.01"], modes_of[act],
+                why=_damped_invisible_why(spectra[f"{act}_xi0.01"], modes_of[act]["0.01"],
                                           zeta[act]["0.01"], snr[act]["0.01"],
                                           found[act]["0.01"]))
     pace = [amps["walking"][lv][3:] for lv in levels]
