@@ -44,9 +44,10 @@ def _damped_mode_spectrum(f0, xi, duration=30.0, peak_over_background=1e4):
 def test_a_damped_modes_floor_does_not_cap_its_snr():
     """Where a damped mode dominates the floor's window W, the running median is the mode's
     own level W/4 from its centre, so its peak stands 10 log10(1 + (W / (4 g))^2) dB above the
-    floor however strong it is. A 2 %-damped mode at 7 Hz under the fixed 2 Hz window (61 bins of
-    a 30 s record): 11.5 dB, below the 12 dB a bridge mode needs; under the window widened to
-    half the frequency (3.5 Hz, or down to a 1.25 step narrower): 14-16 dB."""
+    floor however strong it is. A 2 %-damped mode at 7 Hz under the fixed 2 Hz window: 11.4 dB
+    (11.5 with the 61 bins of this 30 s record), below the 12 dB a bridge mode needs; under
+    the window widened to half the frequency (3.5 Hz, or down to a 1.25 step narrower):
+    14-16 dB."""
     spec, g = _damped_mode_spectrum(7.0, 0.02)
     k = int(np.argmin(np.abs(spec.frequency_hz - 7.0)))
     peak = spec.amplitude[k]

@@ -52,12 +52,12 @@ def _open(db: str | None, *, create: bool = False):  # noqa: ANN202 - yields a p
         try:
             yield store
         except UnknownBridgeError as exc:
-            name = getattr(exc, "bridge", None)
-            if name is None:
+            if exc.bridge is None or exc.summary is None:
                 raise
             # the store's message says Store.add_bridge; a command line adds it so
             raise UnknownBridgeError(f"{exc.summary}; add it with: pedsense bridge add "
-                                     f"{name!r} --span M") from None
+                                     f"{exc.bridge!r} --span M", bridge=exc.bridge,
+                                     summary=exc.summary) from None
 
 
 @bridge.command("add")

@@ -6,9 +6,10 @@ below cite ("step 5c", "step 9"):
 1. Hann amplitude spectrum of the longest continuous segment (paper §3.2), without an
    exactly still start or end (:func:`_without_silent_ends`); for a standing, jumping or
    deck record, its longest still part.
-2. Running-median noise floor over 2 Hz, widened with the frequency for a fixed sensor's
-   record once step 4 found no gait comb (:func:`_fixed_sensor`, :func:`_step_floor`);
-   every local maximum in the band >= 6 dB above it is a peak.
+2. Running-median noise floor over 2 Hz; for a fixed sensor's record (declared standing,
+   jumping or deck, or blind with neither a gait comb from step 4 nor a speed:
+   :func:`_fixed_sensor`) steps 2-3 are redone on it widened with the frequency
+   (:func:`_step_floor`). Every local maximum in the band >= 6 dB above it is a peak.
 3. Sub-bin frequency by log-parabolic interpolation, with an uncertainty.
 4. Pacing comb (walkers, repeated jumps): f_p and its harmonics are labelled ``pacing``
    within +-max(0.12 Hz, 2.5 bins).
@@ -1213,7 +1214,7 @@ def _widened_table(spec: Spectrum, band: tuple[float, float]) -> bool:
     calibration = Spectrum(f, np.ones_like(f), df, spec.resolution_hz, "amplitude", "hann",
                            100.0, int(round(100.0 / spec.resolution_hz)))
     reference = widened_share(calibration, (1.0, 45.0))  # the calibration's band
-    return widened_share(spec, band) >= WIDENED_TABLE_MIN_SHARE * reference
+    return reference > 0 and widened_share(spec, band) >= WIDENED_TABLE_MIN_SHARE * reference
 
 
 def _step_floor(spec: Spectrum, band: tuple[float, float], widened: bool,

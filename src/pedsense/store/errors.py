@@ -14,7 +14,14 @@ class StoreError(InputError):
 
 
 class UnknownBridgeError(StoreError):
-    """The named bridge is not in the database."""
+    """The named bridge is not in the database. ``bridge``: the name asked for; ``summary``:
+    the message without its advice on how to add it (a caller words that itself; both
+    ``None`` where not known)."""
+
+    def __init__(self, message: str, *, bridge: str | None = None,
+                 summary: str | None = None) -> None:
+        super().__init__(message)
+        self.bridge, self.summary = bridge, summary
 
 
 class DuplicateBridgeError(StoreError):

@@ -462,9 +462,8 @@ class Store:
                 else "no bridges yet"
             )
             summary = f"unknown bridge {name!r} ({hint})"
-            exc = UnknownBridgeError(f"{summary}; add it with add_bridge({name!r}, span_m=...)")
-            exc.bridge, exc.summary = name, summary  # see get_bridge
-            raise exc
+            raise UnknownBridgeError(f"{summary}; add it with add_bridge({name!r}, span_m=...)",
+                                     bridge=name, summary=summary)
         return _bridge_from_row(row)
 
     def set_bridge_mass(self, name: BridgeRef, mass_per_length_kgm: float | None) -> Bridge:
