@@ -107,10 +107,55 @@ def test_mode_fit_on_ambient_response_near_the_variance_floor():
     assert box.std() < 0.8 * hann.std()
     assert box.std() < 0.6 * np.std(top)
     # the reported sigma is the floor sqrt(xi f0 / (2 pi T)) (in Hz), read with the fitted
-    # half-bandwidth: median 0.85x (boxcar) and 0.78x (Hann) of the closed form over these 40
-    # seeds, as the fitted bandwidth runs somewhat low; a sigma inflated 3x would sit at ~2.5x
+    # half-bandwidth, times the fit window's factor (+-0.5 Hz holds ~5 half-bandwidths: about
+    # 1.3): median 1.1x (boxcar) and 1.0x (Hann) of the closed form over these 40 seeds (0.85x
+    # and 0.78x without the factor, as the fitted bandwidth runs somewhat low); a sigma
+    # inflated 3x would sit at ~2.5x
     for window, ratio in u_over_floor.items():
         assert 0.65 < np.median(ratio) < 1.6, window
+
+
+def _periodogram(f0, xi, duration, seed, peak_over_background=100.0):
+    """An ambient single-mode periodogram drawn exactly: the expected acceleration response on a
+    flat background, times independent Exp(1) ordinates (a stationary record's periodogram)."""
+    from pedsense.signal.types import Spectrum
+
+    df = 1.0 / duration
+    f = np.arange(0.0, 50.0 + df / 2, df)
+    g = xi * f0
+    S = (f / f0) ** 4 / ((f0**2 - f**2) ** 2 / (4 * f0**2) + g**2)
+    S = S / S.max() * peak_over_background + 1.0
+    P = S * np.random.default_rng(seed).exponential(size=f.size)
+    return Spectrum(f, np.sqrt(P), df, df, "amplitude", "boxcar", FS, int(duration * FS))
+
+
+@pytest.mark.parametrize(("f0", "xi"), [(7.0, 0.03), (25.0, 0.03)])
+def test_a_damped_modes_fit_uncertainty_counts_its_window(f0, xi):
+    """The fit sees +-max(15 bins, 8 % of f): 2.7 half-bandwidths of a 3 %-damped mode at 7 Hz
+    in a 30 s record (25 Hz: 2.7 too), where its frequency scatters 1.7x (1.5x) the variance
+    floor over 200 draws, not 1x. The reported sigma carries the window's factor
+    (interpolate.FIT_WINDOW_FACTORS, from the Fisher information of the fit's model): median
+    sigma / scatter 0.79 (1.07), 0.52 (0.63) without it; within +-1.96 sigma 79 % (92 %),
+    65 % (80 %) without it. Some fits collapse onto one ripple (a tiny fitted bandwidth) and
+    report the bias bound alone: the rest of the 7 Hz shortfall."""
+    from pedsense.signal.interpolate import fit_mode
+
+    duration = 30.0
+    est, u = [], []
+    for seed in range(200):
+        spec = _periodogram(f0, xi, duration, seed)
+        k = int(round(f0 * duration))
+        k += int(np.argmax(spec.amplitude[k - 3:k + 4])) - 3
+        fit = fit_mode(spec, k)
+        if fit is not None:
+            est.append(fit.frequency_hz)
+            u.append(fit.uncertainty_hz)
+    est, u = np.array(est), np.array(u)
+    assert est.size >= 190
+    scatter = np.std(est)
+    assert scatter > 1.3 * np.sqrt(xi * f0 / (2 * np.pi * duration))   # the window costs
+    assert 0.7 < np.median(u) / scatter < 1.3
+    assert np.mean(np.abs(est - f0) <= 1.96 * u) > 0.75
 
 
 def test_mode_fit_with_the_body_gain_removes_the_tilt_bias():

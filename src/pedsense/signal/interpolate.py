@@ -29,6 +29,24 @@ CLUSTER_SIGMA_PER_EXCESS_BIN = 0.42
 #: validation walks (seeds 1, 11, 5, 6, 21): median |error| / u 0.72 (0.674 is calibrated),
 #: 87 % within +-1.96 u (with a factor 1: 74 %); held out (2026, 4242): 0.80 and 90 %.
 SPLIT_FIT_UNCERTAINTY_FACTOR = 2.0
+#: A single-mode fit sees only its window, +-max(15 bins, 8 % of f): for a damped mode that
+#: is a few half-bandwidths g, and the frequency's scatter exceeds the variance floor (which
+#: assumes the whole response). The Fisher information of the fit's own model over such a
+#: window gives these factors over the floor, at window half-widths of W/g half-bandwidths
+#: (docs/identification.md, "How honest is the uncertainty"); interpolated in log-log of the
+#: excess over 1; held below 2 half-bandwidths, and falling as 1/h beyond 27.
+FIT_WINDOW_FACTORS: tuple[tuple[float, float], ...] = ((2.0, 2.3), (4.0, 1.42), (8.0, 1.17),
+                                                       (27.0, 1.04))
+
+
+def fit_window_factor(half_bandwidths: float) -> float:
+    """:data:`FIT_WINDOW_FACTORS` at a window half-width of ``half_bandwidths`` (W/g)."""
+    h, k = np.log([r[0] for r in FIT_WINDOW_FACTORS]), [r[1] for r in FIT_WINDOW_FACTORS]
+    if not half_bandwidths > 0:
+        return k[0]
+    if half_bandwidths > FIT_WINDOW_FACTORS[-1][0]:
+        return 1.0 + (k[-1] - 1.0) * FIT_WINDOW_FACTORS[-1][0] / half_bandwidths
+    return float(1.0 + np.exp(np.interp(np.log(half_bandwidths), h, np.log(np.subtract(k, 1.0)))))
 #: Rayleigh median: the running-median floor of noise-only amplitude is sigma * sqrt(2 ln 2).
 _RAYLEIGH_MEDIAN = float(np.sqrt(2.0 * np.log(2.0)))
 
@@ -161,8 +179,9 @@ class ModeFit:
     ``uncertainty_hz`` is the output-only variance floor of a single-mode
     frequency estimate from a record of length T, ``sqrt(g / (2 pi T))`` with
     ``g = xi f`` the half-bandwidth (the relative form sqrt(xi / (2 pi f T)) of
-    GUIDE.md section 4), and at least the bin-level bias bound; a split fit's is
-    :data:`SPLIT_FIT_UNCERTAINTY_FACTOR` floors.
+    GUIDE.md section 4), times the fit window's factor (:func:`fit_window_factor`: the
+    window holds only a few half-bandwidths of a damped mode), and at least the bin-level
+    bias bound; a split fit's is :data:`SPLIT_FIT_UNCERTAINTY_FACTOR` floors.
     """
 
     frequency_hz: float
@@ -300,6 +319,8 @@ def fit_mode(
     floor = float(np.sqrt(g / (2.0 * np.pi * duration)))
     if split_hz > 0:
         floor *= SPLIT_FIT_UNCERTAINTY_FACTOR
+    else:
+        floor *= fit_window_factor(0.5 * (f_all[hi - 1] - f_all[lo]) / g)
     sigma = max(floor, HANN_LOG_PARABOLA_BIAS_BINS * df)
     return ModeFit(frequency_hz=fc, half_bandwidth_hz=g, uncertainty_hz=sigma)
 
