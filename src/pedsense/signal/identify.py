@@ -1245,7 +1245,8 @@ def _regress_pacing_lines(
     and the residual's new ones (not on the comb, a baseline line or a line's remnant), in
     frequency order, with their labels re-indexed. Where no line is regressed (none narrow
     enough, or the record too long: :data:`MAX_LINE_REMOVAL_CELLS`) the inputs come back.
-    ``widened``: a fixed sensor's record, whose floor widens with the frequency (:func:`_step_floor`).
+    ``widened``: a fixed sensor's record, whose floor widens with the frequency
+    (:func:`_step_floor`).
     """
     notes: list[str] = []
     analysed = rec

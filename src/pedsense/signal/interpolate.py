@@ -47,6 +47,8 @@ def fit_window_factor(half_bandwidths: float) -> float:
     if half_bandwidths > FIT_WINDOW_FACTORS[-1][0]:
         return 1.0 + (k[-1] - 1.0) * FIT_WINDOW_FACTORS[-1][0] / half_bandwidths
     return float(1.0 + np.exp(np.interp(np.log(half_bandwidths), h, np.log(np.subtract(k, 1.0)))))
+
+
 #: Rayleigh median: the running-median floor of noise-only amplitude is sigma * sqrt(2 ln 2).
 _RAYLEIGH_MEDIAN = float(np.sqrt(2.0 * np.log(2.0)))
 

@@ -131,9 +131,9 @@ def noise_floor(spec: Spectrum, window_hz: float = 2.0, min_bins: int = 31,
     the spectrum is drift or the anti-alias filter's roll-off, not the band's noise, and a
     window reaching into the roll-off would lower the floor near the band's top. The
     widened window is the widest of steps of ``_FLOOR_WIDTH_STEP`` from the ``window_hz``
-    one (or ``min_bins``) that fits, so 0.4-0.5 f wide where it widens at all (:func:`_widening`);
-    ``relative_window = 0`` keeps ``window_hz`` everywhere. A walker's record
-    keeps it: its narrow pacing lines and their remnants are what the 2 Hz median is for.
+    one (or ``min_bins``) that fits, so 0.4-0.5 f wide where it widens at all
+    (:func:`_widening`); ``relative_window = 0`` keeps ``window_hz`` everywhere. A walker's
+    record keeps it: its narrow pacing lines and their remnants are what the 2 Hz median is for.
 
     ``ignore`` (a boolean mask over the bins) leaves bins out of every window: the
     median runs over the remaining bins in order and each ignored bin takes the
@@ -207,9 +207,9 @@ NOISE_PEAK_RATE_TABLE: tuple[tuple[float, float, float, float], ...] = (
 #: ``(T, c0, c1, c2)``. Fitted (weighted by counts) to 2 million bins of white noise per
 #: length (100 Hz, band 1-45 Hz; ``scripts/calibrate_noise_peaks.py --widened``), within
 #: +-10 % of the measured rates where 100 or more peaks were counted (-23 % on the 85 at 6 s,
-#: 14 dB). The tail depends on T as the fixed window's does (at 12 dB: 8.3e-4 per bin at 4 s, 8.7e-5 at 22 s,
-#: 4.3e-5 at 256 s); the fixed 2 Hz window's table says 0.9-2.5 times these rates at 12 dB
-#: (most at 11-64 s: a wider median scatters less). Between rows the coefficients are
+#: 14 dB). The tail depends on T as the fixed window's does (at 12 dB: 8.3e-4 per bin at 4 s,
+#: 8.7e-5 at 22 s, 4.3e-5 at 256 s); the fixed 2 Hz window's table says 0.9-2.5 times these
+#: rates at 12 dB (most at 11-64 s: a wider median scatters less). Between rows the coefficients are
 #: interpolated in log T; outside 4-256 s the nearest row is used.
 NOISE_PEAK_RATE_TABLE_WIDENED: tuple[tuple[float, float, float, float], ...] = (
     (4.0, 1.4706, -0.42489, 0.003785),
