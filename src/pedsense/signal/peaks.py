@@ -57,6 +57,15 @@ FLOOR_RELATIVE_WINDOW = 0.5
 _FLOOR_WIDTH_STEP = 1.25
 
 
+def _window_bins(window_hz: float, min_bins: int, df: float, n: int) -> tuple[int, int]:
+    """The running median's window in bins, ``window_hz`` wide and at least ``min_bins``, odd,
+    and no wider than ``top``, the widest odd window ``n`` bins hold: ``(size, top)``."""
+    size = max(int(min_bins), int(round(window_hz / df)))
+    size += 1 - size % 2
+    top = n - (1 - n % 2)
+    return min(size, top), top
+
+
 def _widening(f: np.ndarray, df: float, size: int, top: int, lo: float, hi: float,
               relative_window: float, kept: bool = False):
     """The rungs of :func:`noise_floor`'s widening: ``(width, mask)`` for odd window widths
@@ -97,11 +106,8 @@ def widened_share(spec: Spectrum, band_hz: tuple[float, float | None] | None = N
     lo, hi = resolve_band(spec, band_hz)
     f = spec.frequency_hz
     in_band = (f >= lo) & (f <= hi)
-    size = max(int(min_bins), int(round(window_hz / spec.bin_spacing_hz)))
-    size += 1 - size % 2
-    top = f.size - (1 - f.size % 2)
-    first = next(_widening(f, spec.bin_spacing_hz, min(size, top), top, lo, hi,
-                           relative_window), None)
+    size, top = _window_bins(window_hz, min_bins, spec.bin_spacing_hz, f.size)
+    first = next(_widening(f, spec.bin_spacing_hz, size, top, lo, hi, relative_window), None)
     if first is None or not in_band.any():
         return 0.0
     return float(np.mean(first[1][in_band]))
@@ -146,7 +152,6 @@ def noise_floor(spec: Spectrum, window_hz: float = 2.0, min_bins: int = 31,
         raise InputError(f"noise-floor window must be positive, got {window_hz}")
     if not relative_window >= 0:
         raise InputError(f"noise-floor relative window must be 0 or more, got {relative_window}")
-    size = max(int(min_bins), int(round(window_hz / spec.bin_spacing_hz)))
     amp = spec.amplitude
     keep = None
     if ignore is not None:
@@ -159,9 +164,7 @@ def noise_floor(spec: Spectrum, window_hz: float = 2.0, min_bins: int = 31,
             keep = None
         else:
             amp = amp[keep]
-    size += 1 - size % 2
-    top = amp.size - (1 - amp.size % 2)  # the widest odd window the spectrum holds
-    size = min(size, top)
+    size, top = _window_bins(window_hz, min_bins, spec.bin_spacing_hz, amp.size)
     floor = scipy.ndimage.median_filter(amp, size=max(size, 1), mode="nearest")
     if relative_window > 0:
         lo, hi = resolve_band(spec, band_hz)
