@@ -64,7 +64,8 @@ def test_a_details_file_is_read_as_its_one_acceleration_column(tmp_path):
     assert "read bridge_9.9m_acceleration_mps2 as the vertical acceleration" in note
     for left_out in DETAILS[:3]:
         assert left_out in note
-    assert "--column" in note
+    # the library names read_recording's parameter; `pedsense identify` shows it as --column
+    assert note.endswith("(choose others with column=)") and "--" not in note, note
 
 
 def test_identify_on_a_simulated_details_file_finds_the_bridge(tmp_path, run_cli):
@@ -112,7 +113,8 @@ def test_a_header_that_names_no_acceleration_is_refused(tmp_path, header, named)
     with pytest.raises(RecordingError) as exc:
         read_recording(p)
     msg = str(exc.value)
-    assert "cannot tell which column is the acceleration" in msg and "--column" in msg
+    assert "cannot tell which column is the acceleration" in msg
+    assert msg.endswith("; choose with column=") and "--" not in msg, msg
     assert named in msg
 
 

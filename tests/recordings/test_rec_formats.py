@@ -422,7 +422,7 @@ def test_round_trip_with_the_phyphox_writer(tmp_path):
 def test_column_is_refused_for_app_exports(tmp_path):
     w = walk(duration_s=10)
     d = write_folder(tmp_path / "e", sensor_logger_files(w))
-    with pytest.raises(RecordingError, match="--column applies"):
+    with pytest.raises(RecordingError, match="column= applies .* force format='csv' to pick"):
         read_recording(d, column="x")
 
 

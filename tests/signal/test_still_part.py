@@ -93,7 +93,7 @@ def test_a_blind_record_only_gets_a_note(mixed):
     rec, _, _ = mixed
     r = identify(rec)
     assert r.analysed_s[0] == 0.0 and r.analysed_s[1] > 49.0
-    assert any("--activity standing analyses that part alone" in n for n in r.notes), r.notes
+    assert any("activity='standing' analyses that part alone" in n for n in r.notes), r.notes
 
 
 def test_a_simulated_standing_record_is_untouched(mixed):

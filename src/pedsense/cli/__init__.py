@@ -283,6 +283,40 @@ def check_activity(activity: str | None) -> None:
                          f"got {activity!r}")
 
 
+#: How the command line says what the library's messages and notes tell a caller to set
+#: (:class:`pedsense.errors.Parameter`: the library writes ``column=``, ``format='csv'``,
+#: ``use_metadata=False``, ``Recording.window(start_s, end_s)``): its flags (GUIDE §2).
+FLAGS: dict[str, str] = {
+    "column": "--column",
+    "format": "--format",
+    "activity": "--activity",
+    "window": "--window",
+    "use_metadata=False": "--no-metadata",
+}
+
+
+def in_flags(text: str, flags: typing.Mapping[str, str] = FLAGS) -> str:
+    """A library note (or message) with the parameters it names as this command's flags
+    (:func:`pedsense.errors.worded`); text that names none, unchanged."""
+    from pedsense.errors import worded
+
+    return worded(text, flags)
+
+
+@contextlib.contextmanager
+def flags_in_errors(flags: typing.Mapping[str, str] = FLAGS):  # noqa: ANN201 - a context manager
+    """``with flags_in_errors():`` a library error raised inside that tells the caller what to
+    set (``choose with column=``) says it with this command's flags (``choose with --column``),
+    still one line; ``flags``: another command's, or another option's (``--baseline-column``)."""
+    try:
+        yield
+    except PedsenseError as exc:
+        text = exc.worded(flags)
+        if text != str(exc):
+            exc.args = (text,)
+        raise
+
+
 def progress_bar(*columns, console, transient: bool = True, disable: bool = False):  # noqa: ANN001, ANN201
     """A rich progress bar on ``console`` that is drawn only when the console is a terminal.
 

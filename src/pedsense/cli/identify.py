@@ -8,7 +8,15 @@ from typing import Annotated
 
 import typer
 
-from pedsense.cli import app, check_activity, check_plot_path, check_position
+from pedsense.cli import (
+    FLAGS,
+    app,
+    check_activity,
+    check_plot_path,
+    check_position,
+    flags_in_errors,
+    in_flags,
+)
 from pedsense.errors import InputError
 
 
@@ -136,7 +144,7 @@ def identification_figure(ident, title: str):
     return fig
 
 
-def _table(ident, title: str, reader_notes: list[str]) -> None:
+def _table(ident, title: str, notes: list[str]) -> None:
     from rich.console import Console
     from rich.table import Table
 
@@ -193,7 +201,7 @@ def _table(ident, title: str, reader_notes: list[str]) -> None:
     console.print(f"pacing: {'none' if ident.pacing_hz is None else f'{ident.pacing_hz:.4f} Hz'}"
                   f"   resolution: {ident.resolution_hz:.4f} Hz"
                   f"   band: {ident.band_hz[0]:g}-{ident.band_hz[1]:g} Hz")
-    for n in [*reader_notes, *ident.notes]:
+    for n in notes:
         console.print(f"note: {n}", style="dim", markup=False)
 
 
@@ -219,24 +227,18 @@ def _p_text(p: float | None) -> str:
     return "<0.0001" if p < 1e-4 else f"{p:.2g}"
 
 
+#: The flags that read the ``--baseline`` recording: its column is ``--baseline-column``
+#: (``--column`` picks FILE's).
+BASELINE_FLAGS = {**FLAGS, "column": "--baseline-column"}
+
+
 def _read_baseline(path: Path, format: str, column: str | None):  # noqa: ANN202 - a Recording
-    """The ``--baseline`` recording, read with ``--baseline-column``.
-
-    The readers' advice names ``--column``, which picks FILE's column, not the baseline's: in
-    an error about the baseline it is given as ``--baseline-column``.
-    """
-    import re
-
-    from pedsense.errors import PedsenseError
+    """The ``--baseline`` recording, read with ``--baseline-column``: the readers' advice to
+    choose a column names that flag, not ``--column`` (which picks FILE's column)."""
     from pedsense.recordings.io import read_recording
 
-    try:
+    with flags_in_errors(BASELINE_FLAGS):
         return read_recording(path, format=format, column=column)
-    except PedsenseError as exc:
-        text = re.sub(r"(?<![\w-])--column\b", "--baseline-column", str(exc))
-        if text == str(exc):
-            raise
-        raise type(exc)(text) from None
 
 
 @app.command("identify")
@@ -276,7 +278,8 @@ def identify_command(
         raise InputError(f"--band needs LO < HI, got {band[0]:g} {band[1]:g}")
     if plot is not None:
         check_plot_path(plot)
-    rec = read_recording(file, format=format, column=column)
+    with flags_in_errors():
+        rec = read_recording(file, format=format, column=column)
     if window is not None:
         rec = rec.window(*window)
     if baseline_column is not None and baseline is None:
@@ -298,16 +301,19 @@ def identify_command(
     )
     # what the readers found doubtful in the files (a cut-off last line, a sidecar that does
     # not fit the record) comes first among the notes
-    reader_notes = [str(n) for n in rec.metadata.get("notes", [])]
+    # (the library's notes name its parameters, column= or activity=: said as the flags here)
+    reader_notes = [in_flags(n) for n in rec.metadata.get("notes", [])]
     if base is not None:
-        reader_notes += [f"baseline: {n}" for n in base.metadata.get("notes", [])]
+        reader_notes += [f"baseline: {in_flags(n, BASELINE_FLAGS)}"
+                         for n in base.metadata.get("notes", [])]
+    notes = reader_notes + [in_flags(n) for n in ident.notes]
     if plot is not None:
         _plot(ident, plot, Path(file).name)
     if as_json:
         result = ident.to_dict()
-        result["notes"] = reader_notes + result["notes"]
+        result["notes"] = notes
         typer.echo(json.dumps(result, indent=2))
     else:
-        _table(ident, f"pedsense identify: {Path(file).name}", reader_notes)
+        _table(ident, f"pedsense identify: {Path(file).name}", notes)
         if plot is not None:
             typer.echo(f"spectrum plot written to {plot}")

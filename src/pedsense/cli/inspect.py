@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from pedsense.cli import app, check_plot_path
+from pedsense.cli import app, check_plot_path, flags_in_errors, in_flags
 
 
 def _plot(rec, out: Path) -> None:  # noqa: ANN001 - a Recording
@@ -59,10 +59,12 @@ def inspect_command(
 
     if plot is not None:
         check_plot_path(plot)
-    rec = read_recording(file, format=format, column=column)
+    with flags_in_errors():
+        rec = read_recording(file, format=format, column=column)
     if window is not None:
         rec = rec.window(*window)
     report = inspect_recording(rec)
+    report["notes"] = [in_flags(n) for n in report["notes"]]  # column= said as --column
     if plot is not None:
         _plot(rec, plot)
         report["plot"] = str(plot)

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from pedsense.errors import RecordingError
+from pedsense.errors import Message, Parameter, RecordingError
 from pedsense.recordings.assemble import build_recording
 from pedsense.recordings.plausibility import MAX_SAMPLE_RATE_HZ, MIN_SAMPLE_RATE_HZ
 from pedsense.recordings.recording import Recording
@@ -282,6 +282,10 @@ def _resolve(spec: str, names: list[str] | None, n_cols: int, source: str) -> in
     raise RecordingError(f"{source}: no column {spec!r} (available: {known})")
 
 
+#: How the messages name :func:`read_recording`'s parameter that picks the columns.
+_COLUMN = Parameter("column")
+
+
 def choose_columns(
     cols: list[np.ndarray], names: list[str] | None, column: str | None, source: str,
     notes: list[str] | None = None,
@@ -312,9 +316,9 @@ def choose_columns(
     if column is not None:
         parts = [p for p in column.split(",") if p.strip()]
         if len(parts) not in (1, 3):
-            raise RecordingError(
-                f"{source}: --column takes one vertical column or three axes, got {column!r}"
-            )
+            raise RecordingError(Message(
+                f"{source}: ", _COLUMN, f" takes one vertical column or three axes, got {column!r}"
+            ))
         chosen = [_resolve(p, names, n, source) for p in parts]
         for i in chosen:
             label = f"column {i + 1}" + (f" ({names[i]})" if names else "")
@@ -352,9 +356,10 @@ def _positional_columns(
     if not numeric:
         raise RecordingError(f"{source}: no numeric acceleration column")
     listed = _listing(names, numeric) if names else f"{len(numeric)} columns"
-    raise RecordingError(
-        f"{source}: cannot tell which column is the acceleration ({listed}); choose with --column"
-    )
+    raise RecordingError(Message(
+        f"{source}: cannot tell which column is the acceleration ({listed}); choose with ",
+        _COLUMN,
+    ))
 
 
 def _listing(names: list[str], idx: list[int], most: int = 8) -> str:
@@ -377,10 +382,10 @@ def _named_columns(
     def note_left_out(chosen: list[int], why: str) -> None:
         rest = [i for i in numeric if i not in chosen]
         if notes is not None and rest:
-            notes.append(
+            notes.append(Message(
                 f"read {_listing(names, chosen)} as the {why}; left out: "
-                f"{_listing(names, rest)} (choose others with --column)"
-            )
+                f"{_listing(names, rest)} (choose others with ", _COLUMN, ")"
+            ))
 
     axes: dict[str, int] = {}
     for i in usable:
@@ -425,10 +430,10 @@ def _named_columns(
                      f"{'says' if len(unnamed) == 1 else 'say'} nothing)")
     if excluded:
         parts.append(f"not an acceleration by name: {_listing(names, excluded, 5)}")
-    raise RecordingError(
+    raise RecordingError(Message(
         f"{source}: cannot tell which column is the acceleration: {'; '.join(parts)}; "
-        "choose with --column"
-    )
+        "choose with ", _COLUMN,
+    ))
 
 
 def _refuse_stray_text(cols: list[np.ndarray], names: list[str] | None, source: str) -> None:

@@ -72,7 +72,8 @@ def inspect_recording(recording: Recording) -> dict[str, Any]:
         "rms_acceleration_mps2": rms,
         "sha256": recording.provenance.get("sha256"),
         "timing": {k: v for k, v in timing.items() if k != "gaps"},
-        "notes": [str(n) for n in meta.get("notes", [])],
+        # a note that names a parameter stays a pedsense.errors.Message (a caller words it)
+        "notes": [n if isinstance(n, str) else str(n) for n in meta.get("notes", [])],
         "motion": _motion(recording),
     }
     return _num(report)

@@ -31,7 +31,7 @@ import zlib
 from dataclasses import replace
 from pathlib import Path, PurePosixPath
 
-from pedsense.errors import RecordingError
+from pedsense.errors import Message, Parameter, RecordingError
 from pedsense.recordings.bundle import Bundle, special_file_kind
 from pedsense.recordings.pedsense_csv import (
     is_simulation_sidecar,
@@ -245,9 +245,10 @@ def _pick_column(recs: list[Recording], path: Path, column: str | None) -> Recor
     if column is None:
         if len(recs) > 1:
             names = ", ".join(r.metadata["column"] for r in recs)
-            raise RecordingError(
-                f"{path}: several pedestrian columns ({names}); choose one with --column"
-            )
+            raise RecordingError(Message(
+                f"{path}: several pedestrian columns ({names}); choose one with ",
+                Parameter("column"),
+            ))
         return recs[0]
     names = [str(r.metadata["column"]) for r in recs]
     spec = column.strip().lower()
@@ -422,10 +423,11 @@ def _read_one(path: Path, format: str, column: str | None) -> Recording:
     if fmt == "pedsense-csv":
         return _pick_column(_guard(path, lambda: _read_pedsense(path)), path, column)
     if column is not None and fmt != "csv":
-        raise RecordingError(
-            f"{path}: --column applies to pedsense and generic CSV files, not to {fmt} exports "
-            "(their axes are found from the headers; force --format csv to pick columns yourself)"
-        )
+        raise RecordingError(Message(
+            f"{path}: ", Parameter("column"), " applies to pedsense and generic CSV files, not "
+            f"to {fmt} exports (their axes are found from the headers; force ",
+            Parameter("format", "csv"), " to pick columns yourself)",
+        ))
     if fmt == "phyphox" or fmt == "xlsx":
         from pedsense.recordings.phyphox import read_phyphox, read_phyphox_xlsx
 

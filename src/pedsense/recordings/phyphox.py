@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from pedsense.errors import RecordingError
+from pedsense.errors import Message, Parameter, RecordingError
 from pedsense.recordings.assemble import (
     build_recording,
     interpolate_stream,
@@ -414,8 +414,8 @@ def read_phyphox_xlsx(path: str | Path) -> Recording:
 
     if not zipfile.is_zipfile(path):
         raise RecordingError(
-            f"{path}: not an xlsx workbook (an xlsx file is a zip archive, this one is not); "
-            "a text table is read with --format auto"
+            Message(f"{path}: not an xlsx workbook (an xlsx file is a zip archive, this one is "
+                    "not); a text table is read with ", Parameter("format", "auto"))
         )
     fh = open(path, "rb")  # a handle, so that a workbook named .csv is read too
     try:

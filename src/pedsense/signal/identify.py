@@ -54,7 +54,7 @@ from typing import Any
 
 import numpy as np
 
-from pedsense.errors import InputError
+from pedsense.errors import InputError, Message, Parameter
 from pedsense.model.limits import (
     MASS_PER_LENGTH_RANGE_KGM,
     PEDESTRIAN_MASS_RANGE_KG,
@@ -105,6 +105,12 @@ from pedsense.signal.peaks import (
 from pedsense.signal.resonance import fit_resonant_line
 from pedsense.signal.spectrum import spectrum
 from pedsense.signal.types import BridgeMode, Identification, Peak, Spectrum
+
+#: What the notes tell the caller to set, in the library's words (:class:`pedsense.errors.Message`:
+#: ``activity=``, ``Recording.window(start_s, end_s)``); a caller with its own names for them,
+#: the CLI's flags, words the notes its way.
+_ACTIVITY = Parameter("activity")
+_WINDOW = Parameter("window", text="Recording.window(start_s, end_s)")
 
 #: A residual peak within this many bins of a regressed-out pacing line, and more than
 #: ``REMNANT_BELOW_DB`` under it, is a remnant of the line, not a mode.
@@ -334,22 +340,23 @@ def _still_part(rec: Recording, activity: str | None, notes: list[str]) -> Recor
              f"{motion.moving_s:.0f} s of {motion.duration_s:.0f} s")
     if activity in ("standing", "deck", "jumping"):
         if motion.still is None:
-            notes.append(f"{moved} and stood still for no {MIN_STILL_S:g} s at a stretch: the spectrum holds "
-                         "that motion (check --activity, or choose the still part with --window)")
+            notes.append(Message(
+                f"{moved} and stood still for no {MIN_STILL_S:g} s at a stretch: the spectrum holds "
+                "that motion (check ", _ACTIVITY, ", or choose the still part with ", _WINDOW, ")"))
             return rec
         a, b = motion.still
         why = ("walking on or off the span, or the jumps themselves"
                if activity == "jumping" else "walking on or off the span")
-        notes.append(f"analysed the still part {a:.1f}-{b:.1f} s: {moved} ({why}; --window "
-                     "chooses another part)")
+        notes.append(Message(f"analysed the still part {a:.1f}-{b:.1f} s: {moved} ({why}; ",
+                             _WINDOW, " chooses another part)"))
         return rec.window(a, b)
     if (activity is None and motion.mixed and motion.moving_s >= 3.0
             and motion.peak_rms_mps2 >= GAIT_RMS_MPS2):
         a, b = motion.still
-        notes.append(f"the phone was still from {a:.1f} to {b:.1f} s and moved for "
-                     f"{motion.moving_s:.0f} s of {motion.duration_s:.0f} s: if it was held by "
-                     "someone standing on the span then, --activity standing analyses that "
-                     "part alone")
+        notes.append(Message(f"the phone was still from {a:.1f} to {b:.1f} s and moved for "
+                             f"{motion.moving_s:.0f} s of {motion.duration_s:.0f} s: if it was "
+                             "held by someone standing on the span then, ",
+                             Parameter("activity", "standing"), " analyses that part alone"))
     return rec
 
 
@@ -656,12 +663,14 @@ def _if_someone_else_walked(spec, fit_spec, peaks: list[Peak],
     alt = min(near, key=lambda m_: abs(m_.frequency_hz - low.frequency_hz))
     if abs(alt.frequency_hz - low.frequency_hz) <= max(low.uncertainty_hz, alt.uncertainty_hz):
         return None
-    return (f"read as the walker's own record (blind, a gait comb at {pacing.pacing_hz:.3f} Hz), "
-            f"the lowest mode is {low.frequency_hz:.4f} +- {low.uncertainty_hz:.4f} Hz next to the "
-            f"{k * pacing.pacing_hz:.3f} Hz line; fitted as a fixed sensor's record (the phone "
-            f"still while someone else walked: the line's skirt left out), it reads "
-            f"{alt.frequency_hz:.4f} +- {alt.uncertainty_hz:.4f} Hz. The two differ by more than "
-            "their uncertainty: say which it was (--activity walking, standing or deck)")
+    return Message(
+        f"read as the walker's own record (blind, a gait comb at {pacing.pacing_hz:.3f} Hz), "
+        f"the lowest mode is {low.frequency_hz:.4f} +- {low.uncertainty_hz:.4f} Hz next to the "
+        f"{k * pacing.pacing_hz:.3f} Hz line; fitted as a fixed sensor's record (the phone "
+        f"still while someone else walked: the line's skirt left out), it reads "
+        f"{alt.frequency_hz:.4f} +- {alt.uncertainty_hz:.4f} Hz. The two differ by more than "
+        "their uncertainty: say which it was (", Parameter("activity", "walking", "standing", "deck"),
+        ")")
 
 
 def _bridge_peaks(
@@ -1034,9 +1043,9 @@ def _read_hints(recording: Recording, use_metadata: bool, *, activity: str | Non
                    MASS_PER_LENGTH_RANGE_KGM, "kg/m")
     notes: list[str] = []
     if taken:
-        notes.append(f"hints from the recording's metadata: {', '.join(taken)} (a simulated "
-                     "record's sidecar holds its truth; use_metadata=False, identify "
-                     "--no-metadata, runs blind)")
+        notes.append(Message(f"hints from the recording's metadata: {', '.join(taken)} (a "
+                             "simulated record's sidecar holds its truth; ",
+                             Parameter("use_metadata", False), " runs blind)"))
     return _Hints(activity, speed, span, mass, position, mb), notes
 
 
@@ -1085,10 +1094,11 @@ def _pacing_comb(spec: Spectrum, peaks: list[Peak], floor: np.ndarray, band: tup
             # the bridge: this phone itself was carried by a walker
             pacing = find_stride_pacing(spec, floor, band_hz=band)
             if pacing is not None:
-                notes.append(f"a stride comb (leg swing at {pacing.pacing_hz / 2:.3f} Hz) in {who} "
-                             "record: the phone itself was walking, not "
-                             f"{'standing' if activity == 'standing' else 'on the deck'}; "
-                             "its lines are labelled pacing (check --activity)")
+                notes.append(Message(
+                    f"a stride comb (leg swing at {pacing.pacing_hz / 2:.3f} Hz) in {who} "
+                    "record: the phone itself was walking, not "
+                    f"{'standing' if activity == 'standing' else 'on the deck'}; "
+                    "its lines are labelled pacing (check ", _ACTIVITY, ")"))
     else:
         if pacing is None and activity == "walking":
             # the user says it is a walk: f_p and 2 f_p suffice
@@ -1116,9 +1126,10 @@ def _pacing_comb(spec: Spectrum, peaks: list[Peak], floor: np.ndarray, band: tup
                              f"f_p/2: a phone on the leg) labelled pacing")
         if foreign_comb:
             if pacing.stride_lines_hz:  # a leg's swing does not reach the bridge
-                notes.append(f"a gait comb at {pacing.pacing_hz:.3f} Hz with stride lines "
-                             f"in a record declared {activity}: the phone itself was "
-                             "probably walking (check --activity); its lines are labelled pacing")
+                notes.append(Message(f"a gait comb at {pacing.pacing_hz:.3f} Hz with stride lines "
+                                     f"in a record declared {activity}: the phone itself was "
+                                     "probably walking (check ", _ACTIVITY, "); its lines are "
+                                     "labelled pacing"))
             else:
                 notes.append(f"a gait comb at {pacing.pacing_hz:.3f} Hz in {who} record: "
                              "someone else walking on the span; its lines are labelled pacing")

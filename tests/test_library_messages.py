@@ -1,0 +1,238 @@
+"""The library's messages and notes name its own parameters, the CLI's its own flags (GUIDE §2:
+the library knows nothing of the command line).
+
+The readers used to tell a Python caller of ``read_recording`` to "choose with --column" or
+"force --format csv", and ``identify``'s notes to "check --activity" or use "--window". Now the
+library says ``column=``, ``format='csv'``, ``activity=``, ``Recording.window(start_s, end_s)``
+(a :class:`pedsense.errors.Message` holding :class:`pedsense.errors.Parameter` s), and the
+CLI words the same message with its flags, still in one line.
+"""
+
+from __future__ import annotations
+
+import json
+import pickle
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pedsense.errors import Message, Parameter, RecordingError
+from pedsense.recordings import read_recording
+from pedsense.recordings.pedsense_csv import write_pedsense_csv
+from pedsense.recordings.recording import Recording
+from pedsense.recordings.writers import write_phyphox_csv
+from pedsense.signal import identify
+
+#: A command-line flag as the messages wrote them: "--column", "(--activity", " --window".
+FLAG = re.compile(r"(?<![\w-])--[a-z]")
+EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "two-pedestrians.toml"
+OXFORD = Path("oxford-step-counter")
+
+FS = 100.0
+
+
+def _signal(n: int = 3000, seed: int = 0) -> tuple[np.ndarray, list[np.ndarray]]:
+    """30 s at 100 Hz: a 3.6 Hz vibration in phone noise, and a second such column."""
+    t = np.arange(n) / FS
+    rng = np.random.default_rng(seed)
+    cols = [0.05 * np.sin(2 * np.pi * 3.6 * t + k) + 0.02 * rng.standard_normal(n)
+            for k in range(2)]
+    return t, cols
+
+
+def _table(path: Path, header: str | None, n_cols: int = 2) -> Path:
+    t, cols = _signal()
+    rows = [",".join([f"{t[i]:.2f}", *(f"{c[i]:.5f}" for c in cols[:n_cols])])
+            for i in range(t.size)]
+    path.write_text("\n".join(([header] if header else []) + rows) + "\n")
+    return path
+
+
+def _two_pedestrians(path: Path) -> Path:
+    t, cols = _signal()
+    write_pedsense_csv(path, t, cols)
+    return path
+
+
+def _phyphox(path: Path) -> Path:
+    t, cols = _signal()
+    write_phyphox_csv(path, Recording(t, cols[0], FS))
+    return path
+
+
+#: name: (make the file, read_recording's arguments, the CLI's options, what the library
+#: says, what the CLI says on the same file)
+READ_CASES = {
+    "positional": (lambda p: _table(p, None), {}, (),
+                   "cannot tell which column is the acceleration (2 columns); choose with column=",
+                   "cannot tell which column is the acceleration (2 columns); choose with --column"),
+    "named": (lambda p: _table(p, "time_s,acc_a,acc_b"), {}, (),
+              "2 are named as one (acc_a, acc_b); choose with column=",
+              "2 are named as one (acc_a, acc_b); choose with --column"),
+    "column-shape": (lambda p: _table(p, "time_s,acc_a,acc_b"), {"column": "acc_a,acc_b"},
+                     ("--column", "acc_a,acc_b"),
+                     "column= takes one vertical column or three axes, got 'acc_a,acc_b'",
+                     "--column takes one vertical column or three axes, got 'acc_a,acc_b'"),
+    "pedestrians": (_two_pedestrians, {}, (),
+                    "several pedestrian columns (pedestrian_1_acceleration_mps2, "
+                    "pedestrian_2_acceleration_mps2); choose one with column=",
+                    "; choose one with --column"),
+    "app-export-column": (_phyphox, {"column": "x"}, ("--column", "x"),
+                          "column= applies to pedsense and generic CSV files, not to phyphox "
+                          "exports (their axes are found from the headers; force format='csv' "
+                          "to pick columns yourself)",
+                          ": --column applies to pedsense and generic CSV files, not to phyphox "
+                          "exports (their axes are found from the headers; force --format csv "
+                          "to pick columns yourself)"),
+    "xlsx-forced": (lambda p: _table(p, "time_s,acc_z", 1), {"format": "xlsx"},
+                    ("--format", "xlsx"),
+                    "(an xlsx file is a zip archive, this one is not); a text table is read "
+                    "with format='auto'",
+                    "a text table is read with --format auto"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(READ_CASES))
+def test_reader_messages_name_the_parameter_and_the_cli_its_flag(tmp_path, run_cli, case):
+    make, kwargs, options, library, cli = READ_CASES[case]
+    p = make(tmp_path / "rec.csv")
+    with pytest.raises(RecordingError) as info:
+        read_recording(p, **kwargs)
+    msg = str(info.value)
+    assert library in msg and msg.startswith(str(p)), msg
+    assert not FLAG.search(msg), msg
+    res = run_cli("inspect", p, *options)
+    assert res.code == 2 and "Traceback" not in res.err, res.err
+    (line,) = res.err.strip().splitlines()
+    assert line.startswith(f"error: {p}") and cli in line, line
+    # the CLI says what the library says, only with its flags for the parameters
+    assert line == "error: " + info.value.worded({"column": "--column", "format": "--format"})
+
+
+def test_a_baseline_is_told_its_own_flag(tmp_path, run_cli):
+    """``identify --baseline`` reads the baseline with ``--baseline-column``: the advice to
+    choose a column names that flag, in the error and in a reader's note."""
+    main = _two_pedestrians(tmp_path / "main.csv")
+    base = _table(tmp_path / "base.csv", "time_s,acc_a,acc_b")
+    res = run_cli("identify", main, "--column", "1", "--baseline", base)
+    assert res.code == 2 and len(res.err.strip().splitlines()) == 1, res.err
+    assert res.err.strip().endswith("choose with --baseline-column"), res.err
+    noted = tmp_path / "noted.csv"
+    t, (a, _) = _signal()
+    noted.write_text("time_s,pedestrian_1_position_m,bridge_acceleration_mps2\n" + "".join(
+        f"{t[i]:.2f},{9.9 + 0.001 * i:.4f},{a[i]:.5f}\n" for i in range(t.size)))
+    res = run_cli("identify", main, "--column", "1", "--baseline", noted, "--json")
+    assert res.code == 0, res.err
+    (note,) = [n for n in json.loads(res.out)["notes"] if n.startswith("baseline: read ")]
+    assert note.endswith("(choose others with --baseline-column)"), note
+    res = run_cli("identify", noted, "--json")
+    assert res.code == 0, res.err
+    (note,) = [n for n in json.loads(res.out)["notes"] if n.startswith("read ")]
+    assert note.endswith("left out: pedestrian_1_position_m (choose others with --column)"), note
+    (lib,) = read_recording(noted).metadata["notes"]
+    assert lib.endswith("left out: pedestrian_1_position_m (choose others with column=)"), lib
+
+
+def test_the_cli_words_the_parameter_not_text_that_looks_like_one(tmp_path, run_cli):
+    """The message is structured (a Message of text and Parameters), not rewritten: a path
+    holding ``column=`` stays as it is."""
+    folder = tmp_path / "column=3"
+    folder.mkdir()
+    p = _table(folder / "format='csv'.csv", "time_s,acc_a,acc_b")
+    with pytest.raises(RecordingError) as info:
+        read_recording(p)
+    msg = info.value.args[0]
+    assert isinstance(msg, Message) and Parameter("column") in msg.parts
+    res = run_cli("inspect", p)
+    assert res.err.strip() == (f"error: {p}: cannot tell which column is the acceleration: 2 are "
+                               "named as one (acc_a, acc_b); choose with --column"), res.err
+    # across processes (ingest's workers) the structure is kept
+    back = pickle.loads(pickle.dumps(info.value))
+    assert str(back) == str(info.value) and back.worded({"column": "-c"}).endswith("with -c")
+
+
+# -- identify's notes -------------------------------------------------------------------------
+
+
+def _mixed(tmp_path: Path, recordings_dir: Path) -> Path:
+    """A real hand-held walk (12 s), then a still phone on a vibrating deck (30 s: a 3.6 Hz
+    line in sensor noise), then the walk again (8 s): a standing record between two walks."""
+    w = read_recording(recordings_dir / OXFORD / "validation" / "user1_hand_1506421989895.csv")
+    n = int(30 * FS)
+    t = np.arange(n) / FS
+    still = 0.02 * np.random.default_rng(0).standard_normal(n) + 0.05 * np.sin(2 * np.pi * 3.6 * t)
+    a = np.concatenate([w.acceleration_mps2[2000:3200], still, w.acceleration_mps2[6000:6800]])
+    p = tmp_path / "walk-stand-walk.csv"
+    write_pedsense_csv(p, np.arange(a.size) / FS, [a])
+    return p
+
+
+def _simulated(tmp_path: Path, run_cli) -> Path:
+    """``examples/two-pedestrians.toml``: a person standing at 9.9 m while another walks by;
+    the pedsense CSV (and its sidecar holding the truth) that ``pedsense simulate`` writes."""
+    p = tmp_path / "two.csv"
+    assert run_cli("simulate", EXAMPLE, "--out", p).code == 0
+    return p
+
+
+#: name: (the file, identify's arguments, the CLI's options, [(what a note of the library
+#: says, what the CLI's note says on the same file)])
+NOTE_CASES = {
+    "no-still-part": (
+        lambda tmp, rd, cli: rd / OXFORD / "optimisation" / "Samsung_Carmelo_Hard_FrontPocket_1"
+        / "accelerometer.csv", {"activity": "standing"}, ("--activity", "standing"),
+        [("the spectrum holds that motion (check activity=, or choose the still part with "
+          "Recording.window(start_s, end_s))",
+          "the spectrum holds that motion (check --activity, or choose the still part with "
+          "--window)"),
+         ("its lines are labelled pacing (check activity=)",
+          "its lines are labelled pacing (check --activity)")]),
+    "stride-lines": (
+        lambda tmp, rd, cli: rd / OXFORD / "validation" / "user2_frontpocket_1506422217391.csv",
+        {"activity": "standing"}, ("--activity", "standing"),
+        [("the phone itself was probably walking (check activity=); its lines are labelled "
+          "pacing", "the phone itself was probably walking (check --activity); its lines are "
+          "labelled pacing")]),
+    "still-part": (
+        lambda tmp, rd, cli: _mixed(tmp, rd), {"activity": "standing"}, ("--activity", "standing"),
+        [("(walking on or off the span; Recording.window(start_s, end_s) chooses another part)",
+          "(walking on or off the span; --window chooses another part)")]),
+    "blind-mixed": (
+        lambda tmp, rd, cli: _mixed(tmp, rd), {}, (),
+        [("if it was held by someone standing on the span then, activity='standing' analyses "
+          "that part alone", "if it was held by someone standing on the span then, --activity "
+          "standing analyses that part alone")]),
+    "metadata": (
+        lambda tmp, rd, cli: _simulated(tmp, cli), {}, (),
+        [("(a simulated record's sidecar holds its truth; use_metadata=False runs blind)",
+          "(a simulated record's sidecar holds its truth; --no-metadata runs blind)")]),
+    "passer-by": (
+        lambda tmp, rd, cli: _simulated(tmp, cli), {"use_metadata": False}, ("--no-metadata",),
+        [("say which it was (activity='walking', 'standing' or 'deck')",
+          "say which it was (--activity walking, standing or deck)")]),
+}
+
+
+@pytest.mark.parametrize("case", sorted(NOTE_CASES))
+def test_identify_notes_name_the_parameter_and_the_cli_its_flag(tmp_path, run_cli,
+                                                                 recordings_dir, case):
+    make, kwargs, options, says = NOTE_CASES[case]
+    p = make(tmp_path, recordings_dir, run_cli)
+    # the simulated file holds two pedestrians: the one standing is column 1
+    column = ("1",) if p.name == "two.csv" else ()
+    notes = identify(read_recording(p, column=column[0] if column else None), **kwargs).notes
+    assert not any(FLAG.search(n) for n in notes), notes
+    res = run_cli("identify", p, *(("--column", *column) if column else ()), *options, "--json")
+    assert res.code == 0, res.err
+    printed = json.loads(res.out)["notes"]
+    for library, cli in says:
+        (note,) = [n for n in notes if library in n]
+        (line,) = [n for n in printed if cli in n]
+        assert isinstance(note, Message), note
+        # the same note, with the flags for what the library called by its name
+        assert line == note.replace(library, cli), (line, note)
+    for n in printed:
+        assert "Recording.window(" not in n and "use_metadata=" not in n, n
+        assert not re.search(r"activity='|check activity=", n), n
