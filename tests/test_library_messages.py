@@ -5,7 +5,8 @@ The readers used to tell a Python caller of ``read_recording`` to "choose with -
 "force --format csv", and ``identify``'s notes to "check --activity" or use "--window". Now the
 library says ``column=``, ``format='csv'``, ``activity=``, ``Recording.window(start_s, end_s)``
 (a :class:`pedsense.errors.Message` holding :class:`pedsense.errors.Parameter` s), and the
-CLI words the same message with its flags, still in one line.
+CLI words the same message with its flags, still in one line. Also: a header with empty
+column names made the "cannot tell which column" message list nothing, ``(, )``.
 """
 
 from __future__ import annotations
@@ -151,6 +152,37 @@ def test_the_cli_words_the_parameter_not_text_that_looks_like_one(tmp_path, run_
     # across processes (ingest's workers) the structure is kept
     back = pickle.loads(pickle.dumps(info.value))
     assert str(back) == str(info.value) and back.worded({"column": "-c"}).endswith("with -c")
+
+
+# -- the "(, )" bug ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("header,says", [
+    ("time_s,,", "cannot tell which column is the acceleration (column 2, column 3); "),
+    ("time_s,value,", "cannot tell which column is the acceleration (value, column 3); "),
+    ("time_s,,,force_N", "none is named as one (column 2, column 3 say nothing); not an "
+                         "acceleration by name: force_N; "),
+])
+def test_columns_without_a_name_are_listed_by_their_number(tmp_path, run_cli, header, says):
+    """Before: ``(, )``, ``(value, )`` and ``(,  say nothing)``: a column with an empty name was
+    listed as nothing. Now it is listed as ``column N``, the number ``column=`` takes."""
+    n_cols = header.count(",")
+    t, cols = _signal()
+    rows = [",".join([f"{t[i]:.2f}", *(f"{cols[k % 2][i]:.5f}" for k in range(n_cols))])
+            for i in range(t.size)]
+    p = tmp_path / "blank.csv"
+    p.write_text("\n".join([header, *rows]) + "\n")
+    with pytest.raises(RecordingError) as info:
+        read_recording(p)
+    msg = str(info.value)
+    assert says in msg and "(, " not in msg and ", )" not in msg and ",  " not in msg, msg
+    assert msg.endswith("choose with column="), msg
+    res = run_cli("inspect", p)
+    assert res.code == 2 and says in res.err and res.err.strip().endswith("choose with --column")
+    # "column 3" is what column="3" reads: the file's third column (cols[1])
+    rec = read_recording(p, column="3")
+    assert rec.metadata["columns"]["acceleration"] == [""]
+    np.testing.assert_allclose(rec.acceleration_mps2, np.round(cols[1], 5), atol=1e-9)
 
 
 # -- identify's notes -------------------------------------------------------------------------

@@ -278,7 +278,8 @@ def _resolve(spec: str, names: list[str] | None, n_cols: int, source: str) -> in
                 return i
     if spec.isdigit() and 1 <= int(spec) <= n_cols:
         return int(spec) - 1
-    known = ", ".join(names) if names else f"columns 1..{n_cols}"
+    known = ", ".join(_label(names, i) for i in range(len(names))) if names \
+        else f"columns 1..{n_cols}"
     raise RecordingError(f"{source}: no column {spec!r} (available: {known})")
 
 
@@ -309,7 +310,8 @@ def choose_columns(
             first = _norm(names[0])
             if _AXIS_NAME.match(first) or _VERTICAL_NAME.search(first):
                 raise RecordingError(
-                    f"{source}: no time column found (columns: {', '.join(names)[:80]}); "
+                    f"{source}: no time column found (columns: "
+                    f"{', '.join(_label(names, i) for i in range(len(names)))[:80]}); "
                     "the table needs one, e.g. 'time (s)'"
                 )
             t_idx = 0  # an unnamed or oddly named first column is the clock
@@ -321,7 +323,7 @@ def choose_columns(
             ))
         chosen = [_resolve(p, names, n, source) for p in parts]
         for i in chosen:
-            label = f"column {i + 1}" + (f" ({names[i]})" if names else "")
+            label = f"column {i + 1}" + (f" ({names[i]})" if names and names[i].strip() else "")
             if i == t_idx:
                 raise RecordingError(
                     f"{source}: {label} is the time column, not an acceleration; columns are "
@@ -362,8 +364,15 @@ def _positional_columns(
     ))
 
 
+def _label(names: list[str], i: int) -> str:
+    """Column ``i``'s name, or ``column N`` (its 1-based position, counting the time column,
+    as ``column=`` takes it) where the header leaves it empty."""
+    return names[i] if names[i].strip() else f"column {i + 1}"
+
+
 def _listing(names: list[str], idx: list[int], most: int = 8) -> str:
-    shown = ", ".join(names[i] for i in idx[:most])
+    """The columns ``idx`` by name (:func:`_label`), the first ``most`` of them."""
+    shown = ", ".join(_label(names, i) for i in idx[:most])
     return shown + (f" and {len(idx) - most} more" if len(idx) > most else "")
 
 
@@ -464,7 +473,7 @@ def read_generic_table(
     t_idx, acc_idx = choose_columns(cols, names, column, source, notes)
     for i in acc_idx:
         if cols[i].dtype == object:
-            label = names[i] if names else f"column {i + 1}"
+            label = _label(names, i) if names else f"column {i + 1}"
             raise RecordingError(f"{source}: {label} is not numeric")
     t_s, tinfo = time_to_seconds(cols[t_idx], names[t_idx] if names else None, source)
     acc = np.column_stack([np.asarray(cols[i], float) for i in acc_idx])
