@@ -191,17 +191,19 @@ def _k_set(text: str) -> set[int]:
 
 
 def test_pacing_note_names_the_harmonics_the_table_labels(recordings_dir, run_cli):
-    """The Samsung front-pocket walk's pacing comes from a stride comb: its note said
-    "harmonics seen: 1" while the table labelled harmonics 2-15 (an open-ended comb, blanked
-    to 25 Hz). The note now gives the lines the comb was found from and the harmonics
-    labelled, which are the table's."""
+    """The Samsung front-pocket walk's note said "harmonics seen: 1" while the table labelled
+    harmonics 2-15 (an open-ended comb, blanked to 25 Hz). The note now gives the lines the
+    comb was found from and the harmonics labelled, which are the table's. (Its pacing came
+    from a stride comb until 2026-12-22; at 2.4 m/s2 RMS the walk's comb test now finds
+    harmonics 1-8 of the same 1.594 Hz.)"""
     path = (recordings_dir / "oxford-step-counter" / "optimisation"
             / "Samsung_Carmelo_Hard_FrontPocket_1" / "accelerometer.csv")
     r = run_cli("identify", path, "--json")
     assert r.code == 0, r.err
     out = json.loads(r.out)
     note = next(n for n in out["notes"] if re.match(r"pacing \d", n))
-    assert "found from harmonic 1 and stride lines at" in note, note
+    assert "found from harmonics 1, 2, 3" in note and "and stride lines at" in note, note
+    assert out["pacing_hz"] == pytest.approx(1.594, abs=0.002)
     ks = {p["harmonic"] for p in out["peaks"] if p["label"] == "pacing"}
     m = re.search(r"harmonics k = ([\d, -]+?)(?: \(|;| and)", note)
     assert m is not None, note

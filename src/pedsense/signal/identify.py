@@ -78,6 +78,7 @@ from pedsense.signal.added_mass import (
     uniform_modal_mass_kg,
     walking_pedestrian,
 )
+from pedsense.signal.gait_noise import gait_p_value
 from pedsense.signal.harmonics import DEFAULT_ENVELOPE_TERMS, remove_lines
 from pedsense.signal.humps import find_hump_pairs, pair_false_alarm_probability
 from pedsense.signal.interpolate import excess_spread_bins, fit_mode
@@ -284,6 +285,10 @@ GAIT_MOTION_MPS2 = 1.5
 #: 1.48-8.75 m/s^2 RMS (median 2.8), the four whole Oxford walks 1.67-5.18; 150 simulated
 #: walkers a median of 0.032 (99th percentile 0.80, the largest 1.13).
 GAIT_RMS_MPS2 = 1.4
+#: In a record that moves at :data:`GAIT_RMS_MPS2` or more (blind or declared walking), a
+#: comb without its 2 f_p line passes with f_p and this many lines k >= 3
+#: (:func:`pacing.find_pacing`'s ``lines_without_second``).
+GAIT_LINES_WITHOUT_SECOND = 3
 #: A leading or trailing run of samples this small against the record's largest is no signal
 #: (round-off: the simulator's walker off the span reads ~1e-19 m/s^2); trimmed when it lasts
 #: at least SILENT_MIN_SAMPLES samples.
@@ -910,7 +915,8 @@ def identify(
     peaks = find_peaks(spec, band_hz=band, floor=floor, min_snr_db=min_peak_snr_db)
     res = spec.resolution_hz
 
-    pacing, step_notes = _pacing_comb(spec, peaks, floor, band, res, activity)  # step 4
+    pacing, step_notes = _pacing_comb(spec, peaks, floor, band, res, activity,  # step 4
+                                      float(np.std(rec.acceleration_mps2)))
     notes += step_notes
     base_lines, pacing, step_notes = _baseline_mask(baseline, band, pacing, activity)  # step 5
     notes += step_notes
@@ -968,6 +974,8 @@ def identify(
     # step 9's p-values, in frequency order (the widened floor's table where that floor is
     # widened over most of the band, :func:`_widened_table`)
     modes = _with_noise_p_values(modes, spec, band, widened and _widened_table(spec, band))
+    if own_gait:  # ... and in a record of the walker's own gait, at least the gait's own
+        modes = _with_gait_p_values(modes)
     if ripples_count:  # step 8
         notes.append(f"{ripples_count} peak(s) left 'unknown' as skirt ripples of a stronger peak")
     if pacing is not None and activity not in FIXED_SENSOR:  # step 6's: a moving sensor
@@ -1071,13 +1079,16 @@ def _analysed_record(recording: Recording, activity: str | None) -> tuple[Record
 
 
 def _pacing_comb(spec: Spectrum, peaks: list[Peak], floor: np.ndarray, band: tuple[float, float],
-                 res: float, activity: str | None) -> tuple[PacingEstimate | None, list[str]]:
+                 res: float, activity: str | None, rms_mps2: float = 0.0,
+                 ) -> tuple[PacingEstimate | None, list[str]]:
     """Step 4's comb: the pacing estimate (``None`` without a comb), its cadence wander and
     stride lines, with the notes on what was found.
 
     The strict test (f_p, 2 f_p and 3 f_p all seen, :func:`pacing.find_pacing`) first; a walk
-    needs f_p and 2 f_p only, a stride comb (odd multiples of f_p / 2) is tried except for a
-    jumper. A standing person's or a deck sensor's comb is someone else's (a walker on the
+    needs f_p and 2 f_p only, and so does a record of no declared activity that moves at the
+    level of a walker's own gait (``rms_mps2``, the record's RMS, at least
+    :data:`GAIT_RMS_MPS2`), which no one standing on a footbridge feels; a stride comb (odd
+    multiples of f_p / 2) is tried except for a jumper. A standing person's or a deck sensor's comb is someone else's (a walker on the
     span) or, with stride lines, says the phone itself walked.
     """
     notes: list[str] = []
@@ -1100,10 +1111,17 @@ def _pacing_comb(spec: Spectrum, peaks: list[Peak], floor: np.ndarray, band: tup
                     f"{'standing' if activity == 'standing' else 'on the deck'}; "
                     "its lines are labelled pacing (check ", _ACTIVITY, ")"))
     else:
-        if pacing is None and activity == "walking":
-            # the user says it is a walk: f_p and 2 f_p suffice
+        gait_level = activity in (None, "walking") and rms_mps2 >= GAIT_RMS_MPS2
+        if pacing is None and (activity == "walking" or gait_level):
+            # the user says it is a walk, or the record moves like one: f_p and 2 f_p suffice,
+            # and at a gait's level f_p and three higher lines (a stretch of a real walk can
+            # lose its second line: GAIT_LINES_WITHOUT_SECOND)
             pacing = find_pacing(spec, peaks, floor, band_hz=band, min_harmonic_snr_db=6.0,
-                                 require_third=False)
+                                 require_third=False,
+                                 lines_without_second=GAIT_LINES_WITHOUT_SECOND if gait_level else 0)
+            if pacing is not None and activity is None:
+                notes.append(f"the comb was found with a walk's test: the record moves at "
+                             f"{rms_mps2:.1f} m/s2 RMS, a walker's own gait")
         if pacing is None and activity != "jumping":
             pacing = find_stride_pacing(spec, floor, band_hz=band)
             if pacing is not None:
@@ -1529,6 +1547,16 @@ def _with_noise_p_values(modes: list[BridgeMode], spec: Spectrum,
         key=lambda m_: m_.frequency_hz)
 
 
+def _with_gait_p_values(modes: list[BridgeMode]) -> list[BridgeMode]:
+    """``modes`` with each p-value at least :func:`gait_noise.gait_p_value` of its SNR: the
+    share of real walking crossings of the walker's own gait (step 4) that hold a gait or phone
+    artefact that strong (:data:`gait_noise.GAIT_FALSE_MODE_TABLE`)."""
+    return [replace(m_, noise_p_value=max(
+        m_.noise_p_value or 0.0,
+        gait_p_value(20.0 * np.log10(m_.snr) if m_.snr > 0 else float("-inf"))))
+        for m_ in modes]
+
+
 def _close_modes_note(modes: list[BridgeMode]) -> str | None:
     """Step 6's caveat for a walker's record: a note naming the modes (in frequency order) within
     :data:`CLOSE_MODES_REL` of the one below, which a moving sensor can show twice; ``None``
@@ -1641,6 +1669,7 @@ def _own_gait_note(gait_mps2: float, rms_mps2: float, any_mode: bool) -> str:
             f"{rms_mps2:.1f} m/s2 RMS: the walker's own gait motion, not a bridge's "
             "forced response; every multiple of f_p/2 up to 25 Hz was blanked"
             + (". Even so, most modes reported from such records are gait or phone "
-               "artefacts (measured on real walks over a simulated bridge: 61 of 64); "
-               "a record made standing, or many crossings combined (pedsense ingest, "
-               "bridge status), can show the bridge" if any_mode else ""))
+               "artefacts (on 400 real walks over a simulated bridge: 169 of 179), so each "
+               "mode's p-value is at least the share of those walks that held an artefact "
+               "as strong; a record made standing, or many crossings combined (pedsense "
+               "ingest, bridge status), can show the bridge" if any_mode else ""))

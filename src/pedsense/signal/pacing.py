@@ -94,6 +94,7 @@ def find_pacing(
     max_harmonic: int = 8,
     max_harmonic_hz: float = OPEN_COMB_TOP_HZ,
     require_third: bool = True,
+    lines_without_second: int = 0,
 ) -> PacingEstimate | None:
     """Best harmonic comb among the ``peaks``, or ``None`` when no candidate shows f_p, 2 f_p and 3 f_p.
 
@@ -108,7 +109,9 @@ def find_pacing(
     k f (:func:`_sideband_pair`) stands in for a missing line. Each comb is also tried
     centred on half of every peak that could be its second harmonic (with a fundamental
     peak within the k = 1 tolerance): in a short record the fundamental's peak can sit a
-    bin off. f_p is the least-squares fit k f_p ~ f_k through the observed harmonics,
+    bin off. With ``lines_without_second`` = n > 0 a comb whose 2 f_p is missing passes
+    when n of its lines k >= 3 are seen (a body's gait, whose second line can vanish from
+    a stretch of a real walk: used only for records that move at a gait's level). f_p is the least-squares fit k f_p ~ f_k through the observed harmonics,
     weighted by their amplitude SNR.
     """
     res = spec.resolution_hz
@@ -157,7 +160,10 @@ def find_pacing(
         seen = {k for k, _, _ in found}
         # f_p and 2 f_p are required, and 3 f_p where it lies in the band: a strong bridge mode
         # plus one random peak near its double must not pass as a walker
-        if 2 not in seen or (require_third and kmax >= 3 and 3 not in seen):
+        if 2 not in seen:
+            if lines_without_second <= 0 or sum(k >= 3 for k in seen) < lines_without_second:
+                return None
+        elif require_third and kmax >= 3 and 3 not in seen:
             return None
         ks = np.array([k for k, _, _ in found], float)
         fs = np.array([f for _, f, _ in found], float)

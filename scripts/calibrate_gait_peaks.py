@@ -1,0 +1,144 @@
+"""Re-measure ``pedsense.signal.gait_noise.GAIT_FALSE_MODE_TABLE`` on real walks.
+
+A record that ``identify`` reads as the walker's own gait motion (step 4,
+``identify.GAIT_MOTION_MPS2`` / ``GAIT_RMS_MPS2``) holds a broadband body motion that white
+noise does not describe, so the white-noise p-value of its modes says nothing. This script
+measures what such records do when no bridge mode is there to find.
+
+Each crossing is a real rigid-ground walk from the Oxford step-counter DataSet
+(``../shared/recordings/oxford-step-counter``; Oxford-step-counter/DataSet on GitHub, CC BY 4.0),
+time-warped to a cadence of its own (0.88-1.30x) and started at a random offset, plus a
+simulated crossing of the paper's bridge by a walker at that cadence (the crossings of
+``scripts/real_gait_crowd.py``). Each is identified blind (no metadata, defaults). A mode more
+than 3 % from every FE mode is a gait or phone artefact; for each SNR s of the grid the script
+counts the crossings read as own gait that hold an artefact of at least s dB, and prints the
+table rows ``(s, (k + 1) / (n + 1))``: the conservative empirical chance that a crossing of
+the walker's own gait holds an artefact that strong.
+
+``--holdout`` also rebuilds the table four times, each time from the crossings of three of
+the four walks, and judges the crossings of the fourth with it (how often its artefacts get a
+p-value below 0.01 and 0.05; the true modes' p-values).
+
+The shipped table was made with the defaults (seeds 0-9 x 40 crossings at 1 N ambient,
+about 3 min on two cores).
+
+    python scripts/calibrate_gait_peaks.py [--recordings DIR] [--seeds 0,...,9] [--holdout]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from real_gait_crowd import BRIDGE, CROSSINGS, FILES  # noqa: E402
+
+GRID_DB = np.arange(12.0, 40.01, 1.0)
+FALSE_REL = 0.03  # a mode this far from every FE mode is an artefact
+TRUE_REL = 0.03
+
+
+def crossing(args):
+    """``(file index, own gait?, [(snr dB, white-noise p, rel. distance to the nearest FE
+    mode)], record RMS m/s^2)`` of one blind crossing, or None where the simulation refused
+    the cadence."""
+    root, tmp, ambient, seed, i = args
+    from pedsense.errors import InputError
+    from pedsense.model import Footbridge
+    from pedsense.recordings.io import read_recording
+    from pedsense.recordings.pedsense_csv import write_pedsense_csv
+    from pedsense.signal import identify
+    from pedsense.simulate import Scenario
+    from pedsense.studies.gait_baseline import simulate_with_baseline
+
+    rng = np.random.default_rng([seed, i, 7])  # the draws of scripts/real_gait_crowd.py
+    k = int(rng.integers(len(FILES)))
+    warp = round(float(rng.uniform(0.88, 1.30)), 4)
+    path = Path(tmp) / f"warp_{seed}_{i}.csv"
+    seg = read_recording(Path(root) / FILES[k]).longest_segment()
+    write_pedsense_csv(path, (seg.time_s - seg.time_s[0]) / warp, [seg.acceleration_mps2 * warp**2])
+    duration = seg.duration_s / warp
+    scen = Scenario.from_dict({
+        "bridge": BRIDGE, "ambient": {"force_std_N": ambient, "seed": int(rng.integers(1e9))},
+        "simulation": {"sample_rate_hz": 100.0},
+        "pedestrians": [{"activity": "walking", "mass_kg": float(rng.uniform(45, 100)),
+                         "gait": "normal"}]})
+    try:
+        _, recs, _ = simulate_with_baseline(scen, path, offset_s=float(rng.uniform(2, duration - 30)))
+    except InputError:
+        return None
+    # the white-noise p-values, before the gait's own (what the table is made to replace)
+    steps = sys.modules["pedsense.signal.identify"]  # the module (the package's name is the function)
+    steps._with_gait_p_values = lambda modes: modes
+    ident = identify(recs[0], use_metadata=False)
+    own = any("own gait motion" in n for n in ident.notes)
+    fe = np.asarray(Footbridge(**BRIDGE).frequencies_hz[:8])
+    modes = [(20.0 * np.log10(m.snr), m.noise_p_value,
+              float(np.min(np.abs(m.frequency_hz / fe - 1)))) for m in ident.modes]
+    return k, own, modes, float(np.std(recs[0].acceleration_mps2))
+
+
+def table(crossings) -> list[tuple[float, float]]:
+    """``(s, (k + 1) / (n + 1))`` rows over :data:`GRID_DB` from own-gait crossings."""
+    own = [c for c in crossings if c is not None and c[1]]
+    top = np.array([max((s for s, _, d in c[2] if d > FALSE_REL), default=-np.inf) for c in own])
+    n = top.size
+    return [(float(s), (int(np.sum(top >= s)) + 1) / (n + 1)) for s in GRID_DB]
+
+
+def main() -> None:
+    here = Path(__file__).resolve().parents[2] / "shared" / "recordings" / "oxford-step-counter"
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--recordings", type=Path, default=here)
+    ap.add_argument("--seeds", default="0,1,2,3,4,5,6,7,8,9")
+    ap.add_argument("--ambient", type=float, default=1.0)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--holdout", action="store_true",
+                    help="also judge each walk's crossings with a table made from the other three")
+    args = ap.parse_args()
+    seeds = [int(s) for s in args.seeds.split(",")]
+    with tempfile.TemporaryDirectory() as tmp, ProcessPoolExecutor(args.workers) as ex:
+        jobs = [(str(args.recordings), tmp, args.ambient, s, i) for s in seeds
+                for i in range(CROSSINGS)]
+        res = [c for c in ex.map(crossing, jobs, chunksize=2) if c is not None]
+    own = [c for c in res if c[1]]
+    n_false = sum(d > FALSE_REL for c in own for _, _, d in c[2])
+    n_true = sum(d <= TRUE_REL for c in own for _, _, d in c[2])
+    print(f"{len(res)} crossings, {len(own)} read as own gait; their modes: {n_false} artefacts "
+          f"(> {FALSE_REL:.0%} from every FE mode), {n_true} true")
+    print("GAIT_FALSE_MODE_TABLE = (")
+    for s, p in table(res):
+        print(f"    ({s:.1f}, {p:.6f}),  # {round(p * (len(own) + 1))} of {len(own) + 1}")
+    print(")")
+    from pedsense.signal.identify import GAIT_RMS_MPS2
+
+    rest = [c for c in res if not c[1] and c[3] >= GAIT_RMS_MPS2]
+    arts = [p for c in rest for _, p, d in c[2] if d > FALSE_REL]
+    print(f"not read as own gait although at gait level (RMS >= {GAIT_RMS_MPS2} m/s2, no comb "
+          f"found): {len(rest)} crossings, {len(arts)} artefacts, {sum(p < 0.01 for p in arts)} "
+          "of them with a white-noise p < 0.01")
+    if not args.holdout:
+        return
+    from pedsense.signal.gait_noise import gait_p_value
+
+    for k, name in enumerate(FILES):
+        rows = table([c for c in res if c[0] != k])
+        test = [c for c in own if c[0] == k]
+        ps = [max(p, gait_p_value(s, rows)) for c in test for s, p, d in c[2] if d > FALSE_REL]
+        pt = [max(p, gait_p_value(s, rows)) for c in test for s, p, d in c[2] if d <= TRUE_REL]
+        white = [p for c in test for _, p, d in c[2] if d > FALSE_REL]
+        walk = Path(name).stem if Path(name).parent.name == "validation" else Path(name).parent.name
+        print(f"held out {walk}: {len(test)} crossings, "
+              f"{len(ps)} artefacts: p < 0.01 in {sum(p < 0.01 for p in ps)} "
+              f"(white-noise p: {sum(p < 0.01 for p in white)}), p < 0.05 in "
+              f"{sum(p < 0.05 for p in ps)} ({sum(p < 0.05 for p in white)}); "
+              f"true modes' p: {', '.join(f'{p:.3f}' for p in pt) or 'none'}")
+
+
+if __name__ == "__main__":
+    main()
