@@ -96,12 +96,13 @@ def bridge_status_command(
     if t_since is not None and t_until is not None and t_until <= t_since:
         raise InputError(f"--until ({until}) must be after --since ({since})")
     with _open(db) as store:
-        status, tracking = bridge_status(store, name, scheme=window, baseline=baseline,
-                                         k_sigma=k_sigma, threshold_pct=threshold,
-                                         min_window_recordings=min_window,
-                                         estimator=estimator, since=t_since, until=t_until,
-                                         baseline_from_all=True,
-                                         **({"modal_mass_kg": None} if ignore_mass else {}))
+        result = bridge_status(store, name, scheme=window, baseline=baseline,
+                               k_sigma=k_sigma, threshold_pct=threshold,
+                               min_window_recordings=min_window,
+                               estimator=estimator, since=t_since, until=t_until,
+                               baseline_from_all=True,
+                               **({"modal_mass_kg": None} if ignore_mass else {}))
+        status, tracking = result.to_dict(), result.tracking
         # the plot first: a plot that cannot be written must not leave saved windows behind
         if plot is not None:
             if tracking is None:

@@ -24,7 +24,7 @@ _LAZY = {
         "CROWD_IDENTIFY_OPTIONS", "Consensus", "CrowdMode", "CrowdPeaks", "consensus",
         "consensus_from_identifications", "crowd_identify_options", "PeakRecord", "peak_records")},
     **{name: "pedsense.crowd.tracking" for name in ("Flag", "Tracking", "time_windows", "track")},
-    **{name: "pedsense.crowd.status" for name in ("bridge_status", "save_tracking")},
+    **{name: "pedsense.crowd.status" for name in ("BridgeStatus", "bridge_status", "save_tracking")},
     "ingest_paths": "pedsense.crowd.pipeline",
 }
 

@@ -3,29 +3,102 @@
 :func:`bridge_status` reads the bridge's peaks in one bulk query
 (:meth:`pedsense.store.Store.peaks_frame`), votes the consensus of all its
 recordings and tracks the windows (:func:`pedsense.crowd.tracking.track`). It
-returns a JSON-ready dict; :func:`save_tracking` stores the per-window
-consensus in the store's history tables; :func:`history_figure` draws it.
+returns a :class:`BridgeStatus` (``to_dict()``: what ``bridge status --json`` prints);
+:func:`save_tracking` stores the per-window consensus in the store's history tables;
+:func:`history_figure` draws it.
 """
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from datetime import datetime
 from typing import Any
 
-from pedsense.crowd.aggregate import CrowdPeaks, consensus
+from pedsense.crowd.aggregate import Consensus, CrowdMode, CrowdPeaks, consensus
 from pedsense.crowd.start_times import FILE_TIME_SOURCES, MTIME_SOURCE
 from pedsense.crowd.tracking import (
     NOT_FOUND,
     TOO_FEW,
+    Flag,
     Tracking,
     check_flag_settings,
     parse_scheme,
     track,
 )
 
-__all__ = ["FILE_TIME_SOURCES", "HISTORY_COLUMNS", "MTIME_SOURCE", "bridge_status",
-           "history_figure", "history_rows", "save_tracking"]
+__all__ = ["FILE_TIME_SOURCES", "HISTORY_COLUMNS", "MTIME_SOURCE", "BridgeStatus",
+           "bridge_status", "history_figure", "history_rows", "save_tracking"]
+
+
+@dataclass(frozen=True)
+class BridgeStatus:
+    """What :func:`bridge_status` found for one bridge.
+
+    Attributes
+    ----------
+    bridge, span_m, mass_per_length_kgm
+        The bridge as stored (its name as the store spells it).
+    modal_mass_kg
+        The modal mass the one-sided likelihood used (``None``: blind, or another estimator).
+    recordings
+        Recordings in the period asked for.
+    start_time_sources
+        Those recordings counted by where their start time came from
+        (:meth:`pedsense.store.Store.start_time_sources`).
+    start_times_from_file_mtime
+        How many of them have a file's time for a start time (:data:`FILE_TIME_SOURCES`).
+    consensus
+        The consensus of all of them (:func:`pedsense.crowd.consensus`), before and after any
+        shift: no monitoring result.
+    tracking
+        The per-window consensus, baseline and flags (:func:`pedsense.crowd.track`); ``None``
+        without recordings.
+    """
+
+    bridge: str
+    span_m: float
+    mass_per_length_kgm: float | None
+    modal_mass_kg: float | None
+    recordings: int
+    start_time_sources: dict[str, int]
+    start_times_from_file_mtime: int
+    consensus: Consensus
+    tracking: Tracking | None
+
+    @property
+    def modes(self) -> tuple[CrowdMode, ...]:
+        """The all-time consensus modes, ascending."""
+        return self.consensus.modes
+
+    @property
+    def flags(self) -> tuple[Flag, ...]:
+        """The tracking's flags (none without recordings)."""
+        return () if self.tracking is None else self.tracking.flags
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: ``{"bridge", "span_m", "recordings", "modes", "flags", "windows",
+        "baseline", ...}``, what ``pedsense bridge status --json`` prints."""
+        out: dict[str, Any] = {
+            "bridge": self.bridge,
+            "span_m": self.span_m,
+            "mass_per_length_kgm": self.mass_per_length_kgm,
+            "modal_mass_kg": self.modal_mass_kg,
+            "recordings": self.recordings,
+            "start_time_sources": dict(self.start_time_sources),
+            "start_times_from_file_mtime": self.start_times_from_file_mtime,
+            "modes": [m.to_dict() for m in self.consensus.modes],
+            "tolerance_rel": self.consensus.tolerance_rel,
+            "flags": [],
+            "windows": [],
+            "baseline": None,
+        }
+        if self.tracking is not None:
+            d = self.tracking.to_dict()
+            out["flags"] = d["flags"]
+            out["windows"] = d["windows"]
+            out["baseline"] = d["baseline"]
+            out["scheme"] = self.tracking.scheme
+        return out
 
 
 def bridge_status(
@@ -41,8 +114,9 @@ def bridge_status(
     until: datetime | None = None,
     baseline_from_all: bool = False,
     **consensus_kwargs: Any,
-) -> tuple[dict[str, Any], Tracking | None]:
-    """Status of ``bridge``: ``{"bridge", "span_m", "recordings", "modes", "flags", ...}``.
+) -> BridgeStatus:
+    """Status of ``bridge``: a :class:`BridgeStatus` (``.to_dict()``: ``{"bridge", "span_m",
+    "recordings", "modes", "flags", ...}``).
 
     ``modes`` (ascending) is the consensus of all the bridge's recordings in
     ``[since, until)``; ``windows`` and ``flags`` come from tracking them
@@ -73,25 +147,16 @@ def bridge_status(
     sources = store.start_time_sources(b.name, since=since, until=until)
     peaks = CrowdPeaks.from_frame(frame)
     cons = consensus(peaks, **consensus_kwargs)
-    out: dict[str, Any] = {
-        "bridge": b.name,
-        "span_m": b.span_m,
-        "mass_per_length_kgm": b.mass_per_length_kgm,
+    status = BridgeStatus(
+        bridge=b.name, span_m=b.span_m, mass_per_length_kgm=b.mass_per_length_kgm,
         # what the likelihood used (the other estimators ignore it)
-        "modal_mass_kg": (consensus_kwargs.get("modal_mass_kg")
-                          if consensus_kwargs.get("estimator", "one-sided") == "one-sided"
-                          else None),
-        "recordings": int(frame.n_recordings),
-        "start_time_sources": sources,
-        "start_times_from_file_mtime": sum(int(sources.get(s, 0)) for s in FILE_TIME_SOURCES),
-        "modes": [m.to_dict() for m in cons.modes],
-        "tolerance_rel": cons.tolerance_rel,
-        "flags": [],
-        "windows": [],
-        "baseline": None,
-    }
+        modal_mass_kg=(consensus_kwargs.get("modal_mass_kg")
+                       if consensus_kwargs.get("estimator", "one-sided") == "one-sided" else None),
+        recordings=int(frame.n_recordings), start_time_sources=dict(sources),
+        start_times_from_file_mtime=sum(int(sources.get(s, 0)) for s in FILE_TIME_SOURCES),
+        consensus=cons, tracking=None)
     if frame.n_recordings == 0:
-        return out, None
+        return status
     restricted = since is not None or until is not None
     tr = track(store.peaks_frame(b.name, until=until) if baseline_from_all and restricted
                else frame,
@@ -100,12 +165,7 @@ def bridge_status(
                **consensus_kwargs)
     if baseline_from_all and restricted:
         tr = _only_between(tr, since, until)
-    d = tr.to_dict()
-    out["flags"] = d["flags"]
-    out["windows"] = d["windows"]
-    out["baseline"] = d["baseline"]
-    out["scheme"] = tr.scheme
-    return out, tr
+    return replace(status, tracking=tr)
 
 
 #: Columns of :func:`history_rows` (``bridge status --csv``), in order.
