@@ -204,5 +204,11 @@ def test_report_is_written_last_and_links_exist(tmp_path):
     assert "![fig11](fig11.png)" in md and "fig12.png" in md
     assert "data:image/png;base64," in html
     assert [s["name"] for s in summary["studies"]] == ["fig11", "fig12"]
+    # the counts the CLI prints are the checks' own verdicts
+    verdicts = [c["verdict"] for s in summary["studies"] for c in s["checks"]]
+    assert summary["checks"] == {"agree": verdicts.count("agrees"),
+                                 "checks": len(verdicts) - verdicts.count("note"),
+                                 "notes": verdicts.count("note")}
+    assert summary["checks"]["checks"] >= 1
     newest_study_file = max(p.stat().st_mtime_ns for p in tmp_path.glob("fig1*"))
     assert (tmp_path / "report.md").stat().st_mtime_ns >= newest_study_file

@@ -111,15 +111,13 @@ def reproduce_cmd(
 
             summary: dict = {}
             write_staged([("reproduce all", out, write_all)])
-        verdicts = [c["agrees"] for s in summary["studies"] for c in s["checks"]]
-        agree = sum(v is True for v in verdicts)
-        total = sum(v is not None for v in verdicts)
+        counts = summary["checks"]
         if json_out:
             typer.echo(json.dumps(summary, indent=2))
         else:
             typer.echo(f"wrote {out / 'report.md'} and {out / 'report.html'}: "
-                       f"{agree}/{total} checks agree with the paper{_notes(len(verdicts) - total)} "
-                       f"({summary['meta']['wall_time_s']:.0f} s)")
+                       f"{counts['agree']}/{counts['checks']} checks agree with the paper"
+                       f"{_notes(counts['notes'])} ({summary['meta']['wall_time_s']:.0f} s)")
         return
     _check_targets(out, [what])
     kwargs = {"n_seeds": seeds} if what == "table3" else {}

@@ -63,7 +63,8 @@ def run_studies(names: Sequence[str], out: str | Path, seed: int = 0, workers: i
 def reproduce_all(out: str | Path, seed: int = 0, workers: int = 1,
                   on_done: Callable[[str, StudyResult], None] | None = None,
                   names: Sequence[str] | None = None) -> dict[str, Any]:
-    """Every study, then ``summary.json``, ``report.md`` and ``report.html`` (last)."""
+    """Every study, then ``summary.json``, ``report.md`` and ``report.html`` (last); returns the
+    summary (``{"meta", "checks": {"agree", "checks", "notes"}, "studies"}``)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     for f in REPORT_FILES:
@@ -76,7 +77,9 @@ def reproduce_all(out: str | Path, seed: int = 0, workers: int = 1,
         "seed": seed, "workers": workers, "wall_time_s": wall,
         "python": platform.python_version(),
     }
-    summary = {"meta": meta, "studies": [r.to_dict() for r in results]}
+    agree, total, notes = count_checks(_all_checks(results))
+    summary = {"meta": meta, "checks": {"agree": agree, "checks": total, "notes": notes},
+               "studies": [r.to_dict() for r in results]}
     write_json(out / "summary.json", summary)
     atomic_write_text(out / "report.html", render_html(results, meta, out))
     atomic_write_text(out / "report.md", render_markdown(results, meta))
