@@ -36,7 +36,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from real_gait_crowd import BRIDGE, CROSSINGS, FILES  # noqa: E402
+from real_gait_crowd import BRIDGE, CROSSINGS, FILES, crossing_record  # noqa: E402
 
 GRID_DB = np.arange(12.0, 40.01, 1.0)
 FALSE_REL = 0.03  # a mode this far from every FE mode is an artefact
@@ -44,43 +44,25 @@ TRUE_REL = 0.03
 
 
 def crossing(args):
-    """``(file index, own gait?, [(snr dB, white-noise p, rel. distance to the nearest FE
-    mode)], record RMS m/s^2)`` of one blind crossing, or None where the simulation refused
-    the cadence."""
-    root, tmp, ambient, seed, i = args
-    from pedsense.errors import InputError
+    """``(walk index, own gait?, [(snr dB, white-noise p, rel. distance to the nearest FE
+    mode)], record RMS m/s^2)`` of one blind crossing (:func:`real_gait_crowd.crossing_record`),
+    or None where the simulation refused the cadence."""
     from pedsense.model import Footbridge
-    from pedsense.recordings.io import read_recording
-    from pedsense.recordings.pedsense_csv import write_pedsense_csv
     from pedsense.signal import identify
-    from pedsense.simulate import Scenario
-    from pedsense.studies.gait_baseline import simulate_with_baseline
 
-    rng = np.random.default_rng([seed, i, 7])  # the draws of scripts/real_gait_crowd.py
-    k = int(rng.integers(len(FILES)))
-    warp = round(float(rng.uniform(0.88, 1.30)), 4)
-    path = Path(tmp) / f"warp_{seed}_{i}.csv"
-    seg = read_recording(Path(root) / FILES[k]).longest_segment()
-    write_pedsense_csv(path, (seg.time_s - seg.time_s[0]) / warp, [seg.acceleration_mps2 * warp**2])
-    duration = seg.duration_s / warp
-    scen = Scenario.from_dict({
-        "bridge": BRIDGE, "ambient": {"force_std_N": ambient, "seed": int(rng.integers(1e9))},
-        "simulation": {"sample_rate_hz": 100.0},
-        "pedestrians": [{"activity": "walking", "mass_kg": float(rng.uniform(45, 100)),
-                         "gait": "normal"}]})
-    try:
-        _, recs, _ = simulate_with_baseline(scen, path, offset_s=float(rng.uniform(2, duration - 30)))
-    except InputError:
+    made = crossing_record(args)
+    if made is None:
         return None
+    k, rec = made
     # the white-noise p-values, before the gait's own (what the table is made to replace)
     steps = sys.modules["pedsense.signal.identify"]  # the module (the package's name is the function)
     steps._with_gait_p_values = lambda modes: modes
-    ident = identify(recs[0], use_metadata=False)
+    ident = identify(rec, use_metadata=False)
     own = any("own gait motion" in n for n in ident.notes)
     fe = np.asarray(Footbridge(**BRIDGE).frequencies_hz[:8])
     modes = [(20.0 * np.log10(m.snr), m.noise_p_value,
               float(np.min(np.abs(m.frequency_hz / fe - 1)))) for m in ident.modes]
-    return k, own, modes, float(np.std(recs[0].acceleration_mps2))
+    return k, own, modes, float(np.std(rec.acceleration_mps2))
 
 
 def table(crossings) -> list[tuple[float, float]]:

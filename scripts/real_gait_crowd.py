@@ -31,14 +31,13 @@ BRIDGE = {"length_m": 33.0, "flexural_rigidity_Nm2": 1.389e9, "mass_per_length_k
 CROSSINGS = 40
 
 
-def _crossing(args):
-    """One crossing's identification (or None where the simulation refused the cadence)."""
+def crossing_record(args):
+    """One crossing's record: ``(walk index, Recording)``, or None where the simulation refused
+    the cadence. ``args``: ``(recordings folder, scratch folder, ambient N, seed, index)``."""
     root, tmp, ambient, seed, i = args
-    from pedsense.crowd.aggregate import crowd_identify_options
     from pedsense.errors import InputError
     from pedsense.recordings.io import read_recording
     from pedsense.recordings.pedsense_csv import write_pedsense_csv
-    from pedsense.signal import identify
     from pedsense.simulate import Scenario
     from pedsense.studies.gait_baseline import simulate_with_baseline
 
@@ -59,7 +58,17 @@ def _crossing(args):
         _, recs, _ = simulate_with_baseline(scen, path, offset_s=float(rng.uniform(2, duration - 30)))
     except InputError:
         return None
-    return identify(recs[0], **crowd_identify_options(None))
+    return k, recs[0]
+
+
+def _crossing(args):
+    """One crossing's identification as a crowd record (or None where the simulation refused
+    the cadence)."""
+    from pedsense.crowd.aggregate import crowd_identify_options
+    from pedsense.signal import identify
+
+    made = crossing_record(args)
+    return None if made is None else identify(made[1], **crowd_identify_options(None))
 
 
 def main() -> None:
