@@ -268,3 +268,82 @@ def test_identify_notes_name_the_parameter_and_the_cli_its_flag(tmp_path, run_cl
     for n in printed:
         assert "Recording.window(" not in n and "use_metadata=" not in n, n
         assert not re.search(r"activity='|check activity=", n), n
+
+
+# -- commands with no option that picks a column ----------------------------------------------
+
+#: What ``ingest`` and ``simulate --gait-baseline`` say for ``column=``, which neither can pass
+#: (a file is read as it is): the header names the generic reader takes by itself.
+BY_HEADER = "a header naming it 'vertical', or three axes x, y and z"
+
+
+def _with_header(path: Path, header: str) -> Path:
+    """The same table with ``header`` as its first line (replacing one that names columns)."""
+    lines = path.read_text().splitlines()
+    if not lines[0][:1].isdigit():
+        lines = lines[1:]
+    path.write_text("\n".join([header, *lines]) + "\n")
+    return path
+
+
+@pytest.mark.parametrize("header,fixed,says", [
+    ("time_s,acc_a,acc_b", "time_s,vertical,acc_b",
+     "cannot tell which column is the acceleration: 2 are named as one (acc_a, acc_b); "),
+    (None, "time,vertical,b", "cannot tell which column is the acceleration (2 columns); "),
+])
+def test_ingest_says_how_to_choose_a_column_without_column(tmp_path, run_cli, db, header, fixed,
+                                                          says):
+    """``pedsense ingest`` (and ``ingest_paths``) has no ``--column`` (``column=``), yet told
+    the user "choose with column=; nothing stored (use --skip-bad ...)". It says what it can
+    honour, the file's header; a file given that header is stored."""
+    from pedsense.crowd.pipeline import UnreadableFilesError, ingest_paths
+    from pedsense.store import Store
+
+    p = _table(tmp_path / "rec.csv", header)
+    res = run_cli("ingest", p, "--bridge", "B", "--db", db, "--quick", "-q")
+    assert res.code == 2 and "Traceback" not in res.err, res.err
+    (line,) = res.err.strip().splitlines()
+    assert line == (f"error: {p}: {says}choose with {BY_HEADER}; nothing stored (use --skip-bad "
+                    "to store the rest)"), line
+    with Store(db, raw_dir=tmp_path / "raw", durable=False) as store:
+        with pytest.raises(UnreadableFilesError) as info:
+            ingest_paths(store, "B", [p])
+    assert str(info.value) == (f"{p}: {says}choose with {BY_HEADER}; nothing stored "
+                               "(skip_bad=True stores the rest)"), str(info.value)
+    # the advice is one the user can follow: with that header the file is read and stored
+    _with_header(p, fixed)
+    assert read_recording(p).metadata["columns"]["acceleration"] == ["vertical"]
+    res = run_cli("ingest", p, "--bridge", "B", "--db", db, "--quick", "-q")
+    assert res.code == 0 and res.out.startswith("1 stored, 0 already ingested, 0 failed"), res
+
+
+def test_ingest_notes_say_how_to_choose_other_columns(tmp_path, run_cli, db):
+    """The reader's note on a column left out said "(choose others with column=)" in ingest's
+    output and in the store's reader_notes."""
+    p = _table(tmp_path / "rec.csv", "time_s,acc_z,force_N")
+    res = run_cli("ingest", p, "--bridge", "B", "--db", db, "--quick")
+    assert res.code == 0, res.err
+    (note,) = [n for n in res.out.splitlines() if ": note: read " in n]
+    assert note == (f"{p}: note: read acc_z as the vertical acceleration (one axis: the only "
+                    f"column named as an acceleration); left out: force_N (choose others with "
+                    f"{BY_HEADER})"), note
+
+
+def test_a_gait_baseline_is_told_how_to_choose_its_column(tmp_path, run_cli, recordings_dir):
+    """``simulate --gait-baseline`` has no option that picks the baseline's column (the
+    library's ``simulate_with_baseline`` reads the file as it is), yet said "choose with
+    column=". It names the header; a real walk given that header is used."""
+    w = read_recording(recordings_dir / OXFORD / "validation" / "user1_hand_1506421989895.csv")
+    a = w.acceleration_mps2[2000:8000]  # 60 s of a hand-held walk
+    base = tmp_path / "walk.csv"
+    base.write_text("time_s,acc_a,acc_b\n" + "".join(
+        f"{i / FS:.2f},{a[i]:.5f},{0.5 * a[i]:.5f}\n" for i in range(a.size)))
+    out = tmp_path / "sim.csv"
+    res = run_cli("simulate", EXAMPLE, "--gait-baseline", base, "--out", out)
+    assert res.code == 2 and not out.exists(), res
+    (line,) = res.err.strip().splitlines()
+    assert line == (f"error: {base}: cannot tell which column is the acceleration: 2 are named "
+                    f"as one (acc_a, acc_b); choose with {BY_HEADER}"), line
+    _with_header(base, "time_s,vertical,acc_b")
+    res = run_cli("simulate", EXAMPLE, "--gait-baseline", base, "--out", out)
+    assert res.code == 0 and out.exists(), res.err

@@ -9,7 +9,7 @@ from typing import Annotated
 
 import typer
 
-from pedsense.cli import app, fail
+from pedsense.cli import app, fail, flags_in_errors
 from pedsense.cli._files import StagedWrite, check_output_file, write_staged
 from pedsense.errors import InputError
 
@@ -105,7 +105,12 @@ def simulate_cmd(
         raise fail(f"{scenario}: --gait-baseline applies to walking pedestrians; the scenario "
                    "has none")
     if gait_baseline is not None:
-        sim, recordings, extra = simulate_with_baseline(sc, gait_baseline, baseline_offset_s)
+        from pedsense.recordings.generic_csv import BY_HEADER
+
+        # the baseline is read as it is (no option picks its column): a reader's advice to
+        # choose with column= is said as the header names it reads without one
+        with flags_in_errors(BY_HEADER):
+            sim, recordings, extra = simulate_with_baseline(sc, gait_baseline, baseline_offset_s)
     else:
         sim = simulate(sc)
         recordings = [sim.recording(i) for i in range(len(sc.pedestrians))]

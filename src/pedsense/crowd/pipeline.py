@@ -176,14 +176,29 @@ class _FileFailure(Exception):
 
 
 def _failure_message(exc: BaseException, name: str, renames: Sequence[tuple[str, str]] = ()) -> str:
-    """One line naming the file. An exception that is no input error is a bug, and says so."""
-    text = str(exc).strip()
+    """One line naming the file. An exception that is no input error is a bug, and says so.
+    A reader's advice to pass ``column=``, which ingest has not (one recording per file, read
+    as it is), is said as what it can honour: the file's header (:func:`_ingest_words`)."""
+    text = (_ingest_words(exc) if isinstance(exc, PedsenseError) else str(exc)).strip()
     msg = text.splitlines()[0] if text else type(exc).__name__
     for old, new in renames:
         msg = msg.replace(old, new)
     if not isinstance(exc, PedsenseError | OSError | ValueError):
         msg = f"internal error while reading ({type(exc).__name__}: {msg[:200]}); please report it"
     return msg if name in msg else f"{name}: {msg}"
+
+
+def _ingest_words(text: Any) -> str:
+    """A reader's message or note (or a :class:`PedsenseError`) as ingest says it: the
+    ``column=`` it names (:class:`pedsense.errors.Message`), which :func:`ingest_paths` has no
+    way to pass, is said as the header names the reader takes without it
+    (:data:`pedsense.recordings.generic_csv.BY_HEADER`); other text unchanged."""
+    from pedsense.errors import worded
+    from pedsense.recordings.generic_csv import BY_HEADER
+
+    if isinstance(text, PedsenseError):
+        return text.worded(BY_HEADER)
+    return worded(text, BY_HEADER)
 
 
 def _read_file(path: Path, name: str) -> Any:
@@ -298,8 +313,9 @@ def process_recording(task: RecordingTask) -> ProcessedRecording:
     stored_meta["min_bridge_snr_db"] = float(opts["min_bridge_snr_db"])
     stored_meta["resolution_hz"] = ident.resolution_hz
     stored_meta["identified_frequencies_hz"] = [float(f) for f in ident.bridge_frequencies_hz]
-    # what the reader said about the file (e.g. a cut-off last line it dropped)
-    reader_notes = [n for n in meta.get("notes", ()) if isinstance(n, str)]
+    # what the reader said about the file (e.g. a cut-off last line it dropped), in ingest's
+    # words (_ingest_words: no column= to choose others with)
+    reader_notes = [_ingest_words(n) for n in meta.get("notes", ()) if isinstance(n, str)]
     if reader_notes:
         stored_meta["reader_notes"] = reader_notes
     fmt = str(meta.get("format") or "unknown")[:40]

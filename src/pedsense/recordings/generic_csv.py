@@ -286,6 +286,13 @@ def _resolve(spec: str, names: list[str] | None, n_cols: int, source: str) -> in
 #: How the messages name :func:`read_recording`'s parameter that picks the columns.
 _COLUMN = Parameter("column")
 
+#: How a caller that has no ``column=`` to pass, reading each file as it is
+#: (:func:`pedsense.crowd.ingest_paths`; ``pedsense simulate --gait-baseline``), words the
+#: advice to choose a column (``choose with column=``, ``choose others with column=``;
+#: :meth:`pedsense.errors.Message.worded`): the header names this reader takes for the
+#: acceleration without being told (:func:`_named_columns`: one vertical name, or three axes).
+BY_HEADER: dict[str, str] = {"column": "a header naming it 'vertical', or three axes x, y and z"}
+
 
 def choose_columns(
     cols: list[np.ndarray], names: list[str] | None, column: str | None, source: str,
