@@ -209,10 +209,11 @@ def test_impossible_hints_and_bridge_fields_are_refused(tmp_path, run_cli, monke
     db = f"sqlite:///{tmp_path / 'm.db'}"
     assert run_cli("bridge", "add", "B", "--span", "33", "--db", db).code == 0
     cases = [
-        (("identify", rec, "--pedestrian-mass", "1e308"), "pedestrian_mass_kg must be between"),
+        # identify names its flags (the library its parameters: pedestrian_mass_kg)
+        (("identify", rec, "--pedestrian-mass", "1e308"), "--pedestrian-mass must be between"),
         (("identify", rec, "--span", "33", "--activity", "standing",
-          "--bridge-mass-per-length", "1e-308"), "bridge_mass_per_length_kgm must be between"),
-        (("identify", rec, "--activity", "walking", "--speed", "400"), "speed_mps must be"),
+          "--bridge-mass-per-length", "1e-308"), "--bridge-mass-per-length must be between"),
+        (("identify", rec, "--activity", "walking", "--speed", "400"), "--speed must be"),
         (("bridge", "add", "C", "--span", "1e308", "--db", db), "bridge span must be between"),
         (("bridge", "add", "C", "--span", "1e-300", "--db", db), "bridge span must be between"),
         (("bridge", "set", "B", "--mass-per-length", "1e308", "--db", db),

@@ -209,6 +209,15 @@ def _simulated(tmp_path: Path, run_cli) -> Path:
     return p
 
 
+def _walk(tmp_path: Path, recordings_dir: Path, start: int, stop: int) -> Path:
+    """Samples ``start:stop`` of a real hand-held walk, as a pedsense CSV at 100 Hz."""
+    w = read_recording(recordings_dir / OXFORD / "validation" / "user1_hand_1506421989895.csv")
+    a = w.acceleration_mps2[start:stop]
+    p = tmp_path / f"walk-{start}-{stop}.csv"
+    write_pedsense_csv(p, np.arange(a.size) / FS, [a])
+    return p
+
+
 #: name: (the file, identify's arguments, the CLI's options, [(what a note of the library
 #: says, what the CLI's note says on the same file)])
 NOTE_CASES = {
@@ -236,14 +245,45 @@ NOTE_CASES = {
         [("if it was held by someone standing on the span then, activity='standing' analyses "
           "that part alone", "if it was held by someone standing on the span then, --activity "
           "standing analyses that part alone")]),
+    # the hints taken from the sidecar are identify's parameters (the example's standing
+    # person: 60 kg at 9.9 m of the 33 m, 224 kg/m span), the CLI's flags: it said
+    # "activity=standing, span_m=33.0, ..." to the CLI's user
     "metadata": (
         lambda tmp, rd, cli: _simulated(tmp, cli), {}, (),
-        [("(a simulated record's sidecar holds its truth; use_metadata=False runs blind)",
-          "(a simulated record's sidecar holds its truth; --no-metadata runs blind)")]),
+        [("hints from the recording's metadata: activity='standing', span_m=33.0, "
+          "pedestrian_mass_kg=60.0, position_m=9.9, bridge_mass_per_length_kgm=224.0 (a "
+          "simulated record's sidecar holds its truth; use_metadata=False runs blind)",
+          "hints from the recording's metadata: --activity standing, --span 33.0, "
+          "--pedestrian-mass 60.0, --position 9.9, --bridge-mass-per-length 224.0 (a "
+          "simulated record's sidecar holds its truth; --no-metadata runs blind)")]),
     "passer-by": (
         lambda tmp, rd, cli: _simulated(tmp, cli), {"use_metadata": False}, ("--no-metadata",),
         [("say which it was (activity='walking', 'standing' or 'deck')",
           "say which it was (--activity walking, standing or deck)")]),
+    # the hints step 10 needs: the note said "missing span_m, bridge_mass_per_length_kgm" to
+    # the CLI's user too, who gives --span and --bridge-mass-per-length
+    "no-empty-bridge": (
+        lambda tmp, rd, cli: _simulated(tmp, cli), {"use_metadata": False, "activity": "standing"},
+        ("--no-metadata", "--activity", "standing"),
+        [("no empty-bridge estimate: missing span_m= and bridge_mass_per_length_kgm=",
+          "no empty-bridge estimate: missing --span and --bridge-mass-per-length")]),
+    "no-bridge-mass": (
+        lambda tmp, rd, cli: _simulated(tmp, cli),
+        {"use_metadata": False, "activity": "standing", "span_m": 33.0},
+        ("--no-metadata", "--activity", "standing", "--span", "33"),
+        [("no empty-bridge estimate: missing bridge_mass_per_length_kgm=",
+          "no empty-bridge estimate: missing --bridge-mass-per-length")]),
+    # the crowd layer: the library names its functions, the CLI its commands (the notes said
+    # "(pedsense ingest, bridge status)" to a Python caller)
+    "walk-no-mode": (
+        lambda tmp, rd, cli: _walk(tmp, rd, 2000, 4000), {}, (),
+        [("or many crossings combined (pedsense.crowd.ingest_paths, bridge_status), can show it",
+          "or many crossings combined (pedsense ingest, bridge status), can show it")]),
+    "own-gait-modes": (
+        lambda tmp, rd, cli: _walk(tmp, rd, 2000, 5000), {}, (),
+        [("a record made standing, or many crossings combined (pedsense.crowd.ingest_paths, "
+          "bridge_status), can show the bridge", "a record made standing, or many crossings "
+          "combined (pedsense ingest, bridge status), can show the bridge")]),
 }
 
 
@@ -267,7 +307,8 @@ def test_identify_notes_name_the_parameter_and_the_cli_its_flag(tmp_path, run_cl
         assert line == note.replace(library, cli), (line, note)
     for n in printed:
         assert "Recording.window(" not in n and "use_metadata=" not in n, n
-        assert not re.search(r"activity='|check activity=", n), n
+        assert not re.search(r"activity='|check activity=|_kgm=|span_m=|pedsense\.crowd", n), n
+    assert not any("pedsense ingest" in n or "bridge status" in n for n in notes), notes
 
 
 # -- commands with no option that picks a column ----------------------------------------------
@@ -347,3 +388,27 @@ def test_a_gait_baseline_is_told_how_to_choose_its_column(tmp_path, run_cli, rec
     _with_header(base, "time_s,vertical,acc_b")
     res = run_cli("simulate", EXAMPLE, "--gait-baseline", base, "--out", out)
     assert res.code == 0 and out.exists(), res.err
+
+
+# -- identify's hints out of range --------------------------------------------------------------
+
+
+@pytest.mark.parametrize("flag,value,parameter,says", [
+    ("--span", "0.1", "span_m", "must be between 1 and 5000 m, got 0.1"),
+    ("--speed", "100", "speed_mps", "must be between 0.1 and 12 m/s, got 100.0"),
+    ("--pedestrian-mass", "1000", "pedestrian_mass_kg", "must be between 20 and 250 kg, got 1000.0"),
+    ("--bridge-mass-per-length", "0", "bridge_mass_per_length_kgm",
+     "must be between 1 and 1e+06 kg/m, got 0.0"),
+])
+def test_identify_names_the_flag_of_a_hint_out_of_range(tmp_path, run_cli, flag, value,
+                                                        parameter, says):
+    """``identify --span 0.1`` said "span_m must be between 1 and 5000 m" (the ranges of
+    docs/identification.md: span 1-5 000 m, speed 0.1-12 m/s, body mass 20-250 kg, mass per
+    length 1-10^6 kg/m); the library still names its parameter."""
+    from pedsense.errors import InputError
+
+    p = _table(tmp_path / "rec.csv", "time_s,acc_z", 1)
+    res = run_cli("identify", p, flag, value)
+    assert res.code == 2 and res.err.strip() == f"error: {flag} {says}", res.err
+    with pytest.raises(InputError, match=f"^{re.escape(f'{parameter} {says}')}$"):
+        identify(read_recording(p), **{parameter: float(value)})

@@ -86,7 +86,8 @@ def test_a_prior_stands_in_for_an_unknown_mass_or_position(known):
     # without the bridge's mass there is nothing to correct with, and the note says so
     none = identify(_rec(activity="standing", span_m=33.0, **known))
     assert none.empty_bridge_frequencies_hz is None
-    assert "no empty-bridge estimate: missing bridge_mass_per_length_kgm" in none.notes
+    # (the library names its parameter, bridge_mass_per_length_kgm=; the CLI its flag)
+    assert "no empty-bridge estimate: missing bridge_mass_per_length_kgm=" in none.notes
     with pytest.raises(InputError, match="off the 33"):
         identify(_rec(activity="standing", span_m=33.0, position_m=40.0))
 

@@ -283,15 +283,22 @@ def check_activity(activity: str | None) -> None:
                          f"got {activity!r}")
 
 
-#: How the command line says what the library's messages and notes tell a caller to set
-#: (:class:`pedsense.errors.Parameter`: the library writes ``column=``, ``format='csv'``,
-#: ``use_metadata=False``, ``Recording.window(start_s, end_s)``): its flags (GUIDE §2).
+#: How the command line says what the library's messages and notes tell a caller to set or
+#: use (:class:`pedsense.errors.Parameter`: the library writes ``column=``, ``format='csv'``,
+#: ``use_metadata=False``, ``span_m=``, ``Recording.window(start_s, end_s)``, its crowd layer
+#: ``pedsense.crowd.ingest_paths, bridge_status``): its flags and commands (GUIDE §2).
 FLAGS: dict[str, str] = {
     "column": "--column",
     "format": "--format",
     "activity": "--activity",
     "window": "--window",
     "use_metadata=False": "--no-metadata",
+    "speed_mps": "--speed",
+    "span_m": "--span",
+    "pedestrian_mass_kg": "--pedestrian-mass",
+    "position_m": "--position",
+    "bridge_mass_per_length_kgm": "--bridge-mass-per-length",
+    "crowd": "pedsense ingest, bridge status",
 }
 
 

@@ -18,6 +18,13 @@ from pedsense.cli import (
     in_flags,
 )
 from pedsense.errors import InputError
+from pedsense.model.limits import (
+    MASS_PER_LENGTH_RANGE_KGM,
+    PEDESTRIAN_MASS_RANGE_KG,
+    SPAN_RANGE_M,
+    SPEED_RANGE_MPS,
+    check_range,
+)
 
 
 def _marked_peaks(ident) -> list:
@@ -273,6 +280,13 @@ def identify_command(
     from pedsense.signal import identify
 
     check_activity(activity)
+    # the hints' ranges, said with the flags (the library names its parameters: span_m)
+    for flag, value, limits, unit in (
+            ("--speed", speed, SPEED_RANGE_MPS, "m/s"), ("--span", span, SPAN_RANGE_M, "m"),
+            ("--pedestrian-mass", pedestrian_mass, PEDESTRIAN_MASS_RANGE_KG, "kg"),
+            ("--bridge-mass-per-length", bridge_mass, MASS_PER_LENGTH_RANGE_KGM, "kg/m")):
+        if value is not None:
+            check_range(flag, value, limits, unit)
     check_position(position, span)
     if band is not None and not band[0] < band[1]:
         raise InputError(f"--band needs LO < HI, got {band[0]:g} {band[1]:g}")

@@ -107,11 +107,13 @@ from pedsense.signal.resonance import fit_resonant_line
 from pedsense.signal.spectrum import spectrum
 from pedsense.signal.types import BridgeMode, Identification, Peak, Spectrum
 
-#: What the notes tell the caller to set, in the library's words (:class:`pedsense.errors.Message`:
-#: ``activity=``, ``Recording.window(start_s, end_s)``); a caller with its own names for them,
-#: the CLI's flags, words the notes its way.
+#: What the notes tell the caller to set or use, in the library's words
+#: (:class:`pedsense.errors.Message`: ``activity=``, ``Recording.window(start_s, end_s)``, the
+#: crowd layer's functions); a caller with its own names for them, the CLI's flags and
+#: commands, words the notes its way.
 _ACTIVITY = Parameter("activity")
 _WINDOW = Parameter("window", text="Recording.window(start_s, end_s)")
+_CROWD = Parameter("crowd", text="pedsense.crowd.ingest_paths, bridge_status")
 
 #: A residual peak within this many bins of a regressed-out pacing line, and more than
 #: ``REMNANT_BELOW_DB`` under it, is a remnant of the line, not a mode.
@@ -179,14 +181,16 @@ CLOSE_MODES_REL = 0.03
 HUMP_WEAKER_EXTRA_DB = 2.0
 
 
-def _hint(value: Any, metadata: dict[str, Any], key: str, taken: list[str] | None = None) -> Any:
-    """``value``, or when it is None the recording's metadata value for ``key`` (its key
-    appended to ``taken``)."""
+def _hint(value: Any, metadata: dict[str, Any], key: str,
+          taken: list[Parameter] | None = None) -> Any:
+    """``value``, or when it is None the recording's metadata value for ``key`` (appended to
+    ``taken`` as the parameter it stands for, ``span_m=33.0``: a caller words it its way)."""
     if value is not None:
         return value
     v = metadata.get(key)
     if v is not None and taken is not None:
-        taken.append(f"{key}={v}")
+        # a plain number (a numpy float's repr is np.float64(33.0))
+        taken.append(Parameter(key, float(v) if isinstance(v, float) else v))
     return v
 
 
@@ -615,7 +619,7 @@ def _pacing_note(pacing: PacingEstimate, stride_seen_hz: tuple[float, ...],
 
 
 def _why_no_mode(peaks: list[Peak], labels: dict[int, tuple[str, int | None]],
-                 bridge_snr_db: float, comb: bool) -> str:
+                 bridge_snr_db: float, comb: bool) -> str | Message:
     """One line saying why no bridge mode was reported (for the notes)."""
     free = [p for i, p in enumerate(peaks) if i not in labels and np.isfinite(p.snr_db)]
     if not peaks:
@@ -632,10 +636,10 @@ def _why_no_mode(peaks: list[Peak], labels: dict[int, tuple[str, int | None]],
             why = ("no bridge mode: the peaks strong enough are skirt ripples of stronger ones "
                    "or lie too far below the strongest peak")
     if comb:
-        why += ("; a walker's phone feels mostly the forced response at the pacing harmonics, "
-                "where the bridge's own vibration can stay under the noise: a record made "
-                "standing or jumping on the span, or many crossings combined (pedsense ingest, "
-                "bridge status), can show it")
+        return Message(why, "; a walker's phone feels mostly the forced response at the pacing "
+                       "harmonics, where the bridge's own vibration can stay under the noise: a "
+                       "record made standing or jumping on the span, or many crossings combined (",
+                       _CROWD, "), can show it")
     return why
 
 
@@ -1034,7 +1038,7 @@ def _read_hints(recording: Recording, use_metadata: bool, *, activity: str | Non
     recording's metadata value, checked; with a note naming those taken from the metadata
     (``[]`` without any). A hint out of its range is an :class:`InputError`."""
     meta = dict(recording.metadata) if use_metadata else {}
-    taken: list[str] = []  # the hints that came from the metadata, said in a note
+    taken: list[Parameter] = []  # the hints that came from the metadata, said in a note
     activity = _hint(activity, meta, "activity", taken)
     if activity is not None:
         activity = str(activity).strip().lower()
@@ -1051,8 +1055,11 @@ def _read_hints(recording: Recording, use_metadata: bool, *, activity: str | Non
                    MASS_PER_LENGTH_RANGE_KGM, "kg/m")
     notes: list[str] = []
     if taken:
-        notes.append(Message(f"hints from the recording's metadata: {', '.join(taken)} (a "
-                             "simulated record's sidecar holds its truth; ",
+        listed: list[object] = [taken[0]]
+        for p in taken[1:]:
+            listed += [", ", p]
+        notes.append(Message("hints from the recording's metadata: ", *listed, " (a simulated "
+                             "record's sidecar holds its truth; ",
                              Parameter("use_metadata", False), " runs blind)"))
     return _Hints(activity, speed, span, mass, position, mb), notes
 
@@ -1656,20 +1663,25 @@ def _empty_bridge(modes: list[BridgeMode], activity: str | None, pacing: PacingE
                      "the identified frequencies (other people on the span still lower them)"
                      + ignored)
     elif modes and fixed_person:
-        missing = [n for n, v in (("span_m", span), ("bridge_mass_per_length_kgm", mb))
-                   if v is None]
-        notes.append("no empty-bridge estimate: missing " + ", ".join(missing))
+        # span_m=, bridge_mass_per_length_kgm= or both (with both, the prior's branch above)
+        missing: list[object] = [Parameter(n) for n, v in (
+            ("span_m", span), ("bridge_mass_per_length_kgm", mb)) if v is None]
+        if len(missing) == 2:
+            missing.insert(1, " and ")
+        notes.append(Message("no empty-bridge estimate: missing ", *missing))
     return modes, empty, notes
 
 
-def _own_gait_note(gait_mps2: float, rms_mps2: float, any_mode: bool) -> str:
+def _own_gait_note(gait_mps2: float, rms_mps2: float, any_mode: bool) -> str | Message:
     """Step 4's note for a record of the walker's own gait motion (:func:`_own_gait`), with a
     warning on the modes reported (``any_mode``)."""
-    return (f"the strongest pacing line reads {gait_mps2:.1f} m/s2 and the record "
+    note = (f"the strongest pacing line reads {gait_mps2:.1f} m/s2 and the record "
             f"{rms_mps2:.1f} m/s2 RMS: the walker's own gait motion, not a bridge's "
-            "forced response; every multiple of f_p/2 up to 25 Hz was blanked"
-            + (". Even so, most modes reported from such records are gait or phone "
-               "artefacts (on 400 real walks over a simulated bridge: 169 of 179), so each "
-               "mode's p-value is at least the share of those walks that held an artefact "
-               "as strong; a record made standing, or many crossings combined (pedsense "
-               "ingest, bridge status), can show the bridge" if any_mode else ""))
+            "forced response; every multiple of f_p/2 up to 25 Hz was blanked")
+    if not any_mode:
+        return note
+    return Message(note, ". Even so, most modes reported from such records are gait or phone "
+                   "artefacts (on 400 real walks over a simulated bridge: 169 of 179), so each "
+                   "mode's p-value is at least the share of those walks that held an artefact "
+                   "as strong; a record made standing, or many crossings combined (", _CROWD,
+                   "), can show the bridge")
