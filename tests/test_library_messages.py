@@ -390,6 +390,25 @@ def test_a_gait_baseline_is_told_how_to_choose_its_column(tmp_path, run_cli, rec
     assert res.code == 0 and out.exists(), res.err
 
 
+def test_simulate_with_baseline_takes_the_column_its_message_names(tmp_path, recordings_dir):
+    """The library's ``simulate_with_baseline`` said "choose with column=" and had no
+    ``column``; it passes one to the reader now."""
+    from pedsense.errors import InputError
+    from pedsense.simulate import Scenario
+    from pedsense.studies.gait_baseline import simulate_with_baseline
+
+    w = read_recording(recordings_dir / OXFORD / "validation" / "user1_hand_1506421989895.csv")
+    a = w.acceleration_mps2[2000:8000]
+    base = tmp_path / "walk.csv"
+    base.write_text("time_s,acc_a,acc_b\n" + "".join(
+        f"{i / FS:.2f},{a[i]:.5f},{0.5 * a[i]:.5f}\n" for i in range(a.size)))
+    sc = Scenario.from_dict({"pedestrians": [{"activity": "walking", "gait": "normal"}]})
+    with pytest.raises(InputError, match="choose with column="):
+        simulate_with_baseline(sc, base)
+    _, recs, extra = simulate_with_baseline(sc, base, column="acc_a")
+    assert extra["gait_baseline"]["pacing_hz"] > 1.0 and recs[0].duration_s > 10
+
+
 # -- identify's hints out of range --------------------------------------------------------------
 
 

@@ -66,7 +66,7 @@ def add_baseline(
 
 def simulate_with_baseline(
     scenario: Scenario, baseline_path: str | os.PathLike, offset_s: float = 0.0,
-    match_pacing: bool = True,
+    match_pacing: bool = True, column: str | None = None,
 ) -> tuple[Simulation, list[Recording], dict[str, Any]]:
     """Simulate ``scenario`` with each walker's pacing set to the baseline's, then add the baseline.
 
@@ -78,6 +78,9 @@ def simulate_with_baseline(
     (twice it, in one of 26 windows of the Samsung walk), the whole recording's is used and
     the sidecar says so.
 
+    ``column`` picks the baseline file's acceleration column where its reader cannot tell
+    (:func:`pedsense.recordings.io.read_recording`'s ``column``).
+
     Returns the simulation, one recording per pedestrian (walkers with the
     baseline added, others unchanged) and sidecar entries describing it.
     """
@@ -87,7 +90,7 @@ def simulate_with_baseline(
         # nothing to add it to: the sidecar would claim a baseline that is in no record
         raise InputError(f"baseline_path {baseline_path}: a gait baseline applies to walking "
                          "pedestrians; the scenario has none")
-    baseline = read_recording(baseline_path)
+    baseline = read_recording(baseline_path, column=column)
     extra: dict[str, Any] = {"gait_baseline": {"file": str(baseline_path), "offset_s": offset_s}}
     if match_pacing:
         seg = baseline.longest_segment()
