@@ -44,29 +44,32 @@ TRUE_REL = 0.03
 
 
 def crossing(args):
-    """``(walk index, own gait?, [(snr dB, white-noise p, rel. distance to the nearest FE
-    mode)], record RMS m/s^2)`` of one blind crossing (:func:`real_gait_crowd.crossing_record`),
-    or None where the simulation refused the cadence."""
+    """``(walk index, gait p applies?, [(snr dB, white-noise p, rel. distance to the nearest FE
+    mode)], read as own gait?)`` of one blind crossing (:func:`real_gait_crowd.crossing_record`),
+    or None where the simulation refused the cadence. The gait's p-value applies to a record
+    read as own gait, and to one at a gait's level where no comb was found."""
     from pedsense.model import Footbridge
     from pedsense.signal import identify
+    from pedsense.signal.gait_noise import GAIT_MOTION_BESIDE_LINE_RMS_MPS2, motion_beside_line_rms
+    from pedsense.signal.spectrum import spectrum
 
     made = crossing_record(args)
     if made is None:
         return None
     k, rec = made
-    # the white-noise p-values, before the gait's own (what the table is made to replace)
-    steps = sys.modules["pedsense.signal.identify"]  # the module (the package's name is the function)
-    steps._with_gait_p_values = lambda modes: modes
-    ident = identify(rec, use_metadata=False)
+    # the white-noise p-values, not the gait's own (what the table is made to replace)
+    ident = identify(rec, use_metadata=False, gait_p_values=False)
     own = any("own gait motion" in n for n in ident.notes)
+    level = motion_beside_line_rms(rec, spectrum(rec)) >= GAIT_MOTION_BESIDE_LINE_RMS_MPS2
     fe = np.asarray(Footbridge(**BRIDGE).frequencies_hz[:8])
     modes = [(20.0 * np.log10(m.snr), m.noise_p_value,
               float(np.min(np.abs(m.frequency_hz / fe - 1)))) for m in ident.modes]
-    return k, own, modes, float(np.std(rec.acceleration_mps2))
+    return k, own or level, modes, own
 
 
 def table(crossings) -> list[tuple[float, float]]:
-    """``(s, (k + 1) / (n + 1))`` rows over :data:`GRID_DB` from own-gait crossings."""
+    """``(s, (k + 1) / (n + 1))`` rows over :data:`GRID_DB` from the crossings the gait's p-value
+    applies to."""
     own = [c for c in crossings if c is not None and c[1]]
     top = np.array([max((s for s, _, d in c[2] if d > FALSE_REL), default=-np.inf) for c in own])
     n = top.size
@@ -91,19 +94,18 @@ def main() -> None:
     own = [c for c in res if c[1]]
     n_false = sum(d > FALSE_REL for c in own for _, _, d in c[2])
     n_true = sum(d <= TRUE_REL for c in own for _, _, d in c[2])
-    print(f"{len(res)} crossings, {len(own)} read as own gait; their modes: {n_false} artefacts "
+    n_own = sum(c[3] for c in res)
+    print(f"{len(res)} crossings, {n_own} read as own gait, {len(own)} with the gait's p-value "
+          f"(own gait, or at a gait's level without a comb); their modes: {n_false} artefacts "
           f"(> {FALSE_REL:.0%} from every FE mode), {n_true} true")
     print("GAIT_FALSE_MODE_TABLE = (")
     for s, p in table(res):
         print(f"    ({s:.1f}, {p:.6f}),  # {round(p * (len(own) + 1))} of {len(own) + 1}")
     print(")")
-    from pedsense.signal.identify import GAIT_RMS_MPS2
-
-    rest = [c for c in res if not c[1] and c[3] >= GAIT_RMS_MPS2]
+    rest = [c for c in res if not c[1]]
     arts = [p for c in rest for _, p, d in c[2] if d > FALSE_REL]
-    print(f"not read as own gait although at gait level (RMS >= {GAIT_RMS_MPS2} m/s2, no comb "
-          f"found): {len(rest)} crossings, {len(arts)} artefacts, {sum(p < 0.01 for p in arts)} "
-          "of them with a white-noise p < 0.01")
+    print(f"without the gait's p-value: {len(rest)} crossings, {len(arts)} artefacts, "
+          f"{sum(p < 0.01 for p in arts)} of them with a white-noise p < 0.01")
     if not args.holdout:
         return
     from pedsense.signal.gait_noise import gait_p_value
@@ -112,13 +114,17 @@ def main() -> None:
         rows = table([c for c in res if c[0] != k])
         test = [c for c in own if c[0] == k]
         ps = [max(p, gait_p_value(s, rows)) for c in test for s, p, d in c[2] if d > FALSE_REL]
+        rec_p = [min((max(p, gait_p_value(s, rows)) for s, p, d in c[2] if d > FALSE_REL),
+                     default=1.0) for c in test]
         pt = [max(p, gait_p_value(s, rows)) for c in test for s, p, d in c[2] if d <= TRUE_REL]
         white = [p for c in test for _, p, d in c[2] if d > FALSE_REL]
         walk = Path(name).stem if Path(name).parent.name == "validation" else Path(name).parent.name
         print(f"held out {walk}: {len(test)} crossings, "
               f"{len(ps)} artefacts: p < 0.01 in {sum(p < 0.01 for p in ps)} "
               f"(white-noise p: {sum(p < 0.01 for p in white)}), p < 0.05 in "
-              f"{sum(p < 0.05 for p in ps)} ({sum(p < 0.05 for p in white)}); "
+              f"{sum(p < 0.05 for p in ps)} ({sum(p < 0.05 for p in white)}); records with an "
+              f"artefact below 0.01 / 0.05: {sum(p < 0.01 for p in rec_p)} / "
+              f"{sum(p < 0.05 for p in rec_p)} of {len(test)}; "
               f"true modes' p: {', '.join(f'{p:.3f}' for p in pt) or 'none'}")
 
 

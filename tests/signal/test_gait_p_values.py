@@ -116,3 +116,58 @@ def test_an_own_gait_records_modes_carry_at_least_the_gait_p_value(recordings_di
         snr_db = 20 * np.log10(m.snr)
         assert m.noise_p_value >= gait_p_value(snr_db) >= GAIT_FALSE_MODE_TABLE[-1][1]
         assert m.noise_p_value > 0.01, (m.frequency_hz, snr_db, m.noise_p_value)
+
+
+def test_a_comb_without_its_second_line_passes_only_when_asked():
+    """``find_pacing(lines_without_second=n)``: user1's walk in hand at 1.88 Hz showed lines 1,
+    3, 4, 5 and 6 but no 2 f_p, and no test found the comb (its 1 f_p, 32 dB, was reported as a
+    bridge mode). With n = 3 f_p and three lines k >= 3 pass; two do not; n = 0 never does."""
+    from pedsense.signal.pacing import find_pacing
+    from pedsense.signal.types import Peak, Spectrum
+
+    res = 1 / 22.0
+    f = np.arange(0, 50.0, res)
+    spec = Spectrum(f, np.ones_like(f), res, res, "amplitude", "hann", 100.0, 2200)
+    floor = np.ones_like(f)
+
+    def comb(ks):
+        return [Peak(k * 1.88, 10 ** (db / 20), 10 ** (db / 20)) for k, db in ks]
+
+    lines = [(1, 32.0), (3, 19.0), (4, 18.0), (5, 17.0), (6, 16.0)]
+    kw = dict(band_hz=(1.0, 45.0), min_harmonic_snr_db=6.0, require_third=False)
+    assert find_pacing(spec, comb(lines), floor, **kw) is None
+    est = find_pacing(spec, comb(lines), floor, lines_without_second=3, **kw)
+    assert est is not None and est.pacing_hz == pytest.approx(1.88, abs=1e-3)
+    assert 2 not in {k for k, _, _ in est.harmonics}
+    assert find_pacing(spec, comb(lines[:3]), floor, lines_without_second=3, **kw) is None
+    # a comb with its second line is judged as before
+    full = comb([(1, 32.0), (2, 20.0)])
+    assert find_pacing(spec, full, floor, **kw) is not None
+
+
+def test_a_blind_jumper_that_moves_a_lot_keeps_its_bridge_mode():
+    """Crowd record 18 of trial 58 of seed 99 (N = 20): two jumps, 1.88 m/s^2 RMS, but its
+    motion is the bridge's one line (0.18 m/s^2 beside it). Judged on the plain RMS it was read
+    as a walker's own gait (helper-57's review) and f_b1 (2.417 Hz, 45.8 dB) was blanked."""
+    from pedsense.crowd.validate import coupled_f1_hz, draw_trial
+    from pedsense.signal.gait_noise import GAIT_MOTION_BESIDE_LINE_RMS_MPS2, motion_beside_line_rms
+    from pedsense.signal.spectrum import spectrum
+    from pedsense.simulate import simulate
+
+    d = draw_trial(99, 58, 20)[1][18]
+    assert d["pedestrians"][0]["activity"] == "jumping"
+    sim = simulate(Scenario.from_dict(d))
+    rec = sim.recording(0)
+    assert float(np.std(rec.acceleration_mps2)) > GAIT_RMS_MPS2
+    assert motion_beside_line_rms(rec, spectrum(rec)) < GAIT_MOTION_BESIDE_LINE_RMS_MPS2
+    ident = identify(rec, use_metadata=False)
+    assert not any("own gait" in n for n in ident.notes), ident.notes
+    f1 = coupled_f1_hz(sim)
+    assert any(abs(m.frequency_hz / f1 - 1) < 0.005 for m in ident.modes), (f1, ident.modes)
+
+
+def test_a_wider_band_raises_the_gait_p_value_as_for_white_noise():
+    table = ((12.0, 0.1),)
+    assert gait_p_value(15.0, table, band_hz=(1.0, 45.0)) == pytest.approx(0.1)
+    assert gait_p_value(15.0, table, band_hz=(1.0, 23.0)) == pytest.approx(0.1)  # kept
+    assert gait_p_value(15.0, table, band_hz=(1.0, 89.0)) == pytest.approx(1 - 0.9**2)

@@ -194,7 +194,8 @@ def _table(ident, title: str, notes: list[str]) -> None:
         # the walkers' caveat only for a walker's record (docs/identification.md, "Noise
         # p-value": their weak modes are wrong far more often than white noise makes them)
         console.print("noise p-value: " + ", ".join(_p_text(m.noise_p_value) for m in ident.modes)
-                      + "   [dim](chance that noise alone makes a peak, or a hump pair, this strong in the band; "
+                      + "   [dim](chance that noise alone makes a peak, or a hump pair, this strong in the band "
+                      "(in a record of the walker's own gait: that the gait or the phone does); "
                       + ("weak modes in a walker's record are wrong more often than it says"
                          if ident.walker_record else "a small value is necessary for trust, not "
                          "sufficient") + ")[/dim]")

@@ -78,7 +78,11 @@ from pedsense.signal.added_mass import (
     uniform_modal_mass_kg,
     walking_pedestrian,
 )
-from pedsense.signal.gait_noise import gait_p_value
+from pedsense.signal.gait_noise import (
+    GAIT_MOTION_BESIDE_LINE_RMS_MPS2,
+    gait_p_value,
+    motion_beside_line_rms,
+)
 from pedsense.signal.harmonics import DEFAULT_ENVELOPE_TERMS, remove_lines
 from pedsense.signal.humps import find_hump_pairs, pair_false_alarm_probability
 from pedsense.signal.interpolate import excess_spread_bins, fit_mode
@@ -289,8 +293,7 @@ GAIT_MOTION_MPS2 = 1.5
 #: 1.48-8.75 m/s^2 RMS (median 2.8), the four whole Oxford walks 1.67-5.18; 150 simulated
 #: walkers a median of 0.032 (99th percentile 0.80, the largest 1.13).
 GAIT_RMS_MPS2 = 1.4
-#: In a record that moves at :data:`GAIT_RMS_MPS2` or more (blind or declared walking), a
-#: comb without its 2 f_p line passes with f_p and this many lines k >= 3
+#: At a gait's level a comb without its 2 f_p line passes with f_p and this many lines k >= 3
 #: (:func:`pacing.find_pacing`'s ``lines_without_second``).
 GAIT_LINES_WITHOUT_SECOND = 3
 #: A leading or trailing run of samples this small against the record's largest is no signal
@@ -823,6 +826,7 @@ def identify(
     find_humps: bool = True,
     resonant_lines: bool = True,
     body_filter: bool = True,
+    gait_p_values: bool = True,
     use_metadata: bool = True,
 ) -> Identification:
     """Identify the footbridge frequencies in one pedestrian recording.
@@ -895,6 +899,11 @@ def identify(
         :data:`added_mass.TYPICAL_BODY_MASS_KG` (docs/identification.md, step 9).
         Set False for a phone carried some other way (a sensor on the bridge is
         ``activity="deck"``, which never applies the filter).
+    gait_p_values
+        In a record of the walker's own gait, each mode's ``noise_p_value`` is at least the
+        share of real walks that held a gait or phone artefact as strong
+        (:func:`gait_noise.gait_p_value`; step 9); False leaves the white-noise p-value alone
+        (what ``scripts/calibrate_gait_peaks.py`` calibrates against).
     use_metadata
         Take missing hints from ``recording.metadata`` (set False for a truly
         blind run of a simulated record that carries its own truth).
@@ -919,8 +928,12 @@ def identify(
     peaks = find_peaks(spec, band_hz=band, floor=floor, min_snr_db=min_peak_snr_db)
     res = spec.resolution_hz
 
-    pacing, step_notes = _pacing_comb(spec, peaks, floor, band, res, activity,  # step 4
-                                      float(np.std(rec.acceleration_mps2)))
+    # step 4: the comb; a record that moves at a walker's own gait level gets a walk's test
+    beside_line = motion_beside_line_rms(rec, spec)
+    gait_level = (activity is None or activity == "walking") and \
+        beside_line >= GAIT_MOTION_BESIDE_LINE_RMS_MPS2
+    pacing, step_notes = _pacing_comb(spec, peaks, floor, band, res, activity, gait_level,
+                                      beside_line)
     notes += step_notes
     base_lines, pacing, step_notes = _baseline_mask(baseline, band, pacing, activity)  # step 5
     notes += step_notes
@@ -978,8 +991,8 @@ def identify(
     # step 9's p-values, in frequency order (the widened floor's table where that floor is
     # widened over most of the band, :func:`_widened_table`)
     modes = _with_noise_p_values(modes, spec, band, widened and _widened_table(spec, band))
-    if own_gait:  # ... and in a record of the walker's own gait, at least the gait's own
-        modes = _with_gait_p_values(modes)
+    if (own_gait or gait_level) and gait_p_values:  # ... in a walker's own gait, at least its own
+        modes = _with_gait_p_values(modes, band)
     if ripples_count:  # step 8
         notes.append(f"{ripples_count} peak(s) left 'unknown' as skirt ripples of a stronger peak")
     if pacing is not None and activity not in FIXED_SENSOR:  # step 6's: a moving sensor
@@ -995,6 +1008,11 @@ def identify(
         notes.append(_why_no_mode(peaks, labels, bridge_snr_db, walker_comb))
     if own_gait:
         notes.append(_own_gait_note(gait_mps2, rms_mps2, bool(modes)))
+    elif gait_level and pacing is None:
+        notes.append(f"the record moves at {beside_line:.2f} m/s2 RMS outside its strongest line, "
+                     "a walker's own gait, yet no gait comb was found: its strongest lines may be "
+                     "the gait's" + ("; each mode's p-value is at least the share of real walks "
+                                     "that held an artefact as strong" if modes else ""))
 
     return Identification(
         bridge_frequencies_hz=tuple(m_.frequency_hz for m_ in modes),
@@ -1086,16 +1104,17 @@ def _analysed_record(recording: Recording, activity: str | None) -> tuple[Record
 
 
 def _pacing_comb(spec: Spectrum, peaks: list[Peak], floor: np.ndarray, band: tuple[float, float],
-                 res: float, activity: str | None, rms_mps2: float = 0.0,
+                 res: float, activity: str | None, gait_level: bool, beside_line_rms: float,
                  ) -> tuple[PacingEstimate | None, list[str]]:
     """Step 4's comb: the pacing estimate (``None`` without a comb), its cadence wander and
     stride lines, with the notes on what was found.
 
-    The strict test (f_p, 2 f_p and 3 f_p all seen, :func:`pacing.find_pacing`) first; a walk
-    needs f_p and 2 f_p only, and so does a record of no declared activity that moves at the
-    level of a walker's own gait (``rms_mps2``, the record's RMS, at least
-    :data:`GAIT_RMS_MPS2`), which no one standing on a footbridge feels; a stride comb (odd
-    multiples of f_p / 2) is tried except for a jumper. A standing person's or a deck sensor's comb is someone else's (a walker on the
+    The strict test (f_p, 2 f_p and 3 f_p all seen, :func:`pacing.find_pacing`) first. A walk
+    needs f_p and 2 f_p only, and so does a record of no declared activity at a walker's own
+    gait level (``gait_level``: ``beside_line_rms``, its motion outside its strongest line, at
+    least :data:`GAIT_MOTION_BESIDE_LINE_RMS_MPS2`); at that level f_p and three higher lines
+    pass without 2 f_p. A stride comb (odd multiples of f_p / 2) is tried except for a
+    jumper. A standing person's or a deck sensor's comb is someone else's (a walker on the
     span) or, with stride lines, says the phone itself walked.
     """
     notes: list[str] = []
@@ -1118,7 +1137,6 @@ def _pacing_comb(spec: Spectrum, peaks: list[Peak], floor: np.ndarray, band: tup
                     f"{'standing' if activity == 'standing' else 'on the deck'}; "
                     "its lines are labelled pacing (check ", _ACTIVITY, ")"))
     else:
-        gait_level = activity in (None, "walking") and rms_mps2 >= GAIT_RMS_MPS2
         if pacing is None and (activity == "walking" or gait_level):
             # the user says it is a walk, or the record moves like one: f_p and 2 f_p suffice,
             # and at a gait's level f_p and three higher lines (a stretch of a real walk can
@@ -1128,7 +1146,8 @@ def _pacing_comb(spec: Spectrum, peaks: list[Peak], floor: np.ndarray, band: tup
                                  lines_without_second=GAIT_LINES_WITHOUT_SECOND if gait_level else 0)
             if pacing is not None and activity is None:
                 notes.append(f"the comb was found with a walk's test: the record moves at "
-                             f"{rms_mps2:.1f} m/s2 RMS, a walker's own gait")
+                             f"{beside_line_rms:.2f} m/s2 RMS outside its strongest line, a "
+                             "walker's own gait")
         if pacing is None and activity != "jumping":
             pacing = find_stride_pacing(spec, floor, band_hz=band)
             if pacing is not None:
@@ -1554,13 +1573,13 @@ def _with_noise_p_values(modes: list[BridgeMode], spec: Spectrum,
         key=lambda m_: m_.frequency_hz)
 
 
-def _with_gait_p_values(modes: list[BridgeMode]) -> list[BridgeMode]:
-    """``modes`` with each p-value at least :func:`gait_noise.gait_p_value` of its SNR: the
-    share of real walking crossings of the walker's own gait (step 4) that hold a gait or phone
-    artefact that strong (:data:`gait_noise.GAIT_FALSE_MODE_TABLE`)."""
+def _with_gait_p_values(modes: list[BridgeMode], band: tuple[float, float]) -> list[BridgeMode]:
+    """``modes`` with each p-value at least :func:`gait_noise.gait_p_value` of its SNR over the
+    ``band``: the share of real walking crossings of the walker's own gait (step 4) that hold a
+    gait or phone artefact that strong (:data:`gait_noise.GAIT_FALSE_MODE_TABLE`)."""
     return [replace(m_, noise_p_value=max(
         m_.noise_p_value or 0.0,
-        gait_p_value(20.0 * np.log10(m_.snr) if m_.snr > 0 else float("-inf"))))
+        gait_p_value(20.0 * np.log10(m_.snr) if m_.snr > 0 else float("-inf"), band_hz=band)))
         for m_ in modes]
 
 
@@ -1681,7 +1700,7 @@ def _own_gait_note(gait_mps2: float, rms_mps2: float, any_mode: bool) -> str | M
     if not any_mode:
         return note
     return Message(note, ". Even so, most modes reported from such records are gait or phone "
-                   "artefacts (on 400 real walks over a simulated bridge: 169 of 179), so each "
+                   "artefacts (on 400 real walks over a simulated bridge: 174 of 186), so each "
                    "mode's p-value is at least the share of those walks that held an artefact "
                    "as strong; a record made standing, or many crossings combined (", _CROWD,
                    "), can show the bridge")

@@ -164,7 +164,9 @@ class BridgeMode:
     (:func:`pedsense.signal.peaks.false_alarm_probability`); for a hump pair, a pair as
     strong (:func:`pedsense.signal.humps.pair_false_alarm_probability`); for a resonant
     line, that the line fit's rule passes on a line with no mode in its blank, over the
-    lines tried (``identify.RESONANCE_FALSE_RATE``); ``None`` where not computed. ``empty_bridge_uncertainty_hz``: one sigma of
+    lines tried (``identify.RESONANCE_FALSE_RATE``); in a record of the walker's own gait, at
+    least the share of real walks that held a gait or phone artefact as strong
+    (:func:`pedsense.signal.gait_noise.gait_p_value`); ``None`` where not computed. ``empty_bridge_uncertainty_hz``: one sigma of
     ``empty_bridge_frequency_hz`` (the measurement's, scaled; where a prior stood in for
     the pedestrian's unknown mass or position, its spread added in quadrature).
     """
