@@ -1,9 +1,10 @@
 """Re-measure ``pedsense.signal.gait_noise.GAIT_FALSE_MODE_TABLE`` on real walks.
 
 A record that ``identify`` reads as the walker's own gait motion (step 4,
-``identify.GAIT_MOTION_MPS2`` / ``GAIT_RMS_MPS2``) holds a broadband body motion that white
-noise does not describe, so the white-noise p-value of its modes says nothing. This script
-measures what such records do when no bridge mode is there to find.
+``identify.GAIT_MOTION_MPS2`` / ``GAIT_RMS_MPS2``), or that moves at a gait's level without a
+comb (``gait_noise.motion_beside_line_rms``), holds a broadband body motion that white noise does
+not describe, so the white-noise p-value of its modes says nothing. This script measures what
+such records do when no bridge mode is there to find.
 
 Each crossing is a real rigid-ground walk from the Oxford step-counter DataSet
 (``../shared/recordings/oxford-step-counter``; Oxford-step-counter/DataSet on GitHub, CC BY 4.0),
@@ -11,16 +12,16 @@ time-warped to a cadence of its own (0.88-1.30x) and started at a random offset,
 simulated crossing of the paper's bridge by a walker at that cadence (the crossings of
 ``scripts/real_gait_crowd.py``). Each is identified blind (no metadata, defaults). A mode more
 than 3 % from every FE mode is a gait or phone artefact; for each SNR s of the grid the script
-counts the crossings read as own gait that hold an artefact of at least s dB, and prints the
-table rows ``(s, (k + 1) / (n + 1))``: the conservative empirical chance that a crossing of
-the walker's own gait holds an artefact that strong.
+counts the crossings the gait's p-value applies to that hold an artefact of at least s dB, and
+prints the table rows ``(s, (k + 1) / (n + 1))``: the conservative empirical chance that such a
+crossing holds an artefact that strong.
 
 ``--holdout`` also rebuilds the table four times, each time from the crossings of three of
-the four walks, and judges the crossings of the fourth with it (how often its artefacts get a
-p-value below 0.01 and 0.05; the true modes' p-values).
+the four walks, and judges the crossings of the fourth with it (how often its artefacts, and
+its records, get a p-value below 0.01 and 0.05; the true modes' p-values).
 
 The shipped table was made with the defaults (seeds 0-9 x 40 crossings at 1 N ambient,
-about 3 min on two cores).
+about 1 min on two cores).
 
     python scripts/calibrate_gait_peaks.py [--recordings DIR] [--seeds 0,...,9] [--holdout]
 """
