@@ -254,7 +254,9 @@ def test_identify_gives_a_weak_pair_its_pair_p_value():
     rng = np.random.default_rng(7)
     pair_p, lone_p = [], []
     for _ in range(150):
-        x = rng.standard_normal(int(22.0 * FS))
+        # at a bridge's level (0.01 m/s^2): 1 m/s^2 of broadband motion would be a walker's own
+        # gait (identify.GAIT_MOTION_BESIDE_LINE_RMS_MPS2), whose modes take the gait's p-value
+        x = 0.01 * rng.standard_normal(int(22.0 * FS))
         ident = identify(recording(x), activity="walking")
         for m in ident.modes:
             if m.source == "hump-pair":

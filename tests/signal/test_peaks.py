@@ -194,7 +194,9 @@ def test_noise_p_value_is_calibrated_on_white_noise(duration):
     with_mode, small_p = 0, 0
     seeds = 200
     for seed in range(seeds):
-        x = np.random.default_rng(1000 + seed).standard_normal(t.size)
+        # a phone's own noise level (0.01 m/s^2): broadband motion of 1 m/s^2 would be a
+        # walker's gait (identify.GAIT_MOTION_BESIDE_LINE_RMS_MPS2), judged by the gait's p-value
+        x = 0.01 * np.random.default_rng(1000 + seed).standard_normal(t.size)
         modes = identify(recording(x)).modes
         with_mode += bool(modes)
         small_p += any(m.noise_p_value < 0.05 for m in modes)
