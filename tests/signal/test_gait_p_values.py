@@ -22,6 +22,7 @@ from pedsense.studies.gait_baseline import simulate_with_baseline
 BRIDGE = {"length_m": 33.0, "flexural_rigidity_Nm2": 1.389e9, "mass_per_length_kgm": 224.0,
           "elements": 10, "damping_ratio": 0.005}
 USER1 = "oxford-step-counter/validation/user1_hand_1506421989895.csv"
+SAMSUNG = "oxford-step-counter/optimisation/Samsung_Carmelo_Hard_FrontPocket_1/accelerometer.csv"
 PIXEL = "oxford-step-counter/optimisation/Pixel_Jamie_Hard_InHand_1/accelerometer.csv"
 
 
@@ -171,3 +172,24 @@ def test_a_wider_band_raises_the_gait_p_value_as_for_white_noise():
     assert gait_p_value(15.0, table, band_hz=(1.0, 45.0)) == pytest.approx(0.1)
     assert gait_p_value(15.0, table, band_hz=(1.0, 23.0)) == pytest.approx(0.1)  # kept
     assert gait_p_value(15.0, table, band_hz=(1.0, 89.0)) == pytest.approx(1 - 0.9**2)
+
+
+def test_a_record_at_a_gaits_level_without_a_comb_takes_the_gait_p_value(recordings_dir):
+    """Crossing 39 of seed 3 (the Samsung's front-pocket walk at x1.1097): no test finds its
+    comb, but it moves like a walker; its modes (13.8 and 12.9 dB) kept the white-noise p-values
+    0.0026 and 0.017, and no note said why they might be the gait's."""
+    from pedsense.signal.gait_noise import GAIT_MOTION_BESIDE_LINE_RMS_MPS2, motion_beside_line_rms
+    from pedsense.signal.spectrum import spectrum
+
+    rec = _crossing(recordings_dir, SAMSUNG, 1.1097, 417162118, 62.22282964461505,
+                    140.99070567768135)
+    assert motion_beside_line_rms(rec, spectrum(rec)) >= GAIT_MOTION_BESIDE_LINE_RMS_MPS2
+    ident = identify(rec, use_metadata=False)
+    assert ident.pacing_hz is None and ident.modes
+    assert any("yet no gait comb was found" in n for n in ident.notes), ident.notes
+    for m in ident.modes:
+        assert m.noise_p_value >= gait_p_value(20 * np.log10(m.snr), band_hz=ident.band_hz)
+        assert m.noise_p_value > 0.05
+    white = identify(rec, use_metadata=False, gait_p_values=False)
+    assert [m.frequency_hz for m in white.modes] == [m.frequency_hz for m in ident.modes]
+    assert min(m.noise_p_value for m in white.modes) < 0.01

@@ -19,10 +19,10 @@ strength makes p smaller than 1 / (n + 1).
 Its domain: 400 crossings of 22 s at 100 Hz, band 1-45 Hz, made from four real walks (two
 phones in hand, two in a front pocket; Oxford step-counter DataSet, Oxford-step-counter/DataSet
 on GitHub, CC BY 4.0) time-warped to cadences of 0.88-1.30x, over the paper's bridge at 1 N
-ambient. All 400 get the gait's p-value (387 read as own gait, 13 at a gait's level without a
-comb); they held 174 artefacts and 12 true modes. Judged by a table made from the other three
+ambient. All 400 get the gait's p-value (398 read as own gait, 2 at a gait's level without a
+comb); they held 173 artefacts and 12 true modes. Judged by a table made from the other three
 walks (``scripts/calibrate_gait_peaks.py --holdout``), 2 of the 400 records held an artefact
-with p < 0.01 (59 of the 174 artefacts had it with the white-noise p-value) and 21
+with p < 0.01 (59 of the 173 artefacts had it with the white-noise p-value) and 21
 (5.3 %) one with p < 0.05: the front-pocket walks 11.1 and 8.7 %, the in-hand ones 1.9 and 0.9 %. The true
 modes got 0.06-0.35. The 400 are overlapping windows of four 3-minute walks, so the table's
 resolution (1/401) is finer than its accuracy. A band wider than 1-45 Hz raises p as for white
@@ -56,7 +56,7 @@ GAIT_LINE_HALF_WIDTH_HZ = 0.15
 #: artefact of at least that SNR (``python scripts/calibrate_gait_peaks.py``; see the module
 #: docstring).
 GAIT_FALSE_MODE_TABLE: tuple[tuple[float, float], ...] = (
-    (12.0, 0.281796),  # 113 of 401
+    (12.0, 0.279302),  # 112 of 401
     (13.0, 0.177057),  # 71 of 401
     (14.0, 0.119701),  # 48 of 401
     (15.0, 0.074813),  # 30 of 401

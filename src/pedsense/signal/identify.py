@@ -945,7 +945,8 @@ def identify(
         peaks = find_peaks(spec, band_hz=band, floor=floor, min_snr_db=min_peak_snr_db)
     half = blank_half_width_hz(res, blank_hz)
     stride_seen_hz = () if pacing is None else pacing.stride_lines_hz  # before own gait adds f_p/2
-    pacing, own_gait, gait_mps2, rms_mps2 = _own_gait(rec, peaks, pacing, half, activity)
+    pacing, own_gait, gait_mps2, rms_mps2 = _own_gait(rec, peaks, pacing, half, activity,
+                                                      gait_level)
     labels = _pacing_labels(peaks, pacing, base_lines, half)
     if pacing is not None:
         notes.append(_pacing_note(pacing, stride_seen_hz, labels, half))
@@ -1007,7 +1008,7 @@ def identify(
         walker_comb = pacing is not None and activity not in FIXED_SENSOR
         notes.append(_why_no_mode(peaks, labels, bridge_snr_db, walker_comb))
     if own_gait:
-        notes.append(_own_gait_note(gait_mps2, rms_mps2, bool(modes)))
+        notes.append(_own_gait_note(gait_mps2, rms_mps2, beside_line, bool(modes)))
     elif gait_level and pacing is None:
         notes.append(f"the record moves at {beside_line:.2f} m/s2 RMS outside its strongest line, "
                      "a walker's own gait, yet no gait comb was found: its strongest lines may be "
@@ -1202,11 +1203,13 @@ def _baseline_mask(baseline: Recording | None, band: tuple[float, float],
 
 
 def _own_gait(rec: Recording, peaks: list[Peak], pacing: PacingEstimate | None, half: float,
-              activity: str | None) -> tuple[PacingEstimate | None, bool, float, float]:
+              activity: str | None, gait_level: bool,
+              ) -> tuple[PacingEstimate | None, bool, float, float]:
     """Step 4's own-gait test: ``(pacing, own_gait, gait_mps2, rms_mps2)``, the strongest pacing
     line's amplitude and the record's RMS (0 where not measured: no comb, or a fixed sensor)
     and whether either reaches the walker's own gait motion (:data:`GAIT_MOTION_MPS2`,
-    :data:`GAIT_RMS_MPS2`); then the pacing is open-ended, with the f_p/2 stride line."""
+    :data:`GAIT_RMS_MPS2`) or the record moves at a gait's level beside its strongest line
+    (``gait_level``); then the pacing is open-ended, with the f_p/2 stride line."""
     # the walker's own gait motion (a pacing line of metres per second squared, which no
     # bridge's forced response reaches): a body's gait has lines at every multiple of f_p / 2
     # up to 25 Hz (pacing.OPEN_COMB_TOP_HZ), so all of them are blanked there (measured on 80
@@ -1219,7 +1222,7 @@ def _own_gait(rec: Recording, peaks: list[Peak], pacing: PacingEstimate | None, 
         gait_mps2 = max((p.amplitude for p in peaks
                          if harmonic_of(p.frequency_hz, pacing, half) is not None), default=0.0)
         rms_mps2 = float(np.std(rec.acceleration_mps2))
-        own_gait = gait_mps2 >= GAIT_MOTION_MPS2 or rms_mps2 >= GAIT_RMS_MPS2
+        own_gait = gait_mps2 >= GAIT_MOTION_MPS2 or rms_mps2 >= GAIT_RMS_MPS2 or gait_level
         if own_gait:
             pacing = replace(pacing, open_ended=True,
                              stride_lines_hz=pacing.stride_lines_hz or (0.5 * pacing.pacing_hz,))
@@ -1691,16 +1694,18 @@ def _empty_bridge(modes: list[BridgeMode], activity: str | None, pacing: PacingE
     return modes, empty, notes
 
 
-def _own_gait_note(gait_mps2: float, rms_mps2: float, any_mode: bool) -> str | Message:
+def _own_gait_note(gait_mps2: float, rms_mps2: float, beside_line: float,
+                   any_mode: bool) -> str | Message:
     """Step 4's note for a record of the walker's own gait motion (:func:`_own_gait`), with a
     warning on the modes reported (``any_mode``)."""
     note = (f"the strongest pacing line reads {gait_mps2:.1f} m/s2 and the record "
-            f"{rms_mps2:.1f} m/s2 RMS: the walker's own gait motion, not a bridge's "
-            "forced response; every multiple of f_p/2 up to 25 Hz was blanked")
+            f"{rms_mps2:.1f} m/s2 RMS ({beside_line:.2f} beside its strongest line): the walker's "
+            "own gait motion, not a bridge's forced response; every multiple of f_p/2 up to "
+            "25 Hz was blanked")
     if not any_mode:
         return note
     return Message(note, ". Even so, most modes reported from such records are gait or phone "
-                   "artefacts (on 400 real walks over a simulated bridge: 174 of 186), so each "
+                   "artefacts (on 400 real walks over a simulated bridge: 173 of 185), so each "
                    "mode's p-value is at least the share of those walks that held an artefact "
                    "as strong; a record made standing, or many crossings combined (", _CROWD,
                    "), can show the bridge")
