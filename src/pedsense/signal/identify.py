@@ -990,10 +990,10 @@ def identify(
     modes.extend(found)
     notes += step_notes
     # step 9's p-values, in frequency order (the widened floor's table where that floor is
-    # widened over most of the band, :func:`_widened_table`)
-    modes = _with_noise_p_values(modes, spec, band, widened and _widened_table(spec, band))
-    if (own_gait or gait_level) and gait_p_values:  # ... in a walker's own gait, at least its own
-        modes = _with_gait_p_values(modes, band)
+    # widened over most of the band, :func:`_widened_table`; in a walker's own gait, at least
+    # the gait's own, :mod:`gait_noise`)
+    modes = _with_noise_p_values(modes, spec, band, widened and _widened_table(spec, band),
+                                 gait=(own_gait or gait_level) and gait_p_values)
     if ripples_count:  # step 8
         notes.append(f"{ripples_count} peak(s) left 'unknown' as skirt ripples of a stronger peak")
     if pacing is not None and activity not in FIXED_SENSOR:  # step 6's: a moving sensor
@@ -1563,27 +1563,25 @@ def _resonant_modes(rec: Recording, lines: list[tuple[float, float]],
                                 notes, body), notes
 
 
-def _with_noise_p_values(modes: list[BridgeMode], spec: Spectrum,
-                         band: tuple[float, float], widened: bool = False) -> list[BridgeMode]:
+def _with_noise_p_values(modes: list[BridgeMode], spec: Spectrum, band: tuple[float, float],
+                         widened: bool = False, gait: bool = False) -> list[BridgeMode]:
     """``modes`` in frequency order, each with its noise p-value: a single peak's from its SNR
     (:func:`peaks.false_alarm_probability` over the band's independent bins); a hump pair's
-    and a resonant line's carry their own. ``widened``: SNRs over the widened floor."""
+    and a resonant line's carry their own. ``widened``: SNRs over the widened floor.
+    ``gait``: a record of the walker's own gait, where each p-value is at least
+    :func:`gait_noise.gait_p_value` of the mode's SNR over the ``band`` (the share of real
+    walking crossings that hold a gait or phone artefact that strong)."""
     n_band = band_bins(spec, band)
-    return sorted((m_ if m_.noise_p_value is not None else replace(
-        m_, noise_p_value=false_alarm_probability(
-            20.0 * np.log10(m_.snr) if m_.snr > 0 else float("-inf"), n_band,
-            1.0 / spec.resolution_hz, widened)) for m_ in modes),
-        key=lambda m_: m_.frequency_hz)
-
-
-def _with_gait_p_values(modes: list[BridgeMode], band: tuple[float, float]) -> list[BridgeMode]:
-    """``modes`` with each p-value at least :func:`gait_noise.gait_p_value` of its SNR over the
-    ``band``: the share of real walking crossings of the walker's own gait (step 4) that hold a
-    gait or phone artefact that strong (:data:`gait_noise.GAIT_FALSE_MODE_TABLE`)."""
-    return [replace(m_, noise_p_value=max(
-        m_.noise_p_value or 0.0,
-        gait_p_value(20.0 * np.log10(m_.snr) if m_.snr > 0 else float("-inf"), band_hz=band)))
-        for m_ in modes]
+    out = []
+    for m_ in modes:
+        snr_db = 20.0 * np.log10(m_.snr) if m_.snr > 0 else float("-inf")
+        p = m_.noise_p_value
+        if p is None:
+            p = false_alarm_probability(snr_db, n_band, 1.0 / spec.resolution_hz, widened)
+        if gait:
+            p = max(p, gait_p_value(snr_db, band_hz=band))
+        out.append(m_ if p == m_.noise_p_value else replace(m_, noise_p_value=p))
+    return sorted(out, key=lambda m_: m_.frequency_hz)
 
 
 def _close_modes_note(modes: list[BridgeMode]) -> str | None:
